@@ -1,0 +1,209 @@
+//! Summary statistics of a judged run.
+
+use crate::judgement::{Deviation, LateralClass, LongitudinalClass};
+use serde::{Deserialize, Serialize};
+
+/// Statistics of one error series (values in the error's unit).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Stats {
+    /// Number of defined values.
+    pub count: usize,
+    /// Minimum (most negative).
+    pub min: f64,
+    /// Maximum.
+    pub max: f64,
+    /// Arithmetic mean.
+    pub mean: f64,
+    /// Root mean square.
+    pub rms: f64,
+    /// 95th percentile of the absolute value (linear interpolation between order statistics).
+    pub p95_abs: f64,
+    /// Maximum absolute value.
+    pub max_abs: f64,
+}
+
+impl Stats {
+    /// Statistics of the finite values; `None` when there is none.
+    ///
+    /// ```
+    /// let s = sttrack::metrics::Stats::from_values([1.0, -3.0, 2.0]).unwrap();
+    /// assert_eq!((s.min, s.max, s.max_abs, s.count), (-3.0, 2.0, 3.0, 3));
+    /// assert_eq!(s.mean, 0.0);
+    /// ```
+    pub fn from_values(values: impl IntoIterator<Item = f64>) -> Option<Self> {
+        let mut abs = Vec::new();
+        let (mut min, mut max, mut sum, mut sum2) = (f64::INFINITY, f64::NEG_INFINITY, 0.0, 0.0);
+        for v in values.into_iter().filter(|v| v.is_finite()) {
+            min = min.min(v);
+            max = max.max(v);
+            sum += v;
+            sum2 += v * v;
+            abs.push(v.abs());
+        }
+        let count = abs.len();
+        if count == 0 {
+            return None;
+        }
+        #[allow(clippy::cast_precision_loss)]
+        let n = count as f64;
+        Some(Self {
+            count,
+            min,
+            max,
+            mean: sum / n,
+            rms: (sum2 / n).sqrt(),
+            p95_abs: quantile(&mut abs, 0.95),
+            max_abs: min.abs().max(max.abs()),
+        })
+    }
+}
+
+/// The `q`-quantile (0 ≤ q ≤ 1) of finite values by linear interpolation between order
+/// statistics (Hyndman–Fan type 7, as numpy's default); reorders `values`. `NaN` for an empty slice.
+pub fn quantile(values: &mut [f64], q: f64) -> f64 {
+    let n = values.len();
+    if n == 0 {
+        return f64::NAN;
+    }
+    #[allow(clippy::cast_precision_loss)]
+    let h = (n - 1) as f64 * q.clamp(0.0, 1.0);
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let lo = h.floor() as usize;
+    let (_, &mut a, rest) = values.select_nth_unstable_by(lo, f64::total_cmp);
+    let b = rest.iter().copied().min_by(f64::total_cmp).unwrap_or(a);
+    #[allow(clippy::cast_precision_loss)]
+    let frac = h - lo as f64;
+    a + (b - a) * frac
+}
+
+/// Counts and time shares of a set of classes.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct ClassShares {
+    /// Samples in the class.
+    pub count: usize,
+    /// Time in the class, s (each sample stands for half the interval to each neighbour).
+    pub time_s: f64,
+    /// Share of the evaluated time, 0..1.
+    pub share: f64,
+}
+
+/// Summary of a judged run: statistics of every error and the class shares.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    /// Evaluated samples.
+    pub samples: usize,
+    /// Evaluated duration, s.
+    pub duration_s: f64,
+    /// Lead–lag Δp, m.
+    pub lead_lag: Option<Stats>,
+    /// Lateral Δn, m.
+    pub lateral: Option<Stats>,
+    /// Speed error, m/s.
+    pub speed_error: Option<Stats>,
+    /// Heading error, rad.
+    pub heading_error: Option<Stats>,
+    /// Lead–lag as time, s.
+    pub lead_lag_time: Option<Stats>,
+    /// Cross-track error, m.
+    pub cross_track: Option<Stats>,
+    /// Arrival-time error, s (positive late).
+    pub arrival_time_error: Option<Stats>,
+    /// Lead beyond the threshold.
+    pub lead: ClassShares,
+    /// Lag beyond the threshold.
+    pub lag: ClassShares,
+    /// Within ±threshold.
+    pub on_time: ClassShares,
+    /// Left beyond the lateral threshold.
+    pub left: ClassShares,
+    /// Right beyond the lateral threshold.
+    pub right: ClassShares,
+    /// Within ±lateral threshold.
+    pub on_line: ClassShares,
+}
+
+impl Summary {
+    /// Summarises deviations given in time order.
+    pub fn from_deviations(d: &[Deviation]) -> Self {
+        let n = d.len();
+        let weight = |i: usize| -> f64 {
+            let prev = if i > 0 { d[i - 1].t } else { d[i].t };
+            let next = if i + 1 < n { d[i + 1].t } else { d[i].t };
+            0.5 * (next - prev)
+        };
+        let mut lon = [ClassShares::default(); 3];
+        let mut lat = [ClassShares::default(); 3];
+        for (i, dev) in d.iter().enumerate() {
+            let w = weight(i);
+            let li = match dev.longitudinal {
+                LongitudinalClass::Lead => 0,
+                LongitudinalClass::Lag => 1,
+                LongitudinalClass::OnTime => 2,
+            };
+            let ri = match dev.lateral_class {
+                LateralClass::Left => 0,
+                LateralClass::Right => 1,
+                LateralClass::OnLine => 2,
+            };
+            lon[li].count += 1;
+            lon[li].time_s += w;
+            lat[ri].count += 1;
+            lat[ri].time_s += w;
+        }
+        let duration_s = match (d.first(), d.last()) {
+            (Some(a), Some(b)) => b.t - a.t,
+            _ => 0.0,
+        };
+        for c in lon.iter_mut().chain(lat.iter_mut()) {
+            c.share = if duration_s > 0.0 {
+                c.time_s / duration_s
+            } else if n > 0 {
+                #[allow(clippy::cast_precision_loss)]
+                let s = c.count as f64 / n as f64;
+                s
+            } else {
+                0.0
+            };
+        }
+        Self {
+            samples: n,
+            duration_s,
+            lead_lag: Stats::from_values(d.iter().map(|x| x.lead_lag)),
+            lateral: Stats::from_values(d.iter().map(|x| x.lateral)),
+            speed_error: Stats::from_values(d.iter().map(|x| x.speed_error)),
+            heading_error: Stats::from_values(d.iter().map(|x| x.heading_error)),
+            lead_lag_time: Stats::from_values(d.iter().filter_map(|x| x.lead_lag_time)),
+            cross_track: Stats::from_values(d.iter().filter_map(|x| x.cross_track)),
+            arrival_time_error: Stats::from_values(d.iter().filter_map(|x| x.arrival_time_error)),
+            lead: lon[0],
+            lag: lon[1],
+            on_time: lon[2],
+            left: lat[0],
+            right: lat[1],
+            on_line: lat[2],
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quantile_type7() {
+        let mut v: Vec<f64> = (1..=20).map(f64::from).collect();
+        // numpy.percentile(range(1,21), 95) = 19.05
+        assert!((quantile(&mut v, 0.95) - 19.05).abs() < 1e-12);
+        assert_eq!(quantile(&mut [4.0], 0.95), 4.0);
+        assert!(quantile(&mut [], 0.5).is_nan());
+    }
+
+    #[test]
+    fn stats_rms() {
+        let s = Stats::from_values([3.0, -4.0, f64::NAN]).unwrap();
+        assert_eq!(s.count, 2);
+        assert!((s.rms - (12.5f64).sqrt()).abs() < 1e-12);
+        assert_eq!(s.max_abs, 4.0);
+        assert!(Stats::from_values([]).is_none());
+    }
+}

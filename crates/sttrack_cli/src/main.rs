@@ -1,0 +1,2 @@
+//! The `sttrack` command-line tool.
+fn main() {}
