@@ -11,6 +11,7 @@
 pub mod angle;
 pub mod judgement;
 pub mod metrics;
+pub mod road;
 pub mod time;
 pub mod trajectory;
 

@@ -1,2 +1,53 @@
-//! The `sttrack` command-line tool.
-fn main() {}
+//! The `sttrack` command-line tool: a thin layer over the `sttrack`, `sttrack_io` and
+//! `sttrack_plot` crates. Raw arguments (clap derive) are turned into validated plans, then
+//! each command runs; every error is reported once, as one line, with a non-zero exit.
+
+mod commands;
+mod units;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Spatiotemporal trajectory tracking of vehicles.
+#[derive(Debug, Parser)]
+#[command(name = "sttrack", version, about, long_about = None)]
+struct Cli {
+    /// Print nothing but errors (no tables, no progress bars).
+    #[arg(long, short, global = true)]
+    quiet: bool,
+    #[command(subcommand)]
+    command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Judge an actual trajectory against its target (lead–lag, lateral, speed, heading errors).
+    Evaluate(commands::evaluate::Args),
+    /// Run the main job on built-in data and write everything under ./sttrack-demo/.
+    Demo(commands::demo::Args),
+}
+
+/// Options shared by every command.
+#[derive(Debug, Clone, Copy)]
+pub struct Global {
+    /// Suppress all non-error output.
+    pub quiet: bool,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let global = Global { quiet: cli.quiet };
+    let result = match cli.command {
+        Command::Evaluate(a) => commands::evaluate::run(a, global),
+        Command::Demo(a) => commands::demo::run(a, global),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            // one line: the context chain joined by ": "
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

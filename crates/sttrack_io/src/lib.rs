@@ -1,3 +1,5 @@
 //! Readers and writers for sttrack: trajectory CSV, OpenDRIVE, PI tables, LandXML, scenario TOML,
 //! Parquet and MCAP. Every error names the file and the row, line or element.
 #![warn(missing_docs, clippy::unwrap_used, clippy::expect_used)]
+
+pub mod output;

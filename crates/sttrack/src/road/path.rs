@@ -1,0 +1,52 @@
+//! The reference-path interface.
+
+use serde::{Deserialize, Serialize};
+
+/// Pose of a reference path at a station.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PathPose {
+    /// Station (arc length from the path's start station), m.
+    pub s: f64,
+    /// East, m.
+    pub x: f64,
+    /// North, m.
+    pub y: f64,
+    /// Heading of the tangent, rad, counter-clockwise from east.
+    pub heading: f64,
+    /// Curvature, 1/m (positive = turning left).
+    pub curvature: f64,
+}
+
+/// The foot point of a point projected onto a reference path.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Projection {
+    /// Pose of the path at the foot point (its station is `pose.s`).
+    pub pose: PathPose,
+    /// Signed lateral offset of the point from the path, m (left of the direction of travel positive).
+    pub offset: f64,
+}
+
+/// An arc-length-parameterised planar path in the local ENU frame.
+///
+/// Stations run from [`ReferencePath::start_station`] to `start_station + length`.
+pub trait ReferencePath {
+    /// Station of the path's start, m (for example 5000.0 for a stretch starting at K5+000).
+    fn start_station(&self) -> f64;
+
+    /// Length of the path, m.
+    fn length(&self) -> f64;
+
+    /// Pose and curvature at station `s`, clamped to the path's station range.
+    fn pose_at(&self, s: f64) -> PathPose;
+
+    /// Projects `(x, y)` onto the path. `hint` is a station near the expected answer (for
+    /// example the previous control step's); implementations search locally around it so that
+    /// sequential queries cost O(1), and globally when it is `None`. Returns `None` if no
+    /// foot point exists.
+    fn project(&self, x: f64, y: f64, hint: Option<f64>) -> Option<Projection>;
+
+    /// Station of the path's end, m.
+    fn end_station(&self) -> f64 {
+        self.start_station() + self.length()
+    }
+}

@@ -1,0 +1,4 @@
+//! One module per subcommand: each has an `Args` (clap derive) and a `run`.
+
+pub mod demo;
+pub mod evaluate;
