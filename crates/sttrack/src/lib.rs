@@ -9,11 +9,17 @@
 #![warn(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
 pub mod angle;
+pub mod closed_loop;
+pub mod control;
 pub mod judgement;
+pub mod merging;
 pub mod metrics;
+pub mod planning;
 pub mod road;
+pub mod sweep;
 pub mod time;
 pub mod trajectory;
+pub mod vehicle;
 
 pub use judgement::{Deviation, JudgementSettings, LateralClass, LongitudinalClass};
 pub use time::Timestamp;

@@ -3,3 +3,6 @@
 #![warn(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
 pub mod output;
+pub mod results;
+pub mod road;
+pub mod scenario;

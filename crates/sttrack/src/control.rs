@@ -1,0 +1,1 @@
+//! Controllers: LQR lateral, dual-PID longitudinal, the lead–lag acceleration compensation and baselines.

@@ -1,0 +1,1 @@
+//! Preemptive on-ramp merging: safe spatiotemporal distances from tracking-error envelopes.

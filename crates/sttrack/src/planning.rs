@@ -1,0 +1,1 @@
+//! Target trajectories: speed profiles on a reference path and their time parameterisation.

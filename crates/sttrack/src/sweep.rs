@@ -1,0 +1,1 @@
+//! Parameter sweeps: grids, case enumeration, sharding and per-case seeds.

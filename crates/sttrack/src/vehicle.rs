@@ -1,0 +1,1 @@
+//! Vehicle models: kinematic and dynamic single-track models with actuator dynamics.

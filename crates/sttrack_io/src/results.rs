@@ -1,0 +1,1 @@
+//! Sweep results: CSV and Parquet writers and readers, shard merging and resumption.

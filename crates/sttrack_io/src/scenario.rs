@@ -1,0 +1,1 @@
+//! Scenario files (TOML): road, speed profile, noise, vehicle and controller sections.
