@@ -1,1 +1,0 @@
-//! Vehicle models: kinematic and dynamic single-track models with actuator dynamics.

@@ -1,0 +1,451 @@
+//! The plant: single-track model, actuators, RK4 integration.
+
+use super::params::{G, VehicleParams};
+use serde::{Deserialize, Serialize};
+use std::collections::VecDeque;
+
+/// Which single-track model the plant uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ModelKind {
+    /// Kinematic bicycle: no tyre slip, yaw rate `v·tan δ / L`.
+    Kinematic,
+    /// Dynamic bicycle with linear tyres, blended linearly into the kinematic model between
+    /// [`VehicleParams::blend_high_mps`] and [`VehicleParams::blend_low_mps`], so that standstill
+    /// is well-posed (the slip angles divide by the forward speed).
+    #[default]
+    Dynamic,
+}
+
+/// Full plant state at the centre of gravity.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct VehicleState {
+    /// East, m.
+    pub x: f64,
+    /// North, m.
+    pub y: f64,
+    /// Yaw, rad, counter-clockwise from east (not wrapped, continuous).
+    pub yaw: f64,
+    /// Forward body speed, m/s (never negative: the model does not reverse).
+    pub vx: f64,
+    /// Lateral body speed (left positive), m/s.
+    pub vy: f64,
+    /// Yaw rate, rad/s.
+    pub yaw_rate: f64,
+    /// Actual road-wheel steering angle, rad.
+    pub steer: f64,
+    /// Actual powertrain/brake acceleration (before driving resistances), m/s².
+    pub accel: f64,
+}
+
+impl VehicleState {
+    /// Speed of the centre of gravity, m/s.
+    pub fn speed(&self) -> f64 {
+        self.vx.hypot(self.vy)
+    }
+
+    /// `true` when every component is finite.
+    pub fn is_finite(&self) -> bool {
+        [
+            self.x,
+            self.y,
+            self.yaw,
+            self.vx,
+            self.vy,
+            self.yaw_rate,
+            self.steer,
+            self.accel,
+        ]
+        .iter()
+        .all(|v| v.is_finite())
+    }
+}
+
+/// Actuator commands issued by a controller at one control step.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Commands {
+    /// Road-wheel steering angle command, rad (left positive).
+    pub steer_rad: f64,
+    /// Longitudinal acceleration command, m/s² (negative = braking).
+    pub accel_mps2: f64,
+}
+
+/// The simulated vehicle: parameters, state and the actuator delay lines.
+///
+/// ```
+/// use sttrack::vehicle::{Commands, ModelKind, Vehicle, VehicleParams, VehicleState};
+/// let p = VehicleParams::default();
+/// let mut v = Vehicle::new(p, ModelKind::Dynamic, VehicleState { vx: 20.0, ..Default::default() });
+/// for k in 0..100 {
+///     let t = sttrack::time::step_time(k, 0.01);
+///     v.step(t, 0.01, Commands { steer_rad: 0.0, accel_mps2: 1.0 });
+/// }
+/// // after 1 s of +1 m/s² through 50 ms delay and a 0.3 s lag, minus resistances: ~+0.4 m/s
+/// assert!(v.state().vx > 20.3 && v.state().vx < 20.6, "{}", v.state().vx);
+/// assert!((v.state().x - 20.2).abs() < 0.2);
+/// ```
+#[derive(Debug, Clone)]
+pub struct Vehicle {
+    p: VehicleParams,
+    kind: ModelKind,
+    state: VehicleState,
+    max_substep_s: f64,
+    steer_queue: VecDeque<(f64, f64)>,
+    accel_queue: VecDeque<(f64, f64)>,
+    initial: (f64, f64),
+}
+
+/// Derivative of the integrated state (x, y, yaw, vx, vy, r, steer, accel).
+type Deriv = [f64; 8];
+
+impl Vehicle {
+    /// Default largest RK4 sub-step, s.
+    pub const DEFAULT_MAX_SUBSTEP_S: f64 = 0.005;
+    /// Time constant that pulls the body velocities onto the kinematic manifold at low
+    /// speed, s.
+    pub const KINEMATIC_RELAX_S: f64 = 0.05;
+
+    /// A vehicle in `state` (its `steer` and `accel` are held until the first delayed command
+    /// arrives). Parameters are assumed validated ([`VehicleParams::validate`]).
+    pub fn new(params: VehicleParams, kind: ModelKind, state: VehicleState) -> Self {
+        Self {
+            initial: (state.steer, state.accel),
+            p: params,
+            kind,
+            state,
+            max_substep_s: Self::DEFAULT_MAX_SUBSTEP_S,
+            steer_queue: VecDeque::new(),
+            accel_queue: VecDeque::new(),
+        }
+    }
+
+    /// Sets the largest RK4 sub-step (clamped to ≥ 0.1 ms).
+    pub fn with_max_substep(mut self, h: f64) -> Self {
+        self.max_substep_s = h.max(1e-4);
+        self
+    }
+
+    /// Current state.
+    pub fn state(&self) -> &VehicleState {
+        &self.state
+    }
+
+    /// Parameters.
+    pub fn params(&self) -> &VehicleParams {
+        &self.p
+    }
+
+    /// Net longitudinal acceleration of the current state (powertrain minus drag and rolling
+    /// resistance), m/s².
+    pub fn net_accel(&self) -> f64 {
+        self.state.accel - self.resistance(self.state.vx)
+    }
+
+    fn resistance(&self, vx: f64) -> f64 {
+        let v = vx.max(0.0);
+        let roll = self.p.rolling_resistance * G * (v / 0.5).min(1.0);
+        roll + self.p.drag_n_per_mps2 * v * v / self.p.mass_kg
+    }
+
+    /// Issues `cmd` at time `t` and integrates to `t + dt` with RK4 sub-steps of at most the
+    /// maximum sub-step. The delayed commands seen at each sub-step are those issued at or
+    /// before `t_sub − delay` (zero-order hold).
+    pub fn step(&mut self, t: f64, dt: f64, cmd: Commands) {
+        self.steer_queue.push_back((t, cmd.steer_rad));
+        self.accel_queue.push_back((t, cmd.accel_mps2));
+        let n = (dt / self.max_substep_s).ceil().max(1.0);
+        let h = dt / n;
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+        let n = n as usize;
+        for j in 0..n {
+            #[allow(clippy::cast_precision_loss)]
+            let ts = t + h * j as f64;
+            let us = delayed(
+                &mut self.steer_queue,
+                ts - self.p.steer_delay_s,
+                self.initial.0,
+            );
+            let ua = delayed(
+                &mut self.accel_queue,
+                ts - self.p.accel_delay_s,
+                self.initial.1,
+            );
+            self.rk4(h, us, ua);
+        }
+    }
+
+    fn rk4(&mut self, h: f64, us: f64, ua: f64) {
+        let s0 = to_arr(&self.state);
+        let k1 = self.deriv(&s0, us, ua);
+        let k2 = self.deriv(&axpy(&s0, 0.5 * h, &k1), us, ua);
+        let k3 = self.deriv(&axpy(&s0, 0.5 * h, &k2), us, ua);
+        let k4 = self.deriv(&axpy(&s0, h, &k3), us, ua);
+        let mut s = s0;
+        for i in 0..8 {
+            s[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+        let mut st = from_arr(&s);
+        if st.vx < 0.0 {
+            // no reversing: the brakes hold the car at standstill
+            st.vx = 0.0;
+            st.vy = 0.0;
+            st.yaw_rate = 0.0;
+        }
+        self.state = st;
+    }
+
+    fn deriv(&self, s: &[f64; 8], us: f64, ua: f64) -> Deriv {
+        let p = &self.p;
+        let [_, _, yaw, vx, vy, r, delta, a] = *s;
+        let l = p.lf_m + p.lr_m;
+        // actuators
+        let uc = us.clamp(-p.max_steer_rad, p.max_steer_rad);
+        let ddelta =
+            ((uc - delta) / p.steer_tau_s).clamp(-p.max_steer_rate_radps, p.max_steer_rate_radps);
+        let ac = ua.clamp(p.min_accel_mps2, p.max_accel_mps2);
+        let da = (ac - a) / p.accel_tau_s;
+        let a_long = a - self.resistance(vx);
+        // kinematic part
+        let (tan_d, cos_d) = (delta.tan(), delta.cos());
+        let dvx_k = a_long;
+        let dr_man = (dvx_k * tan_d + vx * ddelta / (cos_d * cos_d)) / l;
+        let r_k = vx * tan_d / l;
+        let dr_k = dr_man + (r_k - r) / Self::KINEMATIC_RELAX_S;
+        let dvy_k = p.lr_m * dr_man + (p.lr_m * r_k - vy) / Self::KINEMATIC_RELAX_S;
+        let w = match self.kind {
+            ModelKind::Kinematic => 0.0,
+            ModelKind::Dynamic => {
+                ((vx - p.blend_low_mps) / (p.blend_high_mps - p.blend_low_mps)).clamp(0.0, 1.0)
+            }
+        };
+        let (mut dvx, mut dvy, mut dr) = (dvx_k, dvy_k, dr_k);
+        if w > 0.0 {
+            let vxs = vx.max(p.blend_low_mps);
+            let af = delta - (vy + p.lf_m * r).atan2(vxs);
+            let ar = -(vy - p.lr_m * r).atan2(vxs);
+            let fyf = p.cf_n_per_rad * af;
+            let fyr = p.cr_n_per_rad * ar;
+            let dvy_d = (fyf * cos_d + fyr) / p.mass_kg - vx * r;
+            let dr_d = (p.lf_m * fyf * cos_d - p.lr_m * fyr) / p.yaw_inertia_kgm2;
+            let dvx_d = a_long + vy * r - fyf * delta.sin() / p.mass_kg;
+            dvx = w * dvx_d + (1.0 - w) * dvx_k;
+            dvy = w * dvy_d + (1.0 - w) * dvy_k;
+            dr = w * dr_d + (1.0 - w) * dr_k;
+        }
+        if vx <= 0.0 && dvx < 0.0 {
+            dvx = 0.0;
+        }
+        let (sy, cy) = yaw.sin_cos();
+        [
+            vx * cy - vy * sy,
+            vx * sy + vy * cy,
+            r,
+            dvx,
+            dvy,
+            dr,
+            ddelta,
+            da,
+        ]
+    }
+}
+
+/// The command in force at time `t_seen` (the last one issued at or before it), dropping
+/// queue entries that can no longer be in force.
+fn delayed(q: &mut VecDeque<(f64, f64)>, t_seen: f64, initial: f64) -> f64 {
+    const EPS: f64 = 1e-9;
+    while q.len() >= 2 && q.get(1).is_some_and(|&(t, _)| t <= t_seen + EPS) {
+        q.pop_front();
+    }
+    match q.front() {
+        Some(&(t, u)) if t <= t_seen + EPS => u,
+        _ => initial,
+    }
+}
+
+fn to_arr(s: &VehicleState) -> [f64; 8] {
+    [s.x, s.y, s.yaw, s.vx, s.vy, s.yaw_rate, s.steer, s.accel]
+}
+
+fn from_arr(a: &[f64; 8]) -> VehicleState {
+    let [x, y, yaw, vx, vy, yaw_rate, steer, accel] = *a;
+    VehicleState {
+        x,
+        y,
+        yaw,
+        vx,
+        vy,
+        yaw_rate,
+        steer,
+        accel,
+    }
+}
+
+fn axpy(s: &[f64; 8], h: f64, k: &Deriv) -> [f64; 8] {
+    let mut o = *s;
+    for i in 0..8 {
+        o[i] += h * k[i];
+    }
+    o
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(
+        p: VehicleParams,
+        kind: ModelKind,
+        v0: f64,
+        cmd: Commands,
+        secs: f64,
+        dt: f64,
+    ) -> Vehicle {
+        let mut v = Vehicle::new(
+            p,
+            kind,
+            VehicleState {
+                vx: v0,
+                ..Default::default()
+            },
+        );
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+        let n = (secs / dt).round() as usize;
+        for k in 0..n {
+            v.step(crate::time::step_time(k, dt), dt, cmd);
+        }
+        v
+    }
+
+    #[test]
+    fn steady_turn_matches_understeer_formula() {
+        // steady state of the linear bicycle: r = v·δ / (L + K_V·v²)
+        let p = VehicleParams::ideal();
+        let (v0, d) = (20.0, 0.01);
+        let veh = run(
+            p.clone(),
+            ModelKind::Dynamic,
+            v0,
+            Commands {
+                steer_rad: d,
+                accel_mps2: 0.0,
+            },
+            8.0,
+            0.01,
+        );
+        let s = veh.state();
+        let expected = s.vx * d / (p.wheelbase_m() + p.understeer_gradient() * s.vx * s.vx);
+        assert!(
+            (s.yaw_rate - expected).abs() < 2e-3 * expected,
+            "{} vs {expected}",
+            s.yaw_rate
+        );
+    }
+
+    #[test]
+    fn kinematic_circle_radius() {
+        let p = VehicleParams::ideal();
+        let d: f64 = 0.1;
+        let veh = run(
+            p.clone(),
+            ModelKind::Kinematic,
+            3.0,
+            Commands {
+                steer_rad: d,
+                accel_mps2: 0.0,
+            },
+            5.0,
+            0.01,
+        );
+        let r_expected = 3.0 * d.tan() / p.wheelbase_m();
+        assert!((veh.state().yaw_rate - r_expected).abs() < 1e-6);
+    }
+
+    #[test]
+    fn standstill_is_well_posed_and_does_not_reverse() {
+        let p = VehicleParams::default();
+        let veh = run(
+            p,
+            ModelKind::Dynamic,
+            1.0,
+            Commands {
+                steer_rad: 0.3,
+                accel_mps2: -3.0,
+            },
+            3.0,
+            0.01,
+        );
+        let s = veh.state();
+        assert!(s.is_finite());
+        assert_eq!(s.vx, 0.0);
+        assert!(s.x > 0.0 && s.x < 1.0);
+    }
+
+    #[test]
+    fn steering_delay_rate_and_limit() {
+        let p = VehicleParams::default();
+        // 0.1 s pure delay: nothing moves in the first 0.1 s
+        let veh = run(
+            p.clone(),
+            ModelKind::Dynamic,
+            10.0,
+            Commands {
+                steer_rad: 1.0,
+                accel_mps2: 0.0,
+            },
+            0.1,
+            0.01,
+        );
+        assert!(veh.state().steer.abs() < 1e-12);
+        // then at most the rate limit
+        let veh = run(
+            p.clone(),
+            ModelKind::Dynamic,
+            10.0,
+            Commands {
+                steer_rad: 1.0,
+                accel_mps2: 0.0,
+            },
+            0.3,
+            0.01,
+        );
+        assert!((veh.state().steer - 0.2 * p.max_steer_rate_radps).abs() < 1e-9);
+        // and never beyond the angle limit
+        let veh = run(
+            p.clone(),
+            ModelKind::Dynamic,
+            10.0,
+            Commands {
+                steer_rad: 1.0,
+                accel_mps2: 0.0,
+            },
+            5.0,
+            0.01,
+        );
+        assert!(veh.state().steer <= p.max_steer_rad + 1e-12);
+        assert!(veh.state().steer > p.max_steer_rad - 1e-3);
+    }
+
+    #[test]
+    fn substeps_converge() {
+        let p = VehicleParams::default();
+        let c = Commands {
+            steer_rad: 0.02,
+            accel_mps2: 0.5,
+        };
+        let a = run(p.clone(), ModelKind::Dynamic, 25.0, c, 4.0, 0.1);
+        let mut b = Vehicle::new(
+            p,
+            ModelKind::Dynamic,
+            VehicleState {
+                vx: 25.0,
+                ..Default::default()
+            },
+        )
+        .with_max_substep(0.0005);
+        for k in 0..40 {
+            b.step(crate::time::step_time(k, 0.1), 0.1, c);
+        }
+        assert!((a.state().x - b.state().x).abs() < 1e-4);
+        assert!((a.state().y - b.state().y).abs() < 1e-4);
+    }
+}
