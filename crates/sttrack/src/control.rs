@@ -1,1 +1,0 @@
-//! Controllers: LQR lateral, dual-PID longitudinal, the lead–lag acceleration compensation and baselines.
