@@ -1,9 +1,18 @@
 //! Road geometry: arc-length-parameterised reference paths.
 //!
 //! [`ReferencePath`] is what planners and controllers need from a road: its length, the pose
-//! and curvature at a station, and the projection of a point onto it. Alignments (chains of
-//! lines, arcs, clothoids and OpenDRIVE polynomials) implement it.
+//! and curvature at a station, and the projection of a point onto it. [`Alignment`] is the one
+//! concrete implementation: a chain of [`Element`]s (lines, arcs, clothoids and OpenDRIVE
+//! polynomials), optionally offset laterally (lane centre lines) and concatenated from pieces
+//! traversed forwards or backwards (routes through several roads). Every importer of
+//! `sttrack_io::road` returns an [`Alignment`].
 
+mod alignment;
+mod element;
+mod offset;
 mod path;
 
+pub use alignment::{Alignment, AlignmentError, ElementRow, ElementSpec};
+pub use element::{Element, ElementPose, Geometry, PRange, ParamCurve, clothoid_delta};
+pub use offset::{CubicProfile, CubicRecord, LateralOffset};
 pub use path::{PathPose, Projection, ReferencePath};

@@ -1,0 +1,504 @@
+//! Geometric elements of an alignment: line, circular arc, clothoid, OpenDRIVE poly3 and
+//! paramPoly3.
+//!
+//! Every element is placed by its start pose `(x, y, heading)` and evaluated at a distance
+//! `ds ∈ [0, length]` from its start. Lines, arcs and clothoids are evaluated in closed form
+//! (clothoids through the Fresnel integrals of `spec_math`); the polynomials through an
+//! arc-length table refined by Gauss–Legendre quadrature and Newton steps.
+
+use serde::{Deserialize, Serialize};
+use spec_math::Fresnel;
+use std::f64::consts::PI;
+
+/// Geometry of one element (without its placement).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Geometry {
+    /// A straight line.
+    Line,
+    /// A circular arc of constant curvature (1/m, positive = left turn).
+    Arc {
+        /// Curvature, 1/m (positive turns left).
+        curvature: f64,
+    },
+    /// A clothoid (Euler spiral): curvature varies linearly with arc length from
+    /// `curvature_start` to `curvature_end` (1/m, either may be zero, signs may differ).
+    Clothoid {
+        /// Curvature at the start, 1/m.
+        curvature_start: f64,
+        /// Curvature at the end, 1/m.
+        curvature_end: f64,
+    },
+    /// OpenDRIVE `poly3`: `v(u) = a + b·u + c·u² + d·u³` in the local u–v frame.
+    Poly3(ParamCurve),
+    /// OpenDRIVE `paramPoly3`: `u(p)`, `v(p)` cubic in the local u–v frame.
+    ParamPoly3(ParamCurve),
+}
+
+/// Parameter range of an OpenDRIVE `paramPoly3`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "camelCase")]
+pub enum PRange {
+    /// `p ∈ [0, length]`.
+    ArcLength,
+    /// `p ∈ [0, 1]` (the OpenDRIVE default).
+    #[default]
+    Normalized,
+}
+
+/// Gauss–Legendre nodes and weights on [-1, 1], 8 points.
+const GL_X: [f64; 8] = [
+    -0.960_289_856_497_536_3,
+    -0.796_666_477_413_626_7,
+    -0.525_532_409_916_329,
+    -0.183_434_642_495_649_8,
+    0.183_434_642_495_649_8,
+    0.525_532_409_916_329,
+    0.796_666_477_413_626_7,
+    0.960_289_856_497_536_3,
+];
+const GL_W: [f64; 8] = [
+    0.101_228_536_290_376_26,
+    0.222_381_034_453_374_47,
+    0.313_706_645_877_887_3,
+    0.362_683_783_378_362,
+    0.362_683_783_378_362,
+    0.313_706_645_877_887_3,
+    0.222_381_034_453_374_47,
+    0.101_228_536_290_376_26,
+];
+
+/// Integrates `f` over `[a, b]` with 8-point Gauss–Legendre.
+fn gl8(a: f64, b: f64, f: impl Fn(f64) -> f64) -> f64 {
+    let h = 0.5 * (b - a);
+    let m = 0.5 * (b + a);
+    let mut acc = 0.0;
+    for i in 0..8 {
+        acc += GL_W[i] * f(m + h * GL_X[i]);
+    }
+    acc * h
+}
+
+/// A parametric cubic `u(p) = au + bu·p + cu·p² + du·p³`, `v(p) = av + …` with a table that maps
+/// arc length to the parameter.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ParamCurve {
+    /// Coefficients of `u(p)`: `[a, b, c, d]`.
+    pub u: [f64; 4],
+    /// Coefficients of `v(p)`: `[a, b, c, d]`.
+    pub v: [f64; 4],
+    /// Largest parameter value (`p` runs over `[0, p_end]`).
+    pub p_end: f64,
+    /// Parameter nodes of the arc-length table.
+    p_nodes: Vec<f64>,
+    /// Arc length at each node, m.
+    s_nodes: Vec<f64>,
+    /// Scale from the declared element length to the curve's true arc length.
+    scale: f64,
+}
+
+fn cubic(c: &[f64; 4], p: f64) -> f64 {
+    c[0] + p * (c[1] + p * (c[2] + p * c[3]))
+}
+fn cubic_d(c: &[f64; 4], p: f64) -> f64 {
+    c[1] + p * (2.0 * c[2] + p * 3.0 * c[3])
+}
+fn cubic_dd(c: &[f64; 4], p: f64) -> f64 {
+    2.0 * c[2] + 6.0 * c[3] * p
+}
+
+impl ParamCurve {
+    /// The OpenDRIVE `poly3` record `v(u) = a + b·u + c·u² + d·u³` whose arc length from
+    /// `u = 0` is `length` (m); `u_end` is found by Newton iteration on the arc length.
+    pub fn poly3(a: f64, b: f64, c: f64, d: f64, length: f64) -> Self {
+        let u = [0.0, 1.0, 0.0, 0.0];
+        let v = [a, b, c, d];
+        let speed = |p: f64| (1.0 + cubic_d(&v, p).powi(2)).sqrt();
+        // Newton on arc_length(u_end) = length, starting from u_end = length.
+        let mut p_end = length.max(0.0);
+        for _ in 0..50 {
+            let n = 16;
+            let mut s = 0.0;
+            for i in 0..n {
+                let a0 = p_end * i as f64 / n as f64;
+                let b0 = p_end * (i + 1) as f64 / n as f64;
+                s += gl8(a0, b0, speed);
+            }
+            let step = (s - length) / speed(p_end);
+            p_end -= step;
+            if step.abs() <= 1e-13 * length.max(1.0) {
+                break;
+            }
+        }
+        Self::build(u, v, p_end, length)
+    }
+
+    /// The OpenDRIVE `paramPoly3` record with coefficients `u = [aU, bU, cU, dU]`,
+    /// `v = [aV, bV, cV, dV]`, declared length `length` (m) and parameter range kind.
+    pub fn param_poly3(u: [f64; 4], v: [f64; 4], length: f64, p_range: PRange) -> Self {
+        let p_end = match p_range {
+            PRange::ArcLength => length,
+            PRange::Normalized => 1.0,
+        };
+        Self::build(u, v, p_end, length)
+    }
+
+    fn speed(&self, p: f64) -> f64 {
+        cubic_d(&self.u, p).hypot(cubic_d(&self.v, p))
+    }
+
+    fn build(u: [f64; 4], v: [f64; 4], p_end: f64, length: f64) -> Self {
+        let n = 32usize;
+        let mut c = ParamCurve {
+            u,
+            v,
+            p_end,
+            p_nodes: Vec::with_capacity(n + 1),
+            s_nodes: Vec::with_capacity(n + 1),
+            scale: 1.0,
+        };
+        let mut s = 0.0;
+        c.p_nodes.push(0.0);
+        c.s_nodes.push(0.0);
+        for i in 0..n {
+            let a = p_end * i as f64 / n as f64;
+            let b = p_end * (i + 1) as f64 / n as f64;
+            s += gl8(a, b, |p| c.speed(p));
+            c.p_nodes.push(b);
+            c.s_nodes.push(s);
+        }
+        c.scale = if length > 0.0 && s > 0.0 {
+            s / length
+        } else {
+            1.0
+        };
+        c
+    }
+
+    /// Parameter at true arc length `sa` from the start.
+    fn param_at_arclength(&self, sa: f64) -> f64 {
+        let n = self.s_nodes.len();
+        if n < 2 {
+            return 0.0;
+        }
+        let i = match self
+            .s_nodes
+            .binary_search_by(|x| x.partial_cmp(&sa).unwrap_or(std::cmp::Ordering::Less))
+        {
+            Ok(i) => return self.p_nodes[i.min(n - 1)],
+            Err(i) => i.clamp(1, n - 1) - 1,
+        };
+        let (p0, p1) = (self.p_nodes[i], self.p_nodes[i + 1]);
+        let (s0, s1) = (self.s_nodes[i], self.s_nodes[i + 1]);
+        let mut p = if s1 > s0 {
+            p0 + (p1 - p0) * (sa - s0) / (s1 - s0)
+        } else {
+            p0
+        };
+        for _ in 0..20 {
+            let s = s0 + gl8(p0, p, |q| self.speed(q));
+            let sp = self.speed(p);
+            if sp <= 0.0 {
+                break;
+            }
+            let step = (s - sa) / sp;
+            p -= step;
+            if step.abs() < 1e-14 * (1.0 + self.p_end.abs()) {
+                break;
+            }
+        }
+        p
+    }
+
+    /// Local pose `(u, v, heading, curvature)` at declared distance `ds` from the start.
+    fn local(&self, ds: f64) -> (f64, f64, f64, f64) {
+        let p = self.param_at_arclength(ds * self.scale);
+        let (du, dv) = (cubic_d(&self.u, p), cubic_d(&self.v, p));
+        let (ddu, ddv) = (cubic_dd(&self.u, p), cubic_dd(&self.v, p));
+        let sp2 = du * du + dv * dv;
+        let k = if sp2 > 0.0 {
+            (du * ddv - dv * ddu) / (sp2 * sp2.sqrt())
+        } else {
+            0.0
+        };
+        (cubic(&self.u, p), cubic(&self.v, p), dv.atan2(du), k)
+    }
+}
+
+/// One placed element of an alignment.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Element {
+    /// Start east, m.
+    pub x: f64,
+    /// Start north, m.
+    pub y: f64,
+    /// Heading at the start (for polynomials: of the local u axis), rad CCW from east.
+    pub heading: f64,
+    /// Length along the element, m (positive).
+    pub length: f64,
+    /// The shape.
+    pub geometry: Geometry,
+}
+
+/// `sin(x)/x`, accurate near zero.
+fn sinc(x: f64) -> f64 {
+    if x.abs() < 1e-4 {
+        1.0 - x * x / 6.0
+    } else {
+        x.sin() / x
+    }
+}
+
+/// Position increment of a clothoid with start heading `h0`, start curvature `k0` and
+/// curvature rate `c` (1/m²) after arc length `s`.
+///
+/// Uses the Fresnel integrals (completing the square) when the zero-curvature point of the
+/// spiral is within reach of the argument range where they are accurate; otherwise (the
+/// `c → 0` limit, a nearly circular arc) a composite 8-point Gauss–Legendre rule over pieces
+/// turning at most 0.25 rad, which is exact to rounding for this entire integrand.
+pub fn clothoid_delta(h0: f64, k0: f64, c: f64, s: f64) -> (f64, f64) {
+    if c == 0.0 {
+        let half = 0.5 * k0 * s;
+        let chord = s * sinc(half);
+        let dir = h0 + half;
+        return (chord * dir.cos(), chord * dir.sin());
+    }
+    let a = (c.abs() / PI).sqrt();
+    let k1 = k0 + c * s;
+    let u0 = k0 / (PI * c.abs()).sqrt() * c.signum();
+    let u1 = k1 / (PI * c.abs()).sqrt() * c.signum();
+    if u0.abs().max(u1.abs()) <= 60.0 {
+        let phi = h0 - k0 * k0 / (2.0 * c);
+        let f0 = u0.fresnel();
+        let f1 = u1.fresnel();
+        let dc = f1.c - f0.c;
+        let ds = (f1.s - f0.s) * c.signum();
+        let (sp, cp) = phi.sin_cos();
+        return ((cp * dc - sp * ds) / a, (sp * dc + cp * ds) / a);
+    }
+    // near-arc limit: quadrature of cos/sin of the quadratic heading
+    let turn = k0.abs() * s + 0.5 * c.abs() * s * s;
+    let n = ((turn / 0.25).ceil() as usize).clamp(1, 1_000_000);
+    let h = s / n as f64;
+    let (mut dx, mut dy) = (0.0, 0.0);
+    for i in 0..n {
+        let t0 = h * i as f64;
+        let t1 = t0 + h;
+        dx += gl8(t0, t1, |t| (h0 + k0 * t + 0.5 * c * t * t).cos());
+        dy += gl8(t0, t1, |t| (h0 + k0 * t + 0.5 * c * t * t).sin());
+    }
+    (dx, dy)
+}
+
+/// Pose and curvature of an element at a distance along it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ElementPose {
+    /// East, m.
+    pub x: f64,
+    /// North, m.
+    pub y: f64,
+    /// Heading, rad CCW from east (not wrapped).
+    pub heading: f64,
+    /// Curvature, 1/m.
+    pub curvature: f64,
+    /// Derivative of curvature along the arc, 1/m².
+    pub curvature_rate: f64,
+}
+
+impl Element {
+    /// Pose at distance `ds` (m) from the element's start; `ds` is clamped to `[0, length]`.
+    pub fn pose_at(&self, ds: f64) -> ElementPose {
+        let ds = ds.clamp(0.0, self.length);
+        match &self.geometry {
+            Geometry::Line => {
+                let (s, c) = self.heading.sin_cos();
+                ElementPose {
+                    x: self.x + ds * c,
+                    y: self.y + ds * s,
+                    heading: self.heading,
+                    curvature: 0.0,
+                    curvature_rate: 0.0,
+                }
+            }
+            Geometry::Arc { curvature } => {
+                let (dx, dy) = clothoid_delta(self.heading, *curvature, 0.0, ds);
+                ElementPose {
+                    x: self.x + dx,
+                    y: self.y + dy,
+                    heading: self.heading + curvature * ds,
+                    curvature: *curvature,
+                    curvature_rate: 0.0,
+                }
+            }
+            Geometry::Clothoid {
+                curvature_start,
+                curvature_end,
+            } => {
+                let c = if self.length > 0.0 {
+                    (curvature_end - curvature_start) / self.length
+                } else {
+                    0.0
+                };
+                let (dx, dy) = clothoid_delta(self.heading, *curvature_start, c, ds);
+                ElementPose {
+                    x: self.x + dx,
+                    y: self.y + dy,
+                    heading: self.heading + curvature_start * ds + 0.5 * c * ds * ds,
+                    curvature: curvature_start + c * ds,
+                    curvature_rate: c,
+                }
+            }
+            Geometry::Poly3(pc) | Geometry::ParamPoly3(pc) => {
+                let (u, v, h, k) = pc.local(ds);
+                let (s, c) = self.heading.sin_cos();
+                // curvature rate by a central difference (smooth cubic)
+                let e = (1e-3 * self.length).clamp(1e-6, 0.05);
+                let ka = pc.local((ds - e).max(0.0)).3;
+                let kb = pc.local((ds + e).min(self.length)).3;
+                let span = (ds + e).min(self.length) - (ds - e).max(0.0);
+                ElementPose {
+                    x: self.x + u * c - v * s,
+                    y: self.y + u * s + v * c,
+                    heading: self.heading + h,
+                    curvature: k,
+                    curvature_rate: if span > 0.0 { (kb - ka) / span } else { 0.0 },
+                }
+            }
+        }
+    }
+
+    /// Pose at the element's end.
+    pub fn end_pose(&self) -> ElementPose {
+        self.pose_at(self.length)
+    }
+
+    /// Largest absolute curvature on the element (1/m), used to choose sampling steps.
+    pub fn max_abs_curvature(&self) -> f64 {
+        match &self.geometry {
+            Geometry::Line => 0.0,
+            Geometry::Arc { curvature } => curvature.abs(),
+            Geometry::Clothoid {
+                curvature_start,
+                curvature_end,
+            } => curvature_start.abs().max(curvature_end.abs()),
+            Geometry::Poly3(_) | Geometry::ParamPoly3(_) => {
+                let mut m: f64 = 0.0;
+                for i in 0..=16 {
+                    m = m.max(self.pose_at(self.length * i as f64 / 16.0).curvature.abs());
+                }
+                m
+            }
+        }
+    }
+
+    /// Short name of the element kind (`line`, `arc`, `clothoid`, `poly3`, `param_poly3`).
+    pub fn kind_name(&self) -> &'static str {
+        match self.geometry {
+            Geometry::Line => "line",
+            Geometry::Arc { .. } => "arc",
+            Geometry::Clothoid { .. } => "clothoid",
+            Geometry::Poly3(_) => "poly3",
+            Geometry::ParamPoly3(_) => "param_poly3",
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Independent reference: composite Simpson with many panels.
+    fn simpson(h0: f64, k0: f64, c: f64, s: f64, n: usize) -> (f64, f64) {
+        let h = s / n as f64;
+        let (mut x, mut y) = (0.0, 0.0);
+        for i in 0..=n {
+            let t = h * i as f64;
+            let w = if i == 0 || i == n {
+                1.0
+            } else if i % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
+            let th = h0 + k0 * t + 0.5 * c * t * t;
+            x += w * th.cos();
+            y += w * th.sin();
+        }
+        (x * h / 3.0, y * h / 3.0)
+    }
+
+    #[test]
+    fn clothoid_matches_quadrature() {
+        let cases = [
+            (0.3, 0.0, 1.0 / (1255.0 * 200.0), 200.0),
+            (
+                0.3,
+                1.0 / 1000.0,
+                (1.0 / 4000.0 - 1.0 / 1000.0) / 150.0,
+                150.0,
+            ),
+            (-1.0, 0.05, -0.1 / 100.0, 100.0), // sign change
+            (2.0, 0.02, 1e-12, 300.0),         // c → 0 limit
+            (2.0, -0.02, -1e-9, 300.0),
+            (0.0, 0.0, 1.0 / 2500.0, 60.0),
+        ];
+        for (h0, k0, c, s) in cases {
+            let (x, y) = clothoid_delta(h0, k0, c, s);
+            let (xr, yr) = simpson(h0, k0, c, s, 200_000);
+            assert!(
+                (x - xr).abs() < 1e-9 && (y - yr).abs() < 1e-9,
+                "{h0} {k0} {c} {s}: {x} {xr} {y} {yr}"
+            );
+        }
+    }
+
+    #[test]
+    fn arc_closes_full_circle() {
+        let e = Element {
+            x: 1.0,
+            y: 2.0,
+            heading: 0.4,
+            length: 2.0 * PI * 50.0,
+            geometry: Geometry::Arc { curvature: 0.02 },
+        };
+        let p = e.end_pose();
+        assert!((p.x - 1.0).abs() < 1e-10 && (p.y - 2.0).abs() < 1e-10);
+        let q = e.pose_at(PI * 50.0);
+        // opposite side of the circle: 100 m away, left of the start heading
+        let d = ((q.x - 1.0).powi(2) + (q.y - 2.0).powi(2)).sqrt();
+        assert!((d - 100.0).abs() < 1e-10);
+    }
+
+    #[test]
+    fn poly3_length_and_shape() {
+        let pc = ParamCurve::poly3(0.0, 0.0, 1e-3, -2e-6, 100.0);
+        let e = Element {
+            x: 0.0,
+            y: 0.0,
+            heading: 0.0,
+            length: 100.0,
+            geometry: Geometry::Poly3(pc.clone()),
+        };
+        let p = e.end_pose();
+        let u = pc.p_end;
+        assert!((p.x - u).abs() < 1e-12);
+        assert!((p.y - (1e-3 * u * u - 2e-6 * u * u * u)).abs() < 1e-12);
+        // same curve as paramPoly3 with normalized range
+        let pp = ParamCurve::param_poly3(
+            [0.0, u, 0.0, 0.0],
+            [0.0, 0.0, 1e-3 * u * u, -2e-6 * u * u * u],
+            100.0,
+            PRange::Normalized,
+        );
+        let e2 = Element {
+            geometry: Geometry::ParamPoly3(pp),
+            ..e.clone()
+        };
+        for i in 0..=10 {
+            let a = e.pose_at(i as f64 * 10.0);
+            let b = e2.pose_at(i as f64 * 10.0);
+            assert!((a.x - b.x).abs() < 1e-9 && (a.y - b.y).abs() < 1e-9);
+            assert!((a.heading - b.heading).abs() < 1e-11);
+            assert!((a.curvature - b.curvature).abs() < 1e-11);
+        }
+    }
+}
