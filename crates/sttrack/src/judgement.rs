@@ -205,9 +205,14 @@ pub fn evaluate(
     let (mut skipped_before, mut skipped_after) = (0, 0);
     let mut cursor = target.cursor();
     let mut projector = PathProjector::new(target);
-    let shift = actual.epoch().secs_since(target.epoch());
+    let (ea, et) = (actual.epoch(), target.epoch());
     for a in actual.samples() {
-        let t = shift + a.t;
+        // join in integer nanoseconds so that Unix-time stamps do not pick up rounding noise
+        let t = if ea == et {
+            a.t
+        } else {
+            ea.offset_secs(a.t).secs_since(et)
+        };
         if t < target.start() {
             skipped_before += 1;
             continue;

@@ -2,7 +2,9 @@
 //! Parquet and MCAP. Every error names the file and the row, line or element.
 #![warn(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
+pub mod evaluation;
 pub mod output;
 pub mod results;
 pub mod road;
 pub mod scenario;
+pub mod trajectory_csv;

@@ -1,12 +1,181 @@
-//! `sttrack evaluate`.
+//! `sttrack evaluate`: judge an actual trajectory against its target.
 
 use crate::Global;
+use anyhow::{Context, Result, bail};
+use clap::ValueEnum;
+use std::path::PathBuf;
+use sttrack::judgement::{self, JudgementSettings};
+use sttrack::metrics::Summary;
+use sttrack_io::evaluation::{self, EvaluationReport, SUMMARY_FORMAT};
+use sttrack_io::output::StagedDir;
+use sttrack_io::trajectory_csv::{self, AngleUnit, CsvOptions, GeoOrigin, HeadingFrom, SpeedUnit};
+
+/// Heading unit on the command line.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum HeadingUnitArg {
+    /// Radians.
+    Rad,
+    /// Degrees.
+    Deg,
+}
+
+/// Heading convention on the command line.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum HeadingFromArg {
+    /// Counter-clockwise from east (ENU).
+    EastCcw,
+    /// Clockwise from north (compass / survey).
+    NorthCw,
+}
+
+/// Speed unit on the command line.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum SpeedUnitArg {
+    /// Metres per second.
+    #[value(name = "m/s")]
+    Mps,
+    /// Kilometres per hour.
+    #[value(name = "km/h")]
+    Kmh,
+}
 
 /// Arguments of `sttrack evaluate`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Target trajectory CSV (the trajectory the vehicle was assigned).
+    #[arg(long)]
+    pub target: PathBuf,
+    /// Actual trajectory CSV (the recorded or simulated drive).
+    #[arg(long)]
+    pub actual: PathBuf,
+    /// Output directory for errors.csv and summary.json.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Unit of the heading columns (default: radians, or degrees for `*_deg`, `bearing`, `course` headers).
+    #[arg(long, value_enum)]
+    pub heading_unit: Option<HeadingUnitArg>,
+    /// Convention of the heading columns (default: counter-clockwise from east, or clockwise from
+    /// north for `bearing`, `course`, `*from_north` headers).
+    #[arg(long, value_enum)]
+    pub heading_from: Option<HeadingFromArg>,
+    /// Unit of the speed columns.
+    #[arg(long, value_enum, default_value = "m/s")]
+    pub speed_unit: SpeedUnitArg,
+    /// ENU origin `LAT,LON[,H]` (degrees, metres) for latitude/longitude files; default: the target's first row.
+    #[arg(long, value_parser = parse_origin)]
+    pub origin: Option<GeoOrigin>,
+    /// Lead/lag class threshold (paper: 0.5 m); unit suffixes accepted.
+    #[arg(long, default_value = "0.5", value_parser = crate::units::length)]
+    pub threshold: f64,
+    /// Reconstruct time from distance and speed for files without a time column (waypoint
+    /// recordings); speeds are floored at this value (m/s).
+    #[arg(long, value_parser = crate::units::speed)]
+    pub time_from_speed: Option<f64>,
+}
+
+fn parse_origin(text: &str) -> Result<GeoOrigin, String> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let num = |s: &str| {
+        s.parse::<f64>()
+            .map_err(|_| format!("`{s}` is not a number in `{text}` (expected LAT,LON[,H])"))
+    };
+    match parts.as_slice() {
+        [la, lo] => Ok(GeoOrigin {
+            lat_deg: num(la)?,
+            lon_deg: num(lo)?,
+            alt_m: 0.0,
+        }),
+        [la, lo, h] => Ok(GeoOrigin {
+            lat_deg: num(la)?,
+            lon_deg: num(lo)?,
+            alt_m: num(h)?,
+        }),
+        _ => Err(format!("`{text}`: expected LAT,LON or LAT,LON,H")),
+    }
+}
+
+impl Args {
+    fn csv_options(&self) -> CsvOptions {
+        CsvOptions {
+            heading_unit: self.heading_unit.map(|u| match u {
+                HeadingUnitArg::Rad => AngleUnit::Rad,
+                HeadingUnitArg::Deg => AngleUnit::Deg,
+            }),
+            heading_from: self.heading_from.map(|h| match h {
+                HeadingFromArg::EastCcw => HeadingFrom::EastCcw,
+                HeadingFromArg::NorthCw => HeadingFrom::NorthCw,
+            }),
+            speed_unit: Some(match self.speed_unit {
+                SpeedUnitArg::Mps => SpeedUnit::Mps,
+                SpeedUnitArg::Kmh => SpeedUnit::Kmh,
+            }),
+            origin: self.origin,
+            time_from_speed_min_mps: self.time_from_speed,
+        }
+    }
+}
 
 /// Runs the command.
-pub fn run(_args: Args, _global: Global) -> anyhow::Result<()> {
-    anyhow::bail!("`evaluate` is being built in this commit series")
+pub fn run(args: Args, global: Global) -> Result<()> {
+    if !(args.threshold.is_finite() && args.threshold >= 0.0) {
+        bail!(
+            "--threshold must be a non-negative length, got {}",
+            args.threshold
+        );
+    }
+    let mut opts = args.csv_options();
+    let (target, tinfo) =
+        trajectory_csv::read_trajectory(&args.target, &opts).context("reading the target")?;
+    // the actual file shares the target's ENU origin
+    if opts.origin.is_none() {
+        opts.origin = tinfo.origin;
+    }
+    let (actual, _) = trajectory_csv::read_trajectory(&args.actual, &opts)
+        .context("reading the actual trajectory")?;
+    let settings = JudgementSettings {
+        threshold_m: args.threshold,
+        ..JudgementSettings::default()
+    };
+    let ev = judgement::evaluate(&target, &actual, &settings);
+    if ev.deviations.is_empty() {
+        bail!(
+            "{} and {}: no time overlap (target spans {} .. {} s, actual {} .. {} s absolute)",
+            args.target.display(),
+            args.actual.display(),
+            target.epoch().offset_secs(target.start()),
+            target.epoch().offset_secs(target.end()),
+            actual.epoch().offset_secs(actual.start()),
+            actual.epoch().offset_secs(actual.end()),
+        );
+    }
+    let summary = Summary::from_deviations(&ev.deviations);
+    let report = EvaluationReport {
+        format: SUMMARY_FORMAT.to_string(),
+        target: args.target.display().to_string(),
+        actual: args.actual.display().to_string(),
+        epoch_s: target.epoch().to_string(),
+        skipped_before: ev.skipped_before,
+        skipped_after: ev.skipped_after,
+        settings,
+        summary,
+    };
+    let stage =
+        StagedDir::new(&args.out).with_context(|| format!("preparing {}", args.out.display()))?;
+    stage.write("errors.csv", evaluation::errors_to_csv(&ev.deviations))?;
+    stage.write("summary.json", evaluation::report_to_json(&report))?;
+    stage.commit()?;
+    if !global.quiet {
+        let skipped = ev.skipped_before + ev.skipped_after;
+        println!(
+            "evaluated {} of {} actual samples ({} skipped outside the target's span: {} before, {} after)",
+            ev.deviations.len(),
+            actual.len(),
+            skipped,
+            ev.skipped_before,
+            ev.skipped_after
+        );
+        print!("{}", evaluation::summary_table(&report.summary));
+        println!("wrote {}/errors.csv and summary.json", args.out.display());
+    }
+    Ok(())
 }

@@ -1,0 +1,318 @@
+//! Evaluation outputs: `errors.csv` (one row per judged sample) and `summary.json`.
+
+use crate::trajectory_csv::{push_f64, push_opt};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use sttrack::judgement::{Deviation, JudgementSettings, LateralClass, LongitudinalClass};
+use sttrack::metrics::Summary;
+use thiserror::Error;
+
+/// Columns of `errors.csv`, in order (SI units; empty cell where undefined).
+pub const ERRORS_HEADER: &str = "t,x_target,y_target,x,y,lead_lag,lateral,speed_error,heading_error,lead_lag_time,cross_track,arrival_time_error,longitudinal_class,lateral_class";
+
+fn lon_name(c: LongitudinalClass) -> &'static str {
+    match c {
+        LongitudinalClass::Lead => "lead",
+        LongitudinalClass::Lag => "lag",
+        LongitudinalClass::OnTime => "on_time",
+    }
+}
+
+fn lat_name(c: LateralClass) -> &'static str {
+    match c {
+        LateralClass::Left => "left",
+        LateralClass::Right => "right",
+        LateralClass::OnLine => "on_line",
+    }
+}
+
+/// Renders deviations as `errors.csv` text (deterministic float formatting).
+pub fn errors_to_csv(d: &[Deviation]) -> String {
+    let mut out = String::with_capacity(d.len() * 200 + ERRORS_HEADER.len() + 1);
+    out.push_str(ERRORS_HEADER);
+    out.push('\n');
+    for r in d {
+        for v in [
+            r.t,
+            r.x_target,
+            r.y_target,
+            r.x,
+            r.y,
+            r.lead_lag,
+            r.lateral,
+            r.speed_error,
+            r.heading_error,
+        ] {
+            push_f64(&mut out, v);
+            out.push(',');
+        }
+        push_opt(&mut out, r.lead_lag_time);
+        out.push(',');
+        push_opt(&mut out, r.cross_track);
+        out.push(',');
+        push_opt(&mut out, r.arrival_time_error);
+        out.push(',');
+        out.push_str(lon_name(r.longitudinal));
+        out.push(',');
+        out.push_str(lat_name(r.lateral_class));
+        out.push('\n');
+    }
+    out
+}
+
+/// Why an evaluation file could not be read.
+#[derive(Debug, Error)]
+pub enum EvaluationFileError {
+    /// I/O failure.
+    #[error("{path}: {source}")]
+    Io {
+        /// File.
+        path: PathBuf,
+        /// Cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// Not an sttrack `errors.csv`.
+    #[error("{path}: line {line}: {message}")]
+    Format {
+        /// File.
+        path: PathBuf,
+        /// Line (1 = header).
+        line: u64,
+        /// What is wrong.
+        message: String,
+    },
+    /// Not an sttrack `summary.json`.
+    #[error("{path}: not an sttrack summary.json: {source}")]
+    Json {
+        /// File.
+        path: PathBuf,
+        /// Cause.
+        #[source]
+        source: serde_json::Error,
+    },
+}
+
+/// Reads an `errors.csv` written by [`errors_to_csv`].
+pub fn read_errors_csv(path: &Path) -> Result<Vec<Deviation>, EvaluationFileError> {
+    let text = std::fs::read_to_string(path).map_err(|source| EvaluationFileError::Io {
+        path: path.into(),
+        source,
+    })?;
+    parse_errors_csv(&text, path)
+}
+
+/// Parses `errors.csv` text; `path` names it in messages.
+pub fn parse_errors_csv(text: &str, path: &Path) -> Result<Vec<Deviation>, EvaluationFileError> {
+    let fmt = |line: u64, message: String| EvaluationFileError::Format {
+        path: path.into(),
+        line,
+        message,
+    };
+    let mut lines = text.lines();
+    let header = lines.next().unwrap_or("");
+    if header.trim() != ERRORS_HEADER {
+        return Err(fmt(1, format!("expected the header `{ERRORS_HEADER}`")));
+    }
+    let mut out = Vec::new();
+    for (i, line) in lines.enumerate() {
+        let ln = i as u64 + 2;
+        if line.trim().is_empty() {
+            continue;
+        }
+        let cells: Vec<&str> = line.split(',').collect();
+        if cells.len() != 14 {
+            return Err(fmt(ln, format!("expected 14 cells, found {}", cells.len())));
+        }
+        let num = |k: usize| -> Result<f64, EvaluationFileError> {
+            let c = cells.get(k).copied().unwrap_or("");
+            c.parse::<f64>()
+                .map_err(|_| fmt(ln, format!("`{c}` in column {} is not a number", k + 1)))
+        };
+        let opt = |k: usize| -> Result<Option<f64>, EvaluationFileError> {
+            if cells.get(k).is_some_and(|c| c.is_empty()) {
+                Ok(None)
+            } else {
+                num(k).map(Some)
+            }
+        };
+        let longitudinal = match cells.get(12).copied() {
+            Some("lead") => LongitudinalClass::Lead,
+            Some("lag") => LongitudinalClass::Lag,
+            Some("on_time") => LongitudinalClass::OnTime,
+            other => {
+                return Err(fmt(
+                    ln,
+                    format!("`{}` is not lead, lag or on_time", other.unwrap_or("")),
+                ));
+            }
+        };
+        let lateral_class = match cells.get(13).copied() {
+            Some("left") => LateralClass::Left,
+            Some("right") => LateralClass::Right,
+            Some("on_line") => LateralClass::OnLine,
+            other => {
+                return Err(fmt(
+                    ln,
+                    format!("`{}` is not left, right or on_line", other.unwrap_or("")),
+                ));
+            }
+        };
+        out.push(Deviation {
+            t: num(0)?,
+            x_target: num(1)?,
+            y_target: num(2)?,
+            x: num(3)?,
+            y: num(4)?,
+            lead_lag: num(5)?,
+            lateral: num(6)?,
+            speed_error: num(7)?,
+            heading_error: num(8)?,
+            lead_lag_time: opt(9)?,
+            cross_track: opt(10)?,
+            arrival_time_error: opt(11)?,
+            longitudinal,
+            lateral_class,
+        });
+    }
+    Ok(out)
+}
+
+/// The content of `summary.json`: where the data came from, the settings and the statistics.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EvaluationReport {
+    /// Format marker, always `"sttrack-summary/1"`.
+    pub format: String,
+    /// Target file or description.
+    pub target: String,
+    /// Actual file or description.
+    pub actual: String,
+    /// Absolute time of `t = 0` in `errors.csv` (the target's epoch), seconds with 9 decimals.
+    pub epoch_s: String,
+    /// Actual samples before the target's span (not evaluated).
+    pub skipped_before: usize,
+    /// Actual samples after the target's span (not evaluated).
+    pub skipped_after: usize,
+    /// Judgement settings used.
+    pub settings: JudgementSettings,
+    /// Statistics of every error and the class shares.
+    pub summary: Summary,
+}
+
+/// The format marker of [`EvaluationReport::format`].
+pub const SUMMARY_FORMAT: &str = "sttrack-summary/1";
+
+/// Renders a report as pretty JSON (stable field order).
+pub fn report_to_json(r: &EvaluationReport) -> String {
+    let mut s =
+        serde_json::to_string_pretty(r).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
+    s.push('\n');
+    s
+}
+
+/// Reads a `summary.json`.
+pub fn read_summary_json(path: &Path) -> Result<EvaluationReport, EvaluationFileError> {
+    let text = std::fs::read_to_string(path).map_err(|source| EvaluationFileError::Io {
+        path: path.into(),
+        source,
+    })?;
+    let r: EvaluationReport =
+        serde_json::from_str(&text).map_err(|source| EvaluationFileError::Json {
+            path: path.into(),
+            source,
+        })?;
+    if r.format != SUMMARY_FORMAT {
+        return Err(EvaluationFileError::Format {
+            path: path.into(),
+            line: 1,
+            message: format!("format is `{}`, expected `{SUMMARY_FORMAT}`", r.format),
+        });
+    }
+    Ok(r)
+}
+
+/// A plain-text table of a summary (what `sttrack evaluate` prints).
+pub fn summary_table(s: &Summary) -> String {
+    use std::fmt::Write as _;
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "{:<20} {:>5} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10}",
+        "error", "unit", "min", "max", "mean", "rms", "p95 |.|", "max |.|"
+    );
+    let rows = [
+        ("lead/lag", "m", s.lead_lag),
+        ("lateral", "m", s.lateral),
+        ("speed", "m/s", s.speed_error),
+        ("heading", "rad", s.heading_error),
+        ("lead/lag time", "s", s.lead_lag_time),
+        ("cross-track", "m", s.cross_track),
+        ("arrival time", "s", s.arrival_time_error),
+    ];
+    for (name, unit, st) in rows {
+        match st {
+            Some(st) => {
+                let _ = writeln!(
+                    out,
+                    "{name:<20} {unit:>5} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>10.4}",
+                    st.min, st.max, st.mean, st.rms, st.p95_abs, st.max_abs
+                );
+            }
+            None => {
+                let _ = writeln!(out, "{name:<20} {unit:>5} {:>10}", "n/a");
+            }
+        }
+    }
+    let _ = writeln!(
+        out,
+        "time shares: lead {:.1} %, lag {:.1} %, on time {:.1} %; left {:.1} %, right {:.1} %, on line {:.1} % ({} samples, {:.2} s)",
+        100.0 * s.lead.share,
+        100.0 * s.lag.share,
+        100.0 * s.on_time.share,
+        100.0 * s.left.share,
+        100.0 * s.right.share,
+        100.0 * s.on_line.share,
+        s.samples,
+        s.duration_s
+    );
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sttrack::trajectory::{Sample, Trajectory};
+    use sttrack::{Timestamp, judgement};
+
+    #[test]
+    fn errors_round_trip() {
+        let s: Vec<Sample> = (0..5)
+            .map(|k| Sample::new(f64::from(k), f64::from(k), 0.0, 1.0, 0.0))
+            .collect();
+        let tg = Trajectory::new(Timestamp(0), s.clone()).unwrap();
+        let ac: Vec<Sample> = s
+            .iter()
+            .map(|s| Sample {
+                x: s.x + 0.75,
+                y: -0.2,
+                ..*s
+            })
+            .collect();
+        let ac = Trajectory::new(Timestamp(0), ac).unwrap();
+        let ev = judgement::evaluate(&tg, &ac, &JudgementSettings::default());
+        let text = errors_to_csv(&ev.deviations);
+        assert!(
+            text.lines()
+                .nth(1)
+                .unwrap()
+                .starts_with("0,0,0,0.75,-0.2,0.75,-0.2,0,0,0.75,")
+        );
+        let back = parse_errors_csv(&text, Path::new("errors.csv")).unwrap();
+        assert_eq!(back, ev.deviations);
+        let e = parse_errors_csv("t,x\n", Path::new("e.csv")).unwrap_err();
+        assert!(
+            e.to_string()
+                .starts_with("e.csv: line 1: expected the header")
+        );
+    }
+}
