@@ -154,9 +154,10 @@ impl Summary {
             (Some(a), Some(b)) => b.t - a.t,
             _ => 0.0,
         };
+        let total_w: f64 = lon.iter().map(|c| c.time_s).sum();
         for c in lon.iter_mut().chain(lat.iter_mut()) {
-            c.share = if duration_s > 0.0 {
-                c.time_s / duration_s
+            c.share = if total_w > 0.0 {
+                (c.time_s / total_w).clamp(0.0, 1.0)
             } else if n > 0 {
                 #[allow(clippy::cast_precision_loss)]
                 let s = c.count as f64 / n as f64;

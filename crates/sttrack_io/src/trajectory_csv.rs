@@ -70,9 +70,52 @@ pub struct GeoOrigin {
     pub alt_m: f64,
 }
 
+/// Which columns give positions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub enum PositionSource {
+    /// ENU `x`/`y` columns when present, latitude/longitude otherwise.
+    #[default]
+    Auto,
+    /// ENU `x`/`y` columns.
+    Enu,
+    /// Latitude/longitude columns, converted to ENU about the origin.
+    Geodetic,
+}
+
+/// The column headers of a CSV file (for choosing options before reading it).
+pub fn read_headers(path: &Path) -> Result<Vec<String>, CsvError> {
+    let mut rdr = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_path(path)
+        .map_err(|e| match e.into_kind() {
+            csv::ErrorKind::Io(source) => CsvError::Io {
+                path: path.into(),
+                source,
+            },
+            other => CsvError::Malformed {
+                path: path.into(),
+                line: 1,
+                message: format!("{other:?}"),
+            },
+        })?;
+    let h = rdr.headers().map_err(|e| CsvError::Malformed {
+        path: path.into(),
+        line: 1,
+        message: e.to_string(),
+    })?;
+    Ok(h.iter().map(str::to_string).collect())
+}
+
+/// Whether headers include latitude and longitude columns.
+pub fn has_geodetic(headers: &[String]) -> bool {
+    find(headers, LAT).is_some() && find(headers, LON).is_some()
+}
+
 /// How to read a trajectory CSV. `None` fields are inferred from the headers (see the module docs).
 #[derive(Debug, Clone, Default)]
 pub struct CsvOptions {
+    /// Which columns give positions.
+    pub positions: PositionSource,
     /// Heading unit.
     pub heading_unit: Option<AngleUnit>,
     /// Heading convention.
@@ -276,10 +319,19 @@ pub fn parse_trajectory(
         s: find(&headers, STATION),
     };
     let names = |v: &[&str]| v.join(", ");
-    let position = match (cols.x, cols.y, cols.lat, cols.lon) {
-        (Some(x), Some(y), _, _) => Position::Enu(x, y),
-        (_, _, Some(la), Some(lo)) => Position::Geo(la, lo),
-        (x, _, _, _) => {
+    let position = match (opts.positions, cols.x, cols.y, cols.lat, cols.lon) {
+        (PositionSource::Auto | PositionSource::Enu, Some(x), Some(y), _, _) => Position::Enu(x, y),
+        (PositionSource::Auto | PositionSource::Geodetic, _, _, Some(la), Some(lo)) => {
+            Position::Geo(la, lo)
+        }
+        (PositionSource::Geodetic, ..) => {
+            return Err(CsvError::MissingColumn {
+                path: p(),
+                what: "latitude/longitude",
+                expected: format!("{} and {}", names(LAT), names(LON)),
+            });
+        }
+        (_, x, ..) => {
             let what = if x.is_none() { "x (east)" } else { "y (north)" };
             return Err(CsvError::MissingColumn {
                 path: p(),

@@ -8,7 +8,9 @@ use sttrack::judgement::{self, JudgementSettings};
 use sttrack::metrics::Summary;
 use sttrack_io::evaluation::{self, EvaluationReport, SUMMARY_FORMAT};
 use sttrack_io::output::StagedDir;
-use sttrack_io::trajectory_csv::{self, AngleUnit, CsvOptions, GeoOrigin, HeadingFrom, SpeedUnit};
+use sttrack_io::trajectory_csv::{
+    self, AngleUnit, CsvOptions, GeoOrigin, HeadingFrom, PositionSource, SpeedUnit,
+};
 
 /// Heading unit on the command line.
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -39,6 +41,17 @@ pub enum SpeedUnitArg {
     Kmh,
 }
 
+/// Position columns on the command line.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum PositionsArg {
+    /// Latitude/longitude for both files when both have them, else each file's x/y (or lat/lon).
+    Auto,
+    /// The x/y (east/north) columns.
+    Enu,
+    /// The latitude/longitude columns (WGS-84), converted to ENU about one origin.
+    Latlon,
+}
+
 /// Arguments of `sttrack evaluate`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -61,6 +74,9 @@ pub struct Args {
     /// Unit of the speed columns.
     #[arg(long, value_enum, default_value = "m/s")]
     pub speed_unit: SpeedUnitArg,
+    /// Which columns give positions.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub positions: PositionsArg,
     /// ENU origin `LAT,LON[,H]` (degrees, metres) for latitude/longitude files; default: the target's first row.
     #[arg(long, value_parser = parse_origin)]
     pub origin: Option<GeoOrigin>,
@@ -109,6 +125,11 @@ impl Args {
                 SpeedUnitArg::Mps => SpeedUnit::Mps,
                 SpeedUnitArg::Kmh => SpeedUnit::Kmh,
             }),
+            positions: match self.positions {
+                PositionsArg::Auto => PositionSource::Auto,
+                PositionsArg::Enu => PositionSource::Enu,
+                PositionsArg::Latlon => PositionSource::Geodetic,
+            },
             origin: self.origin,
             time_from_speed_min_mps: self.time_from_speed,
         }
@@ -124,6 +145,17 @@ pub fn run(args: Args, global: Global) -> Result<()> {
         );
     }
     let mut opts = args.csv_options();
+    if opts.positions == PositionSource::Auto {
+        // two files with latitude/longitude are compared about one origin, whatever else they carry
+        let both_geo = trajectory_csv::has_geodetic(
+            &trajectory_csv::read_headers(&args.target).context("reading the target")?,
+        ) && trajectory_csv::has_geodetic(
+            &trajectory_csv::read_headers(&args.actual).context("reading the actual trajectory")?,
+        );
+        if both_geo {
+            opts.positions = PositionSource::Geodetic;
+        }
+    }
     let (target, tinfo) =
         trajectory_csv::read_trajectory(&args.target, &opts).context("reading the target")?;
     // the actual file shares the target's ENU origin
