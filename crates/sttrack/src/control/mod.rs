@@ -67,7 +67,9 @@ pub enum ControlError {
     },
 }
 
-/// Stanley settings (Hoffmann et al. 2007).
+/// Stanley settings (Hoffmann et al. 2007): `δ = −k_h e_ψ − atan(k e_f /(v + k_soft)) + δ_ss`
+/// with the front-axle error `e_f ≈ e + l_f sin e_ψ`. Defaults (k = 0.5, k_h = 0.3) keep it
+/// stable at 100 km/h on the default car's lagging actuator; with k_h = 1 it diverges there.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct StanleySettings {
@@ -75,6 +77,9 @@ pub struct StanleySettings {
     pub k: f64,
     /// Softening speed, m/s.
     pub k_soft_mps: f64,
+    /// Gain on the heading error (1 in the original law; below 1 damps the yaw loop when the
+    /// steering actuator lags).
+    pub k_heading: f64,
 }
 
 impl Default for StanleySettings {
@@ -82,6 +87,7 @@ impl Default for StanleySettings {
         Self {
             k: 0.5,
             k_soft_mps: 1.0,
+            k_heading: 0.3,
         }
     }
 }
@@ -592,7 +598,7 @@ impl Controller {
                 let kappa = pose.curvature;
                 let ff = l * kappa + p.understeer_gradient() * v * v * kappa;
                 let e_front = e + p.lf_m * se;
-                let fb = -epsi - (s.k * e_front).atan2(v + s.k_soft_mps);
+                let fb = -s.k_heading * epsi - (s.k * e_front).atan2(v + s.k_soft_mps);
                 terms.steer_feedback_rad = fb;
                 (fb + ff, ff, 0.0)
             }
