@@ -12,7 +12,8 @@ pub struct CompensationSettings {
     pub threshold_m: f64,
     /// Correction time T_ω, s: the excess beyond the threshold would be removed in T_ω under
     /// the constant acceleration `2·excess/T_ω²` (s = ½aT²). Smaller = more aggressive. The
-    /// paper gives no value; the default 2.5 s comes from the sweep in the README.
+    /// paper gives no value; the default 3 s is the smallest of the README sweep (1–6 s) whose
+    /// recovery from a 7 m/s deficit brakes no harder than 2 m/s² with command jerk ≤ 4 m/s³.
     pub t_omega_s: f64,
 }
 
@@ -21,7 +22,7 @@ impl Default for CompensationSettings {
         Self {
             enabled: true,
             threshold_m: 0.5,
-            t_omega_s: 2.5,
+            t_omega_s: 3.0,
         }
     }
 }
