@@ -24,6 +24,8 @@ struct Cli {
 enum Command {
     /// Judge an actual trajectory against its target (lead–lag, lateral, speed, heading errors).
     Evaluate(commands::evaluate::Args),
+    /// Print the LQR design (discrete A, B, Q, R and gain K) per speed as JSON.
+    Gains(commands::gains::Args),
     /// Run the main job on built-in data and write everything under ./sttrack-demo/.
     Demo(commands::demo::Args),
 }
@@ -40,6 +42,7 @@ fn main() -> ExitCode {
     let global = Global { quiet: cli.quiet };
     let result = match cli.command {
         Command::Evaluate(a) => commands::evaluate::run(a, global),
+        Command::Gains(a) => commands::gains::run(a, global),
         Command::Demo(a) => commands::demo::run(a, global),
     };
     match result {

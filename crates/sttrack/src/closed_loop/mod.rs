@@ -14,6 +14,10 @@
 //! beyond [`SimSettings::max_lateral_error_m`], the vehicle leaving the path); divergence is a
 //! typed [`RunStatus`], and everything up to it is returned.
 
+mod setup;
+
+pub use setup::{RunSetup, SetError};
+
 use crate::angle::wrap_pi;
 use crate::control::{ControlError, ControlInput, ControlTerms, Controller, ControllerConfig};
 use crate::road::ReferencePath;

@@ -1,0 +1,290 @@
+//! `sttrack simulate`: drive the simulated vehicle along a scenario's target and judge it.
+//!
+//! Writes `target.csv`, `actual.csv`, `errors.csv`, `summary.json` (the formats of
+//! `sttrack evaluate`), `control.csv` (every controller term per step) and `run.json`
+//! (status, vehicle, controller and simulation settings). A diverged run writes what it has
+//! and exits non-zero.
+
+use crate::Global;
+use anyhow::{Context, Result, bail};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use sttrack::closed_loop::{self, ClosedLoopRun, RunSetup, RunStatus};
+use sttrack::judgement::{self, JudgementSettings};
+use sttrack::metrics::Summary;
+use sttrack::road::ReferencePath;
+use sttrack::trajectory::Trajectory;
+use sttrack_io::evaluation::{self, EvaluationReport, SUMMARY_FORMAT};
+use sttrack_io::output::StagedDir;
+use sttrack_io::trajectory_csv::{push_f64, trajectory_to_csv};
+
+/// Arguments of `sttrack simulate`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Built-in scenario name (e.g. `highway100`) or a scenario TOML file.
+    #[arg(long)]
+    pub scenario: String,
+    /// Controller configuration: paper, dual-pid, speed-pid, speed-pid+comp, stanley, pure-pursuit.
+    #[arg(long)]
+    pub controller: Option<String>,
+    /// Vehicle parameter set: default, bmw320i, lincoln-mkz, ideal.
+    #[arg(long)]
+    pub vehicle: Option<String>,
+    /// Override a setting, `key=value` (repeatable), e.g. `comp.t_omega=2.5`, `seed=7`, `dt=0.1`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Output directory.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// Everything one finished run produced.
+pub struct Outcome {
+    /// The run.
+    pub run: ClosedLoopRun,
+    /// Judgement summary.
+    pub summary: Summary,
+}
+
+/// Splits `key=value`.
+pub fn parse_set(text: &str) -> Result<(String, String)> {
+    let Some((k, v)) = text.split_once('=') else {
+        bail!("--set `{text}`: expected KEY=VALUE");
+    };
+    Ok((k.trim().to_string(), v.trim().to_string()))
+}
+
+/// Applies `--controller`, `--vehicle` and `--set` on top of a setup (names first).
+pub fn apply_cli(
+    setup: &mut RunSetup,
+    controller: Option<&str>,
+    vehicle: Option<&str>,
+    sets: &[String],
+) -> Result<()> {
+    if let Some(c) = controller {
+        setup.set("controller", c).context("--controller")?;
+    }
+    if let Some(v) = vehicle {
+        setup.set("vehicle", v).context("--vehicle")?;
+    }
+    let pairs = sets
+        .iter()
+        .map(|s| parse_set(s))
+        .collect::<Result<Vec<_>>>()?;
+    // names first so that fields given alongside survive
+    for (k, v) in pairs
+        .iter()
+        .filter(|(k, _)| matches!(k.as_str(), "controller" | "vehicle"))
+    {
+        setup.set(k, v).with_context(|| format!("--set {k}={v}"))?;
+    }
+    for (k, v) in pairs
+        .iter()
+        .filter(|(k, _)| !matches!(k.as_str(), "controller" | "vehicle"))
+    {
+        setup.set(k, v).with_context(|| format!("--set {k}={v}"))?;
+    }
+    setup.validate().context("invalid settings")?;
+    Ok(())
+}
+
+/// Runs one simulation and writes every file into `out` (staged: nothing is written if the
+/// run cannot start). Returns the outcome; a diverged run's files are written too.
+pub fn execute(
+    scenario_name: &str,
+    path: &dyn ReferencePath,
+    target: &Trajectory,
+    setup: &RunSetup,
+    out: &Path,
+) -> Result<Outcome> {
+    let run = closed_loop::run(target, path, &setup.vehicle, &setup.controller, &setup.sim)
+        .context("cannot start the run")?;
+    let actual = run.trajectory(target).context("actual trajectory")?;
+    let settings = JudgementSettings::default();
+    let ev = judgement::evaluate(target, &actual, &settings);
+    let summary = Summary::from_deviations(&ev.deviations);
+    let report = EvaluationReport {
+        format: SUMMARY_FORMAT.to_string(),
+        target: format!("scenario {scenario_name}: planned target"),
+        actual: format!(
+            "closed loop: controller {}, vehicle {}, dt {} s, seed {} ({})",
+            setup.controller_name, setup.vehicle.name, setup.sim.dt_s, setup.sim.seed, run.status
+        ),
+        epoch_s: target.epoch().to_string(),
+        skipped_before: ev.skipped_before,
+        skipped_after: ev.skipped_after,
+        settings,
+        summary: summary.clone(),
+    };
+    let stage = StagedDir::new(out)?;
+    stage.write("target.csv", trajectory_to_csv(target))?;
+    stage.write("actual.csv", actual_csv(&run))?;
+    stage.write("errors.csv", evaluation::errors_to_csv(&ev.deviations))?;
+    stage.write("summary.json", evaluation::report_to_json(&report))?;
+    stage.write("control.csv", control_csv(&run))?;
+    stage.write("run.json", run_json(scenario_name, setup, &run)?)?;
+    stage.commit()?;
+    Ok(Outcome { run, summary })
+}
+
+/// `actual.csv`: the trajectory columns of `target.csv` plus steering and commands.
+pub fn actual_csv(run: &ClosedLoopRun) -> String {
+    let mut out = String::with_capacity(run.actual.len() * 160 + 128);
+    out.push_str("t,x,y,v,heading,acceleration,curvature,s,yaw_rate,steer_rad,steer_cmd_rad,accel_cmd_mps2\n");
+    for a in &run.actual {
+        let curv = if a.v > 0.1 { a.yaw_rate / a.v } else { 0.0 };
+        for (i, v) in [
+            a.t,
+            a.x,
+            a.y,
+            a.v,
+            a.heading,
+            a.accel,
+            curv,
+            a.s,
+            a.yaw_rate,
+            a.steer,
+            a.steer_cmd,
+            a.accel_cmd,
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            if i > 0 {
+                out.push(',');
+            }
+            push_f64(&mut out, v);
+        }
+        out.push('\n');
+    }
+    out
+}
+
+/// `control.csv`: every controller term per control step.
+pub fn control_csv(run: &ClosedLoopRun) -> String {
+    let mut out = String::with_capacity(run.log.len() * 260 + 400);
+    out.push_str(
+        "t,lateral_error_m,lateral_error_rate_mps,heading_error_rad,heading_error_rate_radps,\
+steer_feedback_rad,steer_feedforward_rad,steer_cmd_rad,station_error_m,station_p,station_i,station_d,\
+speed_correction_mps,speed_error_mps,speed_p,speed_i,speed_d,accel_feedforward_mps2,\
+accel_compensation_mps2,accel_cmd_mps2\n",
+    );
+    for c in &run.log {
+        for (i, v) in [
+            c.t,
+            c.lateral_error_m,
+            c.lateral_error_rate_mps,
+            c.heading_error_rad,
+            c.heading_error_rate_radps,
+            c.steer_feedback_rad,
+            c.steer_feedforward_rad,
+            c.steer_cmd_rad,
+            c.station_error_m,
+            c.station_p,
+            c.station_i,
+            c.station_d,
+            c.speed_correction_mps,
+            c.speed_error_mps,
+            c.speed_p,
+            c.speed_i,
+            c.speed_d,
+            c.accel_feedforward_mps2,
+            c.accel_compensation_mps2,
+            c.accel_cmd_mps2,
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            if i > 0 {
+                out.push(',');
+            }
+            push_f64(&mut out, v);
+        }
+        out.push('\n');
+    }
+    out
+}
+
+fn run_json(scenario: &str, setup: &RunSetup, run: &ClosedLoopRun) -> Result<String> {
+    let doc = serde_json::json!({
+        "format": "sttrack-run/1",
+        "scenario": scenario,
+        "status": run.status,
+        "controller_name": setup.controller_name,
+        "controller": setup.controller,
+        "vehicle": setup.vehicle,
+        "simulation": setup.sim,
+        "steps": run.log.len(),
+    });
+    let mut s = serde_json::to_string_pretty(&doc)?;
+    s.push('\n');
+    Ok(s)
+}
+
+/// One line of the comparison table.
+pub fn table_row(name: &str, o: &Outcome) -> String {
+    let mut s = String::new();
+    let f = |st: &Option<sttrack::metrics::Stats>, g: fn(&sttrack::metrics::Stats) -> f64| {
+        st.as_ref().map_or(f64::NAN, g)
+    };
+    let _ = write!(
+        s,
+        "{:<16} {:>10.3} {:>10.3} {:>10.4} {:>10.4} {:>10.3} {:>10.4}  {}",
+        name,
+        f(&o.summary.lead_lag, |x| x.max_abs),
+        f(&o.summary.lead_lag, |x| x.rms),
+        f(&o.summary.lateral, |x| x.max_abs),
+        f(&o.summary.lateral, |x| x.rms),
+        f(&o.summary.speed_error, |x| x.rms),
+        f(&o.summary.heading_error, |x| x.max_abs),
+        o.run.status
+    );
+    s
+}
+
+/// Header of the comparison table.
+pub fn table_header() -> String {
+    format!(
+        "{:<16} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10}  status\n{:<16} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10}",
+        "controller",
+        "|Δp| max",
+        "Δp rms",
+        "|Δn| max",
+        "Δn rms",
+        "Δv rms",
+        "|Δψ| max",
+        "",
+        "m",
+        "m",
+        "m",
+        "m",
+        "m/s",
+        "rad"
+    )
+}
+
+/// Runs the command.
+pub fn run(args: Args, global: Global) -> Result<()> {
+    let sc = crate::commands::scenario_source::load(&args.scenario)?;
+    let mut setup = sc.setup.clone();
+    apply_cli(
+        &mut setup,
+        args.controller.as_deref(),
+        args.vehicle.as_deref(),
+        &args.set,
+    )?;
+    let o = execute(&sc.name, sc.path.as_ref(), &sc.target, &setup, &args.out)?;
+    if !global.quiet {
+        println!("{}", table_header());
+        println!("{}", table_row(&setup.controller_name, &o));
+        println!("wrote {}", args.out.display());
+    }
+    if let RunStatus::Diverged { .. } = o.run.status {
+        bail!(
+            "run {} (files written to {})",
+            o.run.status,
+            args.out.display()
+        );
+    }
+    Ok(())
+}
