@@ -80,8 +80,20 @@ impl Default for SpeedNoise {
     }
 }
 
-/// Settings of the speed profile. All speeds in m/s, accelerations in m/s², jerk in m/s³.
+/// A station range with its own speed limit (for example the curve part of the paper's
+/// combined straight-and-curve track, driven at 10 km/h after a 20 km/h straight).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SpeedZone {
+    /// First absolute station of the zone, m.
+    pub from_station: f64,
+    /// Last absolute station of the zone, m.
+    pub to_station: f64,
+    /// Largest speed inside the zone, m/s (positive); the profile brakes before the zone.
+    pub max_speed: f64,
+}
+
+/// Settings of the speed profile. All speeds in m/s, accelerations in m/s², jerk in m/s³.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PlanSettings {
     /// Speed at the start of the path, m/s (0 = start from rest).
     pub initial_speed: f64,
@@ -104,6 +116,8 @@ pub struct PlanSettings {
     pub min_curve_speed: f64,
     /// Where the final deceleration starts.
     pub decel_start: DecelStart,
+    /// Station ranges with lower speed limits (empty = none).
+    pub zones: Vec<SpeedZone>,
     /// The random speed error, or `None` for a clean profile.
     pub noise: Option<SpeedNoise>,
     /// Station grid spacing, m (default 0.5). Smaller is more exact for tight curves and
@@ -125,6 +139,7 @@ impl Default for PlanSettings {
             max_lateral_accel: Some(2.0),
             min_curve_speed: 0.5,
             decel_start: DecelStart::Auto,
+            zones: Vec::new(),
             noise: None,
             grid_step_m: 0.5,
         }
@@ -354,6 +369,19 @@ impl PlanSettings {
                 value: s,
                 expected: "a finite station",
             });
+        }
+        for z in &self.zones {
+            check_positive("zones.max_speed", z.max_speed)?;
+            if !(z.from_station.is_finite()
+                && z.to_station.is_finite()
+                && z.from_station <= z.to_station)
+            {
+                return Err(PlanError::InvalidSetting {
+                    name: "zones.to_station",
+                    value: z.to_station,
+                    expected: "a finite station not before the zone's from_station",
+                });
+            }
         }
         if let Some(n) = self.noise {
             if !(n.amplitude.is_finite() && (0.0..0.5).contains(&n.amplitude)) {
@@ -638,6 +666,16 @@ impl SpeedProfile {
                         max_speed: vmax,
                         min_speed: settings.min_curve_speed,
                     });
+                }
+            }
+        }
+        for z in &settings.zones {
+            let uz = 0.5 * z.max_speed * z.max_speed;
+            for (i, e) in env.iter_mut().enumerate() {
+                // a node limits both of its cells: cap it if either cell touches the zone
+                let (a, b) = (station(i.saturating_sub(1)), station((i + 1).min(n - 1)));
+                if b >= z.from_station && a <= z.to_station {
+                    *e = e.min(uz);
                 }
             }
         }

@@ -227,7 +227,8 @@ fn noise_is_bounded_band_limited_and_deterministic() {
     assert!(biggest > 0.005, "{biggest}");
     assert_eq!(p.node_speeds()[0], 0.0);
     // same seed, same bits, also from another thread; another seed differs
-    let again = std::thread::spawn(move || SpeedProfile::plan(&curve_road(), &st).unwrap())
+    let st2 = st.clone();
+    let again = std::thread::spawn(move || SpeedProfile::plan(&curve_road(), &st2).unwrap())
         .join()
         .unwrap();
     assert_eq!(p, again);
@@ -305,7 +306,7 @@ fn decel_start_station() {
     );
     let late = PlanSettings {
         decel_start: DecelStart::Station(590.0),
-        ..st
+        ..st.clone()
     };
     assert!(matches!(
         SpeedProfile::plan(&road, &late),
@@ -313,7 +314,7 @@ fn decel_start_station() {
     ));
     let outside = PlanSettings {
         decel_start: DecelStart::Station(50.0),
-        ..st
+        ..st.clone()
     };
     assert!(matches!(
         SpeedProfile::plan(&road, &outside),
@@ -331,7 +332,7 @@ fn impossible_requests_are_errors() {
         &PlanSettings {
             desired_speed: 30.0,
             final_speed: 30.0,
-            ..base
+            ..base.clone()
         },
     )
     .unwrap_err();
@@ -346,7 +347,7 @@ fn impossible_requests_are_errors() {
         &road,
         &PlanSettings {
             max_decel: -1.0,
-            ..base
+            ..base.clone()
         },
     )
     .unwrap_err();
@@ -360,7 +361,7 @@ fn impossible_requests_are_errors() {
             &road,
             &PlanSettings {
                 desired_speed: 0.0,
-                ..base
+                ..base.clone()
             }
         ),
         Err(PlanError::ZeroDesiredSpeed { .. })
@@ -375,7 +376,7 @@ fn impossible_requests_are_errors() {
         &tight,
         &PlanSettings {
             max_lateral_accel: Some(0.01),
-            ..base
+            ..base.clone()
         },
     )
     .unwrap_err();
@@ -389,7 +390,7 @@ fn impossible_requests_are_errors() {
         },
         &PlanSettings {
             initial_speed: 25.0,
-            ..base
+            ..base.clone()
         },
     )
     .unwrap_err();
@@ -400,7 +401,7 @@ fn impossible_requests_are_errors() {
             &road,
             &PlanSettings {
                 final_speed: 40.0,
-                ..base
+                ..base.clone()
             }
         ),
         Err(PlanError::InvalidSetting {
@@ -422,7 +423,7 @@ fn impossible_requests_are_errors() {
                 correlation_time_s: 0.5,
                 seed: 1,
             }),
-            ..base
+            ..base.clone()
         },
     )
     .unwrap_err();
@@ -440,6 +441,40 @@ fn starts_and_stops_with_jerk_limit() {
         p.duration()
     );
     assert!(max_cell_jerk(&p) <= 1.0 + 1e-6);
+}
+
+#[test]
+fn speed_zone_brakes_before_and_holds_inside() {
+    // 200 m at 20 km/h then 200 m at 10 km/h (the paper's mix2010 speeds)
+    let st = PlanSettings {
+        desired_speed: kmh(20.0),
+        zones: vec![SpeedZone {
+            from_station: 300.0,
+            to_station: 500.0,
+            max_speed: kmh(10.0),
+        }],
+        ..PlanSettings::default()
+    };
+    let p = SpeedProfile::plan(&straight(400.0), &st).unwrap();
+    let mut cell = 0;
+    assert!(p.at_station(300.0, &mut cell).v <= kmh(10.0) + 1e-9);
+    assert!(p.at_station(290.0, &mut cell).v > kmh(10.0));
+    assert_relative_eq!(p.at_station(250.0, &mut cell).v, kmh(20.0), epsilon = 1e-9);
+    assert_relative_eq!(p.at_station(400.0, &mut cell).v, kmh(10.0), epsilon = 1e-9);
+    for (i, &v) in p.node_speeds().iter().enumerate() {
+        if p.start_station() + i as f64 * p.step() >= 300.0 {
+            assert!(v <= kmh(10.0) + 1e-12);
+        }
+    }
+    let bad = PlanSettings {
+        zones: vec![SpeedZone {
+            from_station: 300.0,
+            to_station: 200.0,
+            max_speed: 1.0,
+        }],
+        ..st
+    };
+    assert!(SpeedProfile::plan(&straight(400.0), &bad).is_err());
 }
 
 mod props {
