@@ -142,6 +142,20 @@ impl ParamCurve {
         Self::build(u, v, p_end, length)
     }
 
+    /// A parametric cubic over `p ∈ [0, p_end]` (for example one segment of a fitted spline)
+    /// stationed by its true arc length; returns the curve and that length (m).
+    pub fn cubic_segment(u: [f64; 4], v: [f64; 4], p_end: f64) -> (Self, f64) {
+        let mut c = Self::build(u, v, p_end, 1.0);
+        let len = c.s_nodes.last().copied().unwrap_or(0.0);
+        c.scale = 1.0;
+        (c, len)
+    }
+
+    /// True arc length of the curve over its whole parameter range, m.
+    pub fn arc_length(&self) -> f64 {
+        self.s_nodes.last().copied().unwrap_or(0.0)
+    }
+
     fn speed(&self, p: f64) -> f64 {
         cubic_d(&self.u, p).hypot(cubic_d(&self.v, p))
     }

@@ -1,0 +1,457 @@
+//! `.JD` PI files (HintCAD / EICAD) and the curve table (直线、曲线及转角表).
+//!
+//! Rows: `-1 X Y K0` start point and station; `3 X Y R_in L<Ls1> R L<Ls2> R_out` one PI
+//! (radius ≥ 1e9 means infinite; a finite `R_in` / `R_out` with a spiral makes an egg-shaped
+//! curve whose spiral runs between two finite radii); `-2 X Y` end point. X is north, Y east.
+//!
+//! Each curve (spiral – arc – spiral, any of them possibly absent, spirals possibly
+//! asymmetric or between finite radii) is built exactly (Fresnel clothoids) in the frame of
+//! its incoming tangent; its tangent lengths T1, T2 then follow from requiring that it starts on
+//! the incoming and ends on the outgoing tangent: `T1·u_in + T2·u_out = chord(ZH → HZ)`. For
+//! the symmetric textbook case this is `T = (R + p)·tan(α/2) + q`.
+
+use super::{RoadError, geometry_err, parse_station};
+use sttrack::road::{Alignment, Element, Geometry, clothoid_delta};
+
+/// Radius at or above which a JD radius means "infinite" (a tangent).
+const INFINITE_RADIUS: f64 = 1e9;
+
+/// Overlap of consecutive curves (m) accepted as rounding in the table and treated as a zero
+/// tangent (real tables have back-to-back spirals that overlap by ~2e-6 m).
+const OVERLAP_TOLERANCE: f64 = 1e-4;
+
+/// One curve of the PI table, all lengths in metres and stations in metres.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct CurveRow {
+    /// PI number (1 = first PI after the start point).
+    pub pi: usize,
+    /// Survey X (north) of the PI, m.
+    pub north: f64,
+    /// Survey Y (east) of the PI, m.
+    pub east: f64,
+    /// Station of the PI (ZH + T1), m.
+    pub station: f64,
+    /// Deflection angle, degrees, right turn positive (Chinese convention).
+    pub deflection_deg: f64,
+    /// Circular radius R, m.
+    pub radius: f64,
+    /// Radius at the first spiral's start (`None` = infinite), m.
+    pub radius_in: Option<f64>,
+    /// Radius at the second spiral's end (`None` = infinite), m.
+    pub radius_out: Option<f64>,
+    /// First spiral length Ls1, m.
+    pub ls1: f64,
+    /// Second spiral length Ls2, m.
+    pub ls2: f64,
+    /// Shift of the circle by the first spiral, p1, m.
+    pub p1: f64,
+    /// Tangent increment of the first spiral, q1, m.
+    pub q1: f64,
+    /// Shift by the second spiral, p2, m.
+    pub p2: f64,
+    /// Tangent increment of the second spiral, q2, m.
+    pub q2: f64,
+    /// First tangent length T1 (PI → ZH), m.
+    pub t1: f64,
+    /// Second tangent length T2 (PI → HZ), m.
+    pub t2: f64,
+    /// Curve length L (ZH → HZ), m.
+    pub length: f64,
+    /// Length of the circular arc, m.
+    pub arc_length: f64,
+    /// External distance E (PI to the circle), m.
+    pub external: f64,
+    /// Correction J = T1 + T2 − L, m.
+    pub correction: f64,
+    /// Straight length from the previous HZ (or start) to this ZH, m.
+    pub tangent_before: f64,
+    /// ZH (ZY for a plain circle), m.
+    pub zh: f64,
+    /// HY, m (equals ZH without a first spiral).
+    pub hy: f64,
+    /// QZ = ZH + L/2, m.
+    pub qz: f64,
+    /// YH, m.
+    pub yh: f64,
+    /// HZ (YZ for a plain circle), m.
+    pub hz: f64,
+}
+
+impl CurveRow {
+    /// Whether the curve has no spirals (main points ZY / QZ / YZ).
+    pub fn is_plain_circle(&self) -> bool {
+        self.ls1 == 0.0 && self.ls2 == 0.0
+    }
+}
+
+/// A parsed and computed PI table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PiTable {
+    /// Start station, m.
+    pub start_station: f64,
+    /// Start point survey (X north, Y east), m.
+    pub start: (f64, f64),
+    /// End point survey (X north, Y east), m.
+    pub end: (f64, f64),
+    /// End station, m.
+    pub end_station: f64,
+    /// The curves.
+    pub curves: Vec<CurveRow>,
+    /// Length of the last straight (last HZ → end point), m.
+    pub tangent_after: f64,
+    elements: Vec<Element>,
+}
+
+impl PiTable {
+    /// The alignment through the table's elements (ENU: x = east, y = north).
+    pub fn alignment(&self, name: &str) -> Result<Alignment, RoadError> {
+        Alignment::from_placed(self.start_station, self.elements.clone())
+            .map_err(geometry_err(name))
+    }
+}
+
+struct Pi {
+    line: usize,
+    n: f64,
+    e: f64,
+    r_in: f64,
+    ls1: f64,
+    r: f64,
+    ls2: f64,
+    r_out: f64,
+}
+
+fn unit(dx: f64, dy: f64) -> (f64, f64) {
+    let d = dx.hypot(dy);
+    (dx / d, dy / d)
+}
+
+fn chain(x: f64, y: f64, h: f64, parts: &[(f64, f64, f64)]) -> (Vec<Element>, f64, f64, f64) {
+    // parts: (length, k0, k1)
+    let (mut x, mut y, mut h) = (x, y, h);
+    let mut out = Vec::new();
+    for &(l, k0, k1) in parts {
+        if l <= 0.0 {
+            continue;
+        }
+        let geometry = if k0 == 0.0 && k1 == 0.0 {
+            Geometry::Line
+        } else if k0 == k1 {
+            Geometry::Arc { curvature: k0 }
+        } else {
+            Geometry::Clothoid {
+                curvature_start: k0,
+                curvature_end: k1,
+            }
+        };
+        let e = Element {
+            x,
+            y,
+            heading: h,
+            length: l,
+            geometry,
+        };
+        let p = e.end_pose();
+        x = p.x;
+        y = p.y;
+        h = p.heading;
+        out.push(e);
+    }
+    (out, x, y, h)
+}
+
+/// Parses a `.JD` text and computes its curve table and elements.
+pub fn parse_jd_table(text: &str, name: &str) -> Result<PiTable, RoadError> {
+    let err = |line: usize, message: String| RoadError::Line {
+        file: name.to_string(),
+        line,
+        message,
+    };
+    let mut start: Option<(usize, f64, f64, f64)> = None;
+    let mut end: Option<(usize, f64, f64)> = None;
+    let mut pis = Vec::new();
+    for (i, raw) in text.lines().enumerate() {
+        let ln = i + 1;
+        let f: Vec<&str> = raw
+            .split([' ', '\t', ','])
+            .filter(|s| !s.is_empty())
+            .collect();
+        if f.is_empty() {
+            continue;
+        }
+        if end.is_some() {
+            return Err(err(ln, "data after the `-2` end point".into()));
+        }
+        let num = |s: &str, what: &str| -> Result<f64, RoadError> {
+            s.trim_start_matches(['L', 'l'])
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| err(ln, format!("expected a number for {what}, got {s:?}")))
+        };
+        match f[0] {
+            "-1" => {
+                if f.len() != 4 {
+                    return Err(err(
+                        ln,
+                        format!("start row expects `-1 X Y K0`, got {} fields", f.len()),
+                    ));
+                }
+                if start.is_some() {
+                    return Err(err(ln, "second `-1` start row".into()));
+                }
+                let k0 = parse_station(f[3])
+                    .ok_or_else(|| err(ln, format!("expected a station for K0, got {:?}", f[3])))?;
+                start = Some((ln, num(f[1], "X")?, num(f[2], "Y")?, k0));
+            }
+            "-2" => {
+                if f.len() != 3 {
+                    return Err(err(
+                        ln,
+                        format!("end row expects `-2 X Y`, got {} fields", f.len()),
+                    ));
+                }
+                end = Some((ln, num(f[1], "X")?, num(f[2], "Y")?));
+            }
+            "3" => {
+                if start.is_none() {
+                    return Err(err(ln, "PI row before the `-1` start row".into()));
+                }
+                if f.len() != 8 {
+                    return Err(err(
+                        ln,
+                        format!(
+                            "PI row expects `3 X Y R_in L<Ls1> R L<Ls2> R_out`, got {} fields",
+                            f.len()
+                        ),
+                    ));
+                }
+                if !f[4].starts_with(['L', 'l']) || !f[6].starts_with(['L', 'l']) {
+                    return Err(err(ln, "spiral lengths must be written `L<length>`".into()));
+                }
+                let p = Pi {
+                    line: ln,
+                    n: num(f[1], "X")?,
+                    e: num(f[2], "Y")?,
+                    r_in: num(f[3], "R_in")?,
+                    ls1: num(f[4], "Ls1")?,
+                    r: num(f[5], "R")?,
+                    ls2: num(f[6], "Ls2")?,
+                    r_out: num(f[7], "R_out")?,
+                };
+                if p.r <= 0.0 || p.r_in <= 0.0 || p.r_out <= 0.0 {
+                    return Err(err(ln, "radii must be positive".into()));
+                }
+                if p.r >= INFINITE_RADIUS {
+                    return Err(err(ln, "the circular radius R must be finite".into()));
+                }
+                if p.ls1 < 0.0 || p.ls2 < 0.0 {
+                    return Err(err(ln, "spiral lengths must not be negative".into()));
+                }
+                pis.push(p);
+            }
+            other => {
+                return Err(err(
+                    ln,
+                    format!("unknown row code {other:?}, expected -1, 3 or -2"),
+                ));
+            }
+        }
+    }
+    let (_, sn, se, k0) = start.ok_or_else(|| err(1, "missing `-1 X Y K0` start row".into()))?;
+    let last_line = text.lines().count().max(1);
+    let (_, en, ee) = end.ok_or_else(|| err(last_line, "missing `-2 X Y` end row".into()))?;
+    // PI positions in ENU (x = east, y = north)
+    let mut pts = vec![(se, sn)];
+    pts.extend(pis.iter().map(|p| (p.e, p.n)));
+    pts.push((ee, en));
+    for w in 1..pts.len() {
+        let (a, b) = (pts[w - 1], pts[w]);
+        if (b.0 - a.0).hypot(b.1 - a.1) < 1e-6 {
+            let line = pis
+                .get(w - 1)
+                .or(pis.get(w.saturating_sub(2)))
+                .map_or(1, |p| p.line);
+            return Err(err(
+                line,
+                format!("JD{} coincides with the previous point", w),
+            ));
+        }
+    }
+    let pi_err = |pi: usize, message: String| RoadError::Pi {
+        file: name.to_string(),
+        pi,
+        message,
+    };
+    let mut curves = Vec::with_capacity(pis.len());
+    let mut elements = Vec::new();
+    let mut station_prev_end = k0; // station of the previous HZ (or start)
+    let mut pos_prev_end = pts[0]; // point of the previous HZ (or start)
+    let mut t2_prev = 0.0;
+    for (i, p) in pis.iter().enumerate() {
+        let pi = i + 1;
+        let (a, b, c) = (pts[i], pts[i + 1], pts[i + 2]);
+        let u_in = unit(b.0 - a.0, b.1 - a.1);
+        let u_out = unit(c.0 - b.0, c.1 - b.1);
+        let h_in = u_in.1.atan2(u_in.0);
+        let h_out = u_out.1.atan2(u_out.0);
+        let alpha = sttrack::angle::wrap_pi(h_out - h_in);
+        if alpha.abs() < 1e-10 {
+            return Err(pi_err(
+                pi,
+                "deflection angle is zero: no curve can be fitted".into(),
+            ));
+        }
+        if (alpha.abs() - std::f64::consts::PI).abs() < 1e-10 {
+            return Err(pi_err(pi, "deflection angle is 180°".into()));
+        }
+        let sg = alpha.signum();
+        let kc = sg / p.r;
+        let k_edge = |r: f64| if r >= INFINITE_RADIUS { 0.0 } else { sg / r };
+        let (kin, kout) = (k_edge(p.r_in), k_edge(p.r_out));
+        let th1 = p.ls1 * (kin + kc) / 2.0;
+        let th2 = p.ls2 * (kc + kout) / 2.0;
+        let thc = alpha - th1 - th2;
+        if thc * sg < -1e-12 {
+            return Err(pi_err(
+                pi,
+                format!(
+                    "spirals Ls1 = {:.3} m and Ls2 = {:.3} m turn {:.4}°, more than the deflection {:.4}° allows",
+                    p.ls1,
+                    p.ls2,
+                    (th1 + th2).abs().to_degrees(),
+                    alpha.abs().to_degrees()
+                ),
+            ));
+        }
+        let lc = (thc / kc).max(0.0);
+        let parts = [(p.ls1, kin, kc), (lc, kc, kc), (p.ls2, kc, kout)];
+        let (_, ex, ey, _) = chain(0.0, 0.0, h_in, &parts);
+        let cross = |a: (f64, f64), b: (f64, f64)| a.0 * b.1 - a.1 * b.0;
+        let det = cross(u_in, u_out);
+        let t1 = cross((ex, ey), u_out) / det;
+        let t2 = cross(u_in, (ex, ey)) / det;
+        if !(t1 > 0.0 && t2 > 0.0) {
+            return Err(pi_err(
+                pi,
+                format!("curve does not fit the PI: T1 = {t1:.3} m, T2 = {t2:.3} m"),
+            ));
+        }
+        let dist_in = (b.0 - a.0).hypot(b.1 - a.1);
+        let tangent = dist_in - t2_prev - t1;
+        if tangent < -OVERLAP_TOLERANCE {
+            return Err(pi_err(
+                pi,
+                format!(
+                    "tangent JD{}→JD{pi} is {dist_in:.6} m, shorter than T2(JD{}) + T1(JD{pi}) = {:.6} m (curves overlap)",
+                    pi - 1,
+                    pi - 1,
+                    t2_prev + t1
+                ),
+            ));
+        }
+        // an overlap or gap within the tolerance is rounding of the table: no straight
+        let tangent = if tangent.abs() < OVERLAP_TOLERANCE {
+            0.0
+        } else {
+            tangent
+        };
+        // the straight before the curve
+        if tangent > 0.0 {
+            elements.extend(chain(pos_prev_end.0, pos_prev_end.1, h_in, &[(tangent, 0.0, 0.0)]).0);
+        }
+        let zh_pt = (b.0 - t1 * u_in.0, b.1 - t1 * u_in.1);
+        let (curve_elems, _, _, _) = chain(zh_pt.0, zh_pt.1, h_in, &parts);
+        // circle centre: from HY, towards the inside
+        let hy_local = chain(0.0, 0.0, h_in, &parts[..1]);
+        let (hx, hy_, hh) = (hy_local.1, hy_local.2, hy_local.3);
+        let centre = (
+            zh_pt.0 + hx - p.r * sg * hh.sin(),
+            zh_pt.1 + hy_ + p.r * sg * hh.cos(),
+        );
+        let external = (b.0 - centre.0).hypot(b.1 - centre.1) - p.r;
+        let pq = |ls: f64, kedge: f64| -> (f64, f64) {
+            if ls <= 0.0 {
+                return (0.0, 0.0);
+            }
+            let k0 = kedge.abs();
+            let k1 = 1.0 / p.r;
+            let (x, y) = clothoid_delta(0.0, k0, (k1 - k0) / ls, ls);
+            let beta = ls * (k0 + k1) / 2.0;
+            (y - p.r * (1.0 - beta.cos()), x - p.r * beta.sin())
+        };
+        let (p1, q1) = pq(p.ls1, kin);
+        let (p2, q2) = pq(p.ls2, kout);
+        elements.extend(curve_elems);
+        let zh = station_prev_end + tangent;
+        let length = p.ls1 + lc + p.ls2;
+        let hz = zh + length;
+        curves.push(CurveRow {
+            pi,
+            north: p.n,
+            east: p.e,
+            station: zh + t1,
+            deflection_deg: -alpha.to_degrees(),
+            radius: p.r,
+            radius_in: (p.r_in < INFINITE_RADIUS).then_some(p.r_in),
+            radius_out: (p.r_out < INFINITE_RADIUS).then_some(p.r_out),
+            ls1: p.ls1,
+            ls2: p.ls2,
+            p1,
+            q1,
+            p2,
+            q2,
+            t1,
+            t2,
+            length,
+            arc_length: lc,
+            external,
+            correction: t1 + t2 - length,
+            tangent_before: tangent,
+            zh,
+            hy: zh + p.ls1,
+            qz: zh + length / 2.0,
+            yh: zh + p.ls1 + lc,
+            hz,
+        });
+        station_prev_end = hz;
+        pos_prev_end = (b.0 + t2 * u_out.0, b.1 + t2 * u_out.1);
+        t2_prev = t2;
+    }
+    let n = pts.len();
+    let (a, b) = (pts[n - 2], pts[n - 1]);
+    let dist = (b.0 - a.0).hypot(b.1 - a.1);
+    let tangent_after = dist - t2_prev;
+    if tangent_after < -OVERLAP_TOLERANCE {
+        return Err(pi_err(
+            pis.len(),
+            format!("end point lies inside the curve: distance {dist:.3} m < T2 = {t2_prev:.3} m"),
+        ));
+    }
+    let tangent_after = if tangent_after.abs() < OVERLAP_TOLERANCE {
+        0.0
+    } else {
+        tangent_after
+    };
+    if tangent_after > 0.0 {
+        let u = unit(b.0 - a.0, b.1 - a.1);
+        elements.extend(
+            chain(
+                pos_prev_end.0,
+                pos_prev_end.1,
+                u.1.atan2(u.0),
+                &[(tangent_after, 0.0, 0.0)],
+            )
+            .0,
+        );
+    }
+    Ok(PiTable {
+        start_station: k0,
+        start: (sn, se),
+        end: (en, ee),
+        end_station: station_prev_end + tangent_after,
+        curves,
+        tangent_after,
+        elements,
+    })
+}

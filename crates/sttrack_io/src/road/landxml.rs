@@ -1,0 +1,222 @@
+//! LandXML 1.2 `<Alignment>`: `<CoordGeom>` with `<Line>`, `<Curve>` and `<Spiral>`; points are
+//! written "northing easting".
+
+use super::{RoadError, geometry_err};
+use roxmltree::{Document, Node};
+use sttrack::road::{Alignment, Element, Geometry};
+
+struct Ctx<'a> {
+    file: &'a str,
+}
+
+impl Ctx<'_> {
+    fn err(&self, path: &str, message: String) -> RoadError {
+        RoadError::Xml {
+            file: self.file.to_string(),
+            path: path.to_string(),
+            message,
+        }
+    }
+    fn point(&self, n: Node, path: &str, tag: &str) -> Result<Option<(f64, f64)>, RoadError> {
+        let Some(c) = n
+            .children()
+            .find(|c| c.is_element() && c.tag_name().name() == tag)
+        else {
+            return Ok(None);
+        };
+        let p = format!("{path}/{tag}");
+        let txt = c.text().unwrap_or("");
+        let v: Vec<f64> = txt
+            .split_whitespace()
+            .map(|t| t.parse::<f64>().ok().filter(|v| v.is_finite()))
+            .collect::<Option<Vec<_>>>()
+            .ok_or_else(|| self.err(&p, format!("expected \"northing easting\", got {txt:?}")))?;
+        if v.len() < 2 {
+            return Err(self.err(&p, format!("expected \"northing easting\", got {txt:?}")));
+        }
+        Ok(Some((v[1], v[0]))) // ENU (east, north)
+    }
+    fn need_point(&self, n: Node, path: &str, tag: &str) -> Result<(f64, f64), RoadError> {
+        self.point(n, path, tag)?
+            .ok_or_else(|| self.err(path, format!("missing <{tag}>")))
+    }
+    fn num(&self, n: Node, path: &str, attr: &str) -> Result<f64, RoadError> {
+        let v = n
+            .attribute(attr)
+            .ok_or_else(|| self.err(path, format!("missing attribute `{attr}`")))?;
+        v.trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|x| x.is_finite())
+            .ok_or_else(|| {
+                self.err(
+                    path,
+                    format!("attribute `{attr}`: expected a number, got {v:?}"),
+                )
+            })
+    }
+    /// Curvature magnitude from a radius attribute (`INF` or absent = 0).
+    fn inv_radius(&self, n: Node, path: &str, attr: &str) -> Result<f64, RoadError> {
+        match n.attribute(attr).map(str::trim) {
+            None => Ok(0.0),
+            Some(v) if v.eq_ignore_ascii_case("inf") || v.eq_ignore_ascii_case("infinity") => {
+                Ok(0.0)
+            }
+            Some(_) => {
+                let r = self.num(n, path, attr)?;
+                if r <= 0.0 {
+                    return Err(self.err(
+                        path,
+                        format!("attribute `{attr}` must be positive, got {r}"),
+                    ));
+                }
+                Ok(if r >= 1e9 { 0.0 } else { 1.0 / r })
+            }
+        }
+    }
+    fn rot(&self, n: Node, path: &str) -> Result<f64, RoadError> {
+        match n.attribute("rot") {
+            Some("cw") => Ok(-1.0),
+            Some("ccw") => Ok(1.0),
+            Some(o) => Err(self.err(
+                path,
+                format!("attribute `rot` must be `cw` or `ccw`, got {o:?}"),
+            )),
+            None => Err(self.err(path, "missing attribute `rot`".into())),
+        }
+    }
+}
+
+/// Parses the alignment named `name` (default: the first) of a LandXML document.
+pub(crate) fn parse_landxml(
+    text: &str,
+    file: &str,
+    name: Option<&str>,
+) -> Result<Alignment, RoadError> {
+    let cx = Ctx { file };
+    let doc =
+        Document::parse(text).map_err(|e| cx.err("/", format!("not well-formed XML: {e}")))?;
+    let all: Vec<Node> = doc
+        .descendants()
+        .filter(|n| n.is_element() && n.tag_name().name() == "Alignment")
+        .collect();
+    let al = match name {
+        Some(nm) => all
+            .iter()
+            .find(|a| a.attribute("name") == Some(nm))
+            .copied()
+            .ok_or_else(|| {
+                let names: Vec<&str> = all.iter().filter_map(|a| a.attribute("name")).collect();
+                RoadError::NotFound {
+                    file: file.to_string(),
+                    message: format!(
+                        "no <Alignment name={nm:?}> (alignments: {})",
+                        names.join(", ")
+                    ),
+                }
+            })?,
+        None => *all
+            .first()
+            .ok_or_else(|| cx.err("/LandXML/Alignments", "no <Alignment>".into()))?,
+    };
+    let ap = format!(
+        "/LandXML/Alignments/Alignment[@name='{}']",
+        al.attribute("name").unwrap_or("")
+    );
+    let start_station = if al.attribute("staStart").is_some() {
+        cx.num(al, &ap, "staStart")?
+    } else {
+        0.0
+    };
+    let cg = al
+        .children()
+        .find(|c| c.is_element() && c.tag_name().name() == "CoordGeom")
+        .ok_or_else(|| cx.err(&ap, "missing <CoordGeom>".into()))?;
+    let cgp = format!("{ap}/CoordGeom");
+    let mut elements: Vec<Element> = Vec::new();
+    for (i, g) in cg.children().filter(|c| c.is_element()).enumerate() {
+        let tag = g.tag_name().name();
+        let gp = format!("{cgp}/{tag}[{}]", i + 1);
+        let start = cx.need_point(g, &gp, "Start")?;
+        let prev_heading = elements.last().map(|e| e.end_pose().heading);
+        let (length, heading, geometry) = match tag {
+            "Line" => {
+                let end = cx.need_point(g, &gp, "End")?;
+                let l = (end.0 - start.0).hypot(end.1 - start.1);
+                (l, (end.1 - start.1).atan2(end.0 - start.0), Geometry::Line)
+            }
+            "Curve" => {
+                let centre = cx.need_point(g, &gp, "Center")?;
+                let sg = cx.rot(g, &gp)?;
+                let r = cx.num(g, &gp, "radius")?;
+                if r <= 0.0 {
+                    return Err(cx.err(&gp, format!("radius must be positive, got {r}")));
+                }
+                let l = if g.attribute("length").is_some() {
+                    cx.num(g, &gp, "length")?
+                } else {
+                    let end = cx.need_point(g, &gp, "End")?;
+                    let a0 = (start.1 - centre.1).atan2(start.0 - centre.0);
+                    let a1 = (end.1 - centre.1).atan2(end.0 - centre.0);
+                    let mut d = (a1 - a0) * sg;
+                    while d < 0.0 {
+                        d += std::f64::consts::TAU;
+                    }
+                    d * r
+                };
+                let radial = (start.1 - centre.1).atan2(start.0 - centre.0);
+                (
+                    l,
+                    radial + sg * std::f64::consts::FRAC_PI_2,
+                    Geometry::Arc { curvature: sg / r },
+                )
+            }
+            "Spiral" => {
+                let sg = cx.rot(g, &gp)?;
+                if let Some(t) = g.attribute("spiType").filter(|t| *t != "clothoid") {
+                    return Err(cx.err(
+                        &gp,
+                        format!("spiType {t:?} is not supported, expected clothoid"),
+                    ));
+                }
+                let l = cx.num(g, &gp, "length")?;
+                let k0 = cx.inv_radius(g, &gp, "radiusStart")?;
+                let k1 = cx.inv_radius(g, &gp, "radiusEnd")?;
+                let heading = match cx.point(g, &gp, "PI")? {
+                    Some(pi) => (pi.1 - start.1).atan2(pi.0 - start.0),
+                    None => prev_heading.ok_or_else(|| {
+                        cx.err(
+                            &gp,
+                            "a leading <Spiral> needs a <PI> for its start direction".into(),
+                        )
+                    })?,
+                };
+                (
+                    l,
+                    heading,
+                    Geometry::Clothoid {
+                        curvature_start: sg * k0,
+                        curvature_end: sg * k1,
+                    },
+                )
+            }
+            other => {
+                return Err(cx.err(
+                    &gp,
+                    format!("unknown element <{other}>, expected Line, Curve or Spiral"),
+                ));
+            }
+        };
+        if length.is_nan() || length <= 0.0 {
+            return Err(cx.err(&gp, format!("length must be positive, got {length}")));
+        }
+        elements.push(Element {
+            x: start.0,
+            y: start.1,
+            heading,
+            length,
+            geometry,
+        });
+    }
+    Alignment::from_placed(start_station, elements).map_err(geometry_err(file))
+}
