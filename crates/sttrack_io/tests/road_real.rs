@@ -113,3 +113,78 @@ fn opendrive_records_close() {
     }
     println!("OpenDRIVE closure worst {worst_d:.3e} m, {worst_h:.3e} rad");
 }
+
+#[test]
+fn m1k_curve_table_matches_textbook_formulas() {
+    let t = jd_table("cn_alignment_srbpy/M1K-0312.JD");
+    assert_eq!(t.curves.len(), 7);
+    for c in &t.curves {
+        let a = c.deflection_deg.abs().to_radians();
+        if (c.ls1 - c.ls2).abs() < 1e-6 {
+            let tt = (c.radius + c.p1) * (a / 2.0).tan() + c.q1;
+            assert!(
+                (c.t1 - tt).abs() < 1e-6 && (c.t2 - tt).abs() < 1e-6,
+                "JD{}: {} {}",
+                c.pi,
+                c.t1,
+                tt
+            );
+            let e = (c.radius + c.p1) / (a / 2.0).cos() - c.radius;
+            assert!(
+                (c.external - e).abs() < 1e-6,
+                "JD{}: E {} {}",
+                c.pi,
+                c.external,
+                e
+            );
+        }
+        if c.ls1 > 0.0 {
+            // textbook approximations
+            assert!((c.p1 - c.ls1 * c.ls1 / (24.0 * c.radius)).abs() < 1e-3);
+            assert!(
+                (c.q1 - (c.ls1 / 2.0 - c.ls1.powi(3) / (240.0 * c.radius.powi(2)))).abs() < 1e-3
+            );
+        }
+        let l =
+            c.radius * (a - c.ls1 / (2.0 * c.radius) - c.ls2 / (2.0 * c.radius)) + c.ls1 + c.ls2;
+        assert!((c.length - l).abs() < 1e-6);
+        assert!((c.correction - (c.t1 + c.t2 - c.length)).abs() < 1e-12);
+        assert!((c.qz - (c.zh + c.length / 2.0)).abs() < 1e-9);
+        assert!((c.hz - c.zh - c.length).abs() < 1e-9);
+    }
+    // JD2 of M1K: R 1255, Ls 200 + 200 (ICD: arc 546.773 m, spiral A = 500.999)
+    let c = &t.curves[1];
+    assert!(
+        (c.arc_length - 546.772_925_805_157_7).abs() < 1e-4,
+        "{}",
+        c.arc_length
+    );
+    assert!(c.deflection_deg > 0.0); // a right turn (ICD d = +1)
+}
+
+#[test]
+fn asymmetric_and_egg_shaped_curves_are_continuous() {
+    // PI 1: asymmetric spirals 80 / 150 m around R 600; PI 2: egg-shaped, spiral from R 2000
+    // down to R 800 (the previous curve ends on R 2000 at its last point's tangent)
+    let jd = "-1 0 0 K0+000\n\
+              3 1000 0 1e10 L80 600 L150 1e10\n\
+              3 1800 900 2000 L120 800 L0 800\n\
+              -2 2200 2400\n";
+    let t = parse_jd_table(jd, "egg.JD").unwrap();
+    let a = t.alignment("egg.JD").unwrap();
+    let b = a.boundaries();
+    for &s in &b[1..b.len() - 1] {
+        let (p, q) = (a.pose_at(s - 1e-9), a.pose_at(s + 1e-9));
+        assert!((p.x - q.x).hypot(p.y - q.y) < 1e-7, "gap at {s}");
+        assert!(sttrack::angle::wrap_pi(p.heading - q.heading).abs() < 1e-9);
+    }
+    let c0 = &t.curves[0];
+    assert!(c0.t1 != c0.t2 && (c0.length - c0.arc_length - 230.0).abs() < 1e-9);
+    let c1 = &t.curves[1];
+    assert_eq!(c1.radius_in, Some(2000.0));
+    let egg = a.pose_at(c1.zh + 60.0).curvature.abs();
+    assert!((egg - (1.0 / 2000.0 + 0.5 * (1.0 / 800.0 - 1.0 / 2000.0))).abs() < 1e-12);
+    let end = a.pose_at(a.end_station());
+    assert!((end.x - 2400.0).abs() < 1e-6 && (end.y - 2200.0).abs() < 1e-6);
+    assert!((a.end_station() - t.end_station).abs() < 1e-9);
+}

@@ -849,34 +849,21 @@ impl Alignment {
         r
     }
 
-    fn project_in(&self, x: f64, y: f64, lo: usize, hi: usize) -> Option<Projection> {
+    /// Refines the foot point near sample `best`: the projection, its distance and whether it
+    /// is a true foot point (not a clamped end beyond which the point lies).
+    fn foot_near(&self, x: f64, y: f64, best: usize) -> Option<(Projection, f64, bool)> {
         let smp = self.samples();
-        let hi = hi.min(smp.len());
-        if lo >= hi {
-            return None;
-        }
-        // nearest sample in the window
-        let mut best = lo;
-        let mut bd = f64::INFINITY;
-        for (j, sp) in smp[lo..hi].iter().enumerate() {
-            let d = (sp.x - x).powi(2) + (sp.y - y).powi(2);
-            if d < bd {
-                bd = d;
-                best = lo + j;
-            }
-        }
-        let a = smp[best.saturating_sub(1)].sig;
-        let b = smp[(best + 1).min(smp.len() - 1)].sig;
-        let r = self.refine(x, y, a, b, smp[best].sig);
+        let a = smp.get(best.saturating_sub(1))?.sig;
+        let b = smp.get((best + 1).min(smp.len().saturating_sub(1)))?.sig;
+        let r = self.refine(x, y, a, b, smp.get(best)?.sig);
         let (px, py, h, k) = self.pose_rel(r);
         let (s, c) = h.sin_cos();
         let (dx, dy) = (x - px, y - py);
         let along = dx * c + dy * s;
-        let tol = 1e-6 * (1.0 + (dx * dx + dy * dy).sqrt());
-        if (r <= 0.0 || r >= self.length) && along.abs() > tol {
-            return None;
-        }
-        Some(Projection {
+        let dist = dx.hypot(dy);
+        let tol = 1e-6 * (1.0 + dist);
+        let valid = !((r <= 0.0 || r >= self.length) && along.abs() > tol);
+        let q = Projection {
             pose: PathPose {
                 s: self.start_station + r,
                 x: px,
@@ -885,7 +872,43 @@ impl Alignment {
                 curvature: k,
             },
             offset: -dx * s + dy * c,
-        })
+        };
+        Some((q, dist, valid))
+    }
+
+    /// Nearest foot point among the local distance minima of samples `lo..hi`.
+    fn project_in(&self, x: f64, y: f64, lo: usize, hi: usize) -> Option<Projection> {
+        let smp = self.samples();
+        let hi = hi.min(smp.len());
+        if lo >= hi {
+            return None;
+        }
+        let d2 = |j: usize| {
+            smp.get(j)
+                .map_or(f64::INFINITY, |sp| (sp.x - x).powi(2) + (sp.y - y).powi(2))
+        };
+        // local minima of the sampled distance, nearest first (at most 4 refined)
+        let mut cand: Vec<(f64, usize)> = Vec::new();
+        for j in lo..hi {
+            let dj = d2(j);
+            let left = if j > lo { d2(j - 1) } else { f64::INFINITY };
+            let right = if j + 1 < hi { d2(j + 1) } else { f64::INFINITY };
+            if dj <= left && dj <= right {
+                cand.push((dj, j));
+            }
+        }
+        cand.sort_by(|a, b| a.0.total_cmp(&b.0));
+        // the nearest candidate wins; if it is an end beyond which the point lies, there is
+        // no foot point (a farther foot elsewhere is not substituted)
+        let mut best: Option<(Projection, f64, bool)> = None;
+        for &(_, j) in cand.iter().take(4) {
+            if let Some(q) = self.foot_near(x, y, j)
+                && best.as_ref().is_none_or(|b| q.1 < b.1)
+            {
+                best = Some(q);
+            }
+        }
+        best.filter(|b| b.2).map(|b| b.0)
     }
 }
 
