@@ -204,8 +204,10 @@ fn baselines_complete() {
 fn bad_parameters_fail_before_running() {
     let road = road();
     let tg = target(&road, 0.0);
-    let mut v = VehicleParams::default();
-    v.mass_kg = 0.0;
+    let v = VehicleParams {
+        mass_kg: 0.0,
+        ..Default::default()
+    };
     let e = run(
         &tg,
         &road,
@@ -226,8 +228,10 @@ fn bad_parameters_fail_before_running() {
     )
     .unwrap_err();
     assert!(e.to_string().contains("t_omega"), "{e}");
-    let mut v = VehicleParams::default();
-    v.steer_delay_s = 1.9;
+    let v = VehicleParams {
+        steer_delay_s: 1.9,
+        ..Default::default()
+    };
     let short = Trajectory::new(tg.epoch(), tg.samples()[..100].to_vec()).unwrap();
     let e = run(
         &short,
