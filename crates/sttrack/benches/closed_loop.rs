@@ -1,0 +1,218 @@
+//! Closed-loop benchmarks: one control step, a DARE solve, a per-step design, the whole
+//! highway-like run at 100 Hz, per-step cost on a 1.6 km and a 20 km road, and a 1,000-run
+//! seeded batch on all cores.
+//!
+//! `cargo bench -p sttrack --bench closed_loop`
+
+use rayon::prelude::*;
+use std::sync::LazyLock;
+use sttrack::closed_loop::{RunSetup, SimSettings, run};
+use sttrack::control::dare::{DareOptions, solve_dare, zoh};
+use sttrack::control::lqr::{self, LqrSettings, error_model_with_actuator};
+use sttrack::control::{ControlInput, Controller, ControllerConfig};
+use sttrack::planning::{PlanSettings, Sampling, SpeedNoise, plan};
+use sttrack::road::{Alignment, ElementSpec, ReferencePath};
+use sttrack::trajectory::{Sample, Trajectory};
+use sttrack::vehicle::{Measured, VehicleParams};
+
+fn main() {
+    divan::main();
+}
+
+fn block() -> Vec<ElementSpec> {
+    vec![
+        ElementSpec::Line { length: 300.0 },
+        ElementSpec::Clothoid {
+            length: 100.0,
+            curvature_start: 0.0,
+            curvature_end: 1e-3,
+        },
+        ElementSpec::Arc {
+            length: 400.0,
+            curvature: 1e-3,
+        },
+        ElementSpec::Clothoid {
+            length: 100.0,
+            curvature_start: 1e-3,
+            curvature_end: 0.0,
+        },
+        ElementSpec::Line { length: 200.0 },
+        ElementSpec::Clothoid {
+            length: 80.0,
+            curvature_start: 0.0,
+            curvature_end: -1.25e-3,
+        },
+        ElementSpec::Arc {
+            length: 200.0,
+            curvature: -1.25e-3,
+        },
+        ElementSpec::Clothoid {
+            length: 80.0,
+            curvature_start: -1.25e-3,
+            curvature_end: 0.0,
+        },
+        ElementSpec::Line { length: 134.0 },
+    ]
+}
+
+/// The 1.594 km highway-like road, or `n` copies of it chained.
+fn road(n: usize) -> Alignment {
+    let specs: Vec<ElementSpec> = (0..n).flat_map(|_| block()).collect();
+    Alignment::from_elements(0.0, 0.0, 0.3, 0.0, &specs).unwrap()
+}
+
+static SHORT: LazyLock<(Alignment, Trajectory)> = LazyLock::new(|| {
+    let r = road(1);
+    let ps = PlanSettings {
+        noise: Some(SpeedNoise::default()),
+        ..Default::default()
+    };
+    let t = plan(&r, &ps, Sampling::Time { dt: 0.01 }).unwrap();
+    (r, t)
+});
+
+/// 20 s of cruising at 100 km/h starting at station 0 of a road of `n` blocks.
+fn cruise(n: usize) -> (Alignment, Trajectory) {
+    let r = road(n);
+    let v = 100.0 / 3.6;
+    let samples = (0..=2000)
+        .map(|k| {
+            let t = sttrack::time::step_time(k, 0.01);
+            let p = r.pose_at(v * t);
+            Sample {
+                accel: Some(0.0),
+                curvature: Some(p.curvature),
+                s: Some(v * t),
+                ..Sample::new(t, p.x, p.y, v, p.heading)
+            }
+        })
+        .collect();
+    (r, Trajectory::new(sttrack::Timestamp(0), samples).unwrap())
+}
+
+#[divan::bench]
+fn control_step(b: divan::Bencher) {
+    let (road, target) = &*SHORT;
+    let p = VehicleParams::default();
+    let mut c = Controller::new(&ControllerConfig::named("paper").unwrap(), &p, 0.01).unwrap();
+    let st = target.state_at(40.0).unwrap();
+    let matched = road.project(st.x + 0.05, st.y, st.s).unwrap();
+    let meas = Measured {
+        x: st.x + 0.05,
+        y: st.y,
+        yaw: st.heading + 0.001,
+        vx: st.v - 0.2,
+        vy: 0.01,
+        yaw_rate: 0.02,
+        steer: 0.003,
+    };
+    let inp = ControlInput {
+        t: 40.0,
+        meas,
+        target: st,
+        matched,
+        path: road,
+    };
+    b.bench_local(|| c.step(divan::black_box(&inp)));
+}
+
+#[divan::bench]
+fn dare_solve_5_state() -> f64 {
+    let p = VehicleParams::default();
+    let (a, bm) = error_model_with_actuator(&p, 27.78);
+    let d = zoh(&a, &bm, 0.01);
+    let q = nalgebra::SMatrix::<f64, 5, 5>::from_diagonal(&nalgebra::SVector::<f64, 5>::new(
+        1.0, 0.0, 1.0, 0.0, 0.0,
+    ));
+    let r = nalgebra::Matrix1::new(10.0);
+    let s = solve_dare(
+        divan::black_box(&d.phi),
+        &d.gamma,
+        &q,
+        &r,
+        &DareOptions::default(),
+    )
+    .unwrap();
+    s.x[(0, 0)]
+}
+
+#[divan::bench]
+fn dare_solve_4_state() -> f64 {
+    let p = VehicleParams::default();
+    let (a, bm) = lqr::error_model(&p, 27.78);
+    let d = zoh(&a, &bm, 0.01);
+    let q = nalgebra::SMatrix::<f64, 4, 4>::from_diagonal(&nalgebra::SVector::<f64, 4>::new(
+        1.0, 0.0, 1.0, 0.0,
+    ));
+    let r = nalgebra::Matrix1::new(10.0);
+    let s = solve_dare(
+        divan::black_box(&d.phi),
+        &d.gamma,
+        &q,
+        &r,
+        &DareOptions::default(),
+    )
+    .unwrap();
+    s.x[(0, 0)]
+}
+
+#[divan::bench]
+fn per_step_design() -> f64 {
+    let g = lqr::gain_point(
+        &VehicleParams::default(),
+        divan::black_box(27.78),
+        0.01,
+        &LqrSettings::default(),
+    )
+    .unwrap();
+    g.k[0]
+}
+
+#[divan::bench]
+fn gain_table_build() -> usize {
+    let t =
+        lqr::GainTable::build(&VehicleParams::default(), 0.01, &LqrSettings::default()).unwrap();
+    std::mem::size_of_val(&t)
+}
+
+#[divan::bench(sample_count = 20)]
+fn highway_closed_loop_100hz() -> usize {
+    let (road, target) = &*SHORT;
+    let s = RunSetup::default();
+    run(target, road, &s.vehicle, &s.controller, &s.sim)
+        .unwrap()
+        .actual
+        .len()
+}
+
+/// 20 s (2,000 steps) at 100 km/h at the start of a 1.6 km and a 20 km road: the same
+/// per-step cost because the projection is warm-started.
+#[divan::bench(args = [1, 13], sample_count = 20)]
+fn cruise_2000_steps_on_road_blocks(b: divan::Bencher, n: usize) {
+    let (road, target) = cruise(n);
+    let s = RunSetup::default();
+    b.bench(|| {
+        run(&target, &road, &s.vehicle, &s.controller, &s.sim)
+            .unwrap()
+            .actual
+            .len()
+    });
+}
+
+/// 1,000 seeded runs (real-vehicle localisation noise, seeds 0..999) of a 10 s, 100 km/h
+/// stretch on all cores.
+#[divan::bench(sample_count = 3)]
+fn batch_1000_seeded_runs_rayon() -> f64 {
+    let (road, full) = cruise(1);
+    let target = Trajectory::new(full.epoch(), full.samples()[..=1000].to_vec()).unwrap();
+    let mut base = RunSetup::default();
+    base.set("localisation", "real-vehicle").unwrap();
+    (0..1000u64)
+        .into_par_iter()
+        .map(|seed| {
+            let sim = SimSettings { seed, ..base.sim };
+            let r = run(&target, &road, &base.vehicle, &base.controller, &sim).unwrap();
+            r.actual.last().map_or(0.0, |a| a.x)
+        })
+        .sum()
+}
