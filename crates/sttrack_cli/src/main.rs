@@ -26,6 +26,10 @@ enum Command {
     Evaluate(commands::evaluate::Args),
     /// Run the main job on built-in data and write everything under ./sttrack-demo/.
     Demo(commands::demo::Args),
+    /// Plan a target trajectory (speed profile on a road) from a scenario or from the command line.
+    Plan(Box<commands::plan::Args>),
+    /// List the built-in scenarios (the paper's experiments), one line each.
+    Scenarios(commands::scenarios::Args),
 }
 
 /// Options shared by every command.
@@ -41,6 +45,8 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Evaluate(a) => commands::evaluate::run(a, global),
         Command::Demo(a) => commands::demo::run(a, global),
+        Command::Plan(a) => commands::plan::run(*a, global),
+        Command::Scenarios(a) => commands::scenarios::run(a, global),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -2,3 +2,5 @@
 
 pub mod demo;
 pub mod evaluate;
+pub mod plan;
+pub mod scenarios;

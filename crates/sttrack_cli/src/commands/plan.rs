@@ -1,0 +1,244 @@
+//! `sttrack plan`: a target trajectory from a scenario or from a road and speeds given on the
+//! command line.
+//!
+//! The command-line options are overrides of scenario keys (`--speed` is
+//! `profile.desired_speed`, `--seed` is `profile.noise.seed`, ...), applied after the scenario
+//! file and before the generic `--set KEY=VALUE` overrides, so
+//! `sttrack plan --scenario highway100 --seed 8 --out t.csv` works as expected.
+
+use crate::Global;
+use crate::units;
+use anyhow::{Context, Result, bail};
+use std::path::{Path, PathBuf};
+use sttrack::road::ReferencePath;
+use sttrack_io::output::StagedDir;
+use sttrack_io::scenario::{Origin, ScenarioSource, remove_key};
+use sttrack_io::trajectory_csv;
+
+/// Arguments of `sttrack plan`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Scenario file or built-in name (see `sttrack scenarios`).
+    #[arg(long, conflicts_with = "road")]
+    pub scenario: Option<String>,
+    /// Road file (.JD, .ICD, LandXML, OpenDRIVE, path CSV), instead of a scenario.
+    #[arg(long)]
+    pub road: Option<PathBuf>,
+    /// Road file format when the extension does not tell: jd, icd, landxml, xodr, csv.
+    #[arg(long)]
+    pub format: Option<String>,
+    /// OpenDRIVE road id or LandXML alignment name.
+    #[arg(long = "road-id")]
+    pub road_id: Option<String>,
+    /// OpenDRIVE lane id to follow (positive left).
+    #[arg(long, allow_hyphen_values = true)]
+    pub lane: Option<i32>,
+    /// OpenDRIVE route: comma-separated road ids in travel order.
+    #[arg(long, value_delimiter = ',')]
+    pub route: Option<Vec<String>>,
+    /// Keep the road from this station (`5000`, `5km`).
+    #[arg(long, value_parser = units::length)]
+    pub from: Option<f64>,
+    /// Keep the road up to this station.
+    #[arg(long, value_parser = units::length)]
+    pub to: Option<f64>,
+    /// Desired speed (`100km/h`, `27.8m/s`).
+    #[arg(long, value_parser = units::speed)]
+    pub speed: Option<f64>,
+    /// Initial speed (default 0).
+    #[arg(long, value_parser = units::speed)]
+    pub v0: Option<f64>,
+    /// Final speed (default 0).
+    #[arg(long, value_parser = units::speed)]
+    pub vf: Option<f64>,
+    /// Largest acceleration (`1m/s2`).
+    #[arg(long, value_parser = units::acceleration)]
+    pub accel: Option<f64>,
+    /// Largest deceleration magnitude.
+    #[arg(long, value_parser = units::acceleration)]
+    pub decel: Option<f64>,
+    /// Largest jerk, m/s³, or `none`.
+    #[arg(long)]
+    pub jerk: Option<String>,
+    /// Largest lateral acceleration, or `none`.
+    #[arg(long)]
+    pub lateral: Option<String>,
+    /// Station where the final deceleration starts, or `auto`.
+    #[arg(long = "decel-start")]
+    pub decel_start: Option<String>,
+    /// Relative speed-noise amplitude (`0.02`, `2%`); 0 turns the noise off.
+    #[arg(long)]
+    pub noise: Option<String>,
+    /// Seed of the speed noise.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Correlation time of the speed noise (`4s`).
+    #[arg(long = "noise-time", value_parser = units::duration)]
+    pub noise_time: Option<f64>,
+    /// Output time step (`0.01`, `10ms`).
+    #[arg(long, value_parser = units::duration, conflicts_with = "spacing")]
+    pub dt: Option<f64>,
+    /// Output spacing along the road instead of a time step (`1m`).
+    #[arg(long, value_parser = units::length)]
+    pub spacing: Option<f64>,
+    /// Override any scenario key: `--set profile.noise.seed=8` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
+    /// Output CSV (`t,x,y,v,heading,acceleration,curvature,s`).
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+fn f(v: f64) -> toml::Value {
+    toml::Value::Float(v)
+}
+
+fn s(v: &str) -> toml::Value {
+    toml::Value::String(v.to_string())
+}
+
+/// Builds the scenario source from the arguments.
+pub fn source(args: &Args) -> Result<ScenarioSource> {
+    let mut src = match (&args.scenario, &args.road) {
+        (Some(name), _) => ScenarioSource::open(name)?,
+        (None, Some(_)) => ScenarioSource::from_text("", "command line", Origin::CommandLine)?,
+        (None, None) => bail!("give --scenario FILE|NAME, or --road FILE with --speed"),
+    };
+    if let Some(road) = &args.road {
+        if args.speed.is_none() {
+            bail!("--road needs --speed (the desired speed, for example --speed 100km/h)");
+        }
+        for k in ["road.builtin", "road.elements", "road.file"] {
+            remove_key(&mut src.table, k);
+        }
+        let abs = std::path::absolute(road).unwrap_or_else(|_| road.clone());
+        src.set_typed("road.file", s(&abs.to_string_lossy()))?;
+    }
+    let mut typed: Vec<(&str, toml::Value)> = Vec::new();
+    if let Some(v) = &args.format {
+        typed.push(("road.format", s(&v.to_ascii_lowercase())));
+    }
+    if let Some(v) = &args.road_id {
+        typed.push(("road.road", s(v)));
+    }
+    if let Some(v) = args.lane {
+        typed.push(("road.lane", toml::Value::Integer(i64::from(v))));
+    }
+    if let Some(v) = &args.route {
+        typed.push((
+            "road.route",
+            toml::Value::Array(v.iter().map(|r| s(r)).collect()),
+        ));
+    }
+    let opt_f = [
+        ("road.from_station", args.from),
+        ("road.to_station", args.to),
+        ("profile.desired_speed", args.speed),
+        ("profile.initial_speed", args.v0),
+        ("profile.final_speed", args.vf),
+        ("profile.max_accel", args.accel),
+        ("profile.max_decel", args.decel),
+    ];
+    for (k, v) in opt_f {
+        if let Some(v) = v {
+            typed.push((k, f(v)));
+        }
+    }
+    for (k, v) in [
+        ("profile.max_jerk", &args.jerk),
+        ("profile.max_lateral_accel", &args.lateral),
+        ("profile.decel_start", &args.decel_start),
+    ] {
+        if let Some(v) = v {
+            typed.push((k, sttrack_io::scenario::parse_value(v)));
+        }
+    }
+    for (k, v) in typed {
+        src.set_typed(k, v)?;
+    }
+    if let Some(n) = &args.noise {
+        let amp = sttrack_io::scenario::parse_quantity(
+            n,
+            sttrack_io::scenario::FRACTION_UNITS,
+            "noise amplitude",
+        )
+        .map_err(anyhow::Error::msg)
+        .context("--noise")?;
+        if amp == 0.0 {
+            remove_key(&mut src.table, "profile.noise");
+        } else {
+            src.set_typed("profile.noise.amplitude", f(amp))?;
+        }
+    }
+    let has_noise = src
+        .table
+        .get("profile")
+        .and_then(|p| p.get("noise"))
+        .is_some();
+    if let Some(seed) = args.seed {
+        if !has_noise {
+            bail!(
+                "--seed needs speed noise (give --noise 0.02 or a scenario with [profile.noise])"
+            );
+        }
+        let seed = i64::try_from(seed).context("--seed must be below 2^63")?;
+        src.set_typed("profile.noise.seed", toml::Value::Integer(seed))?;
+    }
+    if let Some(t) = args.noise_time {
+        if !has_noise {
+            bail!("--noise-time needs speed noise (give --noise 0.02)");
+        }
+        src.set_typed("profile.noise.correlation_time", f(t))?;
+    }
+    if let Some(dt) = args.dt {
+        remove_key(&mut src.table, "sampling.spacing");
+        src.set_typed("sampling.dt", f(dt))?;
+    }
+    if let Some(sp) = args.spacing {
+        remove_key(&mut src.table, "sampling.dt");
+        src.set_typed("sampling.spacing", f(sp))?;
+    }
+    src.set_all(&args.sets)?;
+    Ok(src)
+}
+
+/// Writes `contents` to `path` all at once (staged, then moved into place).
+fn write_atomically(path: &Path, contents: &str) -> Result<()> {
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let name = path
+        .file_name()
+        .with_context(|| format!("{}: not a file name", path.display()))?
+        .to_string_lossy()
+        .into_owned();
+    let stage = StagedDir::new(&dir)?;
+    stage.write(&name, contents)?;
+    stage.commit()?;
+    Ok(())
+}
+
+/// Runs the command.
+pub fn run(args: Args, global: Global) -> Result<()> {
+    let src = source(&args)?;
+    let scenario = src.parse()?;
+    let (road, target) = scenario.plan_target(src.base_dir())?;
+    let csv = trajectory_csv::trajectory_to_csv(&target);
+    write_atomically(&args.out, &csv)?;
+    if !global.quiet {
+        let vmax = target.samples().iter().map(|s| s.v).fold(0.0, f64::max);
+        println!(
+            "{}: {} samples, {:.3} m (stations {:.3}..{:.3}) in {:.3} s, top speed {:.2} km/h -> {}",
+            src.label(),
+            target.len(),
+            road.length(),
+            road.start_station(),
+            road.end_station(),
+            target.duration(),
+            vmax * 3.6,
+            args.out.display()
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,234 @@
+//! `sttrack plan` and `sttrack scenarios`, run as a binary in a temporary directory.
+
+use assert_cmd::Command;
+use predicates::str::contains;
+use std::fs;
+
+fn sttrack(dir: &std::path::Path) -> Command {
+    let mut c = Command::cargo_bin("sttrack").unwrap();
+    c.current_dir(dir);
+    c
+}
+
+fn rows(text: &str) -> Vec<Vec<f64>> {
+    text.lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect()
+}
+
+#[test]
+fn scenarios_lists_one_line_each() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = sttrack(tmp.path()).arg("scenarios").assert().success();
+    let text = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    assert_eq!(text.lines().count(), 10);
+    let last = text.lines().last().unwrap();
+    assert!(
+        last.starts_with("highway100 ") && last.contains("  1594.433 m of the M1K"),
+        "{last}"
+    );
+    sttrack(tmp.path())
+        .args(["scenarios", "--show", "mix2010"])
+        .assert()
+        .success()
+        .stdout(contains("max_speed = \"10km/h\""));
+}
+
+#[test]
+fn plan_builtin_highway_from_any_directory() {
+    let tmp = tempfile::tempdir().unwrap();
+    sttrack(tmp.path())
+        .args(["plan", "--scenario", "highway100", "--out", "target.csv"])
+        .assert()
+        .success()
+        .stdout(contains("1594.433 m (stations 5000.000..6594.433)"));
+    let text = fs::read_to_string(tmp.path().join("target.csv")).unwrap();
+    assert!(text.starts_with("t,x,y,v,heading,acceleration,curvature,s\n"));
+    let r = rows(&text);
+    // 0.01 s samples plus the end point
+    assert_eq!(r[1][0], 0.01);
+    assert_eq!(r[5000][0], 50.0);
+    let last = r.last().unwrap();
+    assert_eq!(last[7], 6594.433);
+    assert_eq!(last[3], 0.0);
+    // the curve: R = 1255 m to the right between K5+640.5 and K6+187.3
+    let mid = r.iter().find(|x| x[7] > 5900.0).unwrap();
+    assert!((mid[6] + 1.0 / 1255.0).abs() < 1e-9, "{}", mid[6]);
+    // speeds within 2 % of 100 km/h
+    let vmax = r.iter().map(|x| x[3]).fold(0.0, f64::max);
+    assert!(
+        vmax <= 100.0 / 3.6 * 1.02 + 1e-9 && vmax > 100.0 / 3.6 * 0.99,
+        "{vmax}"
+    );
+    // deterministic: the same bytes again, another seed differs
+    sttrack(tmp.path())
+        .args([
+            "plan",
+            "--scenario",
+            "highway100",
+            "--out",
+            "again.csv",
+            "-q",
+        ])
+        .assert()
+        .success()
+        .stdout("");
+    assert_eq!(
+        text,
+        fs::read_to_string(tmp.path().join("again.csv")).unwrap()
+    );
+    sttrack(tmp.path())
+        .args([
+            "plan",
+            "--scenario",
+            "highway100",
+            "--seed",
+            "8",
+            "--out",
+            "s8.csv",
+        ])
+        .assert()
+        .success();
+    assert_ne!(text, fs::read_to_string(tmp.path().join("s8.csv")).unwrap());
+}
+
+#[test]
+fn plan_from_command_line_and_scenario_file() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    fs::create_dir(d.join("roads")).unwrap();
+    fs::write(
+        d.join("roads/test.ICD"),
+        "0.0\n1000.0, 2000.0, 0.0\n1, 100.0\n2, 60.0, 50.0, -1\n0, 0, 0\n",
+    )
+    .unwrap();
+    // command-line form, 1 m spacing, constant speed 36 km/h
+    sttrack(d)
+        .args([
+            "plan",
+            "--road",
+            "roads/test.ICD",
+            "--speed",
+            "36km/h",
+            "--v0",
+            "10m/s",
+            "--vf",
+            "36km/h",
+            "--spacing",
+            "1m",
+            "--out",
+            "out/cl.csv",
+        ])
+        .assert()
+        .success();
+    let r = rows(&fs::read_to_string(d.join("out/cl.csv")).unwrap());
+    assert_eq!(r.len(), 151);
+    // heading north from (x 2000, y 1000): station 50 at y = 1050, t = 5 s exactly
+    assert!((r[50][0] - 5.0).abs() < 1e-9 && (r[50][2] - 1050.0).abs() < 1e-9);
+    assert!((r[50][1] - 2000.0).abs() < 1e-9);
+    // a scenario file with the road relative to it, run from another directory
+    fs::write(
+        d.join("roads/s.toml"),
+        "description = \"mine\"\n[road]\nfile = \"test.ICD\"\n[profile]\ndesired_speed = \"20km/h\"\n[sampling]\ndt = 0.1\n",
+    )
+    .unwrap();
+    sttrack(d)
+        .args([
+            "plan",
+            "--scenario",
+            "roads/s.toml",
+            "--set",
+            "profile.max_accel=0.5",
+            "--out",
+            "s.csv",
+        ])
+        .assert()
+        .success()
+        .stdout(contains("roads/s.toml"));
+    let r = rows(&fs::read_to_string(d.join("s.csv")).unwrap());
+    assert!(r.iter().all(|x| x[5] <= 0.5 + 1e-12));
+    assert!((r[3][0] - 0.3).abs() < 1e-15);
+}
+
+#[test]
+fn bad_input_is_one_line_and_writes_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &["--scenario", "nowhere"],
+            "`nowhere` is neither a scenario file nor a built-in",
+        ),
+        (
+            &[
+                "--scenario",
+                "straight_20",
+                "--set",
+                "profile.desired_sped=3",
+            ],
+            "--set `profile.desired_sped`: unknown key",
+        ),
+        (
+            &[
+                "--scenario",
+                "straight_20",
+                "--set",
+                "profile.final_speed=40km/h",
+            ],
+            "final_speed",
+        ),
+        (
+            &["--scenario", "straight_20", "--set", "profile.max_decel=-1"],
+            "setting `max_decel` = -1: expected a positive finite number",
+        ),
+        (
+            &["--scenario", "straight_20", "--speed", "0"],
+            "desired speed is zero",
+        ),
+        (
+            &[
+                "--scenario",
+                "curve_10",
+                "--set",
+                "profile.max_lateral_accel=0.0001",
+                "--set",
+                "profile.min_curve_speed=1",
+            ],
+            "allows only",
+        ),
+        (
+            &[
+                "--scenario",
+                "straight_20",
+                "--vf",
+                "20km/h",
+                "--speed",
+                "200km/h",
+                "--set",
+                "profile.final_speed=200km/h",
+            ],
+            "final speed 55.556 m/s is unreachable",
+        ),
+        (&["--road", "missing.JD", "--speed", "10"], "missing.JD"),
+        (
+            &["--scenario", "straight_20", "--speed", "fast"],
+            "not a speed",
+        ),
+    ];
+    for (args, msg) in cases {
+        let out = sttrack(d)
+            .arg("plan")
+            .args(*args)
+            .args(["--out", "bad.csv"])
+            .assert()
+            .failure()
+            .stderr(contains(*msg));
+        let err = String::from_utf8(out.get_output().stderr.clone()).unwrap();
+        if !msg.contains("not a speed") {
+            assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        }
+        assert!(!d.join("bad.csv").exists());
+    }
+    assert_eq!(fs::read_dir(d).unwrap().count(), 0, "no stray files");
+}
