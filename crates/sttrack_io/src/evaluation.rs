@@ -1,8 +1,10 @@
 //! Evaluation outputs: `errors.csv` (one row per judged sample) and `summary.json`.
 
-use crate::trajectory_csv::{push_f64, push_opt};
+use crate::trajectory_csv::{self, CsvError, CsvOptions, PositionSource, push_f64, push_opt};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
+use sttrack::Trajectory;
+use sttrack::judgement::Evaluation;
 use sttrack::judgement::{Deviation, JudgementSettings, LateralClass, LongitudinalClass};
 use sttrack::metrics::Summary;
 use thiserror::Error;
@@ -229,6 +231,104 @@ pub fn read_summary_json(path: &Path) -> Result<EvaluationReport, EvaluationFile
         });
     }
     Ok(r)
+}
+
+/// Why two trajectory files could not be judged.
+#[derive(Debug, Error)]
+pub enum EvaluateError {
+    /// The target file could not be read.
+    #[error("reading the target: {0}")]
+    Target(CsvError),
+    /// The actual file could not be read.
+    #[error("reading the actual trajectory: {0}")]
+    Actual(CsvError),
+    /// The two trajectories share no time.
+    #[error(
+        "{target} and {actual}: no time overlap (target spans {target_span}, actual {actual_span}, absolute seconds)"
+    )]
+    NoOverlap {
+        /// Target file.
+        target: String,
+        /// Actual file.
+        actual: String,
+        /// Target span text.
+        target_span: String,
+        /// Actual span text.
+        actual_span: String,
+    },
+}
+
+/// Everything `sttrack evaluate` computes from two files.
+#[derive(Debug, Clone)]
+pub struct FileEvaluation {
+    /// The target as read.
+    pub target: Trajectory,
+    /// The actual trajectory as read.
+    pub actual: Trajectory,
+    /// Per-sample deviations and skip counts.
+    pub evaluation: Evaluation,
+    /// The `summary.json` content.
+    pub report: EvaluationReport,
+}
+
+/// Reads a target and an actual trajectory CSV and judges them.
+///
+/// With [`PositionSource::Auto`], two files that both carry latitude/longitude are read from
+/// those, about one origin (the given one or the target's first row), whatever else they carry;
+/// the actual file always uses the target's origin.
+pub fn evaluate_files(
+    target_path: &Path,
+    actual_path: &Path,
+    opts: &CsvOptions,
+    settings: &JudgementSettings,
+) -> Result<FileEvaluation, EvaluateError> {
+    let mut opts = opts.clone();
+    if opts.positions == PositionSource::Auto {
+        let th = trajectory_csv::read_headers(target_path).map_err(EvaluateError::Target)?;
+        let ah = trajectory_csv::read_headers(actual_path).map_err(EvaluateError::Actual)?;
+        if trajectory_csv::has_geodetic(&th) && trajectory_csv::has_geodetic(&ah) {
+            opts.positions = PositionSource::Geodetic;
+        }
+    }
+    let (target, tinfo) =
+        trajectory_csv::read_trajectory(target_path, &opts).map_err(EvaluateError::Target)?;
+    if opts.origin.is_none() {
+        opts.origin = tinfo.origin;
+    }
+    let (actual, _) =
+        trajectory_csv::read_trajectory(actual_path, &opts).map_err(EvaluateError::Actual)?;
+    let evaluation = sttrack::judgement::evaluate(&target, &actual, settings);
+    if evaluation.deviations.is_empty() {
+        let span = |t: &Trajectory| {
+            format!(
+                "{} .. {}",
+                t.epoch().offset_secs(t.start()),
+                t.epoch().offset_secs(t.end())
+            )
+        };
+        return Err(EvaluateError::NoOverlap {
+            target: target_path.display().to_string(),
+            actual: actual_path.display().to_string(),
+            target_span: span(&target),
+            actual_span: span(&actual),
+        });
+    }
+    let report = EvaluationReport {
+        format: SUMMARY_FORMAT.to_string(),
+        target: target_path.display().to_string(),
+        actual: actual_path.display().to_string(),
+        epoch_s: target.epoch().to_string(),
+        skipped_before: evaluation.skipped_before,
+        skipped_after: evaluation.skipped_after,
+        settings: *settings,
+        summary: Summary::from_deviations(&evaluation.deviations),
+    };
+    Ok(FileEvaluation {
+        target,
+        actual,
+        evaluation,
+        report,
+    })
 }
 
 /// A plain-text table of a summary (what `sttrack evaluate` prints).

@@ -4,12 +4,11 @@ use crate::Global;
 use anyhow::{Context, Result, bail};
 use clap::ValueEnum;
 use std::path::PathBuf;
-use sttrack::judgement::{self, JudgementSettings};
-use sttrack::metrics::Summary;
-use sttrack_io::evaluation::{self, EvaluationReport, SUMMARY_FORMAT};
+use sttrack::judgement::JudgementSettings;
+use sttrack_io::evaluation::{self, FileEvaluation};
 use sttrack_io::output::StagedDir;
 use sttrack_io::trajectory_csv::{
-    self, AngleUnit, CsvOptions, GeoOrigin, HeadingFrom, PositionSource, SpeedUnit,
+    AngleUnit, CsvOptions, GeoOrigin, HeadingFrom, PositionSource, SpeedUnit,
 };
 
 /// Heading unit on the command line.
@@ -144,53 +143,17 @@ pub fn run(args: Args, global: Global) -> Result<()> {
             args.threshold
         );
     }
-    let mut opts = args.csv_options();
-    if opts.positions == PositionSource::Auto {
-        // two files with latitude/longitude are compared about one origin, whatever else they carry
-        let both_geo = trajectory_csv::has_geodetic(
-            &trajectory_csv::read_headers(&args.target).context("reading the target")?,
-        ) && trajectory_csv::has_geodetic(
-            &trajectory_csv::read_headers(&args.actual).context("reading the actual trajectory")?,
-        );
-        if both_geo {
-            opts.positions = PositionSource::Geodetic;
-        }
-    }
-    let (target, tinfo) =
-        trajectory_csv::read_trajectory(&args.target, &opts).context("reading the target")?;
-    // the actual file shares the target's ENU origin
-    if opts.origin.is_none() {
-        opts.origin = tinfo.origin;
-    }
-    let (actual, _) = trajectory_csv::read_trajectory(&args.actual, &opts)
-        .context("reading the actual trajectory")?;
+    let opts = args.csv_options();
     let settings = JudgementSettings {
         threshold_m: args.threshold,
         ..JudgementSettings::default()
     };
-    let ev = judgement::evaluate(&target, &actual, &settings);
-    if ev.deviations.is_empty() {
-        bail!(
-            "{} and {}: no time overlap (target spans {} .. {} s, actual {} .. {} s absolute)",
-            args.target.display(),
-            args.actual.display(),
-            target.epoch().offset_secs(target.start()),
-            target.epoch().offset_secs(target.end()),
-            actual.epoch().offset_secs(actual.start()),
-            actual.epoch().offset_secs(actual.end()),
-        );
-    }
-    let summary = Summary::from_deviations(&ev.deviations);
-    let report = EvaluationReport {
-        format: SUMMARY_FORMAT.to_string(),
-        target: args.target.display().to_string(),
-        actual: args.actual.display().to_string(),
-        epoch_s: target.epoch().to_string(),
-        skipped_before: ev.skipped_before,
-        skipped_after: ev.skipped_after,
-        settings,
-        summary,
-    };
+    let FileEvaluation {
+        actual,
+        evaluation: ev,
+        report,
+        ..
+    } = evaluation::evaluate_files(&args.target, &args.actual, &opts, &settings)?;
     let stage =
         StagedDir::new(&args.out).with_context(|| format!("preparing {}", args.out.display()))?;
     stage.write("errors.csv", evaluation::errors_to_csv(&ev.deviations))?;
