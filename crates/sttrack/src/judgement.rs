@@ -294,8 +294,11 @@ impl<'a> PathProjector<'a> {
                 .min_by(|a, b| a.1.total_cmp(&b.1))
                 .map(|(i, _)| i)?,
             Some(start) => {
-                // hill-climb both ways, tolerating a few non-improving segments
-                const SLACK: usize = 4;
+                // Hill-climb forward first (vehicles move forward along their target), backward
+                // only if forward does not improve. A strictly worse segment is a miss; a few
+                // misses in a row end the search (tolerates small non-convexities), equal
+                // distances (zero-length segments of a stop) do not count.
+                const SLACK: usize = 3;
                 let mut best = start;
                 let mut best_d = self.seg(start, x, y).0;
                 for dir in [1isize, -1] {
@@ -308,12 +311,15 @@ impl<'a> PathProjector<'a> {
                             best_d = d;
                             best = i;
                             misses = 0;
-                        } else {
+                        } else if d > best_d {
                             misses += 1;
                             if misses > SLACK {
                                 break;
                             }
                         }
+                    }
+                    if best != start {
+                        break;
                     }
                 }
                 best
