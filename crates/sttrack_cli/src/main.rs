@@ -24,10 +24,16 @@ struct Cli {
 enum Command {
     /// Judge an actual trajectory against its target (lead–lag, lateral, speed, heading errors).
     Evaluate(commands::evaluate::Args),
+    /// Drive a simulated vehicle along a scenario's target with a named controller.
+    Simulate(commands::simulate::Args),
     /// Print the LQR design (discrete A, B, Q, R and gain K) per speed as JSON.
     Gains(commands::gains::Args),
     /// Run the main job on built-in data and write everything under ./sttrack-demo/.
     Demo(commands::demo::Args),
+    /// Plan a target trajectory (speed profile on a road) from a scenario or from the command line.
+    Plan(Box<commands::plan::Args>),
+    /// List the built-in scenarios (the paper's experiments), one line each.
+    Scenarios(commands::scenarios::Args),
 }
 
 /// Options shared by every command.
@@ -42,8 +48,11 @@ fn main() -> ExitCode {
     let global = Global { quiet: cli.quiet };
     let result = match cli.command {
         Command::Evaluate(a) => commands::evaluate::run(a, global),
+        Command::Simulate(a) => commands::simulate::run(a, global),
         Command::Gains(a) => commands::gains::run(a, global),
         Command::Demo(a) => commands::demo::run(a, global),
+        Command::Plan(a) => commands::plan::run(*a, global),
+        Command::Scenarios(a) => commands::scenarios::run(a, global),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

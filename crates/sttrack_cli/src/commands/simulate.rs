@@ -16,6 +16,7 @@ use sttrack::road::ReferencePath;
 use sttrack::trajectory::Trajectory;
 use sttrack_io::evaluation::{self, EvaluationReport, SUMMARY_FORMAT};
 use sttrack_io::output::StagedDir;
+use sttrack_io::scenario::ScenarioSource;
 use sttrack_io::trajectory_csv::{push_f64, trajectory_to_csv};
 
 /// Arguments of `sttrack simulate`.
@@ -46,46 +47,44 @@ pub struct Outcome {
     pub summary: Summary,
 }
 
-/// Splits `key=value`.
-pub fn parse_set(text: &str) -> Result<(String, String)> {
-    let Some((k, v)) = text.split_once('=') else {
-        bail!("--set `{text}`: expected KEY=VALUE");
-    };
-    Ok((k.trim().to_string(), v.trim().to_string()))
+/// A scenario ready to run: its name, road, target and closed-loop setup.
+pub struct Loaded {
+    /// Scenario name.
+    pub name: String,
+    /// The road.
+    pub road: sttrack::road::Alignment,
+    /// The planned target.
+    pub target: Trajectory,
+    /// Vehicle, controller and simulation settings.
+    pub setup: RunSetup,
 }
 
-/// Applies `--controller`, `--vehicle` and `--set` on top of a setup (names first).
-pub fn apply_cli(
-    setup: &mut RunSetup,
+/// Opens a scenario (built-in name or file), applies `--controller`, `--vehicle` and the
+/// `--set` overrides through the scenario's one override function, validates every setting
+/// and plans the target — all before anything runs.
+pub fn load(
+    scenario: &str,
     controller: Option<&str>,
     vehicle: Option<&str>,
     sets: &[String],
-) -> Result<()> {
+) -> Result<Loaded> {
+    let mut src = ScenarioSource::open(scenario)?;
     if let Some(c) = controller {
-        setup.set("controller", c).context("--controller")?;
+        src.set("controller", c)?;
     }
     if let Some(v) = vehicle {
-        setup.set("vehicle", v).context("--vehicle")?;
+        src.set("vehicle", v)?;
     }
-    let pairs = sets
-        .iter()
-        .map(|s| parse_set(s))
-        .collect::<Result<Vec<_>>>()?;
-    // names first so that fields given alongside survive
-    for (k, v) in pairs
-        .iter()
-        .filter(|(k, _)| matches!(k.as_str(), "controller" | "vehicle"))
-    {
-        setup.set(k, v).with_context(|| format!("--set {k}={v}"))?;
-    }
-    for (k, v) in pairs
-        .iter()
-        .filter(|(k, _)| !matches!(k.as_str(), "controller" | "vehicle"))
-    {
-        setup.set(k, v).with_context(|| format!("--set {k}={v}"))?;
-    }
-    setup.validate().context("invalid settings")?;
-    Ok(())
+    src.set_all(sets)?;
+    let sc = src.parse()?;
+    let setup = sc.run_setup()?;
+    let (road, target) = sc.plan_target(src.base_dir())?;
+    Ok(Loaded {
+        name: sc.display_name(&src.name).to_string(),
+        road,
+        target,
+        setup,
+    })
 }
 
 /// Runs one simulation and writes every file into `out` (staged: nothing is written if the
@@ -265,15 +264,14 @@ pub fn table_header() -> String {
 
 /// Runs the command.
 pub fn run(args: Args, global: Global) -> Result<()> {
-    let sc = crate::commands::scenario_source::load(&args.scenario)?;
-    let mut setup = sc.setup.clone();
-    apply_cli(
-        &mut setup,
+    let sc = load(
+        &args.scenario,
         args.controller.as_deref(),
         args.vehicle.as_deref(),
         &args.set,
     )?;
-    let o = execute(&sc.name, sc.path.as_ref(), &sc.target, &setup, &args.out)?;
+    let setup = &sc.setup;
+    let o = execute(&sc.name, &sc.road, &sc.target, setup, &args.out)?;
     if !global.quiet {
         println!("{}", table_header());
         println!("{}", table_row(&setup.controller_name, &o));
