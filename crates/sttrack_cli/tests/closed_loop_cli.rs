@@ -1,0 +1,339 @@
+//! `sttrack simulate`, `sttrack gains` and `sttrack demo`, run as a binary in a temporary
+//! directory: the must-show results of the closed loop on the built-in scenarios.
+
+use assert_cmd::Command;
+use predicates::str::contains;
+use std::fs;
+use std::path::Path;
+
+fn sttrack(dir: &Path) -> Command {
+    let mut c = Command::cargo_bin("sttrack").unwrap();
+    c.current_dir(dir);
+    c
+}
+
+fn summary(dir: &Path) -> serde_json::Value {
+    let text = fs::read_to_string(dir.join("summary.json")).unwrap();
+    serde_json::from_str::<serde_json::Value>(&text).unwrap()["summary"].clone()
+}
+
+/// Column `name` of a CSV file as numbers.
+fn column(path: &Path, name: &str) -> Vec<f64> {
+    let text = fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let i = header.iter().position(|h| *h == name).unwrap();
+    lines
+        .map(|l| l.split(',').nth(i).unwrap().parse().unwrap())
+        .collect()
+}
+
+#[test]
+fn highway100_paper_beats_the_papers_bounds_without_limit_chattering() {
+    let tmp = tempfile::tempdir().unwrap();
+    sttrack(tmp.path())
+        .args([
+            "simulate",
+            "--scenario",
+            "highway100",
+            "--controller",
+            "paper",
+            "--out",
+            "hw",
+        ])
+        .assert()
+        .success()
+        .stdout(contains("completed"));
+    let out = tmp.path().join("hw");
+    for f in [
+        "target.csv",
+        "actual.csv",
+        "errors.csv",
+        "summary.json",
+        "control.csv",
+        "run.json",
+    ] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    let s = summary(&out);
+    let ll = s["lead_lag"]["max_abs"].as_f64().unwrap();
+    let lat_rms = s["lateral"]["rms"].as_f64().unwrap();
+    assert!(ll < 0.6, "max |Δp| {ll} (paper: 1.21 m)");
+    assert!(lat_rms < 0.05, "lateral RMS {lat_rms}");
+    // never at the limits: default car ±0.55 rad, −6..3 m/s²
+    let steer = column(&out.join("control.csv"), "steer_cmd_rad");
+    let accel = column(&out.join("control.csv"), "accel_cmd_mps2");
+    assert!(steer.iter().all(|d| d.abs() < 0.05));
+    assert!(accel.iter().all(|a| *a > -5.9 && *a < 2.9));
+    // and the commands do not oscillate: < 1 % of steps reverse the acceleration change
+    let reversals = accel
+        .windows(3)
+        .filter(|w| (w[1] - w[0]) * (w[2] - w[1]) < -1e-6)
+        .count();
+    assert!(reversals * 100 < accel.len(), "{reversals} reversals");
+}
+
+#[test]
+fn highway100_at_a_tenth_of_a_second_keeps_lateral_under_5cm() {
+    let tmp = tempfile::tempdir().unwrap();
+    sttrack(tmp.path())
+        .args([
+            "simulate",
+            "--scenario",
+            "highway100",
+            "--set",
+            "dt=0.1",
+            "--out",
+            "o",
+        ])
+        .assert()
+        .success();
+    let lat = summary(&tmp.path().join("o"))["lateral"]["max_abs"]
+        .as_f64()
+        .unwrap();
+    assert!(lat < 0.05, "{lat}");
+}
+
+#[test]
+fn same_scenario_and_seed_give_identical_files() {
+    let tmp = tempfile::tempdir().unwrap();
+    for d in ["a", "b"] {
+        sttrack(tmp.path())
+            .args([
+                "simulate",
+                "--scenario",
+                "highway100",
+                "--set",
+                "localisation=real-vehicle",
+            ])
+            .args(["--set", "seed=7", "--out", d])
+            .assert()
+            .success();
+    }
+    for f in [
+        "target.csv",
+        "actual.csv",
+        "errors.csv",
+        "summary.json",
+        "control.csv",
+        "run.json",
+    ] {
+        let (a, b) = (
+            fs::read(tmp.path().join("a").join(f)).unwrap(),
+            fs::read(tmp.path().join("b").join(f)).unwrap(),
+        );
+        assert!(a == b, "{f} differs");
+    }
+    sttrack(tmp.path())
+        .args([
+            "simulate",
+            "--scenario",
+            "highway100",
+            "--set",
+            "localisation=real-vehicle",
+            "--set",
+            "seed=8",
+            "--out",
+            "c",
+        ])
+        .assert()
+        .success();
+    assert_ne!(
+        fs::read(tmp.path().join("a/actual.csv")).unwrap(),
+        fs::read(tmp.path().join("c/actual.csv")).unwrap()
+    );
+}
+
+#[test]
+fn nine_test_field_scenarios_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    for sc in [
+        "straight_20",
+        "straight_25",
+        "straight_30",
+        "curve_10",
+        "curve_12",
+        "curve_15",
+        "mix2010",
+        "mix2512",
+        "mix3015",
+    ] {
+        sttrack(tmp.path())
+            .args(["-q", "simulate", "--scenario", sc, "--out", sc])
+            .assert()
+            .success();
+        let s = summary(&tmp.path().join(sc));
+        assert!(s["lead_lag"]["max_abs"].as_f64().unwrap() < 0.5, "{sc}");
+        assert!(s["lateral"]["max_abs"].as_f64().unwrap() < 0.05, "{sc}");
+    }
+}
+
+#[test]
+fn divergence_writes_files_and_fails() {
+    // the textbook 4-state LQR, blind to the actuator, at 0.1 s and 100 km/h
+    let tmp = tempfile::tempdir().unwrap();
+    sttrack(tmp.path())
+        .args(["simulate", "--scenario", "highway100", "--set", "dt=0.1"])
+        .args([
+            "--set",
+            "lqr.actuator_state=false",
+            "--set",
+            "lqr.delay_compensation=false",
+            "--out",
+            "d",
+        ])
+        .assert()
+        .failure()
+        .stderr(contains("diverged at t = "))
+        .stderr(contains("lateral error"));
+    let run: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(tmp.path().join("d/run.json")).unwrap()).unwrap();
+    assert_eq!(run["status"]["status"], "diverged");
+    assert!(tmp.path().join("d/actual.csv").is_file());
+}
+
+#[test]
+fn bad_settings_fail_before_anything_runs() {
+    let tmp = tempfile::tempdir().unwrap();
+    for (set, msg) in [
+        ("comp.t_omega=0", "t_omega_s"),
+        ("vehicle.mass_kg=-5", "mass_kg"),
+        ("vehicle.wheelbase=3", "unknown setting `vehicle.wheelbase`"),
+        ("controller=mpc", "unknown controller `mpc`"),
+        ("vehicle=tractor", "unknown vehicle `tractor`"),
+        ("seed=abc", "seed"),
+        ("vehicle.steer_delay_s=1000", "steer_delay_s"),
+    ] {
+        sttrack(tmp.path())
+            .args([
+                "simulate",
+                "--scenario",
+                "highway100",
+                "--set",
+                set,
+                "--out",
+                "x",
+            ])
+            .assert()
+            .failure()
+            .stderr(contains(msg));
+        assert!(!tmp.path().join("x").exists(), "{set} left output");
+    }
+}
+
+#[test]
+fn scenario_file_sections() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/paper/straight_20.toml"
+    ))
+    .unwrap();
+    let file = format!(
+        "{text}\n[vehicle]\npreset = \"lincoln-mkz\"\nsteer_delay_s = 0.15\n\n[controller]\nname = \"speed-pid+comp\"\ncomp.t_omega_s = 2.0\n\n[simulation]\ndt = 0.02\nseed = 3\n"
+    );
+    fs::write(tmp.path().join("s.toml"), file).unwrap();
+    sttrack(tmp.path())
+        .args(["-q", "simulate", "--scenario", "s.toml", "--out", "o"])
+        .assert()
+        .success();
+    let run: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(tmp.path().join("o/run.json")).unwrap()).unwrap();
+    assert_eq!(run["vehicle"]["name"], "lincoln-mkz");
+    assert_eq!(run["vehicle"]["steer_delay_s"], 0.15);
+    assert_eq!(run["controller_name"], "speed-pid+comp");
+    assert_eq!(run["controller"]["compensation"]["t_omega_s"], 2.0);
+    assert_eq!(run["controller"]["longitudinal"]["station_loop"], false);
+    assert_eq!(run["simulation"]["dt_s"], 0.02);
+    fs::write(
+        tmp.path().join("bad.toml"),
+        format!("{text}\n[simulation]\ndt = \"fast\"\n"),
+    )
+    .unwrap();
+    sttrack(tmp.path())
+        .args(["simulate", "--scenario", "bad.toml", "--out", "b"])
+        .assert()
+        .failure()
+        .stderr(contains(
+            "bad: setting `dt`: expected a finite number, got `fast`",
+        ));
+}
+
+#[test]
+fn gains_json() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = sttrack(tmp.path())
+        .args([
+            "gains",
+            "--vehicle",
+            "lincoln-mkz",
+            "--speeds",
+            "1,5,10,20,30",
+        ])
+        .assert()
+        .success();
+    let doc: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+    let d = doc["designs"].as_array().unwrap();
+    assert_eq!(d.len(), 5);
+    for e in d {
+        assert_eq!(e["k"].as_array().unwrap().len(), 5);
+        assert_eq!(e["a"].as_array().unwrap().len(), 5);
+        assert!(e["dare_relative_residual"].as_f64().unwrap() < 1e-9);
+        assert!(e["closed_loop_spectral_radius"].as_f64().unwrap() < 1.0);
+    }
+    // the same numbers as the scipy reference (lincoln-mkz, dt 0.01 s, 20 m/s, 5 states)
+    let reference: serde_json::Value = serde_json::from_str(
+        &fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../sttrack/tests/reference/lqr_gains.json"
+        ))
+        .unwrap(),
+    )
+    .unwrap();
+    let case = reference["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| {
+            c["vehicle"] == "lincoln-mkz"
+                && c["dt"] == 0.01
+                && c["v"] == 20.0
+                && c["actuator_state"] == true
+        })
+        .unwrap();
+    for (a, b) in d[3]["k"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(case["k"].as_array().unwrap())
+    {
+        assert!((a.as_f64().unwrap() - b.as_f64().unwrap()).abs() < 1e-6);
+    }
+    sttrack(tmp.path())
+        .args(["gains", "--speeds", "0"])
+        .assert()
+        .failure()
+        .stderr(contains("positive"));
+}
+
+#[test]
+fn demo_writes_everything_under_sttrack_demo() {
+    let tmp = tempfile::tempdir().unwrap();
+    sttrack(tmp.path())
+        .arg("demo")
+        .assert()
+        .success()
+        .stdout(contains("paper"))
+        .stdout(contains("dual-pid"));
+    let cmp = fs::read_to_string(tmp.path().join("sttrack-demo/comparison.csv")).unwrap();
+    assert_eq!(cmp.lines().count(), 5);
+    for c in ["paper", "dual-pid", "speed-pid", "speed-pid+comp"] {
+        assert!(
+            tmp.path()
+                .join("sttrack-demo")
+                .join(c)
+                .join("summary.json")
+                .is_file()
+        );
+    }
+}
