@@ -100,7 +100,7 @@ type Deriv = [f64; 8];
 
 impl Vehicle {
     /// Default largest RK4 sub-step, s.
-    pub const DEFAULT_MAX_SUBSTEP_S: f64 = 0.005;
+    pub const DEFAULT_MAX_SUBSTEP_S: f64 = 0.01;
     /// Time constant that pulls the body velocities onto the kinematic manifold at low
     /// speed, s.
     pub const KINEMATIC_RELAX_S: f64 = 0.05;
