@@ -36,6 +36,7 @@ pub struct Global {
 }
 
 fn main() -> ExitCode {
+    quiet_broken_pipe();
     let cli = Cli::parse();
     let global = Global { quiet: cli.quiet };
     let result = match cli.command {
@@ -49,6 +50,24 @@ fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// `sttrack ... | head` closes stdout early; `println!` then panics with "Broken pipe". Such a
+/// panic ends the process quietly with status 141 (128 + SIGPIPE), as a C tool would.
+fn quiet_broken_pipe() {
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let msg = info
+            .payload()
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| info.payload().downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        if msg.contains("Broken pipe") {
+            std::process::exit(141);
+        }
+        default(info);
+    }));
 }
 
 /// The error and its causes on one line, joined by ": ", skipping a cause whose text the

@@ -190,3 +190,36 @@ fn missing_file_is_reported_once() {
         "error: reading the target: nope.csv: No such file or directory (os error 2)\n"
     );
 }
+
+#[test]
+fn ros2_mcap_log_odometry_against_fixes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let log = fixture("comma2k19/comma2k19_segment40_odom_fix.mcap");
+    // without the odometry frame's geodetic origin the fixes cannot be placed
+    let out = sttrack()
+        .current_dir(tmp.path())
+        .args(["evaluate", "--actual-topic", "/gps/fix", "--out", "o", "--target"])
+        .arg(&log)
+        .arg("--actual")
+        .arg(&log)
+        .assert()
+        .failure()
+        .get_output()
+        .clone();
+    assert!(String::from_utf8(out.stderr).unwrap().contains("give --origin LAT,LON[,H]"));
+    assert!(!tmp.path().join("o").exists());
+    let out = sttrack()
+        .current_dir(tmp.path())
+        .args(["evaluate", "--actual-topic", "/gps/fix", "--origin", "37.721000009,-122.472299089,31.639247387"])
+        .args(["--out", "o", "--target"])
+        .arg(&log)
+        .arg("--actual")
+        .arg(&log)
+        .assert()
+        .success()
+        .get_output()
+        .clone();
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    assert!(stdout.contains("evaluated 579 of 579"), "{stdout}");
+    assert!(stdout.contains("lead/lag                 m    -2.4400    -0.6573    -1.3915"), "{stdout}");
+}

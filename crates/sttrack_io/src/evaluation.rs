@@ -1,6 +1,9 @@
 //! Evaluation outputs: `errors.csv` (one row per judged sample) and `summary.json`.
 
-use crate::trajectory_csv::{self, CsvError, CsvOptions, PositionSource, push_f64, push_opt};
+use crate::mcap_log::{McapError, read_mcap_trajectory};
+use crate::trajectory_csv::{
+    self, CsvError, CsvOptions, GeoOrigin, PositionSource, push_f64, push_opt,
+};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use sttrack::Trajectory;
@@ -233,15 +236,31 @@ pub fn read_summary_json(path: &Path) -> Result<EvaluationReport, EvaluationFile
     Ok(r)
 }
 
+/// Why one input trajectory could not be read.
+#[derive(Debug, Error)]
+pub enum InputError {
+    /// A CSV file.
+    #[error(transparent)]
+    Csv(#[from] CsvError),
+    /// An MCAP log.
+    #[error(transparent)]
+    Mcap(#[from] McapError),
+    /// Latitude/longitude input that cannot be placed in the other file's ENU frame.
+    #[error(
+        "{0}: latitude/longitude positions need the ENU origin of the target's x/y frame: give --origin LAT,LON[,H]"
+    )]
+    NeedsOrigin(String),
+}
+
 /// Why two trajectory files could not be judged.
 #[derive(Debug, Error)]
 pub enum EvaluateError {
     /// The target file could not be read.
     #[error("reading the target: {0}")]
-    Target(CsvError),
+    Target(InputError),
     /// The actual file could not be read.
     #[error("reading the actual trajectory: {0}")]
-    Actual(CsvError),
+    Actual(InputError),
     /// The two trajectories share no time.
     #[error(
         "{target} and {actual}: no time overlap (target spans {target_span}, actual {actual_span}, absolute seconds)"
@@ -271,32 +290,87 @@ pub struct FileEvaluation {
     pub report: EvaluationReport,
 }
 
-/// Reads a target and an actual trajectory CSV and judges them.
-///
-/// With [`PositionSource::Auto`], two files that both carry latitude/longitude are read from
-/// those, about one origin (the given one or the target's first row), whatever else they carry;
-/// the actual file always uses the target's origin.
+/// How to read the two inputs of an evaluation.
+#[derive(Debug, Clone, Default)]
+pub struct InputOptions {
+    /// Options for CSV files.
+    pub csv: CsvOptions,
+    /// Topic of an MCAP target (default: the first Odometry topic, else the first NavSatFix topic).
+    pub target_topic: Option<String>,
+    /// Topic of an MCAP actual trajectory.
+    pub actual_topic: Option<String>,
+}
+
+fn is_mcap(path: &Path) -> bool {
+    path.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("mcap"))
+}
+
+/// Reads one input: (trajectory, the ENU origin used if positions were geodetic).
+fn read_input(
+    path: &Path,
+    topic: Option<&str>,
+    csv: &CsvOptions,
+) -> Result<(Trajectory, Option<GeoOrigin>), InputError> {
+    if is_mcap(path) {
+        let (t, info) = read_mcap_trajectory(path, topic, csv.origin)?;
+        Ok((t, info.origin))
+    } else {
+        let (t, info) = trajectory_csv::read_trajectory(path, csv)?;
+        Ok((t, info.origin))
+    }
+}
+
+/// Reads a target and an actual trajectory CSV and judges them (see [`evaluate_inputs`]).
 pub fn evaluate_files(
     target_path: &Path,
     actual_path: &Path,
     opts: &CsvOptions,
     settings: &JudgementSettings,
 ) -> Result<FileEvaluation, EvaluateError> {
-    let mut opts = opts.clone();
-    if opts.positions == PositionSource::Auto {
-        let th = trajectory_csv::read_headers(target_path).map_err(EvaluateError::Target)?;
-        let ah = trajectory_csv::read_headers(actual_path).map_err(EvaluateError::Actual)?;
+    let opts = InputOptions {
+        csv: opts.clone(),
+        ..InputOptions::default()
+    };
+    evaluate_inputs(target_path, actual_path, &opts, settings)
+}
+
+/// Reads a target and an actual trajectory (CSV files, or ROS 2 MCAP logs by their `.mcap`
+/// extension) and judges them.
+///
+/// With [`PositionSource::Auto`], two CSV files that both carry latitude/longitude are read from
+/// those, about one origin (the given one or the target's first row), whatever else they carry.
+/// The actual trajectory always uses the target's origin; geodetic actual positions against a
+/// target in its own x/y frame need the origin of that frame (`InputError::NeedsOrigin`).
+pub fn evaluate_inputs(
+    target_path: &Path,
+    actual_path: &Path,
+    opts: &InputOptions,
+    settings: &JudgementSettings,
+) -> Result<FileEvaluation, EvaluateError> {
+    let mut csv = opts.csv.clone();
+    if csv.positions == PositionSource::Auto && !is_mcap(target_path) && !is_mcap(actual_path) {
+        let th = trajectory_csv::read_headers(target_path)
+            .map_err(|e| EvaluateError::Target(e.into()))?;
+        let ah = trajectory_csv::read_headers(actual_path)
+            .map_err(|e| EvaluateError::Actual(e.into()))?;
         if trajectory_csv::has_geodetic(&th) && trajectory_csv::has_geodetic(&ah) {
-            opts.positions = PositionSource::Geodetic;
+            csv.positions = PositionSource::Geodetic;
         }
     }
-    let (target, tinfo) =
-        trajectory_csv::read_trajectory(target_path, &opts).map_err(EvaluateError::Target)?;
-    if opts.origin.is_none() {
-        opts.origin = tinfo.origin;
+    let given_origin = csv.origin;
+    let (target, target_origin) = read_input(target_path, opts.target_topic.as_deref(), &csv)
+        .map_err(EvaluateError::Target)?;
+    if csv.origin.is_none() {
+        csv.origin = target_origin;
     }
-    let (actual, _) =
-        trajectory_csv::read_trajectory(actual_path, &opts).map_err(EvaluateError::Actual)?;
+    let (actual, actual_origin) = read_input(actual_path, opts.actual_topic.as_deref(), &csv)
+        .map_err(EvaluateError::Actual)?;
+    if actual_origin.is_some() && target_origin.is_none() && given_origin.is_none() {
+        return Err(EvaluateError::Actual(InputError::NeedsOrigin(
+            actual_path.display().to_string(),
+        )));
+    }
     let evaluation = sttrack::judgement::evaluate(&target, &actual, settings);
     if evaluation.deviations.is_empty() {
         let span = |t: &Trajectory| {

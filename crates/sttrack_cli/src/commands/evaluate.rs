@@ -5,7 +5,7 @@ use anyhow::{Context, Result, bail};
 use clap::ValueEnum;
 use std::path::PathBuf;
 use sttrack::judgement::JudgementSettings;
-use sttrack_io::evaluation::{self, FileEvaluation};
+use sttrack_io::evaluation::{self, FileEvaluation, InputOptions};
 use sttrack_io::output::StagedDir;
 use sttrack_io::trajectory_csv::{
     AngleUnit, CsvOptions, GeoOrigin, HeadingFrom, PositionSource, SpeedUnit,
@@ -54,10 +54,10 @@ pub enum PositionsArg {
 /// Arguments of `sttrack evaluate`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Target trajectory CSV (the trajectory the vehicle was assigned).
+    /// Target trajectory: CSV, or a ROS 2 MCAP log (`.mcap`, nav_msgs/Odometry or sensor_msgs/NavSatFix).
     #[arg(long)]
     pub target: PathBuf,
-    /// Actual trajectory CSV (the recorded or simulated drive).
+    /// Actual trajectory (the recorded or simulated drive): CSV or ROS 2 MCAP.
     #[arg(long)]
     pub actual: PathBuf,
     /// Output directory for errors.csv and summary.json.
@@ -82,6 +82,12 @@ pub struct Args {
     /// Lead/lag class threshold (paper: 0.5 m); unit suffixes accepted.
     #[arg(long, default_value = "0.5", value_parser = crate::units::length)]
     pub threshold: f64,
+    /// Topic to read from an MCAP target (default: the first nav_msgs/Odometry topic, else the first NavSatFix).
+    #[arg(long)]
+    pub target_topic: Option<String>,
+    /// Topic to read from an MCAP actual log.
+    #[arg(long)]
+    pub actual_topic: Option<String>,
     /// Reconstruct time from distance and speed for files without a time column (waypoint
     /// recordings); speeds are floored at this value (m/s).
     #[arg(long, value_parser = crate::units::speed)]
@@ -143,7 +149,11 @@ pub fn run(args: Args, global: Global) -> Result<()> {
             args.threshold
         );
     }
-    let opts = args.csv_options();
+    let opts = InputOptions {
+        csv: args.csv_options(),
+        target_topic: args.target_topic.clone(),
+        actual_topic: args.actual_topic.clone(),
+    };
     let settings = JudgementSettings {
         threshold_m: args.threshold,
         ..JudgementSettings::default()
@@ -153,7 +163,7 @@ pub fn run(args: Args, global: Global) -> Result<()> {
         evaluation: ev,
         report,
         ..
-    } = evaluation::evaluate_files(&args.target, &args.actual, &opts, &settings)?;
+    } = evaluation::evaluate_inputs(&args.target, &args.actual, &opts, &settings)?;
     let stage =
         StagedDir::new(&args.out).with_context(|| format!("preparing {}", args.out.display()))?;
     stage.write("errors.csv", evaluation::errors_to_csv(&ev.deviations))?;
