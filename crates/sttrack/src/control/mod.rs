@@ -707,3 +707,48 @@ fn predict(g: &GainPoint, x: &[f64; 5], u: f64, n: usize) -> [f64; 5] {
     }
     o
 }
+
+#[cfg(test)]
+mod tests {
+    use super::compensation::a_compensation;
+    use super::dare::{DareOptions, Discrete, design};
+    use super::pid::{Pid, PidGains};
+    use nalgebra::{Matrix2, Matrix2x1};
+    use proptest::prelude::*;
+
+    proptest! {
+        #[test]
+        fn compensation_opposes_the_error_and_is_continuous(dp in -20.0..20.0_f64, th in 0.0..2.0_f64, tw in 0.5..10.0_f64) {
+            let a = a_compensation(dp, th, tw);
+            if dp.abs() <= th {
+                prop_assert_eq!(a, 0.0);
+            } else {
+                prop_assert!(a * dp < 0.0);
+                // magnitude 2·excess/T², so it is continuous at the band's edge
+                prop_assert!((a.abs() - 2.0 * (dp.abs() - th) / (tw * tw)).abs() < 1e-12);
+            }
+        }
+
+        #[test]
+        fn dare_on_random_controllable_pairs(a11 in -1.5..1.5_f64, a12 in -1.0..1.0_f64, a21 in -1.0..1.0_f64,
+                                             a22 in -1.5..1.5_f64, b2 in 0.1..2.0_f64, r in 0.01..100.0_f64) {
+            let a = Matrix2::new(a11, a12, a21, a22);
+            let b = Matrix2x1::new(0.0, b2);
+            // controllable iff a12 ≠ 0 (B = [0, b2])
+            prop_assume!(a12.abs() > 0.05);
+            let d = design(Discrete { phi: a, gamma: b }, Matrix2::identity(), r, &DareOptions::default()).unwrap();
+            prop_assert!(d.dare.residual < 1e-9);
+            prop_assert!(d.closed_loop_radius < 1.0);
+        }
+
+        #[test]
+        fn pid_respects_limits(errors in proptest::collection::vec(-100.0..100.0_f64, 1..50)) {
+            let g = PidGains { kp: 3.0, ki: 2.0, kd: 0.1, integral_limit: 0.5, output_limit: 2.0 };
+            let mut pid = Pid::new(g);
+            for e in errors {
+                let t = pid.step(e, 0.01, 0);
+                prop_assert!(t.out.abs() <= 2.0 && t.i.abs() <= 0.5);
+            }
+        }
+    }
+}
