@@ -24,6 +24,8 @@ struct Cli {
 enum Command {
     /// Judge an actual trajectory against its target (lead–lag, lateral, speed, heading errors).
     Evaluate(commands::evaluate::Args),
+    /// Road alignments: stakeout tables, curve tables, OpenDRIVE road lists.
+    Alignment(commands::alignment::Args),
     /// Run the main job on built-in data and write everything under ./sttrack-demo/.
     Demo(commands::demo::Args),
 }
@@ -41,6 +43,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Evaluate(a) => commands::evaluate::run(a, global),
         Command::Demo(a) => commands::demo::run(a, global),
+        Command::Alignment(a) => commands::alignment::run(a, global),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -716,22 +716,36 @@ impl Alignment {
             let (s0, s1) = (w[0], w[1]);
             let mid = 0.5 * (s0 + s1);
             let (pi, sig) = self.locate(mid);
-            let kind = self
-                .pieces
-                .get(pi)
-                .map(|p| {
-                    let s = p.ref_station(sig);
-                    let i = p.chain.index_at(s);
-                    p.chain.elements.get(i).map_or("line", |e| e.kind_name())
-                })
-                .unwrap_or("line");
             let e = 1e-9 * (s1 - s0);
+            let mut kind = "line";
+            let mut ks = self.pose_at(s0 + e).curvature;
+            let mut ke = self.pose_at(s1 - e).curvature;
+            if let Some(p) = self.pieces.get(pi) {
+                let s = p.ref_station(sig);
+                if let Some(el) = p.chain.elements.get(p.chain.index_at(s)) {
+                    kind = el.kind_name();
+                    let exact = match el.geometry {
+                        Geometry::Line => Some((0.0, 0.0)),
+                        Geometry::Arc { curvature } => Some((curvature, curvature)),
+                        Geometry::Clothoid {
+                            curvature_start,
+                            curvature_end,
+                        } => Some((curvature_start, curvature_end)),
+                        _ => None,
+                    };
+                    // whole reference elements without offset: the exact curvatures
+                    let whole = (s1 - s0 - el.length).abs() < 1e-9;
+                    if let (Some((a, b)), None, true) = (exact, &p.offset, whole) {
+                        (ks, ke) = if p.reversed { (-b, -a) } else { (a, b) };
+                    }
+                }
+            }
             rows.push(ElementRow {
                 station_start: s0,
                 station_end: s1,
                 kind,
-                curvature_start: self.pose_at(s0 + e).curvature,
-                curvature_end: self.pose_at(s1 - e).curvature,
+                curvature_start: ks,
+                curvature_end: ke,
             });
         }
         rows

@@ -1,4 +1,5 @@
 //! One module per subcommand: each has an `Args` (clap derive) and a `run`.
 
+pub mod alignment;
 pub mod demo;
 pub mod evaluate;

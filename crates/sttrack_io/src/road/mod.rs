@@ -96,13 +96,12 @@ pub struct RoadOptions {
 #[derive(Debug, Error)]
 pub enum RoadError {
     /// The file could not be read.
-    #[error("{file}: {source}")]
+    #[error("{file}: {cause}")]
     Io {
         /// The file.
         file: String,
         /// The cause.
-        #[source]
-        source: std::io::Error,
+        cause: std::io::Error,
     },
     /// The format is neither given nor recognisable from the extension.
     #[error("{file}: unknown road format (use --format jd|icd|landxml|xodr|csv)")]
@@ -149,22 +148,21 @@ pub enum RoadError {
         message: String,
     },
     /// The elements do not form a valid alignment.
-    #[error("{file}: {source}")]
+    #[error("{file}: {cause}")]
     Geometry {
         /// The file.
         file: String,
         /// The cause.
-        #[source]
-        source: AlignmentError,
+        cause: AlignmentError,
     },
 }
 
 /// Reads a road file (see [`parse_road`]).
 pub fn load_road(path: &Path, opts: &RoadOptions) -> Result<Alignment, RoadError> {
     let name = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|source| RoadError::Io {
+    let bytes = std::fs::read(path).map_err(|cause| RoadError::Io {
         file: name.clone(),
-        source,
+        cause,
     })?;
     parse_road(&bytes, &name, opts)
 }
@@ -203,15 +201,15 @@ fn cut(a: Alignment, name: &str, opts: &RoadOptions) -> Result<Alignment, RoadEr
     }
     let from = opts.from_station.unwrap_or(a.start_station());
     let to = opts.to_station.unwrap_or(a.end_station());
-    a.sub(from, to).map_err(|source| RoadError::Geometry {
+    a.sub(from, to).map_err(|cause| RoadError::Geometry {
         file: name.to_string(),
-        source,
+        cause,
     })
 }
 
 pub(crate) fn geometry_err(name: &str) -> impl FnOnce(AlignmentError) -> RoadError + '_ {
-    move |source| RoadError::Geometry {
+    move |cause| RoadError::Geometry {
         file: name.to_string(),
-        source,
+        cause,
     }
 }

@@ -1,0 +1,421 @@
+//! `sttrack alignment stakeout|table|info`: road alignments from PI tables, element lists,
+//! LandXML, OpenDRIVE and recorded paths.
+
+use crate::Global;
+use anyhow::{Context, bail};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use sttrack::angle::azimuth_from_enu_heading;
+use sttrack::road::{Alignment, ReferencePath};
+use sttrack_io::road::{
+    OpenDrive, RoadFormat, RoadOptions, decode_text, format_station, load_road, parse_jd_table,
+    parse_station,
+};
+
+/// Arguments of `sttrack alignment`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(subcommand)]
+    command: Sub,
+}
+
+#[derive(Debug, clap::Subcommand)]
+enum Sub {
+    /// Write station, x, y, heading, curvature at an interval plus every element boundary.
+    Stakeout(StakeoutArgs),
+    /// Print the curve table (直线、曲线及转角表) of a PI file, or the element list of any road.
+    Table(Select),
+    /// List the roads, lanes and lengths of an OpenDRIVE file (or summarise any road file).
+    Info(InfoArgs),
+}
+
+/// Which road of a file, and which stretch.
+#[derive(Debug, clap::Args)]
+struct Select {
+    /// Road file (.JD, .ICD, LandXML .xml, OpenDRIVE .xodr, path .csv).
+    input: PathBuf,
+    /// Format (default: from the extension).
+    #[arg(long, value_parser = parse_format)]
+    format: Option<RoadFormat>,
+    /// OpenDRIVE road id or LandXML alignment name (default: the first).
+    #[arg(long)]
+    road: Option<String>,
+    /// OpenDRIVE lane id (negative right, positive left) whose centre line to follow.
+    #[arg(long, allow_hyphen_values = true)]
+    lane: Option<i32>,
+    /// OpenDRIVE route: road ids in travel order, comma separated (`1,4,2`); one id follows
+    /// the links from that road (with --lane) to the end.
+    #[arg(long, value_delimiter = ',')]
+    route: Option<Vec<String>>,
+    /// First station (`K5+000`, `5000`, `5km`).
+    #[arg(long = "from", value_parser = parse_station_arg, allow_hyphen_values = true)]
+    from: Option<f64>,
+    /// Last station.
+    #[arg(long = "to", value_parser = parse_station_arg, allow_hyphen_values = true)]
+    to: Option<f64>,
+}
+
+#[derive(Debug, clap::Args)]
+struct StakeoutArgs {
+    #[command(flatten)]
+    select: Select,
+    /// Interval between stations (`1.0`, `20m`); stations are multiples of it.
+    #[arg(long, default_value = "1.0", value_parser = crate::units::length)]
+    step: f64,
+    /// Output CSV.
+    #[arg(long)]
+    out: PathBuf,
+    /// Survey layout (逐桩坐标表): X north, Y east, azimuth clockwise from north in degrees.
+    #[arg(long)]
+    survey: bool,
+}
+
+#[derive(Debug, clap::Args)]
+struct InfoArgs {
+    /// Road file.
+    input: PathBuf,
+    /// Format (default: from the extension).
+    #[arg(long, value_parser = parse_format)]
+    format: Option<RoadFormat>,
+}
+
+fn parse_format(s: &str) -> Result<RoadFormat, String> {
+    RoadFormat::parse(s)
+        .ok_or_else(|| format!("unknown format `{s}` (expected jd, icd, landxml, xodr or csv)"))
+}
+
+fn parse_station_arg(s: &str) -> Result<f64, String> {
+    parse_station(s)
+        .ok_or(())
+        .or_else(|_| crate::units::length(s))
+        .map_err(|_| format!("`{s}` is not a station (expected K12+345.678 or metres)"))
+}
+
+impl Select {
+    fn options(&self) -> RoadOptions {
+        RoadOptions {
+            format: self.format,
+            road: self.road.clone(),
+            lane: self.lane,
+            route: self.route.clone(),
+            from_station: self.from,
+            to_station: self.to,
+        }
+    }
+    fn load(&self) -> anyhow::Result<Alignment> {
+        Ok(load_road(&self.input, &self.options())?)
+    }
+    fn format(&self) -> Option<RoadFormat> {
+        self.format
+            .or_else(|| RoadFormat::from_name(&self.input.display().to_string()))
+    }
+}
+
+/// Runs the command.
+pub fn run(args: Args, global: Global) -> anyhow::Result<()> {
+    match args.command {
+        Sub::Stakeout(a) => stakeout(a, global),
+        Sub::Table(s) => {
+            print!("{}", table(&s)?);
+            Ok(())
+        }
+        Sub::Info(a) => {
+            print!("{}", info(&a)?);
+            Ok(())
+        }
+    }
+}
+
+/// Stations: multiples of `step` inside the alignment, its ends and every element boundary.
+pub fn stakeout_stations(a: &Alignment, step: f64) -> Vec<f64> {
+    let (s0, s1) = (a.start_station(), a.end_station());
+    let mut st = a.boundaries();
+    let k0 = (s0 / step).ceil() as i64;
+    let k1 = (s1 / step).floor() as i64;
+    for k in k0..=k1 {
+        st.push(k as f64 * step);
+    }
+    st.sort_by(f64::total_cmp);
+    st.dedup_by(|b, a| (*b - *a).abs() < 1e-6);
+    st
+}
+
+fn stakeout(a: StakeoutArgs, global: Global) -> anyhow::Result<()> {
+    if a.step.is_nan() || a.step <= 0.0 {
+        bail!("--step must be positive, got {}", a.step);
+    }
+    let road = a.select.load()?;
+    let n_est = (road.length() / a.step) as usize;
+    if n_est > 50_000_000 {
+        bail!(
+            "--step {} m gives {n_est} stations; use a larger step",
+            a.step
+        );
+    }
+    let stations = stakeout_stations(&road, a.step);
+    let mut out = String::with_capacity(stations.len() * 64);
+    if a.survey {
+        out.push_str("station,pile,X,Y,azimuth_deg\n");
+    } else {
+        out.push_str("station,x,y,heading,curvature\n");
+    }
+    for &s in &stations {
+        let p = road.pose_at(s);
+        if a.survey {
+            let az = azimuth_from_enu_heading(p.heading)
+                .to_degrees()
+                .rem_euclid(360.0);
+            let _ = writeln!(
+                out,
+                "{:.4},{},{:.4},{:.4},{:.8}",
+                s,
+                format_station(s, 3),
+                p.y,
+                p.x,
+                az
+            );
+        } else {
+            let _ = writeln!(
+                out,
+                "{:.4},{:.6},{:.6},{:.10},{:.10}",
+                s, p.x, p.y, p.heading, p.curvature
+            );
+        }
+    }
+    write_atomic(&a.out, out.as_bytes())?;
+    if !global.quiet {
+        eprintln!(
+            "{} stations {}..{} → {}",
+            stations.len(),
+            format_station(road.start_station(), 3),
+            format_station(road.end_station(), 3),
+            a.out.display()
+        );
+    }
+    Ok(())
+}
+
+/// Writes a file through a temporary sibling and a rename: never a partial file.
+fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let name = path
+        .file_name()
+        .map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
+    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+    std::fs::write(&tmp, bytes).with_context(|| format!("writing {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("writing {}", path.display()))?;
+    Ok(())
+}
+
+/// Degrees as `12°34′56.7″`.
+fn dms(deg: f64) -> String {
+    let total = (deg.abs() * 36000.0).round() as i64; // tenths of a second
+    let (d, rest) = (total / 36000, total % 36000);
+    let (m, s10) = (rest / 600, rest % 600);
+    format!("{d}°{m:02}′{:02}.{}″", s10 / 10, s10 % 10)
+}
+
+fn table(sel: &Select) -> anyhow::Result<String> {
+    let mut out = String::new();
+    if sel.format() == Some(RoadFormat::Jd) && sel.from.is_none() && sel.to.is_none() {
+        let bytes = std::fs::read(&sel.input).with_context(|| sel.input.display().to_string())?;
+        let name = sel.input.display().to_string();
+        let t = parse_jd_table(&decode_text(&bytes), &name)?;
+        let _ = writeln!(out, "直线、曲线及转角表 (curve table): {name}");
+        let _ = writeln!(
+            out,
+            "{:<5} {:>14} {:>13} {:>13} {:>17} {:>10} {:>8} {:>8} {:>10} {:>10} {:>10} {:>9} {:>8} {:>13} {:>13} {:>13} {:>13} {:>13} {:>10}",
+            "PI",
+            "X(N)",
+            "Y(E)",
+            "station",
+            "deflection",
+            "R",
+            "Ls1",
+            "Ls2",
+            "T1",
+            "T2",
+            "L",
+            "E",
+            "J",
+            "ZH/ZY",
+            "HY",
+            "QZ",
+            "YH",
+            "HZ/YZ",
+            "straight"
+        );
+        let _ = writeln!(
+            out,
+            "{:<5} {:>14.4} {:>13.4} {:>13}",
+            "JD0",
+            t.start.0,
+            t.start.1,
+            format_station(t.start_station, 3)
+        );
+        for c in &t.curves {
+            let side = if c.deflection_deg >= 0.0 {
+                "右"
+            } else {
+                "左"
+            };
+            let plain = c.is_plain_circle();
+            let _ = writeln!(
+                out,
+                "{:<5} {:>14.4} {:>13.4} {:>13} {:>15}{} {:>10.3} {:>8.3} {:>8.3} {:>10.4} {:>10.4} {:>10.4} {:>9.4} {:>8.4} {:>13} {:>13} {:>13} {:>13} {:>13} {:>10.4}",
+                format!("JD{}", c.pi),
+                c.north,
+                c.east,
+                format_station(c.station, 3),
+                dms(c.deflection_deg),
+                side,
+                c.radius,
+                c.ls1,
+                c.ls2,
+                c.t1,
+                c.t2,
+                c.length,
+                c.external,
+                c.correction,
+                format_station(c.zh, 3),
+                if plain {
+                    "-".to_string()
+                } else {
+                    format_station(c.hy, 3)
+                },
+                format_station(c.qz, 3),
+                if plain {
+                    "-".to_string()
+                } else {
+                    format_station(c.yh, 3)
+                },
+                format_station(c.hz, 3),
+                c.tangent_before
+            );
+        }
+        let _ = writeln!(
+            out,
+            "{:<5} {:>14.4} {:>13.4} {:>13} {:>180.4}",
+            format!("JD{}", t.curves.len() + 1),
+            t.end.0,
+            t.end.1,
+            format_station(t.end_station, 3),
+            t.tangent_after
+        );
+        return Ok(out);
+    }
+    let a = sel.load()?;
+    let _ = writeln!(out, "element list: {}", sel.input.display());
+    let _ = writeln!(
+        out,
+        "{:>4} {:<12} {:>13} {:>13} {:>12} {:>14} {:>14}",
+        "#", "kind", "start", "end", "length", "k_start", "k_end"
+    );
+    for (i, r) in a.element_table().iter().enumerate() {
+        let _ = writeln!(
+            out,
+            "{:>4} {:<12} {:>13} {:>13} {:>12.4} {:>14.9} {:>14.9}",
+            i + 1,
+            r.kind,
+            format_station(r.station_start, 3),
+            format_station(r.station_end, 3),
+            r.station_end - r.station_start,
+            r.curvature_start + 0.0,
+            r.curvature_end + 0.0
+        );
+    }
+    let _ = writeln!(out, "total length {:.4} m", a.length());
+    Ok(out)
+}
+
+fn info(a: &InfoArgs) -> anyhow::Result<String> {
+    let name = a.input.display().to_string();
+    let format = a.format.or_else(|| RoadFormat::from_name(&name));
+    let mut out = String::new();
+    if format == Some(RoadFormat::Xodr) {
+        let bytes = std::fs::read(&a.input).with_context(|| name.clone())?;
+        let od = OpenDrive::parse(&decode_text(&bytes), &name)?;
+        let roads = od.roads_info();
+        let _ = writeln!(out, "{name}: {} roads", roads.len());
+        for r in &roads {
+            let _ = writeln!(
+                out,
+                "road {} {:?}: length {:.3} m, junction {}, {} geometry records, predecessor {}, successor {}",
+                r.id,
+                r.name,
+                r.length,
+                r.junction,
+                r.geometry_records,
+                r.predecessor.as_deref().unwrap_or("-"),
+                r.successor.as_deref().unwrap_or("-")
+            );
+            let mut last = f64::NAN;
+            let mut line = String::new();
+            for l in &r.lanes {
+                if l.section_s != last {
+                    if !line.is_empty() {
+                        let _ = writeln!(out, "{line}");
+                    }
+                    line = format!("  section s={:.3}:", l.section_s);
+                    last = l.section_s;
+                }
+                let _ = write!(line, " {} {} {:.2}m;", l.id, l.kind, l.width_start);
+            }
+            if !line.is_empty() {
+                let _ = writeln!(out, "{line}");
+            }
+        }
+        return Ok(out);
+    }
+    let road = load_road(
+        &a.input,
+        &RoadOptions {
+            format: a.format,
+            ..Default::default()
+        },
+    )?;
+    let elems = road.element_table();
+    let _ = writeln!(
+        out,
+        "{name}: {} elements, stations {}..{}, length {:.4} m",
+        elems.len(),
+        format_station(road.start_station(), 3),
+        format_station(road.end_station(), 3),
+        road.length()
+    );
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dms_formats() {
+        assert_eq!(dms(12.582_5), "12°34′57.0″");
+        assert_eq!(dms(-0.5), "0°30′00.0″");
+    }
+
+    #[test]
+    fn stations_include_boundaries() {
+        let a = Alignment::from_elements(
+            0.0,
+            0.0,
+            0.0,
+            95.0,
+            &[
+                sttrack::road::ElementSpec::Line { length: 12.5 },
+                sttrack::road::ElementSpec::Arc {
+                    length: 10.0,
+                    curvature: 0.01,
+                },
+            ],
+        )
+        .unwrap();
+        let s = stakeout_stations(&a, 5.0);
+        assert_eq!(s, vec![95.0, 100.0, 105.0, 107.5, 110.0, 115.0, 117.5]);
+    }
+}

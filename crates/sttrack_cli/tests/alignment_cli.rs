@@ -1,0 +1,156 @@
+//! `sttrack alignment` end to end.
+
+use assert_cmd::Command;
+use std::path::PathBuf;
+
+fn fx(p: &str) -> String {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../sttrack_io/tests/fixtures")
+        .join(p)
+        .display()
+        .to_string()
+}
+
+fn sttrack() -> Command {
+    Command::cargo_bin("sttrack").unwrap()
+}
+
+#[test]
+fn stakeout_m1k_stretch() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("stations.csv");
+    sttrack()
+        .args([
+            "alignment",
+            "stakeout",
+            &fx("cn_alignment_srbpy/M1K-0312.JD"),
+        ])
+        .args([
+            "--from", "K5+000", "--to", "K6+600", "--step", "20m", "--out",
+        ])
+        .arg(&out)
+        .assert()
+        .success();
+    let text = std::fs::read_to_string(&out).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines[0], "station,x,y,heading,curvature");
+    // 81 multiples of 20 m plus ZH? no: HY K5+440.501, QZ-free: HY 5640.501, YH 6187.274, HZ 6387.274 and ZH 5440.501
+    let stations: Vec<f64> = lines[1..]
+        .iter()
+        .map(|l| l.split(',').next().unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(stations.first(), Some(&5000.0));
+    assert_eq!(stations.last(), Some(&6600.0));
+    assert_eq!(stations.len(), 81 + 4);
+    assert!(stations.iter().any(|s| (s - 5440.5014).abs() < 1e-3));
+    // on the circular arc of JD2 (R 1255, right turn): curvature -1/1255
+    let row = lines.iter().find(|l| l.starts_with("6000.0000,")).unwrap();
+    let k: f64 = row.split(',').nth(4).unwrap().parse().unwrap();
+    assert!((k + 1.0 / 1255.0).abs() < 1e-10, "{row}");
+}
+
+#[test]
+fn stakeout_survey_layout() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("s.csv");
+    sttrack()
+        .args([
+            "-q",
+            "alignment",
+            "stakeout",
+            &fx("cn_alignment_srbpy/M1K-0312.ICD"),
+            "--survey",
+            "--step",
+            "100",
+            "--to",
+            "200",
+            "--out",
+        ])
+        .arg(&out)
+        .assert()
+        .success()
+        .stderr("");
+    let text = std::fs::read_to_string(&out).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines[0], "station,pile,X,Y,azimuth_deg");
+    // start point of the ICD: X 9845273.193055, Y 484401.678521, azimuth 5.7825639707 rad
+    assert_eq!(
+        lines[1],
+        format!(
+            "0.0000,K0+000.000,9845273.1931,484401.6785,{:.8}",
+            5.7825639707f64.to_degrees()
+        )
+    );
+    assert!(lines[2].starts_with("100.0000,K0+100.000,"));
+}
+
+#[test]
+fn table_of_m1k_curves() {
+    let out = sttrack()
+        .args(["alignment", "table", &fx("cn_alignment_srbpy/M1K-0312.JD")])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let body: String = text.lines().skip(1).collect::<Vec<_>>().join("\n");
+    insta::assert_snapshot!("m1k_curve_table", body);
+}
+
+#[test]
+fn element_list_and_info() {
+    let out = sttrack()
+        .args(["alignment", "table", &fx("esmini/curves.xodr")])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains(" clothoid "), "{text}");
+    let out = sttrack()
+        .args(["alignment", "info", &fx("esmini/highway_merge.xodr")])
+        .output()
+        .unwrap();
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("5 roads"));
+    assert!(text.contains("road 4 \"\": length 30.000 m, junction 1, 1 geometry records, predecessor road 1, successor road 2"), "{text}");
+}
+
+#[test]
+fn bad_input_one_line_no_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.ICD");
+    std::fs::write(&bad, "0\n1, 2, 0\n1, 10\n9, 1\n0,0,0\n").unwrap();
+    let out = dir.path().join("o.csv");
+    let a = sttrack()
+        .args(["alignment", "stakeout"])
+        .arg(&bad)
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .failure();
+    let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("bad.ICD:4: unknown element code \"9\""),
+        "{err}"
+    );
+    assert!(!out.exists());
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+    // unknown lane
+    let a = sttrack()
+        .args([
+            "alignment",
+            "stakeout",
+            &fx("esmini/highway_merge.xodr"),
+            "--road",
+            "1",
+            "--lane",
+            "-4",
+            "--out",
+        ])
+        .arg(&out)
+        .assert()
+        .failure();
+    let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    assert!(err.contains("no lane with id -4"), "{err}");
+    assert!(!out.exists());
+}
