@@ -333,6 +333,12 @@ impl Piece {
     }
 }
 
+/// Convergence tolerance of the foot-point iterations (m): a few ulps of the coordinates, so
+/// that far from the origin (survey coordinates ~1e7 m) rounding noise does not stall them.
+fn station_tolerance(x: f64, y: f64) -> f64 {
+    1e-11 + 4.0 * f64::EPSILON * (x.abs() + y.abs())
+}
+
 /// Projection sample: relative station and position.
 #[derive(Debug, Clone, Copy)]
 struct Sample {
@@ -823,8 +829,61 @@ impl Alignment {
             .map_or((0.0, 0.0, 0.0, 0.0), |p| p.pose(sig))
     }
 
+    /// Plain Newton for the foot point from station `r0` (relative); `None` when it leaves the
+    /// path, jumps far, nears a centre of curvature or does not converge in 8 steps, so that the
+    /// caller falls back to the sampled search.
+    fn newton_from(&self, x: f64, y: f64, r0: f64) -> Option<Projection> {
+        let mut r = r0.clamp(0.0, self.length);
+        let tol = station_tolerance(x, y);
+        for _ in 0..8 {
+            let (px, py, h, k) = self.pose_rel(r);
+            let (sn, cs) = h.sin_cos();
+            let (dx, dy) = (x - px, y - py);
+            let along = dx * cs + dy * sn;
+            let lat = -dx * sn + dy * cs;
+            let denom = 1.0 - k * lat;
+            if denom < 0.05 {
+                return None;
+            }
+            let step = along / denom;
+            if step.abs() < 1e-6 && r + step >= 0.0 && r + step <= self.length {
+                // last step applied to first order: the neglected terms are O(κ·step²) < 1e-12 m
+                let rn = r + step;
+                return Some(Projection {
+                    pose: PathPose {
+                        s: self.start_station + rn,
+                        x: px + step * cs,
+                        y: py + step * sn,
+                        heading: crate::angle::wrap_pi(h + k * step),
+                        curvature: k,
+                    },
+                    offset: lat,
+                });
+            }
+            if step.abs() < tol {
+                return Some(Projection {
+                    pose: PathPose {
+                        s: self.start_station + r,
+                        x: px,
+                        y: py,
+                        heading: crate::angle::wrap_pi(h),
+                        curvature: k,
+                    },
+                    offset: lat,
+                });
+            }
+            let rn = r + step;
+            if step.abs() > 20.0 || rn < 0.0 || rn > self.length {
+                return None;
+            }
+            r = rn;
+        }
+        None
+    }
+
     /// Safeguarded Newton for the foot point in `[a, b]` (relative stations) starting at `r`.
     fn refine(&self, x: f64, y: f64, mut a: f64, mut b: f64, mut r: f64) -> f64 {
+        let tol = station_tolerance(x, y);
         let g = |r: f64| {
             let (px, py, h, k) = self.pose_rel(r);
             let (s, c) = h.sin_cos();
@@ -855,7 +914,7 @@ impl Alignment {
             if !(next > a && next < b) {
                 next = 0.5 * (a + b);
             }
-            if (next - r).abs() < 1e-11 || b - a < 1e-11 {
+            if (next - r).abs() < tol || b - a < tol {
                 return next;
             }
             r = next;
@@ -953,6 +1012,10 @@ impl ReferencePath for Alignment {
     fn project(&self, x: f64, y: f64, hint: Option<f64>) -> Option<Projection> {
         let smp = self.samples();
         if let Some(h) = hint.filter(|h| h.is_finite()) {
+            // fast path: Newton straight from the hint (sequential queries converge in 2–3 steps)
+            if let Some(q) = self.newton_from(x, y, h - self.start_station) {
+                return Some(q);
+            }
             let p = self.pose_at(h);
             let d = (p.x - x).hypot(p.y - y);
             let r = h - self.start_station;

@@ -5,11 +5,10 @@ use crate::Global;
 use anyhow::{Context, bail};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use sttrack::angle::azimuth_from_enu_heading;
 use sttrack::road::{Alignment, ReferencePath};
 use sttrack_io::road::{
     OpenDrive, RoadFormat, RoadOptions, decode_text, format_station, load_road, parse_jd_table,
-    parse_station,
+    parse_station, stakeout_csv, stakeout_stations,
 };
 
 /// Arguments of `sttrack alignment`.
@@ -126,20 +125,6 @@ pub fn run(args: Args, global: Global) -> anyhow::Result<()> {
     }
 }
 
-/// Stations: multiples of `step` inside the alignment, its ends and every element boundary.
-pub fn stakeout_stations(a: &Alignment, step: f64) -> Vec<f64> {
-    let (s0, s1) = (a.start_station(), a.end_station());
-    let mut st = a.boundaries();
-    let k0 = (s0 / step).ceil() as i64;
-    let k1 = (s1 / step).floor() as i64;
-    for k in k0..=k1 {
-        st.push(k as f64 * step);
-    }
-    st.sort_by(f64::total_cmp);
-    st.dedup_by(|b, a| (*b - *a).abs() < 1e-6);
-    st
-}
-
 fn stakeout(a: StakeoutArgs, global: Global) -> anyhow::Result<()> {
     if a.step.is_nan() || a.step <= 0.0 {
         bail!("--step must be positive, got {}", a.step);
@@ -153,35 +138,7 @@ fn stakeout(a: StakeoutArgs, global: Global) -> anyhow::Result<()> {
         );
     }
     let stations = stakeout_stations(&road, a.step);
-    let mut out = String::with_capacity(stations.len() * 64);
-    if a.survey {
-        out.push_str("station,pile,X,Y,azimuth_deg\n");
-    } else {
-        out.push_str("station,x,y,heading,curvature\n");
-    }
-    for &s in &stations {
-        let p = road.pose_at(s);
-        if a.survey {
-            let az = azimuth_from_enu_heading(p.heading)
-                .to_degrees()
-                .rem_euclid(360.0);
-            let _ = writeln!(
-                out,
-                "{:.4},{},{:.4},{:.4},{:.8}",
-                s,
-                format_station(s, 3),
-                p.y,
-                p.x,
-                az
-            );
-        } else {
-            let _ = writeln!(
-                out,
-                "{:.4},{:.6},{:.6},{:.10},{:.10}",
-                s, p.x, p.y, p.heading, p.curvature
-            );
-        }
-    }
+    let out = stakeout_csv(&road, &stations, a.survey);
     write_atomic(&a.out, out.as_bytes())?;
     if !global.quiet {
         eprintln!(
@@ -397,25 +354,5 @@ mod tests {
     fn dms_formats() {
         assert_eq!(dms(12.582_5), "12°34′57.0″");
         assert_eq!(dms(-0.5), "0°30′00.0″");
-    }
-
-    #[test]
-    fn stations_include_boundaries() {
-        let a = Alignment::from_elements(
-            0.0,
-            0.0,
-            0.0,
-            95.0,
-            &[
-                sttrack::road::ElementSpec::Line { length: 12.5 },
-                sttrack::road::ElementSpec::Arc {
-                    length: 10.0,
-                    curvature: 0.01,
-                },
-            ],
-        )
-        .unwrap();
-        let s = stakeout_stations(&a, 5.0);
-        assert_eq!(s, vec![95.0, 100.0, 105.0, 107.5, 110.0, 115.0, 117.5]);
     }
 }

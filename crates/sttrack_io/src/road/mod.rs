@@ -19,11 +19,13 @@ mod csv_path;
 mod icd;
 mod jd;
 mod landxml;
+mod stakeout;
 mod text;
 mod xodr;
 
 pub use csv_path::{CsvPathOptions, fit_path};
 pub use jd::{CurveRow, PiTable, parse_jd_table};
+pub use stakeout::{stakeout_csv, stakeout_stations};
 pub use text::{decode_text, format_station, parse_station};
 pub use xodr::{LaneInfo, OpenDrive, RoadInfo, RouteStep};
 
