@@ -491,12 +491,33 @@ fn track(
     u.push(u0);
     let tol = 1e-9;
     let mut a_prev = 0.0;
+    // Fast path: the smallest acceleration step (at the highest speed) bounds the length of
+    // any emergency brake, `w` cells; `winmin[i]` is the envelope's minimum over nodes
+    // i..=i+w. A state whose brake cannot rise above that minimum is safe without simulating.
+    let u_top = env.iter().copied().fold(u0, f64::max);
+    let d_min = jerk_step(jerk, u_top, h, big_a);
+    let w = if d_min.is_finite() {
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+        let w = ((a_up + a_down) / d_min).ceil() as usize + 2;
+        w.min(n)
+    } else {
+        1
+    };
+    let winmin = window_min(env, w);
     // Is the state (u_next after applying `a` in the cell starting at node i) safe?
     let safe = |i: usize, ui: f64, a: f64| -> bool {
         let mut uk = ui + a * h;
         let mut k = i + 1;
         if uk > env[k] + tol {
             return false;
+        }
+        let peak = if a <= 0.0 {
+            uk
+        } else {
+            uk + h * (0.5 * a * a / d_min + a)
+        };
+        if peak <= winmin[k] + tol {
+            return true;
         }
         let mut ap = a;
         while ap > -a_down && uk > 0.0 && k + 1 < n {
@@ -505,6 +526,14 @@ fn track(
             k += 1;
             if uk > env[k] + tol {
                 return false;
+            }
+            let peak = if ap <= 0.0 {
+                uk
+            } else {
+                uk + h * (0.5 * ap * ap / d_min + ap)
+            };
+            if peak <= winmin[k] + tol {
+                return true;
             }
         }
         true
@@ -521,6 +550,10 @@ fn track(
         }
         let a = if safe(i, ui, hi) {
             hi
+        } else if !safe(i, ui, lo + (hi - lo) * 1e-9) {
+            // braking as hard as the jerk allows is the only safe choice (the common case
+            // while rounding into a plateau or a braking curve)
+            lo
         } else {
             for _ in 0..40 {
                 let mid = 0.5 * (lo + hi);
@@ -537,6 +570,24 @@ fn track(
         a_prev = (next - ui) / h;
     }
     u
+}
+
+/// `out[i] = min(x[i..=i+w])` (clamped to the end), by a monotone deque in O(n).
+fn window_min(x: &[f64], w: usize) -> Vec<f64> {
+    let n = x.len();
+    let mut out = vec![0.0; n];
+    let mut dq: std::collections::VecDeque<usize> = std::collections::VecDeque::new();
+    for i in (0..n).rev() {
+        while dq.back().is_some_and(|&j| x[j] >= x[i]) {
+            dq.pop_back();
+        }
+        dq.push_back(i);
+        while dq.front().is_some_and(|&j| j > i + w) {
+            dq.pop_front();
+        }
+        out[i] = dq.front().map_or(x[i], |&j| x[j]);
+    }
+    out
 }
 
 impl SpeedProfile {

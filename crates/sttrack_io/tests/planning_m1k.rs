@@ -77,7 +77,11 @@ fn planned_time_matches_independent_integration() {
     );
     // and the closed form: v/a + v/d + (L − v²/2a − v²/2d)/v = 88.85 s
     let closed = v / 1.0 + v / 0.8 + (road.length() - v * v / 2.0 - v * v / 1.6) / v;
-    assert!((p.duration() - closed).abs() < 1e-3, "{} vs {closed}", p.duration());
+    assert!(
+        (p.duration() - closed).abs() < 1e-3,
+        "{} vs {closed}",
+        p.duration()
+    );
 }
 
 #[test]
@@ -119,8 +123,7 @@ fn highway_target_is_consistent_and_within_limits() {
     .unwrap();
     assert_eq!(target, again);
     // the 1 m spacing form of the same plan has one sample per station metre
-    let spaced =
-        planning::plan(&road, &settings, Sampling::Distance { spacing: 1.0 }).unwrap();
+    let spaced = planning::plan(&road, &settings, Sampling::Distance { spacing: 1.0 }).unwrap();
     assert_eq!(spaced.len(), 1596);
     assert_eq!(spaced.samples()[1000].s, Some(6000.0));
 }
