@@ -28,6 +28,10 @@ enum Command {
     Alignment(commands::alignment::Args),
     /// Run the main job on built-in data and write everything under ./sttrack-demo/.
     Demo(commands::demo::Args),
+    /// Plan a target trajectory (speed profile on a road) from a scenario or from the command line.
+    Plan(Box<commands::plan::Args>),
+    /// List the built-in scenarios (the paper's experiments), one line each.
+    Scenarios(commands::scenarios::Args),
 }
 
 /// Options shared by every command.
@@ -45,6 +49,8 @@ fn main() -> ExitCode {
         Command::Evaluate(a) => commands::evaluate::run(a, global),
         Command::Demo(a) => commands::demo::run(a, global),
         Command::Alignment(a) => commands::alignment::run(a, global),
+        Command::Plan(a) => commands::plan::run(*a, global),
+        Command::Scenarios(a) => commands::scenarios::run(a, global),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

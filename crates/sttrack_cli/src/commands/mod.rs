@@ -3,3 +3,5 @@
 pub mod alignment;
 pub mod demo;
 pub mod evaluate;
+pub mod plan;
+pub mod scenarios;
