@@ -26,6 +26,10 @@ enum Command {
     Evaluate(commands::evaluate::Args),
     /// Road alignments: stakeout tables, curve tables, OpenDRIVE road lists.
     Alignment(commands::alignment::Args),
+    /// Drive a simulated vehicle along a scenario's target with a named controller.
+    Simulate(commands::simulate::Args),
+    /// Print the LQR design (discrete A, B, Q, R and gain K) per speed as JSON.
+    Gains(commands::gains::Args),
     /// Run the main job on built-in data and write everything under ./sttrack-demo/.
     Demo(commands::demo::Args),
     /// Plan a target trajectory (speed profile on a road) from a scenario or from the command line.
@@ -47,6 +51,8 @@ fn main() -> ExitCode {
     let global = Global { quiet: cli.quiet };
     let result = match cli.command {
         Command::Evaluate(a) => commands::evaluate::run(a, global),
+        Command::Simulate(a) => commands::simulate::run(a, global),
+        Command::Gains(a) => commands::gains::run(a, global),
         Command::Demo(a) => commands::demo::run(a, global),
         Command::Alignment(a) => commands::alignment::run(a, global),
         Command::Plan(a) => commands::plan::run(*a, global),

@@ -356,6 +356,112 @@ pub struct Scenario {
     /// How the target is sampled.
     #[serde(default)]
     pub sampling: SamplingSection,
+    /// `[vehicle]`: `preset` (`default`, `bmw320i`, `lincoln-mkz`, `ideal`) and any vehicle
+    /// parameter by its field name (`mass_kg = 1600`, `steer_delay_s = 0.15`); see
+    /// [`sttrack::closed_loop::RunSetup::set`] for every key.
+    #[serde(default)]
+    pub vehicle: Option<toml::Table>,
+    /// `[controller]`: `name` (`paper`, `dual-pid`, `speed-pid`, `speed-pid+comp`, `stanley`,
+    /// `pure-pursuit`) and settings as nested tables or dotted keys (`comp.t_omega_s = 3`,
+    /// `lqr.r = 10`, `station.kp = 0.3`).
+    #[serde(default)]
+    pub controller: Option<toml::Table>,
+    /// `[simulation]`: `dt`, `seed`, `model`, `localisation` (`off` / `real-vehicle`),
+    /// `initial.speed_mps`, ... (plain SI numbers).
+    #[serde(default)]
+    pub simulation: Option<toml::Table>,
+}
+
+/// The `--set` short forms of the closed-loop sections: `controller=paper` is
+/// `controller.name=paper`, `vehicle=bmw320i` is `vehicle.preset=bmw320i`, `seed=7` is
+/// `simulation.seed=7`, `comp.t_omega=2.5` is `controller.comp.t_omega=2.5` (likewise `lqr.*`,
+/// `stanley.*`, `pure_pursuit.*`, `station.*`, `speed.*`), `dt`, `model`, `localisation` and
+/// `initial.*` go to `simulation`. Other keys are returned unchanged.
+pub fn resolve_alias(key: &str) -> String {
+    let k = key.trim();
+    match k {
+        "controller" => return "controller.name".into(),
+        "vehicle" => return "vehicle.preset".into(),
+        "seed" | "dt" | "model" | "localisation" | "max_lateral_error_m" | "max_substep_s" => {
+            return format!("simulation.{k}");
+        }
+        _ => {}
+    }
+    let first = k.split('.').next().unwrap_or(k);
+    match first {
+        "comp" | "lqr" | "stanley" | "pure_pursuit" | "station" | "speed" | "station_loop"
+        | "feedforward_gain" => format!("controller.{k}"),
+        "initial" => format!("simulation.{k}"),
+        _ => k.to_string(),
+    }
+}
+
+fn flatten(prefix: &str, t: &toml::Table, out: &mut Vec<(String, String)>) {
+    for (k, v) in t {
+        let key = if prefix.is_empty() {
+            k.clone()
+        } else {
+            format!("{prefix}.{k}")
+        };
+        match v {
+            toml::Value::Table(inner) => flatten(&key, inner, out),
+            toml::Value::String(s) => out.push((key, s.clone())),
+            toml::Value::Array(a) => out.push((
+                key,
+                a.iter()
+                    .map(|x| match x {
+                        toml::Value::String(s) => s.clone(),
+                        other => other.to_string(),
+                    })
+                    .collect::<Vec<_>>()
+                    .join(","),
+            )),
+            other => out.push((key, other.to_string())),
+        }
+    }
+}
+
+impl Scenario {
+    /// The closed-loop setup of the `vehicle`, `controller` and `simulation` sections on top of
+    /// the defaults (default car, `paper`, 0.01 s). Names (`preset`, `name`, `localisation`)
+    /// are applied before the fields, so their order in the file does not matter. Every value
+    /// is checked, so a bad field fails here, before anything runs.
+    pub fn run_setup(&self) -> Result<sttrack::closed_loop::RunSetup, ScenarioError> {
+        let file = self.display_name("scenario").to_string();
+        let mut pairs: Vec<(String, String)> = Vec::new();
+        let mut names: Vec<(String, String)> = Vec::new();
+        let sections = [
+            ("vehicle", &self.vehicle),
+            ("controller", &self.controller),
+            ("simulation", &self.simulation),
+        ];
+        for (section, table) in sections {
+            let Some(t) = table else { continue };
+            let mut flat = Vec::new();
+            flatten("", t, &mut flat);
+            for (k, v) in flat {
+                match (section, k.as_str()) {
+                    ("vehicle", "preset") => names.push(("vehicle".into(), v)),
+                    ("vehicle", _) => pairs.push((format!("vehicle.{k}"), v)),
+                    ("controller", "name") => names.push(("controller".into(), v)),
+                    ("simulation", "localisation") => names.push((k, v)),
+                    _ => pairs.push((k, v)),
+                }
+            }
+        }
+        let mut setup = sttrack::closed_loop::RunSetup::default();
+        for (k, v) in names.iter().chain(pairs.iter()) {
+            setup.set(k, v).map_err(|e| ScenarioError::Invalid {
+                file: file.clone(),
+                message: e.to_string(),
+            })?;
+        }
+        setup.validate().map_err(|e| ScenarioError::Invalid {
+            file: file.clone(),
+            message: e.to_string(),
+        })?;
+        Ok(setup)
+    }
 }
 
 /// `[road]`: exactly one of `builtin`, `file` or `elements`, optionally cut to a station range.
@@ -839,6 +945,7 @@ impl ScenarioSource {
 
     /// Applies one override `key = value` (see [`apply_set`]).
     pub fn set(&mut self, key: &str, value: &str) -> Result<(), ScenarioError> {
+        let key = &resolve_alias(key);
         apply_set(&mut self.table, key, value)?;
         self.overridden.push(key.to_string());
         Ok(())
@@ -846,6 +953,7 @@ impl ScenarioSource {
 
     /// Applies one override with a typed value (see [`set_value`]); `arg` names it in errors.
     pub fn set_typed(&mut self, key: &str, value: toml::Value) -> Result<(), ScenarioError> {
+        let key = &resolve_alias(key);
         let shown = value.to_string();
         set_value(&mut self.table, key, value).map_err(|message| ScenarioError::BadSet {
             arg: format!("{key}={shown}"),

@@ -1,1 +1,0 @@
-//! The closed-loop runner: the one place where a vehicle model and a controller are stepped together.
