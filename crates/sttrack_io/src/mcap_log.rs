@@ -355,17 +355,7 @@ pub fn parse_mcap_trajectory(
             }
         });
         for ((_, s), &(lat, lon, alt)) in stamped.iter_mut().zip(&geo) {
-            let (e, n, _) = map_3d::geodetic2enu(
-                lat.to_radians(),
-                lon.to_radians(),
-                alt,
-                o.lat_deg.to_radians(),
-                o.lon_deg.to_radians(),
-                o.alt_m,
-                map_3d::Ellipsoid::WGS84,
-            );
-            s.x = e;
-            s.y = n;
+            (s.x, s.y) = o.enu(lat, lon, alt);
         }
         used_origin = Some(o);
     }

@@ -111,6 +111,30 @@ pub fn has_geodetic(headers: &[String]) -> bool {
     find(headers, LAT).is_some() && find(headers, LON).is_some()
 }
 
+impl GeoOrigin {
+    /// East and north, m, of a WGS-84 point (degrees, ellipsoidal height in m) in the local ENU
+    /// frame about this origin.
+    ///
+    /// ```
+    /// use sttrack_io::trajectory_csv::GeoOrigin;
+    /// let o = GeoOrigin { lat_deg: 37.7, lon_deg: -122.4, alt_m: 0.0 };
+    /// let (e, n) = o.enu(37.701, -122.4, 0.0);
+    /// assert!(e.abs() < 1e-6 && (n - 110.99).abs() < 0.05);
+    /// ```
+    pub fn enu(&self, lat_deg: f64, lon_deg: f64, alt_m: f64) -> (f64, f64) {
+        let (e, n, _u) = map_3d::geodetic2enu(
+            lat_deg.to_radians(),
+            lon_deg.to_radians(),
+            alt_m,
+            self.lat_deg.to_radians(),
+            self.lon_deg.to_radians(),
+            self.alt_m,
+            map_3d::Ellipsoid::WGS84,
+        );
+        (e, n)
+    }
+}
+
 /// How to read a trajectory CSV. `None` fields are inferred from the headers (see the module docs).
 #[derive(Debug, Clone, Default)]
 pub struct CsvOptions {
@@ -485,17 +509,7 @@ pub fn parse_trajectory(
             }
         });
         for (s, &(lat, lon, alt)) in samples.iter_mut().zip(&geo_rows) {
-            let (e, n, _u) = map_3d::geodetic2enu(
-                lat.to_radians(),
-                lon.to_radians(),
-                alt,
-                o.lat_deg.to_radians(),
-                o.lon_deg.to_radians(),
-                o.alt_m,
-                map_3d::Ellipsoid::WGS84,
-            );
-            s.x = e;
-            s.y = n;
+            (s.x, s.y) = o.enu(lat, lon, alt);
         }
         origin = Some(o);
     }
