@@ -168,6 +168,18 @@ pub struct Trajectory {
     epoch: Timestamp,
     samples: Vec<Sample>,
     has_velocity: bool,
+    /// Velocity vector `v·(cos ψ, sin ψ)` of each sample, precomputed for Hermite interpolation.
+    velocity: Vec<[f64; 2]>,
+}
+
+fn velocities(samples: &[Sample]) -> Vec<[f64; 2]> {
+    samples
+        .iter()
+        .map(|s| {
+            let (sn, cs) = s.heading.sin_cos();
+            [s.v * cs, s.v * sn]
+        })
+        .collect()
 }
 
 impl Trajectory {
@@ -178,6 +190,7 @@ impl Trajectory {
         validate(&samples)?;
         Ok(Self {
             epoch,
+            velocity: velocities(&samples),
             samples,
             has_velocity: true,
         })
@@ -215,6 +228,7 @@ impl Trajectory {
         }
         Ok(Self {
             epoch,
+            velocity: velocities(&samples),
             samples,
             has_velocity: false,
         })
@@ -338,10 +352,8 @@ impl Trajectory {
         let heading = lerp_angle(a.heading, b.heading, u);
         let v = lin(a.v, b.v);
         let (x, y, vx, vy) = if self.has_velocity {
-            let (sa, ca) = a.heading.sin_cos();
-            let (sb, cb) = b.heading.sin_cos();
-            let (m0x, m0y) = (a.v * ca, a.v * sa);
-            let (m1x, m1y) = (b.v * cb, b.v * sb);
+            let [m0x, m0y] = self.velocity[i];
+            let [m1x, m1y] = self.velocity[i + 1];
             let u2 = u * u;
             let u3 = u2 * u;
             let h00 = 2.0 * u3 - 3.0 * u2 + 1.0;
