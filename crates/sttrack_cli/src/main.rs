@@ -24,6 +24,8 @@ struct Cli {
 enum Command {
     /// Judge an actual trajectory against its target (lead–lag, lateral, speed, heading errors).
     Evaluate(commands::evaluate::Args),
+    /// Road alignments: stakeout tables, curve tables, OpenDRIVE road lists.
+    Alignment(commands::alignment::Args),
     /// Drive a simulated vehicle along a scenario's target with a named controller.
     Simulate(commands::simulate::Args),
     /// Print the LQR design (discrete A, B, Q, R and gain K) per speed as JSON.
@@ -52,6 +54,7 @@ fn main() -> ExitCode {
         Command::Simulate(a) => commands::simulate::run(a, global),
         Command::Gains(a) => commands::gains::run(a, global),
         Command::Demo(a) => commands::demo::run(a, global),
+        Command::Alignment(a) => commands::alignment::run(a, global),
         Command::Plan(a) => commands::plan::run(*a, global),
         Command::Scenarios(a) => commands::scenarios::run(a, global),
     };
