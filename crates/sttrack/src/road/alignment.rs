@@ -322,6 +322,40 @@ impl Piece {
         }
     }
 
+    /// A projection sample at reference station `s`: an exact point of the piece and its
+    /// station, exact without offset and linearly interpolated in the arc-length table with one
+    /// (samples only seed the foot-point iteration, which uses exact poses).
+    fn sample_at_ref(&self, s: f64) -> (f64, f64, f64) {
+        let r = self.chain.pose(s);
+        let (x, y, fwd) = match &self.offset {
+            None => (r.x, r.y, s - self.s_from),
+            Some(m) => {
+                let (o, _, _) = m.offset.eval(s + m.shift);
+                let (sn, cs) = r.heading.sin_cos();
+                let n = m.s_nodes.len();
+                let g = if n < 2 {
+                    0.0
+                } else {
+                    let i = m.s_nodes.partition_point(|&a| a <= s).clamp(1, n - 1) - 1;
+                    let (s0, s1) = (m.s_nodes[i], m.s_nodes[i + 1]);
+                    let (g0, g1) = (m.sig_nodes[i], m.sig_nodes[i + 1]);
+                    if s1 > s0 {
+                        g0 + (g1 - g0) * (s - s0) / (s1 - s0)
+                    } else {
+                        g0
+                    }
+                };
+                (r.x - o * sn, r.y + o * cs, g)
+            }
+        };
+        let sig = if self.reversed {
+            self.length - fwd
+        } else {
+            fwd
+        };
+        (sig, x, y)
+    }
+
     /// Reference stations of the element joins strictly inside the piece.
     fn joins(&self) -> Vec<f64> {
         self.chain
@@ -797,8 +831,7 @@ impl Alignment {
                     let n = ((b - a) / step).ceil().max(1.0) as usize;
                     for j in 0..n {
                         let s = a + (b - a) * j as f64 / n as f64;
-                        let sig = p.sigma_of_ref(s);
-                        let (x, y, _, _) = p.pose(sig);
+                        let (sig, x, y) = p.sample_at_ref(s);
                         out.push(Sample {
                             sig: base + sig,
                             x,

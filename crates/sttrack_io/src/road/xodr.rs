@@ -507,44 +507,49 @@ impl OpenDrive {
 
     /// Lane ids per section of road `r`, given lane `lane` in section `known`; follows lane
     /// links between sections both ways (same id when no link is given).
-    fn lane_ids(&self, r: &Road, known: usize, lane: i32) -> Result<Vec<i32>, RoadError> {
+    fn lane_ids(&self, r: &Road, known: usize, lane: i32) -> Result<Vec<Option<i32>>, RoadError> {
         let n = r.sections.len();
-        let mut ids = vec![0; n];
-        let missing = |si: usize, id: i32| {
-            self.not_found(format!(
-                "{}/lanes/laneSection[{}]: no lane with id {id}",
-                r.path,
-                si + 1
-            ))
-        };
-        let find = |si: usize, id: i32| -> Result<&Lane, RoadError> {
+        let mut ids = vec![None; n];
+        let find = |si: usize, id: i32| -> Option<&Lane> {
             r.sections
                 .get(si)
                 .and_then(|s| s.lanes.iter().find(|l| l.id == id))
-                .ok_or_else(|| missing(si, id))
         };
-        find(known, lane)?;
-        if let Some(slot) = ids.get_mut(known) {
-            *slot = lane;
+        if find(known, lane).is_none() {
+            return Err(self.not_found(format!(
+                "{}/lanes/laneSection[{}]: no lane with id {lane}",
+                r.path,
+                known + 1
+            )));
         }
+        if let Some(slot) = ids.get_mut(known) {
+            *slot = Some(lane);
+        }
+        // follow the lane links until the lane ends
         for si in known + 1..n {
-            let prev = find(si - 1, ids[si - 1])?;
-            ids[si] = prev.successor.unwrap_or(prev.id);
-            find(si, ids[si])?;
+            let Some(prev) = ids[si - 1].and_then(|id| find(si - 1, id)) else {
+                break;
+            };
+            let id = prev.successor.unwrap_or(prev.id);
+            ids[si] = find(si, id).map(|l| l.id);
         }
         for si in (0..known).rev() {
-            let next = find(si + 1, ids[si + 1])?;
-            ids[si] = next.predecessor.unwrap_or(next.id);
-            find(si, ids[si])?;
+            let Some(next) = ids[si + 1].and_then(|id| find(si + 1, id)) else {
+                break;
+            };
+            let id = next.predecessor.unwrap_or(next.id);
+            ids[si] = find(si, id).map(|l| l.id);
         }
         Ok(ids)
     }
 
     /// The offset of lane centre line: laneOffset + inner lane widths + half the lane width.
-    fn lane_offset(&self, r: &Road, ids: &[i32]) -> Result<LateralOffset, RoadError> {
+    fn lane_offset(&self, r: &Road, ids: &[Option<i32>]) -> Result<LateralOffset, RoadError> {
         let mut records = Vec::new();
         for (si, sec) in r.sections.iter().enumerate() {
-            let id = ids.get(si).copied().unwrap_or(0);
+            let Some(id) = ids.get(si).copied().flatten() else {
+                continue;
+            };
             let s_end = r.sections.get(si + 1).map_or(f64::INFINITY, |n| n.s);
             let sign = if id > 0 { 1.0 } else { -1.0 };
             let involved: Vec<(&Lane, f64)> = sec
@@ -598,16 +603,23 @@ impl OpenDrive {
         Ok(LateralOffset { terms })
     }
 
-    /// The centre line of lane `lane` of road `id` in the reference direction (stations = the
-    /// lane's own arc length from 0), `lane` being the id in the first lane section.
+    /// The centre line of lane `lane` of road `id` in the reference direction, over the lane
+    /// sections where the lane exists from the first one that has it (stations = the lane's own
+    /// arc length from 0).
     pub fn lane_centre(&self, id: &str, lane: i32) -> Result<Alignment, RoadError> {
         let r = self.road(id)?;
-        self.lane_piece(r, lane, false)
+        self.lane_piece(r, lane, false, false)
     }
 
-    /// Lane piece of road `r`: `lane` is the id at the entry (first section if forward, last
-    /// section if reversed).
-    fn lane_piece(&self, r: &Road, lane: i32, reversed: bool) -> Result<Alignment, RoadError> {
+    /// Lane piece of road `r`. `lane` is the id at the entry section (first if forward, last if
+    /// reversed) when `strict`, otherwise in the first section (in travel order) that has it.
+    fn lane_piece(
+        &self,
+        r: &Road,
+        lane: i32,
+        reversed: bool,
+        strict: bool,
+    ) -> Result<Alignment, RoadError> {
         let reference =
             Alignment::from_placed(0.0, r.geometry.clone()).map_err(geometry_err(&self.file))?;
         if lane == 0 && r.lane_offset.is_empty() {
@@ -620,12 +632,33 @@ impl OpenDrive {
         if r.sections.is_empty() {
             return Err(self.not_found(format!("{}: no lane sections, no lane {lane}", r.path)));
         }
-        let known = if reversed { r.sections.len() - 1 } else { 0 };
+        let n = r.sections.len();
+        let entry = if reversed { n - 1 } else { 0 };
+        let has = |si: usize| r.sections[si].lanes.iter().any(|l| l.id == lane);
+        let known = if strict {
+            entry
+        } else if reversed {
+            (0..n).rev().find(|&si| has(si)).unwrap_or(entry)
+        } else {
+            (0..n).find(|&si| has(si)).unwrap_or(entry)
+        };
         let ids = self.lane_ids(r, known, lane)?;
+        let first = ids.iter().position(Option::is_some).unwrap_or(0);
+        let last = ids.iter().rposition(Option::is_some).unwrap_or(n - 1);
+        let s_a = if first == 0 { 0.0 } else { r.sections[first].s };
+        let s_b = r
+            .sections
+            .get(last + 1)
+            .map_or(reference.end_station(), |x| {
+                x.s.min(reference.end_station())
+            });
+        let base = if first == 0 && last + 1 == n {
+            reference
+        } else {
+            reference.sub(s_a, s_b).map_err(geometry_err(&self.file))?
+        };
         let off = self.lane_offset(r, &ids)?;
-        let a = reference
-            .offset(off, 0.0)
-            .map_err(geometry_err(&self.file))?;
+        let a = base.offset(off, 0.0).map_err(geometry_err(&self.file))?;
         Ok(if reversed { a.reversed(0.0) } else { a })
     }
 
@@ -642,7 +675,12 @@ impl OpenDrive {
         let known = if reversed { r.sections.len() - 1 } else { 0 };
         let ids = self.lane_ids(r, known, entry)?;
         let si = if reversed { 0 } else { r.sections.len() - 1 };
-        let id = ids.get(si).copied().unwrap_or(entry);
+        let id = ids.get(si).copied().flatten().ok_or_else(|| {
+            self.not_found(format!(
+                "lane {entry} of road {} ends before the road does",
+                r.id
+            ))
+        })?;
         let link = r
             .sections
             .get(si)
@@ -792,7 +830,7 @@ impl OpenDrive {
     }
 
     fn piece_end(&self, r: &Road, lane: i32, reversed: bool) -> Result<(f64, f64), RoadError> {
-        let a = self.lane_piece(r, lane, reversed)?;
+        let a = self.lane_piece(r, lane, reversed, true)?;
         let p = a.pose_at(a.end_station());
         Ok((p.x, p.y))
     }
@@ -868,7 +906,7 @@ impl OpenDrive {
         let mut parts = Vec::with_capacity(steps.len());
         for st in steps {
             let r = self.road(&st.road)?;
-            parts.push(self.lane_piece(r, st.lane.unwrap_or(0), st.reversed)?);
+            parts.push(self.lane_piece(r, st.lane.unwrap_or(0), st.reversed, true)?);
         }
         Alignment::concat(&parts, 0.0).map_err(geometry_err(&self.file))
     }
@@ -894,7 +932,7 @@ impl OpenDrive {
             Some(l) => {
                 let r = self.road(&id)?;
                 let rev = Self::default_reversed(r, l);
-                self.lane_piece(r, l, rev)
+                self.lane_piece(r, l, rev, false)
             }
         }
     }
