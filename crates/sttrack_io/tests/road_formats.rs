@@ -428,3 +428,36 @@ fn sub_range_from_options() {
     let (p, q) = (a.pose_at(6000.0), full.pose_at(6000.0));
     assert_eq!((p.x, p.y), (q.x, q.y));
 }
+
+#[test]
+fn left_lane_route_runs_backwards_through_the_junction() {
+    let text = std::fs::read_to_string(fx("esmini/highway_merge.xodr")).unwrap();
+    let od = OpenDrive::parse(&text, "highway_merge.xodr").unwrap();
+    let steps = od.find_route("2", 1).unwrap();
+    let got: Vec<(&str, Option<i32>, bool)> = steps
+        .iter()
+        .map(|s| (s.road.as_str(), s.lane, s.reversed))
+        .collect();
+    assert_eq!(
+        got,
+        vec![
+            ("2", Some(1), true),
+            ("3", Some(1), true),
+            ("0", Some(1), true)
+        ]
+    );
+    let a = od.route_alignment(&steps).unwrap();
+    assert!((a.length() - 230.0).abs() < 1.0, "{}", a.length());
+    let b = a.boundaries();
+    for &s in &b[1..b.len() - 1] {
+        let (p, q) = (a.pose_at(s - 1e-7), a.pose_at(s + 1e-7));
+        assert!((p.x - q.x).hypot(p.y - q.y) < 2e-3, "gap at {s}");
+    }
+    // ends 1.5 m left of road 0's reference line at its start, heading west
+    let e = a.pose_at(a.end_station());
+    assert!(
+        (e.x - 0.0).abs() < 1e-6 && (e.y - 1.5).abs() < 1e-6,
+        "{e:?}"
+    );
+    assert!((e.heading.abs() - std::f64::consts::PI).abs() < 1e-9);
+}

@@ -43,6 +43,11 @@ pub enum AlignmentError {
         /// Alignment end station, m.
         end: f64,
     },
+    /// [`Alignment::offset`] of an alignment that is already offset or concatenated.
+    #[error(
+        "only a plain reference alignment can be offset (this one is offset, reversed or concatenated)"
+    )]
+    OffsetOfComposite,
     /// A lateral offset makes the offset curve degenerate (offset ≥ radius of curvature).
     #[error(
         "lateral offset {offset:.3} m at reference station {s:.3} m exceeds the radius of curvature"
@@ -567,12 +572,7 @@ impl Alignment {
             let base = self.start_station + self.piece_starts.get(pi).copied().unwrap_or(0.0);
             let shift = base - p.s_from;
             if p.offset.is_some() || p.reversed {
-                return Err(AlignmentError::BadRange {
-                    from: self.start_station,
-                    to: self.end_station(),
-                    start: self.start_station,
-                    end: self.end_station(),
-                });
+                return Err(AlignmentError::OffsetOfComposite);
             }
             // nodes: element joins and offset record starts, subdivided to ≤ 5 m
             let mut brk = vec![p.s_from, p.s_to];
@@ -1123,6 +1123,17 @@ mod tests {
             }
         }
         assert!(a.project(0.0, 0.0, None).is_none());
+    }
+
+    #[test]
+    fn is_shareable() {
+        fn check<T: Clone + Send + Sync + std::fmt::Debug + 'static>() {}
+        check::<Alignment>();
+        let a = test_road();
+        assert_eq!(
+            a.reversed(0.0).offset(LateralOffset::constant(1.0), 0.0),
+            Err(AlignmentError::OffsetOfComposite)
+        );
     }
 
     #[test]
