@@ -47,9 +47,12 @@ proptest! {
             prop_assert!((q.pose.s - s).abs() < 1e-6, "s {} -> {}", s, q.pose.s);
             prop_assert!((q.offset - off).abs() < 1e-6, "offset {} -> {}", off, q.offset);
         }
-        // warm-started from a nearby station: the same answer
+        // warm-started from a nearby station: the local foot point (or a nearer one)
         let w = a.project(x, y, Some(s + 3.0)).unwrap();
-        prop_assert!((w.pose.s - q.pose.s).abs() < 1e-6);
+        prop_assert!(
+            ((w.pose.s - s).abs() < 1e-6 && (w.offset - off).abs() < 1e-6)
+                || w.offset.abs() < off.abs() - 1e-9
+        );
     }
 
     #[test]
@@ -70,8 +73,9 @@ proptest! {
         let q = lane_line.project(p.x, p.y, Some(s)).unwrap();
         prop_assert!((q.pose.s - s).abs() < 1e-6 && q.offset.abs() < 1e-6);
         // the lane point lies `lane` left of the reference line
+        // (unless another part of the road is nearer)
         let r = a.project(p.x, p.y, None).unwrap();
-        prop_assert!((r.offset - lane).abs() < 1e-6);
+        prop_assert!((r.offset - lane).abs() < 1e-6 || r.offset.abs() < lane.abs() - 1e-9);
         // reversed: same point, right becomes left
         let rev = lane_line.reversed(0.0);
         let t = rev.pose_at(lane_line.length() - s);

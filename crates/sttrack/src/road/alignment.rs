@@ -13,8 +13,8 @@ pub enum AlignmentError {
     /// No elements at all.
     #[error("alignment has no elements")]
     Empty,
-    /// An element has a zero, negative or non-finite length.
-    #[error("element {index}: length must be positive and finite, got {length}")]
+    /// An element has a zero, negative, non-finite or absurd (> 1e6 m) length.
+    #[error("element {index}: length must be positive and at most 1e6 m, got {length}")]
     BadLength {
         /// 0-based element index.
         index: usize,
@@ -28,6 +28,19 @@ pub enum AlignmentError {
         index: usize,
         /// Which value.
         what: &'static str,
+    },
+    /// An element curves more tightly than [`MAX_CURVATURE`] or turns more than
+    /// [`MAX_TURNING`].
+    #[error(
+        "element {index}: curvature {curvature} 1/m over {length} m is beyond any road (at most 1e3 1/m and 1e4 rad)"
+    )]
+    TooTight {
+        /// 0-based element index.
+        index: usize,
+        /// Largest absolute curvature, 1/m.
+        curvature: f64,
+        /// Length, m.
+        length: f64,
     },
     /// A station range outside the alignment or empty.
     #[error(
@@ -437,8 +450,24 @@ impl PartialEq for Alignment {
     }
 }
 
+/// Longest accepted element, m (real roads: a few km; this bounds the work on absurd input).
+pub const MAX_ELEMENT_LENGTH: f64 = 1e6;
+/// Largest accepted curvature, 1/m (radius 1 mm).
+pub const MAX_CURVATURE: f64 = 1e3;
+/// Largest accepted turning of one element, rad (about 1600 full circles).
+pub const MAX_TURNING: f64 = 1e4;
+
+impl Element {
+    /// Checks that the element is usable (positive length ≤ [`MAX_ELEMENT_LENGTH`], finite
+    /// values, curvature and turning within [`MAX_CURVATURE`] / [`MAX_TURNING`]); `index`
+    /// names it in the error. Importers call this before evaluating an element.
+    pub fn check(&self, index: usize) -> Result<(), AlignmentError> {
+        check_element(index, self)
+    }
+}
+
 fn check_element(i: usize, e: &Element) -> Result<(), AlignmentError> {
-    if !(e.length.is_finite() && e.length > 0.0) {
+    if !(e.length.is_finite() && e.length > 0.0 && e.length <= MAX_ELEMENT_LENGTH) {
         return Err(AlignmentError::BadLength {
             index: i,
             length: e.length,
@@ -461,14 +490,28 @@ fn check_element(i: usize, e: &Element) -> Result<(), AlignmentError> {
             p.u.iter().chain(p.v.iter()).all(|c| c.is_finite()) && p.p_end.is_finite()
         }
     };
-    if ok {
-        Ok(())
-    } else {
-        Err(AlignmentError::NonFinite {
+    if !ok {
+        return Err(AlignmentError::NonFinite {
             index: i,
             what: "curvature or coefficient",
-        })
+        });
     }
+    let kmax = match &e.geometry {
+        Geometry::Arc { curvature } => curvature.abs(),
+        Geometry::Clothoid {
+            curvature_start,
+            curvature_end,
+        } => curvature_start.abs().max(curvature_end.abs()),
+        _ => 0.0,
+    };
+    if kmax > MAX_CURVATURE || kmax * e.length > MAX_TURNING {
+        return Err(AlignmentError::TooTight {
+            index: i,
+            curvature: kmax,
+            length: e.length,
+        });
+    }
+    Ok(())
 }
 
 impl Alignment {
@@ -827,7 +870,8 @@ impl Alignment {
                             .map_or(0.0, |e| e.max_abs_curvature())
                     };
                     let keff = k / (1.0 - k * omax).max(0.05);
-                    let step = (0.05 / keff.max(1e-9)).clamp(0.01, 2.0);
+                    // at most 2e5 samples per element span (bounds absurd inputs)
+                    let step = (0.05 / keff.max(1e-9)).clamp(0.01, 2.0).max((b - a) / 2e5);
                     let n = ((b - a) / step).ceil().max(1.0) as usize;
                     for j in 0..n {
                         let s = a + (b - a) * j as f64 / n as f64;

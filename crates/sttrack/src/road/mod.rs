@@ -12,7 +12,10 @@ mod element;
 mod offset;
 mod path;
 
-pub use alignment::{Alignment, AlignmentError, ElementRow, ElementSpec};
+pub use alignment::{
+    Alignment, AlignmentError, ElementRow, ElementSpec, MAX_CURVATURE, MAX_ELEMENT_LENGTH,
+    MAX_TURNING,
+};
 pub use element::{Element, ElementPose, Geometry, PRange, ParamCurve, clothoid_delta};
 pub use offset::{CubicProfile, CubicRecord, LateralOffset};
 pub use path::{PathPose, Projection, ReferencePath};

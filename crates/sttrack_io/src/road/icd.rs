@@ -164,6 +164,8 @@ pub(crate) fn parse_icd(text: &str, name: &str) -> Result<Alignment, RoadError> 
             length,
             geometry,
         };
+        e.check(elements.len())
+            .map_err(|cause| err(ln, cause.to_string()))?;
         let end = e.end_pose();
         x = end.x;
         y = end.y;

@@ -126,7 +126,12 @@ fn unit(dx: f64, dy: f64) -> (f64, f64) {
     (dx / d, dy / d)
 }
 
-fn chain(x: f64, y: f64, h: f64, parts: &[(f64, f64, f64)]) -> (Vec<Element>, f64, f64, f64) {
+fn chain(
+    x: f64,
+    y: f64,
+    h: f64,
+    parts: &[(f64, f64, f64)],
+) -> Result<(Vec<Element>, f64, f64, f64), sttrack::road::AlignmentError> {
     // parts: (length, k0, k1)
     let (mut x, mut y, mut h) = (x, y, h);
     let mut out = Vec::new();
@@ -151,13 +156,14 @@ fn chain(x: f64, y: f64, h: f64, parts: &[(f64, f64, f64)]) -> (Vec<Element>, f6
             length: l,
             geometry,
         };
+        e.check(out.len())?;
         let p = e.end_pose();
         x = p.x;
         y = p.y;
         h = p.heading;
         out.push(e);
     }
-    (out, x, y, h)
+    Ok((out, x, y, h))
 }
 
 /// Parses a `.JD` text and computes its curve table and elements.
@@ -326,7 +332,8 @@ pub fn parse_jd_table(text: &str, name: &str) -> Result<PiTable, RoadError> {
         }
         let lc = (thc / kc).max(0.0);
         let parts = [(p.ls1, kin, kc), (lc, kc, kc), (p.ls2, kc, kout)];
-        let (_, ex, ey, _) = chain(0.0, 0.0, h_in, &parts);
+        let (_, ex, ey, _) =
+            chain(0.0, 0.0, h_in, &parts).map_err(|e| pi_err(pi, e.to_string()))?;
         let cross = |a: (f64, f64), b: (f64, f64)| a.0 * b.1 - a.1 * b.0;
         let det = cross(u_in, u_out);
         let t1 = cross((ex, ey), u_out) / det;
@@ -358,12 +365,17 @@ pub fn parse_jd_table(text: &str, name: &str) -> Result<PiTable, RoadError> {
         };
         // the straight before the curve
         if tangent > 0.0 {
-            elements.extend(chain(pos_prev_end.0, pos_prev_end.1, h_in, &[(tangent, 0.0, 0.0)]).0);
+            elements.extend(
+                chain(pos_prev_end.0, pos_prev_end.1, h_in, &[(tangent, 0.0, 0.0)])
+                    .map_err(|e| pi_err(pi, e.to_string()))?
+                    .0,
+            );
         }
         let zh_pt = (b.0 - t1 * u_in.0, b.1 - t1 * u_in.1);
-        let (curve_elems, _, _, _) = chain(zh_pt.0, zh_pt.1, h_in, &parts);
+        let (curve_elems, _, _, _) =
+            chain(zh_pt.0, zh_pt.1, h_in, &parts).map_err(|e| pi_err(pi, e.to_string()))?;
         // circle centre: from HY, towards the inside
-        let hy_local = chain(0.0, 0.0, h_in, &parts[..1]);
+        let hy_local = chain(0.0, 0.0, h_in, &parts[..1]).map_err(|e| pi_err(pi, e.to_string()))?;
         let (hx, hy_, hh) = (hy_local.1, hy_local.2, hy_local.3);
         let centre = (
             zh_pt.0 + hx - p.r * sg * hh.sin(),
@@ -442,6 +454,7 @@ pub fn parse_jd_table(text: &str, name: &str) -> Result<PiTable, RoadError> {
                 u.1.atan2(u.0),
                 &[(tangent_after, 0.0, 0.0)],
             )
+            .map_err(|e| pi_err(pis.len() + 1, format!("last straight: {e}")))?
             .0,
         );
     }

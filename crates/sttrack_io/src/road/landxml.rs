@@ -138,7 +138,7 @@ pub(crate) fn parse_landxml(
         let tag = g.tag_name().name();
         let gp = format!("{cgp}/{tag}[{}]", i + 1);
         let start = cx.need_point(g, &gp, "Start")?;
-        let prev_heading = elements.last().map(|e| e.end_pose().heading);
+        let prev_heading = elements.last().map(|e: &Element| e.end_pose().heading);
         let (length, heading, geometry) = match tag {
             "Line" => {
                 let end = cx.need_point(g, &gp, "End")?;
@@ -210,13 +210,16 @@ pub(crate) fn parse_landxml(
         if length.is_nan() || length <= 0.0 {
             return Err(cx.err(&gp, format!("length must be positive, got {length}")));
         }
-        elements.push(Element {
+        let e = Element {
             x: start.0,
             y: start.1,
             heading,
             length,
             geometry,
-        });
+        };
+        e.check(elements.len())
+            .map_err(|cause| cx.err(&gp, cause.to_string()))?;
+        elements.push(e);
     }
     Alignment::from_placed(start_station, elements).map_err(geometry_err(file))
 }
