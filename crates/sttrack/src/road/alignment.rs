@@ -1228,6 +1228,30 @@ mod tests {
     }
 
     #[test]
+    fn sub_of_lanes_and_reversed_pieces() {
+        let a = test_road();
+        let lane = a.offset(LateralOffset::constant(-3.5), 0.0).unwrap();
+        let rev = lane.reversed(100.0);
+        for road in [&lane, &rev] {
+            let (s0, s1) = (road.start_station() + 37.0, road.end_station() - 55.5);
+            let part = road.sub(s0, s1).unwrap();
+            assert!((part.start_station() - s0).abs() < 1e-12);
+            assert!(
+                (part.length() - (s1 - s0)).abs() < 1e-9,
+                "{}",
+                part.length()
+            );
+            for k in 0..=20 {
+                let s = s0 + (s1 - s0) * k as f64 / 20.0;
+                let (p, q) = (road.pose_at(s), part.pose_at(s));
+                assert!((p.x - q.x).hypot(p.y - q.y) < 1e-9, "{s}");
+                assert!(crate::angle::wrap_pi(p.heading - q.heading).abs() < 1e-12);
+                assert!((p.curvature - q.curvature).abs() < 1e-12);
+            }
+        }
+    }
+
+    #[test]
     fn concat_and_reverse() {
         let a = test_road();
         let end = a.pose_at(a.end_station());

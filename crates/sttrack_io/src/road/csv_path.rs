@@ -164,6 +164,22 @@ pub(crate) fn fit_path_default(text: &str, name: &str) -> Result<Alignment, Road
 }
 
 /// Fits the path of a CSV text `text` named `name` into an alignment starting at station 0.
+///
+/// ```
+/// use sttrack::road::ReferencePath;
+/// use sttrack_io::road::{fit_path, CsvPathOptions};
+/// // a quarter circle of radius 50 m, one point per metre, with ±1 cm zig-zag noise
+/// let mut csv = String::from("x,y\n");
+/// for i in 0..=78 {
+///     let t = i as f64 / 50.0;
+///     let r = 50.0 + if i % 2 == 0 { 0.01 } else { -0.01 };
+///     csv += &format!("{},{}\n", r * t.sin(), 50.0 - r * t.cos());
+/// }
+/// let a = fit_path(&csv, "arc.csv", &CsvPathOptions::default()).unwrap();
+/// assert!((a.length() - 78.0).abs() < 0.1);
+/// let k = a.pose_at(39.0).curvature;
+/// assert!((k - 0.02).abs() < 0.001, "{k}");
+/// ```
 pub fn fit_path(text: &str, name: &str, opts: &CsvPathOptions) -> Result<Alignment, RoadError> {
     let raw = read_points(text, name)?;
     let mut pts: Vec<(f64, f64)> = Vec::with_capacity(raw.len());

@@ -167,6 +167,18 @@ fn chain(
 }
 
 /// Parses a `.JD` text and computes its curve table and elements.
+///
+/// ```
+/// // one right-hand curve, R = 500 m with 100 m spirals, deflection 90°
+/// let jd = "-1 0 0 K1+000\n3 1000 0 1e10 L100 500 L100 1e10\n-2 1000 1000\n";
+/// let t = sttrack_io::road::parse_jd_table(jd, "demo.JD").unwrap();
+/// let c = &t.curves[0];
+/// assert!((c.deflection_deg - 90.0).abs() < 1e-9); // right turn positive
+/// let (p, q) = (c.p1, c.q1);
+/// let tangent = (500.0 + p) * (45f64).to_radians().tan() + q;
+/// assert!((c.t1 - tangent).abs() < 1e-9 && (c.t2 - tangent).abs() < 1e-9);
+/// assert!((c.zh - (2000.0 - c.t1)).abs() < 1e-9); // JD1 at K2+000
+/// ```
 pub fn parse_jd_table(text: &str, name: &str) -> Result<PiTable, RoadError> {
     let err = |line: usize, message: String| RoadError::Line {
         file: name.to_string(),
