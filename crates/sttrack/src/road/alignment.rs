@@ -1181,6 +1181,51 @@ mod tests {
     }
 
     #[test]
+    fn tight_curves_and_joins() {
+        // a hairpin: line, R 5 m half circle without spirals, line back, R 8 m the other way
+        let a = Alignment::from_elements(
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            &[
+                ElementSpec::Line { length: 20.0 },
+                ElementSpec::Arc {
+                    length: std::f64::consts::PI * 5.0,
+                    curvature: 0.2,
+                },
+                ElementSpec::Line { length: 20.0 },
+                ElementSpec::Arc {
+                    length: std::f64::consts::PI * 8.0,
+                    curvature: -0.125,
+                },
+            ],
+        )
+        .unwrap();
+        let mut s = 0.05;
+        while s < a.length() - 0.05 {
+            let p = a.pose_at(s);
+            let r = 1.0 / p.curvature.abs().max(1e-9);
+            for off in [-4.0, -1.0, 0.0, 1.0, 4.0] {
+                // the other straight of the hairpin is 10 m away: stay nearer than 5 m
+                if p.curvature != 0.0 && off * p.curvature.signum() >= r - 0.5 {
+                    continue;
+                }
+                let (sn, cs) = p.heading.sin_cos();
+                let (x, y) = (p.x - off * sn, p.y + off * cs);
+                for hint in [None, Some(s - 0.3), Some(s + 2.0)] {
+                    let q = a.project(x, y, hint).unwrap();
+                    assert!(
+                        (q.pose.s - s).abs() < 1e-7 && (q.offset - off).abs() < 1e-7,
+                        "s {s} off {off} hint {hint:?}: {q:?}"
+                    );
+                }
+            }
+            s += 0.37;
+        }
+    }
+
+    #[test]
     fn sub_keeps_stations() {
         let a = test_road();
         let b = a.sub(5050.0, 5300.0).unwrap();
