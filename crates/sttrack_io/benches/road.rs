@@ -43,7 +43,7 @@ fn road_20km() -> Alignment {
 fn stakeout_20km_1m(b: divan::Bencher) {
     let a = road_20km();
     b.bench(|| {
-        let st = stakeout_stations(&a, 1.0);
+        let st = stakeout_stations(&a, 1.0).unwrap();
         black_box(stakeout_csv(&a, &st, false))
     });
 }

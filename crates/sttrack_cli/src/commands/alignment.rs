@@ -137,7 +137,13 @@ fn stakeout(a: StakeoutArgs, global: Global) -> anyhow::Result<()> {
             a.step
         );
     }
-    let stations = stakeout_stations(&road, a.step);
+    let stations = stakeout_stations(&road, a.step).ok_or_else(|| {
+        anyhow::anyhow!(
+            "--step {} m is not usable for {:.3} m",
+            a.step,
+            road.length()
+        )
+    })?;
     let out = stakeout_csv(&road, &stations, a.survey);
     write_atomic(&a.out, out.as_bytes())?;
     if !global.quiet {

@@ -217,7 +217,14 @@ pub fn fit_path(text: &str, name: &str, opts: &CsvPathOptions) -> Result<Alignme
             "knot spacing must be positive and smoothing non-negative".into(),
         ));
     }
-    let m = ((total / opts.knot_spacing_m).ceil() as usize).max(1);
+    let knots = (total / opts.knot_spacing_m).ceil();
+    if !knots.is_finite() || knots > 1e6 {
+        return Err(err(format!(
+            "path of {total:.3e} m needs more than 10^6 knots at {} m spacing",
+            opts.knot_spacing_m
+        )));
+    }
+    let m = (knots as usize).max(1);
     let h = total / m as f64;
     let n = m + 3;
     let w = 3;

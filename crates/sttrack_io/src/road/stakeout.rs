@@ -28,6 +28,7 @@ fn push_fixed(out: &mut String, v: f64, decimals: u32) {
 
 /// Stations of a stakeout: the multiples of `step` (m, positive) inside the alignment, its
 /// start and end, and every element boundary, increasing and without duplicates (1e-6 m).
+/// `None` if `step` is not positive and finite or would give more than 10⁸ stations.
 ///
 /// ```
 /// use sttrack::road::{Alignment, ElementSpec};
@@ -35,24 +36,25 @@ fn push_fixed(out: &mut String, v: f64, decimals: u32) {
 ///     ElementSpec::Line { length: 12.5 },
 ///     ElementSpec::Arc { length: 10.0, curvature: 0.01 },
 /// ]).unwrap();
-/// let s = sttrack_io::road::stakeout_stations(&a, 5.0);
+/// let s = sttrack_io::road::stakeout_stations(&a, 5.0).unwrap();
 /// assert_eq!(s, vec![95.0, 100.0, 105.0, 107.5, 110.0, 115.0, 117.5]);
 /// ```
-pub fn stakeout_stations(a: &Alignment, step: f64) -> Vec<f64> {
+pub fn stakeout_stations(a: &Alignment, step: f64) -> Option<Vec<f64>> {
     let (s0, s1) = (a.start_station(), a.end_station());
+    if !(step.is_finite() && step > 0.0) || (s1 - s0) / step > 1e8 {
+        return None;
+    }
     let mut st = a.boundaries();
-    if step > 0.0 && step.is_finite() {
-        let k0 = (s0 / step).ceil() as i64;
-        let k1 = (s1 / step).floor() as i64;
-        st.reserve((k1 - k0 + 1).max(0) as usize);
-        for k in k0..=k1 {
-            // each station from its integer index: no accumulated rounding
-            st.push(k as f64 * step);
-        }
+    let k0 = (s0 / step).ceil() as i64;
+    let k1 = (s1 / step).floor() as i64;
+    st.reserve((k1 - k0 + 1).max(0) as usize);
+    for k in k0..=k1 {
+        // each station from its integer index: no accumulated rounding
+        st.push(k as f64 * step);
     }
     st.sort_by(f64::total_cmp);
     st.dedup_by(|b, a| (*b - *a).abs() < 1e-6);
-    st
+    Some(st)
 }
 
 /// The stakeout CSV. ENU layout: `station,x,y,heading,curvature` (m, m, m, rad CCW from east,
