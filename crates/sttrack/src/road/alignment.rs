@@ -1,6 +1,6 @@
 //! [`Alignment`]: the one concrete, arc-length-parameterised road path of sttrack.
 
-use super::element::{Element, Geometry};
+use super::element::{Element, FresnelStart, Geometry};
 use super::offset::LateralOffset;
 use super::path::{PathPose, Projection, ReferencePath};
 use serde::{Deserialize, Serialize};
@@ -134,6 +134,8 @@ struct Chain {
     /// Reference station of each element's start.
     starts: Vec<f64>,
     length: f64,
+    /// Fresnel constants of each clothoid element (one Fresnel evaluation per pose).
+    fresnel: Vec<Option<FresnelStart>>,
 }
 
 /// Pose on the reference chain (heading unwrapped) with curvature rate.
@@ -157,7 +159,7 @@ impl Chain {
         let i = self.index_at(s);
         match (self.elements.get(i), self.starts.get(i)) {
             (Some(e), Some(&s0)) => {
-                let p = e.pose_at(s - s0);
+                let p = e.pose_cached(s - s0, self.fresnel.get(i).and_then(Option::as_ref));
                 RefPose {
                     x: p.x,
                     y: p.y,
@@ -566,10 +568,12 @@ impl Alignment {
             starts.push(s);
             s += e.length;
         }
+        let fresnel = elements.iter().map(Element::fresnel_start).collect();
         let chain = Arc::new(Chain {
             elements,
             starts,
             length: s,
+            fresnel,
         });
         Ok(Self::from_pieces(
             start_station,

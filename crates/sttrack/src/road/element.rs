@@ -276,18 +276,10 @@ pub fn clothoid_delta(h0: f64, k0: f64, c: f64, s: f64) -> (f64, f64) {
         let dir = h0 + half;
         return (chord * dir.cos(), chord * dir.sin());
     }
-    let a = (c.abs() / PI).sqrt();
     let k1 = k0 + c * s;
-    let u0 = k0 / (PI * c.abs()).sqrt() * c.signum();
-    let u1 = k1 / (PI * c.abs()).sqrt() * c.signum();
-    if u0.abs().max(u1.abs()) <= 60.0 {
-        let phi = h0 - k0 * k0 / (2.0 * c);
-        let f0 = u0.fresnel();
-        let f1 = u1.fresnel();
-        let dc = f1.c - f0.c;
-        let ds = (f1.s - f0.s) * c.signum();
-        let (sp, cp) = phi.sin_cos();
-        return ((cp * dc - sp * ds) / a, (sp * dc + cp * ds) / a);
+    let f = FresnelStart::new(h0, k0, c);
+    if f.u0.abs().max((k1 * f.u_per_k).abs()) <= FRESNEL_MAX_ARG {
+        return f.delta(k1);
     }
     // near-arc limit: quadrature of cos/sin of the quadratic heading
     let turn = k0.abs() * s + 0.5 * c.abs() * s * s;
@@ -301,6 +293,58 @@ pub fn clothoid_delta(h0: f64, k0: f64, c: f64, s: f64) -> (f64, f64) {
         dy += gl8(t0, t1, |t| (h0 + k0 * t + 0.5 * c * t * t).sin());
     }
     (dx, dy)
+}
+
+/// Largest Fresnel argument for which the completed-square evaluation is used (phase error
+/// below ~1e-12 rad); beyond it the quadrature branch is taken.
+const FRESNEL_MAX_ARG: f64 = 60.0;
+
+/// The start-dependent constants of the Fresnel evaluation of one clothoid (saved per element
+/// so that each pose needs one Fresnel evaluation instead of two).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct FresnelStart {
+    /// 1 / √(|c|/π).
+    inv_a: f64,
+    /// Fresnel argument per unit curvature: sign(c)/√(π|c|).
+    u_per_k: f64,
+    u0: f64,
+    sign: f64,
+    cphi: f64,
+    sphi: f64,
+    f0c: f64,
+    f0s: f64,
+}
+
+impl FresnelStart {
+    fn new(h0: f64, k0: f64, c: f64) -> Self {
+        let a = (c.abs() / PI).sqrt();
+        let u_per_k = c.signum() / (PI * c.abs()).sqrt();
+        let u0 = k0 * u_per_k;
+        let phi = h0 - k0 * k0 / (2.0 * c);
+        let (sphi, cphi) = phi.sin_cos();
+        let f0 = u0.fresnel();
+        FresnelStart {
+            inv_a: 1.0 / a,
+            u_per_k,
+            u0,
+            sign: c.signum(),
+            cphi,
+            sphi,
+            f0c: f0.c,
+            f0s: f0.s,
+        }
+    }
+
+    /// Position increment to the point of curvature `k1`.
+    fn delta(&self, k1: f64) -> (f64, f64) {
+        let f1 = (k1 * self.u_per_k).fresnel();
+        let dc = f1.c - self.f0c;
+        let ds = (f1.s - self.f0s) * self.sign;
+        (
+            (self.cphi * dc - self.sphi * ds) * self.inv_a,
+            (self.sphi * dc + self.cphi * ds) * self.inv_a,
+        )
+    }
 }
 
 /// Pose and curvature of an element at a distance along it.
@@ -319,6 +363,52 @@ pub struct ElementPose {
 }
 
 impl Element {
+    /// The Fresnel constants of a clothoid element whose whole length is evaluated through
+    /// Fresnel integrals (`None` for other elements and near-arc clothoids).
+    pub(crate) fn fresnel_start(&self) -> Option<FresnelStart> {
+        let Geometry::Clothoid {
+            curvature_start,
+            curvature_end,
+        } = self.geometry
+        else {
+            return None;
+        };
+        if self.length <= 0.0 {
+            return None;
+        }
+        let c = (curvature_end - curvature_start) / self.length;
+        if c == 0.0 {
+            return None;
+        }
+        let f = FresnelStart::new(self.heading, curvature_start, c);
+        let u1 = (curvature_start + c * self.length) * f.u_per_k;
+        (f.u0.abs().max(u1.abs()) <= FRESNEL_MAX_ARG).then_some(f)
+    }
+
+    /// [`Element::pose_at`] with the element's precomputed Fresnel constants (same result).
+    pub(crate) fn pose_cached(&self, ds: f64, cache: Option<&FresnelStart>) -> ElementPose {
+        if let (
+            Some(f),
+            Geometry::Clothoid {
+                curvature_start,
+                curvature_end,
+            },
+        ) = (cache, &self.geometry)
+        {
+            let ds = ds.clamp(0.0, self.length);
+            let c = (curvature_end - curvature_start) / self.length;
+            let (dx, dy) = f.delta(curvature_start + c * ds);
+            return ElementPose {
+                x: self.x + dx,
+                y: self.y + dy,
+                heading: self.heading + curvature_start * ds + 0.5 * c * ds * ds,
+                curvature: curvature_start + c * ds,
+                curvature_rate: c,
+            };
+        }
+        self.pose_at(ds)
+    }
+
     /// Pose at distance `ds` (m) from the element's start; `ds` is clamped to `[0, length]`.
     pub fn pose_at(&self, ds: f64) -> ElementPose {
         let ds = ds.clamp(0.0, self.length);
@@ -462,6 +552,31 @@ mod tests {
                 (x - xr).abs() < 1e-9 && (y - yr).abs() < 1e-9,
                 "{h0} {k0} {c} {s}: {x} {xr} {y} {yr}"
             );
+        }
+    }
+
+    #[test]
+    fn cached_fresnel_is_identical() {
+        for (k0, k1, l) in [
+            (0.0, 1.0 / 300.0, 80.0),
+            (0.002, -0.001, 150.0),
+            (0.01, 0.0, 40.0),
+        ] {
+            let e = Element {
+                x: 480_000.0,
+                y: 9_850_000.0,
+                heading: 1.2,
+                length: l,
+                geometry: Geometry::Clothoid {
+                    curvature_start: k0,
+                    curvature_end: k1,
+                },
+            };
+            let f = e.fresnel_start().unwrap();
+            for i in 0..=10 {
+                let ds = l * i as f64 / 10.0;
+                assert_eq!(e.pose_cached(ds, Some(&f)), e.pose_at(ds));
+            }
         }
     }
 
