@@ -136,6 +136,8 @@ struct Chain {
     length: f64,
     /// Fresnel constants of each clothoid element (one Fresnel evaluation per pose).
     fresnel: Vec<Option<FresnelStart>>,
+    /// `(sin, cos)` of each element's start heading.
+    start_sin_cos: Vec<(f64, f64)>,
 }
 
 /// Pose on the reference chain (heading unwrapped) with curvature rate.
@@ -159,7 +161,14 @@ impl Chain {
         let i = self.index_at(s);
         match (self.elements.get(i), self.starts.get(i)) {
             (Some(e), Some(&s0)) => {
-                let p = e.pose_cached(s - s0, self.fresnel.get(i).and_then(Option::as_ref));
+                let p = e.pose_cached(
+                    s - s0,
+                    self.fresnel.get(i).and_then(Option::as_ref),
+                    self.start_sin_cos
+                        .get(i)
+                        .copied()
+                        .unwrap_or_else(|| e.heading.sin_cos()),
+                );
                 RefPose {
                     x: p.x,
                     y: p.y,
@@ -569,11 +578,13 @@ impl Alignment {
             s += e.length;
         }
         let fresnel = elements.iter().map(Element::fresnel_start).collect();
+        let start_sin_cos = elements.iter().map(|e| e.heading.sin_cos()).collect();
         let chain = Arc::new(Chain {
             elements,
             starts,
             length: s,
             fresnel,
+            start_sin_cos,
         });
         Ok(Self::from_pieces(
             start_station,

@@ -385,8 +385,48 @@ impl Element {
         (f.u0.abs().max(u1.abs()) <= FRESNEL_MAX_ARG).then_some(f)
     }
 
-    /// [`Element::pose_at`] with the element's precomputed Fresnel constants (same result).
-    pub(crate) fn pose_cached(&self, ds: f64, cache: Option<&FresnelStart>) -> ElementPose {
+    /// [`Element::pose_at`] with the element's precomputed constants: the Fresnel start values
+    /// of a clothoid (bit-identical result), or `(sin, cos)` of the start heading for lines and
+    /// arcs (equal to rounding).
+    pub(crate) fn pose_cached(
+        &self,
+        ds: f64,
+        cache: Option<&FresnelStart>,
+        start_sin_cos: (f64, f64),
+    ) -> ElementPose {
+        let (s0, c0) = start_sin_cos;
+        match self.geometry {
+            Geometry::Line => {
+                let ds = ds.clamp(0.0, self.length);
+                return ElementPose {
+                    x: self.x + ds * c0,
+                    y: self.y + ds * s0,
+                    heading: self.heading,
+                    curvature: 0.0,
+                    curvature_rate: 0.0,
+                };
+            }
+            Geometry::Arc { curvature } => {
+                let ds = ds.clamp(0.0, self.length);
+                let half = 0.5 * curvature * ds;
+                let (sh, ch) = half.sin_cos();
+                let chord = if half.abs() < 1e-4 {
+                    ds * (1.0 - half * half / 6.0)
+                } else {
+                    ds * (sh / half)
+                };
+                // direction of the chord: start heading + half the turn
+                let (cd, sd) = (c0 * ch - s0 * sh, s0 * ch + c0 * sh);
+                return ElementPose {
+                    x: self.x + chord * cd,
+                    y: self.y + chord * sd,
+                    heading: self.heading + curvature * ds,
+                    curvature,
+                    curvature_rate: 0.0,
+                };
+            }
+            _ => {}
+        }
         if let (
             Some(f),
             Geometry::Clothoid {
@@ -575,7 +615,33 @@ mod tests {
             let f = e.fresnel_start().unwrap();
             for i in 0..=10 {
                 let ds = l * i as f64 / 10.0;
-                assert_eq!(e.pose_cached(ds, Some(&f)), e.pose_at(ds));
+                assert_eq!(
+                    e.pose_cached(ds, Some(&f), e.heading.sin_cos()),
+                    e.pose_at(ds)
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn cached_line_and_arc_agree() {
+        for g in [
+            Geometry::Line,
+            Geometry::Arc { curvature: 0.013 },
+            Geometry::Arc { curvature: -1e-7 },
+        ] {
+            let e = Element {
+                x: 480_000.0,
+                y: 9_850_000.0,
+                heading: -2.2,
+                length: 300.0,
+                geometry: g,
+            };
+            for i in 0..=10 {
+                let ds = 30.0 * i as f64;
+                let (a, b) = (e.pose_cached(ds, None, e.heading.sin_cos()), e.pose_at(ds));
+                assert!((a.x - b.x).abs() < 1e-8 && (a.y - b.y).abs() < 1e-8);
+                assert_eq!((a.heading, a.curvature), (b.heading, b.curvature));
             }
         }
     }
