@@ -1,6 +1,6 @@
 //! [`Alignment`]: the one concrete, arc-length-parameterised road path of sttrack.
 
-use super::element::{Element, Geometry};
+use super::element::{Element, FresnelStart, Geometry};
 use super::offset::LateralOffset;
 use super::path::{PathPose, Projection, ReferencePath};
 use serde::{Deserialize, Serialize};
@@ -13,8 +13,8 @@ pub enum AlignmentError {
     /// No elements at all.
     #[error("alignment has no elements")]
     Empty,
-    /// An element has a zero, negative or non-finite length.
-    #[error("element {index}: length must be positive and finite, got {length}")]
+    /// An element has a zero, negative, non-finite or absurd (> 1e6 m) length.
+    #[error("element {index}: length must be positive and at most 1e6 m, got {length}")]
     BadLength {
         /// 0-based element index.
         index: usize,
@@ -28,6 +28,19 @@ pub enum AlignmentError {
         index: usize,
         /// Which value.
         what: &'static str,
+    },
+    /// An element curves more tightly than [`MAX_CURVATURE`] or turns more than
+    /// [`MAX_TURNING`].
+    #[error(
+        "element {index}: curvature {curvature} 1/m over {length} m is beyond any road (at most 1e3 1/m and 1e4 rad)"
+    )]
+    TooTight {
+        /// 0-based element index.
+        index: usize,
+        /// Largest absolute curvature, 1/m.
+        curvature: f64,
+        /// Length, m.
+        length: f64,
     },
     /// A station range outside the alignment or empty.
     #[error(
@@ -43,6 +56,11 @@ pub enum AlignmentError {
         /// Alignment end station, m.
         end: f64,
     },
+    /// [`Alignment::offset`] of an alignment that is already offset or concatenated.
+    #[error(
+        "only a plain reference alignment can be offset (this one is offset, reversed or concatenated)"
+    )]
+    OffsetOfComposite,
     /// A lateral offset makes the offset curve degenerate (offset ≥ radius of curvature).
     #[error(
         "lateral offset {offset:.3} m at reference station {s:.3} m exceeds the radius of curvature"
@@ -116,6 +134,10 @@ struct Chain {
     /// Reference station of each element's start.
     starts: Vec<f64>,
     length: f64,
+    /// Fresnel constants of each clothoid element (one Fresnel evaluation per pose).
+    fresnel: Vec<Option<FresnelStart>>,
+    /// `(sin, cos)` of each element's start heading.
+    start_sin_cos: Vec<(f64, f64)>,
 }
 
 /// Pose on the reference chain (heading unwrapped) with curvature rate.
@@ -139,7 +161,14 @@ impl Chain {
         let i = self.index_at(s);
         match (self.elements.get(i), self.starts.get(i)) {
             (Some(e), Some(&s0)) => {
-                let p = e.pose_at(s - s0);
+                let p = e.pose_cached(
+                    s - s0,
+                    self.fresnel.get(i).and_then(Option::as_ref),
+                    self.start_sin_cos
+                        .get(i)
+                        .copied()
+                        .unwrap_or_else(|| e.heading.sin_cos()),
+                );
                 RefPose {
                     x: p.x,
                     y: p.y,
@@ -322,6 +351,40 @@ impl Piece {
         }
     }
 
+    /// A projection sample at reference station `s`: an exact point of the piece and its
+    /// station, exact without offset and linearly interpolated in the arc-length table with one
+    /// (samples only seed the foot-point iteration, which uses exact poses).
+    fn sample_at_ref(&self, s: f64) -> (f64, f64, f64) {
+        let r = self.chain.pose(s);
+        let (x, y, fwd) = match &self.offset {
+            None => (r.x, r.y, s - self.s_from),
+            Some(m) => {
+                let (o, _, _) = m.offset.eval(s + m.shift);
+                let (sn, cs) = r.heading.sin_cos();
+                let n = m.s_nodes.len();
+                let g = if n < 2 {
+                    0.0
+                } else {
+                    let i = m.s_nodes.partition_point(|&a| a <= s).clamp(1, n - 1) - 1;
+                    let (s0, s1) = (m.s_nodes[i], m.s_nodes[i + 1]);
+                    let (g0, g1) = (m.sig_nodes[i], m.sig_nodes[i + 1]);
+                    if s1 > s0 {
+                        g0 + (g1 - g0) * (s - s0) / (s1 - s0)
+                    } else {
+                        g0
+                    }
+                };
+                (r.x - o * sn, r.y + o * cs, g)
+            }
+        };
+        let sig = if self.reversed {
+            self.length - fwd
+        } else {
+            fwd
+        };
+        (sig, x, y)
+    }
+
     /// Reference stations of the element joins strictly inside the piece.
     fn joins(&self) -> Vec<f64> {
         self.chain
@@ -398,8 +461,24 @@ impl PartialEq for Alignment {
     }
 }
 
+/// Longest accepted element, m (real roads: a few km; this bounds the work on absurd input).
+pub const MAX_ELEMENT_LENGTH: f64 = 1e6;
+/// Largest accepted curvature, 1/m (radius 1 mm).
+pub const MAX_CURVATURE: f64 = 1e3;
+/// Largest accepted turning of one element, rad (about 1600 full circles).
+pub const MAX_TURNING: f64 = 1e4;
+
+impl Element {
+    /// Checks that the element is usable (positive length ≤ [`MAX_ELEMENT_LENGTH`], finite
+    /// values, curvature and turning within [`MAX_CURVATURE`] / [`MAX_TURNING`]); `index`
+    /// names it in the error. Importers call this before evaluating an element.
+    pub fn check(&self, index: usize) -> Result<(), AlignmentError> {
+        check_element(index, self)
+    }
+}
+
 fn check_element(i: usize, e: &Element) -> Result<(), AlignmentError> {
-    if !(e.length.is_finite() && e.length > 0.0) {
+    if !(e.length.is_finite() && e.length > 0.0 && e.length <= MAX_ELEMENT_LENGTH) {
         return Err(AlignmentError::BadLength {
             index: i,
             length: e.length,
@@ -422,14 +501,28 @@ fn check_element(i: usize, e: &Element) -> Result<(), AlignmentError> {
             p.u.iter().chain(p.v.iter()).all(|c| c.is_finite()) && p.p_end.is_finite()
         }
     };
-    if ok {
-        Ok(())
-    } else {
-        Err(AlignmentError::NonFinite {
+    if !ok {
+        return Err(AlignmentError::NonFinite {
             index: i,
             what: "curvature or coefficient",
-        })
+        });
     }
+    let kmax = match &e.geometry {
+        Geometry::Arc { curvature } => curvature.abs(),
+        Geometry::Clothoid {
+            curvature_start,
+            curvature_end,
+        } => curvature_start.abs().max(curvature_end.abs()),
+        _ => 0.0,
+    };
+    if kmax > MAX_CURVATURE || kmax * e.length > MAX_TURNING {
+        return Err(AlignmentError::TooTight {
+            index: i,
+            curvature: kmax,
+            length: e.length,
+        });
+    }
+    Ok(())
 }
 
 impl Alignment {
@@ -484,10 +577,14 @@ impl Alignment {
             starts.push(s);
             s += e.length;
         }
+        let fresnel = elements.iter().map(Element::fresnel_start).collect();
+        let start_sin_cos = elements.iter().map(|e| e.heading.sin_cos()).collect();
         let chain = Arc::new(Chain {
             elements,
             starts,
             length: s,
+            fresnel,
+            start_sin_cos,
         });
         Ok(Self::from_pieces(
             start_station,
@@ -533,12 +630,7 @@ impl Alignment {
             let base = self.start_station + self.piece_starts.get(pi).copied().unwrap_or(0.0);
             let shift = base - p.s_from;
             if p.offset.is_some() || p.reversed {
-                return Err(AlignmentError::BadRange {
-                    from: self.start_station,
-                    to: self.end_station(),
-                    start: self.start_station,
-                    end: self.end_station(),
-                });
+                return Err(AlignmentError::OffsetOfComposite);
             }
             // nodes: element joins and offset record starts, subdivided to ≤ 5 m
             let mut brk = vec![p.s_from, p.s_to];
@@ -793,12 +885,12 @@ impl Alignment {
                             .map_or(0.0, |e| e.max_abs_curvature())
                     };
                     let keff = k / (1.0 - k * omax).max(0.05);
-                    let step = (0.05 / keff.max(1e-9)).clamp(0.01, 2.0);
+                    // at most 2e5 samples per element span (bounds absurd inputs)
+                    let step = (0.05 / keff.max(1e-9)).clamp(0.01, 2.0).max((b - a) / 2e5);
                     let n = ((b - a) / step).ceil().max(1.0) as usize;
                     for j in 0..n {
                         let s = a + (b - a) * j as f64 / n as f64;
-                        let sig = p.sigma_of_ref(s);
-                        let (x, y, _, _) = p.pose(sig);
+                        let (sig, x, y) = p.sample_at_ref(s);
                         out.push(Sample {
                             sig: base + sig,
                             x,
@@ -1093,6 +1185,62 @@ mod tests {
     }
 
     #[test]
+    fn is_shareable() {
+        fn check<T: Clone + Send + Sync + std::fmt::Debug + 'static>() {}
+        check::<Alignment>();
+        let a = test_road();
+        assert_eq!(
+            a.reversed(0.0).offset(LateralOffset::constant(1.0), 0.0),
+            Err(AlignmentError::OffsetOfComposite)
+        );
+    }
+
+    #[test]
+    fn tight_curves_and_joins() {
+        // a hairpin: line, R 5 m half circle without spirals, line back, R 8 m the other way
+        let a = Alignment::from_elements(
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            &[
+                ElementSpec::Line { length: 20.0 },
+                ElementSpec::Arc {
+                    length: std::f64::consts::PI * 5.0,
+                    curvature: 0.2,
+                },
+                ElementSpec::Line { length: 20.0 },
+                ElementSpec::Arc {
+                    length: std::f64::consts::PI * 8.0,
+                    curvature: -0.125,
+                },
+            ],
+        )
+        .unwrap();
+        let mut s = 0.05;
+        while s < a.length() - 0.05 {
+            let p = a.pose_at(s);
+            let r = 1.0 / p.curvature.abs().max(1e-9);
+            for off in [-4.0, -1.0, 0.0, 1.0, 4.0] {
+                // the other straight of the hairpin is 10 m away: stay nearer than 5 m
+                if p.curvature != 0.0 && off * p.curvature.signum() >= r - 0.5 {
+                    continue;
+                }
+                let (sn, cs) = p.heading.sin_cos();
+                let (x, y) = (p.x - off * sn, p.y + off * cs);
+                for hint in [None, Some(s - 0.3), Some(s + 2.0)] {
+                    let q = a.project(x, y, hint).unwrap();
+                    assert!(
+                        (q.pose.s - s).abs() < 1e-7 && (q.offset - off).abs() < 1e-7,
+                        "s {s} off {off} hint {hint:?}: {q:?}"
+                    );
+                }
+            }
+            s += 0.37;
+        }
+    }
+
+    #[test]
     fn sub_keeps_stations() {
         let a = test_road();
         let b = a.sub(5050.0, 5300.0).unwrap();
@@ -1137,6 +1285,30 @@ mod tests {
         );
         let pr = rev.project(p.x - 0.2, p.y, None).unwrap();
         assert!((pr.pose.s - 0.75 * expect).abs() < 1e-6);
+    }
+
+    #[test]
+    fn sub_of_lanes_and_reversed_pieces() {
+        let a = test_road();
+        let lane = a.offset(LateralOffset::constant(-3.5), 0.0).unwrap();
+        let rev = lane.reversed(100.0);
+        for road in [&lane, &rev] {
+            let (s0, s1) = (road.start_station() + 37.0, road.end_station() - 55.5);
+            let part = road.sub(s0, s1).unwrap();
+            assert!((part.start_station() - s0).abs() < 1e-12);
+            assert!(
+                (part.length() - (s1 - s0)).abs() < 1e-9,
+                "{}",
+                part.length()
+            );
+            for k in 0..=20 {
+                let s = s0 + (s1 - s0) * k as f64 / 20.0;
+                let (p, q) = (road.pose_at(s), part.pose_at(s));
+                assert!((p.x - q.x).hypot(p.y - q.y) < 1e-9, "{s}");
+                assert!(crate::angle::wrap_pi(p.heading - q.heading).abs() < 1e-12);
+                assert!((p.curvature - q.curvature).abs() < 1e-12);
+            }
+        }
     }
 
     #[test]

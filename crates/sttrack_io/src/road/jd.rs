@@ -126,7 +126,12 @@ fn unit(dx: f64, dy: f64) -> (f64, f64) {
     (dx / d, dy / d)
 }
 
-fn chain(x: f64, y: f64, h: f64, parts: &[(f64, f64, f64)]) -> (Vec<Element>, f64, f64, f64) {
+fn chain(
+    x: f64,
+    y: f64,
+    h: f64,
+    parts: &[(f64, f64, f64)],
+) -> Result<(Vec<Element>, f64, f64, f64), sttrack::road::AlignmentError> {
     // parts: (length, k0, k1)
     let (mut x, mut y, mut h) = (x, y, h);
     let mut out = Vec::new();
@@ -151,16 +156,29 @@ fn chain(x: f64, y: f64, h: f64, parts: &[(f64, f64, f64)]) -> (Vec<Element>, f6
             length: l,
             geometry,
         };
+        e.check(out.len())?;
         let p = e.end_pose();
         x = p.x;
         y = p.y;
         h = p.heading;
         out.push(e);
     }
-    (out, x, y, h)
+    Ok((out, x, y, h))
 }
 
 /// Parses a `.JD` text and computes its curve table and elements.
+///
+/// ```
+/// // one right-hand curve, R = 500 m with 100 m spirals, deflection 90°
+/// let jd = "-1 0 0 K1+000\n3 1000 0 1e10 L100 500 L100 1e10\n-2 1000 1000\n";
+/// let t = sttrack_io::road::parse_jd_table(jd, "demo.JD").unwrap();
+/// let c = &t.curves[0];
+/// assert!((c.deflection_deg - 90.0).abs() < 1e-9); // right turn positive
+/// let (p, q) = (c.p1, c.q1);
+/// let tangent = (500.0 + p) * (45f64).to_radians().tan() + q;
+/// assert!((c.t1 - tangent).abs() < 1e-9 && (c.t2 - tangent).abs() < 1e-9);
+/// assert!((c.zh - (2000.0 - c.t1)).abs() < 1e-9); // JD1 at K2+000
+/// ```
 pub fn parse_jd_table(text: &str, name: &str) -> Result<PiTable, RoadError> {
     let err = |line: usize, message: String| RoadError::Line {
         file: name.to_string(),
@@ -326,7 +344,8 @@ pub fn parse_jd_table(text: &str, name: &str) -> Result<PiTable, RoadError> {
         }
         let lc = (thc / kc).max(0.0);
         let parts = [(p.ls1, kin, kc), (lc, kc, kc), (p.ls2, kc, kout)];
-        let (_, ex, ey, _) = chain(0.0, 0.0, h_in, &parts);
+        let (_, ex, ey, _) =
+            chain(0.0, 0.0, h_in, &parts).map_err(|e| pi_err(pi, e.to_string()))?;
         let cross = |a: (f64, f64), b: (f64, f64)| a.0 * b.1 - a.1 * b.0;
         let det = cross(u_in, u_out);
         let t1 = cross((ex, ey), u_out) / det;
@@ -358,12 +377,17 @@ pub fn parse_jd_table(text: &str, name: &str) -> Result<PiTable, RoadError> {
         };
         // the straight before the curve
         if tangent > 0.0 {
-            elements.extend(chain(pos_prev_end.0, pos_prev_end.1, h_in, &[(tangent, 0.0, 0.0)]).0);
+            elements.extend(
+                chain(pos_prev_end.0, pos_prev_end.1, h_in, &[(tangent, 0.0, 0.0)])
+                    .map_err(|e| pi_err(pi, e.to_string()))?
+                    .0,
+            );
         }
         let zh_pt = (b.0 - t1 * u_in.0, b.1 - t1 * u_in.1);
-        let (curve_elems, _, _, _) = chain(zh_pt.0, zh_pt.1, h_in, &parts);
+        let (curve_elems, _, _, _) =
+            chain(zh_pt.0, zh_pt.1, h_in, &parts).map_err(|e| pi_err(pi, e.to_string()))?;
         // circle centre: from HY, towards the inside
-        let hy_local = chain(0.0, 0.0, h_in, &parts[..1]);
+        let hy_local = chain(0.0, 0.0, h_in, &parts[..1]).map_err(|e| pi_err(pi, e.to_string()))?;
         let (hx, hy_, hh) = (hy_local.1, hy_local.2, hy_local.3);
         let centre = (
             zh_pt.0 + hx - p.r * sg * hh.sin(),
@@ -442,6 +466,7 @@ pub fn parse_jd_table(text: &str, name: &str) -> Result<PiTable, RoadError> {
                 u.1.atan2(u.0),
                 &[(tangent_after, 0.0, 0.0)],
             )
+            .map_err(|e| pi_err(pis.len() + 1, format!("last straight: {e}")))?
             .0,
         );
     }
