@@ -283,6 +283,16 @@ pub enum PlanError {
         /// Station, m.
         station: f64,
     },
+    /// A recorded sample has no foot point on the path.
+    #[error("recorded sample {index} at ({x:.3}, {y:.3}) m does not project onto the path")]
+    OffPath {
+        /// 0-based sample index.
+        index: usize,
+        /// East, m.
+        x: f64,
+        /// North, m.
+        y: f64,
+    },
     /// The samples do not form a valid trajectory (a bug if it ever happens).
     #[error("planned samples are not a valid trajectory: {0}")]
     Trajectory(#[from] TrajectoryError),
@@ -835,14 +845,37 @@ impl SpeedProfile {
         v[0] = settings.initial_speed;
         v[n - 1] = settings.final_speed;
 
-        // exact constant-acceleration cells
+        Self::from_node_speeds(s0, h, length, v)
+    }
+
+    /// A profile from speeds at the nodes of a uniform station grid (`start_station`,
+    /// `start_station + step`, …, `start_station + length`; `speeds.len() = length/step + 1`
+    /// rounded), with exact constant-acceleration cells between them. Speeds must be
+    /// non-negative and no two consecutive ones zero ([`PlanError::Stalled`]).
+    pub fn from_node_speeds(
+        start_station: f64,
+        step: f64,
+        length: f64,
+        v: Vec<f64>,
+    ) -> Result<Self, PlanError> {
+        let n = v.len();
+        if n < 2 || !(step > 0.0 && length > 0.0) {
+            return Err(PlanError::EmptyPath { length });
+        }
+        let station = |i: usize| {
+            if i + 1 == n {
+                start_station + length
+            } else {
+                start_station + i as f64 * step
+            }
+        };
         let mut t = Vec::with_capacity(n);
         let mut a = Vec::with_capacity(n - 1);
         t.push(0.0);
         let mut acc_t = 0.0;
         for i in 0..n - 1 {
             let (va, vb) = (v[i], v[i + 1]);
-            if va + vb <= 0.0 {
+            if !(va >= 0.0 && vb >= 0.0 && va.is_finite() && vb.is_finite()) || va + vb <= 0.0 {
                 return Err(PlanError::Stalled {
                     station: station(i),
                 });
@@ -853,8 +886,8 @@ impl SpeedProfile {
             a.push((vb * vb - va * va) / (2.0 * hi));
         }
         Ok(Self {
-            start_station: s0,
-            step: h,
+            start_station,
+            step,
             v,
             t,
             a,
@@ -1052,6 +1085,93 @@ pub fn sample(
         })
         .collect();
     Ok(Trajectory::new(Timestamp(0), samples)?)
+}
+
+/// A recorded drive resampled and smoothed onto a (fitted) path: each recorded sample is
+/// projected onto `path` (sequentially, with the previous station as hint; stations are made
+/// non-decreasing), the recorded speed is interpolated onto a 0.5 m station grid over the
+/// recorded stretch and smoothed by a centred moving average over `smoothing_m` metres, and
+/// the result is time-parameterised exactly on the path like [`plan`] and sampled as
+/// `sampling` says. The output keeps the recording's epoch and starts at its first sample
+/// time, so it stays comparable with the raw recording. A recording that stops in the
+/// middle is [`PlanError::Stalled`] (a station-indexed target cannot wait).
+///
+/// Use it when the recording is noisy (GNSS jitter in position and speed) but its path and
+/// pace are the target; use the recording as it is when it is already clean.
+pub fn resample_recorded(
+    recorded: &Trajectory,
+    path: &impl ReferencePath,
+    smoothing_m: f64,
+    sampling: Sampling,
+) -> Result<Trajectory, PlanError> {
+    check_non_negative("smoothing_m", smoothing_m)?;
+    let mut st: Vec<(f64, f64)> = Vec::with_capacity(recorded.len());
+    let mut hint = None;
+    let mut last = f64::NEG_INFINITY;
+    for (i, smp) in recorded.samples().iter().enumerate() {
+        let q = path.project(smp.x, smp.y, hint).ok_or(PlanError::OffPath {
+            index: i,
+            x: smp.x,
+            y: smp.y,
+        })?;
+        let s = q.pose.s.max(last);
+        last = s;
+        hint = Some(s);
+        st.push((s, smp.v.max(0.0)));
+    }
+    let (s_first, s_last) = match (st.first(), st.last()) {
+        (Some(a), Some(b)) => (a.0, b.0),
+        _ => return Err(PlanError::EmptyPath { length: 0.0 }),
+    };
+    let length = s_last - s_first;
+    if length.is_nan() || length <= 0.0 {
+        return Err(PlanError::EmptyPath { length });
+    }
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let cells = ((length / 0.5).ceil() as usize).max(1);
+    let h = length / cells as f64;
+    let n = cells + 1;
+    // speed at each node: linear in station between recorded samples
+    let mut raw = Vec::with_capacity(n);
+    let mut j = 0;
+    for i in 0..n {
+        let s = (s_first + i as f64 * h).min(s_last);
+        while j + 2 < st.len() && st[j + 1].0 <= s {
+            j += 1;
+        }
+        let (a, b) = (st[j], st[(j + 1).min(st.len() - 1)]);
+        let v = if b.0 > a.0 {
+            a.1 + (b.1 - a.1) * ((s - a.0) / (b.0 - a.0)).clamp(0.0, 1.0)
+        } else {
+            b.1
+        };
+        raw.push(v);
+    }
+    // centred moving average (prefix sums), keeping the end speeds
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let half = ((0.5 * smoothing_m / h).round() as usize).min(n / 2);
+    let mut v = raw.clone();
+    if half > 0 {
+        let mut prefix = Vec::with_capacity(n + 1);
+        prefix.push(0.0);
+        for x in &raw {
+            let p = prefix.last().copied().unwrap_or(0.0);
+            prefix.push(p + x);
+        }
+        for (i, vi) in v.iter_mut().enumerate().take(n - 1).skip(1) {
+            let k = half.min(i).min(n - 1 - i);
+            *vi = (prefix[i + k + 1] - prefix[i - k]) / (2 * k + 1) as f64;
+        }
+    }
+    let profile = SpeedProfile::from_node_speeds(s_first, h, length, v)?;
+    let out = sample(&profile, path, sampling)?;
+    let t0 = recorded.start();
+    let shifted: Vec<Sample> = out
+        .samples()
+        .iter()
+        .map(|s| Sample { t: s.t + t0, ..*s })
+        .collect();
+    Ok(Trajectory::new(recorded.epoch(), shifted)?)
 }
 
 #[cfg(test)]

@@ -232,3 +232,44 @@ fn bad_input_is_one_line_and_writes_nothing() {
     }
     assert_eq!(fs::read_dir(d).unwrap().count(), 0, "no stray files");
 }
+
+#[test]
+fn recorded_drive_as_is_and_resampled() {
+    let tmp = tempfile::tempdir().unwrap();
+    let rec = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../sttrack_io/tests/fixtures/apollo_garage_rtk/garage_offset.csv");
+    let rec = rec.to_str().unwrap();
+    sttrack(tmp.path())
+        .args(["plan", "--recorded", rec, "--out", "as_is.csv"])
+        .assert()
+        .success()
+        .stdout(contains("2082 samples"));
+    let r = rows(&fs::read_to_string(tmp.path().join("as_is.csv")).unwrap());
+    // the recording itself: first row of garage_offset.csv, time from its first stamp
+    assert_eq!(r[0][..4], [0.0, 0.858607, 0.7357, 0.216667]);
+    assert_eq!(r[1][0], 0.0106);
+    sttrack(tmp.path())
+        .args([
+            "plan",
+            "--recorded",
+            rec,
+            "--resample",
+            "--smoothing",
+            "3m",
+            "--spacing",
+            "1m",
+            "--out",
+            "res.csv",
+        ])
+        .assert()
+        .success();
+    let r = rows(&fs::read_to_string(tmp.path().join("res.csv")).unwrap());
+    // one sample per metre along the fitted path (76.4 m), times increasing
+    assert_eq!(r.len(), 78);
+    assert!(r.windows(2).all(
+        |w| w[1][0] > w[0][0] && (w[1][7] - w[0][7] - 1.0).abs() < 1e-9
+            || w[1][7] == r.last().unwrap()[7]
+    ));
+    let vmax = r.iter().map(|x| x[3]).fold(0.0, f64::max);
+    assert!(vmax < 18.5 / 3.6, "{vmax}");
+}

@@ -162,6 +162,15 @@ pub enum ScenarioError {
         #[source]
         source: AlignmentError,
     },
+    /// The recorded target could not be read.
+    #[error("{file}: target: {source}")]
+    Recorded {
+        /// The scenario.
+        file: String,
+        /// The cause.
+        #[source]
+        source: crate::trajectory_csv::CsvError,
+    },
     /// The target could not be planned.
     #[error("{file}: profile: {source}")]
     Plan {
@@ -356,6 +365,30 @@ pub struct Scenario {
     /// How the target is sampled.
     #[serde(default)]
     pub sampling: SamplingSection,
+    /// A recorded drive as the target instead of a planned profile.
+    #[serde(default)]
+    pub target: Option<TargetSection>,
+}
+
+/// `[target]`: a recorded drive (trajectory CSV, any of the reader's column aliases) used as
+/// the target — as it is, or resampled and smoothed onto the road (for a recording, usually
+/// `[road] file = ` the same CSV, fitted as a path).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TargetSection {
+    /// The recorded trajectory CSV, relative to the scenario file.
+    pub recorded: String,
+    /// Resample onto the road with the `[sampling]` step (default false: use as it is).
+    #[serde(default)]
+    pub resample: bool,
+    /// Moving-average window of the recorded speed along the road when resampling, m
+    /// (default 5).
+    #[serde(default = "default_smoothing", deserialize_with = "de_length")]
+    pub smoothing: f64,
+}
+
+fn default_smoothing() -> f64 {
+    5.0
 }
 
 /// `[road]`: exactly one of `builtin`, `file` or `elements`, optionally cut to a station range.
@@ -715,20 +748,45 @@ impl Scenario {
             })
     }
 
-    /// Loads the road and plans the target trajectory.
+    /// Loads the road and plans the target trajectory (or reads the recorded one, see
+    /// [`TargetSection`]).
     pub fn plan_target(
         &self,
         base_dir: Option<&Path>,
     ) -> Result<(Alignment, Trajectory), ScenarioError> {
         let road = self.load_road(base_dir)?;
         let sampling = self.sampling()?;
-        let target =
-            planning::plan(&road, &self.profile.plan_settings(), sampling).map_err(|source| {
-                ScenarioError::Plan {
-                    file: self.display_name("scenario").to_string(),
+        let name = self.display_name("scenario").to_string();
+        let plan_err = |source| ScenarioError::Plan {
+            file: name.clone(),
+            source,
+        };
+        let target = match &self.target {
+            None => {
+                planning::plan(&road, &self.profile.plan_settings(), sampling).map_err(plan_err)?
+            }
+            Some(t) => {
+                let p = Path::new(&t.recorded);
+                let path = match base_dir {
+                    Some(d) if p.is_relative() => d.join(p),
+                    _ => p.to_path_buf(),
+                };
+                let (rec, _) = crate::trajectory_csv::read_trajectory(
+                    &path,
+                    &crate::trajectory_csv::CsvOptions::default(),
+                )
+                .map_err(|source| ScenarioError::Recorded {
+                    file: name.clone(),
                     source,
+                })?;
+                if t.resample {
+                    planning::resample_recorded(&rec, &road, t.smoothing, sampling)
+                        .map_err(plan_err)?
+                } else {
+                    rec
                 }
-            })?;
+            }
+        };
         Ok((road, target))
     }
 }

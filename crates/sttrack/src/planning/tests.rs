@@ -516,3 +516,72 @@ mod props {
         }
     }
 }
+
+/// A straight east-west line with projection, for the recorded-drive tests.
+struct East(f64);
+
+impl ReferencePath for East {
+    fn start_station(&self) -> f64 {
+        0.0
+    }
+    fn length(&self) -> f64 {
+        self.0
+    }
+    fn pose_at(&self, s: f64) -> PathPose {
+        let s = s.clamp(0.0, self.0);
+        PathPose {
+            s,
+            x: s,
+            y: 0.0,
+            heading: 0.0,
+            curvature: 0.0,
+        }
+    }
+    fn project(&self, x: f64, y: f64, _hint: Option<f64>) -> Option<Projection> {
+        (0.0..=self.0).contains(&x).then(|| Projection {
+            pose: self.pose_at(x),
+            offset: y,
+        })
+    }
+}
+
+#[test]
+fn recorded_drive_resampled_onto_path() {
+    // 1 Hz recording at 10 m/s with ±0.3 m lateral jitter and ±0.2 m/s speed jitter
+    let samples: Vec<Sample> = (0..=20)
+        .map(|k| {
+            let t = 100.0 + f64::from(k);
+            let jitter = if k % 2 == 0 { 1.0 } else { -1.0 };
+            Sample::new(
+                t,
+                10.0 * f64::from(k),
+                0.3 * jitter,
+                10.0 + 0.2 * jitter,
+                0.0,
+            )
+        })
+        .collect();
+    let rec = Trajectory::new(Timestamp(5_000_000_000), samples).unwrap();
+    let path = East(250.0);
+    let out = resample_recorded(&rec, &path, 20.0, Sampling::Time { dt: 0.1 }).unwrap();
+    assert_eq!(out.epoch(), rec.epoch());
+    assert_eq!(out.start(), 100.0);
+    let s = out.samples();
+    // on the path, and the smoothed speed stays within the jitter
+    assert!(s.iter().all(|x| x.y == 0.0));
+    assert!(s.iter().all(|x| (x.v - 10.0).abs() <= 0.2 + 1e-12));
+    // the smoothing leaves well under the raw 0.2 m/s in the middle
+    let mid = s[s.len() / 2].v;
+    assert!((mid - 10.0).abs() < 0.05, "{mid}");
+    // covers the recorded stretch 0..200 m in about the recorded 20 s
+    assert_eq!(s.last().unwrap().s, Some(200.0));
+    assert!((out.duration() - 20.0).abs() < 0.2, "{}", out.duration());
+    // a sample off the path is an error naming it
+    let mut bad = rec.samples().to_vec();
+    bad[3].x = -50.0;
+    let rec = Trajectory::new(Timestamp(0), bad).unwrap();
+    assert!(matches!(
+        resample_recorded(&rec, &path, 5.0, Sampling::default()),
+        Err(PlanError::OffPath { index: 3, .. })
+    ));
+}

@@ -81,6 +81,16 @@ pub struct Args {
     /// Output spacing along the road instead of a time step (`1m`).
     #[arg(long, value_parser = units::length)]
     pub spacing: Option<f64>,
+    /// A recorded drive (trajectory CSV) as the target; without --road or --scenario its own
+    /// fitted path is the road.
+    #[arg(long)]
+    pub recorded: Option<PathBuf>,
+    /// Resample and smooth the recorded drive onto the road (with --dt / --spacing).
+    #[arg(long, requires = "recorded")]
+    pub resample: bool,
+    /// Speed smoothing window along the road when resampling (`5m`).
+    #[arg(long, value_parser = units::length, requires = "resample")]
+    pub smoothing: Option<f64>,
     /// Override any scenario key: `--set profile.noise.seed=8` (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub sets: Vec<String>,
@@ -102,17 +112,35 @@ pub fn source(args: &Args) -> Result<ScenarioSource> {
     let mut src = match (&args.scenario, &args.road) {
         (Some(name), _) => ScenarioSource::open(name)?,
         (None, Some(_)) => ScenarioSource::from_text("", "command line", Origin::CommandLine)?,
-        (None, None) => bail!("give --scenario FILE|NAME, or --road FILE with --speed"),
+        (None, None) if args.recorded.is_some() => {
+            ScenarioSource::from_text("", "command line", Origin::CommandLine)?
+        }
+        (None, None) => {
+            bail!("give --scenario FILE|NAME, --road FILE with --speed, or --recorded FILE")
+        }
     };
+    let abs = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+    if let Some(rec) = &args.recorded {
+        let rec = abs(rec);
+        src.set_typed("target.recorded", s(&rec.to_string_lossy()))?;
+        if args.resample {
+            src.set_typed("target.resample", toml::Value::Boolean(true))?;
+        }
+        if let Some(w) = args.smoothing {
+            src.set_typed("target.smoothing", f(w))?;
+        }
+        if args.scenario.is_none() && args.road.is_none() {
+            src.set_typed("road.file", s(&rec.to_string_lossy()))?;
+        }
+    }
     if let Some(road) = &args.road {
-        if args.speed.is_none() {
+        if args.speed.is_none() && args.recorded.is_none() {
             bail!("--road needs --speed (the desired speed, for example --speed 100km/h)");
         }
         for k in ["road.builtin", "road.elements", "road.file"] {
             remove_key(&mut src.table, k);
         }
-        let abs = std::path::absolute(road).unwrap_or_else(|_| road.clone());
-        src.set_typed("road.file", s(&abs.to_string_lossy()))?;
+        src.set_typed("road.file", s(&abs(road).to_string_lossy()))?;
     }
     let mut typed: Vec<(&str, toml::Value)> = Vec::new();
     if let Some(v) = &args.format {
