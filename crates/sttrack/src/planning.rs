@@ -486,7 +486,10 @@ fn jerk_step(jerk: Option<f64>, u: f64, h: f64, big_a: f64) -> f64 {
 }
 
 /// The jerk-limited tracker: the fastest `u` under `env` from `u0` with zero initial
-/// acceleration. `env` must satisfy `env[i+1] ≥ env[i] − a_down·h`.
+/// acceleration. `env` must satisfy `env[i+1] ≥ env[i] − a_down·h`. When `env_feasible`, `env`
+/// itself obeys this tracker's jerk rule (it is a tracker output run the other way), so a state
+/// riding it is safe without simulating a brake.
+#[allow(clippy::too_many_arguments)]
 fn track(
     env: &[f64],
     u0: f64,
@@ -495,6 +498,7 @@ fn track(
     a_down: f64,
     jerk: Option<f64>,
     big_a: f64,
+    env_feasible: bool,
 ) -> Vec<f64> {
     let n = env.len();
     let mut u = Vec::with_capacity(n);
@@ -520,6 +524,9 @@ fn track(
         let mut k = i + 1;
         if uk > env[k] + tol {
             return false;
+        }
+        if env_feasible && ui >= env[i] - tol && uk >= env[k] - tol {
+            return true;
         }
         let peak = if a <= 0.0 {
             uk
@@ -812,7 +819,7 @@ impl SpeedProfile {
         // jerk: backward tracker from the end, then forward tracker from the start
         let u = if jerk.is_some() {
             let rev: Vec<f64> = env.iter().rev().copied().collect();
-            let mut back = track(&rev, uf, h, a_dec, a_acc, jerk, big_a);
+            let mut back = track(&rev, uf, h, a_dec, a_acc, jerk, big_a, false);
             back.reverse();
             if back[0] < u0 * (1.0 - 1e-9) - 1e-9 {
                 return Err(PlanError::InitialSpeedTooHigh {
@@ -820,7 +827,7 @@ impl SpeedProfile {
                     max_speed: (2.0 * back[0]).sqrt(),
                 });
             }
-            let mut fwd = track(&back, u0, h, a_acc, a_dec, jerk, big_a);
+            let mut fwd = track(&back, u0, h, a_acc, a_dec, jerk, big_a, true);
             let last = fwd[n - 1];
             if (last - uf).abs() > 1e-6 * (uf + 1.0) {
                 return Err(PlanError::FinalSpeedUnreachable {

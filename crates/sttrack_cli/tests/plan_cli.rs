@@ -23,6 +23,7 @@ fn scenarios_lists_one_line_each() {
     let out = sttrack(tmp.path()).arg("scenarios").assert().success();
     let text = String::from_utf8(out.get_output().stdout.clone()).unwrap();
     assert_eq!(text.lines().count(), 10);
+    insta::assert_snapshot!("scenarios_list", text);
     let last = text.lines().last().unwrap();
     assert!(
         last.starts_with("highway100 ") && last.contains("  1594.433 m of the M1K"),
