@@ -123,7 +123,8 @@ fn run_json(run: &RunData) -> String {
     o
 }
 
-fn stat_cells(
+/// One row per (error, run): statistics of the error.
+fn stat_rows(
     o: &mut String,
     runs: &[RunData],
     label: &str,
@@ -131,71 +132,58 @@ fn stat_cells(
     scale: f64,
     pick: fn(&Summary) -> Option<Stats>,
 ) {
-    type Field = (&'static str, fn(&Stats) -> f64);
-    let fields: [Field; 5] = [
-        ("mean", |s| s.mean),
-        ("RMS", |s| s.rms),
-        ("95 % |·|", |s| s.p95_abs),
-        ("max |·|", |s| s.max_abs),
-        ("min … max", |s| s.min),
-    ];
-    for (name, f) in fields {
+    for r in runs {
         let _ = write!(
             o,
-            "<tr><th>{} {} ({})</th>",
+            "<tr><th>{} ({})</th><th>{}</th>",
             esc(label),
-            esc(name),
-            esc(unit)
+            esc(unit),
+            esc(&r.label())
         );
-        for r in runs {
-            match pick(&r.summary) {
-                Some(s) if name == "min … max" => {
-                    let _ = write!(o, "<td>{:.3} … {:.3}</td>", s.min * scale, s.max * scale);
+        match pick(&r.summary) {
+            Some(s) => {
+                for v in [s.mean, s.rms, s.p95_abs, s.max_abs, s.min, s.max] {
+                    let _ = write!(o, "<td>{:.3}</td>", v * scale);
                 }
-                Some(s) => {
-                    let _ = write!(o, "<td>{:.3}</td>", f(&s) * scale);
-                }
-                None => o.push_str("<td>–</td>"),
             }
+            None => o.push_str(&"<td>–</td>".repeat(6)),
         }
         o.push_str("</tr>\n");
     }
 }
 
-fn share_row(o: &mut String, runs: &[RunData], label: &str, pick: fn(&Summary) -> ClassShares) {
-    let _ = write!(o, "<tr><th>{}</th>", esc(label));
-    for r in runs {
-        let c = pick(&r.summary);
-        let _ = write!(o, "<td>{:.1} % ({:.2} s)</td>", 100.0 * c.share, c.time_s);
-    }
-    o.push_str("</tr>\n");
+fn share_cell(o: &mut String, c: ClassShares) {
+    let _ = write!(o, "<td>{:.1} % ({:.2} s)</td>", 100.0 * c.share, c.time_s);
 }
 
 fn summary_table(runs: &[RunData]) -> String {
-    let mut o = String::from("<table class=\"summary\"><thead><tr><th></th>");
+    let mut o = String::from(
+        "<table class=\"summary\" id=\"classes\"><thead><tr><th>run</th><th>judged samples</th><th>judged duration (s)</th>\
+         <th>lead</th><th>lag</th><th>on time</th><th>left</th><th>right</th><th>on line</th></tr></thead><tbody>\n",
+    );
     for r in runs {
-        let _ = write!(o, "<th>{}</th>", esc(&r.label()));
+        let s = &r.summary;
+        let _ = write!(
+            o,
+            "<tr><th>{}</th><td>{}</td><td>{:.2}</td>",
+            esc(&r.label()),
+            s.samples,
+            s.duration_s
+        );
+        for c in [s.lead, s.lag, s.on_time, s.left, s.right, s.on_line] {
+            share_cell(&mut o, c);
+        }
+        o.push_str("</tr>\n");
     }
-    o.push_str("</tr></thead><tbody>\n");
-    let _ = write!(o, "<tr><th>judged samples</th>");
-    for r in runs {
-        let _ = write!(o, "<td>{}</td>", r.summary.samples);
-    }
-    o.push_str("</tr>\n<tr><th>judged duration (s)</th>");
-    for r in runs {
-        let _ = write!(o, "<td>{:.2}</td>", r.summary.duration_s);
-    }
-    o.push_str("</tr>\n");
-    stat_cells(&mut o, runs, "lead/lag Δp", "m", 1.0, |s| s.lead_lag);
-    share_row(&mut o, runs, "lead (Δp > threshold)", |s| s.lead);
-    share_row(&mut o, runs, "lag (Δp < −threshold)", |s| s.lag);
-    share_row(&mut o, runs, "on time (|Δp| ≤ threshold)", |s| s.on_time);
-    stat_cells(&mut o, runs, "lateral Δn", "m", 1.0, |s| s.lateral);
-    share_row(&mut o, runs, "left (Δn > threshold)", |s| s.left);
-    share_row(&mut o, runs, "right (Δn < −threshold)", |s| s.right);
-    share_row(&mut o, runs, "on line (|Δn| ≤ threshold)", |s| s.on_line);
-    stat_cells(&mut o, runs, "speed error", "m/s", 1.0, |s| s.speed_error);
-    stat_cells(
+    o.push_str("</tbody></table>\n<p class=\"note\">Lead: Δp above the threshold; lag: below minus the threshold; left/right likewise for Δn with the lateral threshold. Shares of the judged time.</p>\n");
+    o.push_str(
+        "<table class=\"summary\" id=\"errors\"><thead><tr><th>error</th><th>run</th><th>mean</th><th>RMS</th>\
+         <th>95 % of |·|</th><th>max |·|</th><th>min</th><th>max</th></tr></thead><tbody>\n",
+    );
+    stat_rows(&mut o, runs, "lead/lag Δp", "m", 1.0, |s| s.lead_lag);
+    stat_rows(&mut o, runs, "lateral Δn", "m", 1.0, |s| s.lateral);
+    stat_rows(&mut o, runs, "speed error", "m/s", 1.0, |s| s.speed_error);
+    stat_rows(
         &mut o,
         runs,
         "heading error",
@@ -203,11 +191,11 @@ fn summary_table(runs: &[RunData]) -> String {
         180.0 / std::f64::consts::PI,
         |s| s.heading_error,
     );
-    stat_cells(&mut o, runs, "lead/lag time Δp/v", "s", 1.0, |s| {
+    stat_rows(&mut o, runs, "lead/lag time Δp/v", "s", 1.0, |s| {
         s.lead_lag_time
     });
-    stat_cells(&mut o, runs, "cross-track", "m", 1.0, |s| s.cross_track);
-    stat_cells(&mut o, runs, "arrival-time error (late +)", "s", 1.0, |s| {
+    stat_rows(&mut o, runs, "cross-track", "m", 1.0, |s| s.cross_track);
+    stat_rows(&mut o, runs, "arrival-time error, late +", "s", 1.0, |s| {
         s.arrival_time_error
     });
     o.push_str("</tbody></table>\n");

@@ -19,7 +19,8 @@
   var D = STTRACK;
   var runs = D.runs;
   var COLOURS = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#17becf"];
-  function colour(i) { return COLOURS[i % COLOURS.length]; }
+  // runs skip the first colour (blue), which is the target's
+  function colour(i) { return COLOURS[(i + 1) % COLOURS.length]; }
   var TARGET = "#1f77b4";
   var single = runs.length === 1;
 
@@ -233,6 +234,15 @@
     expected++;
     drawPath();
     markDrawn("path");
+    // start with the read-out at the instant of the largest |lead/lag| of the first run
+    if (r0.t.length > 0) {
+      var kmax = 0;
+      for (var i = 1; i < r0.lead_lag.length; i++) {
+        if (Math.abs(r0.lead_lag[i]) > Math.abs(r0.lead_lag[kmax])) { kmax = i; }
+      }
+      var ll = charts[1];
+      ll.setCursor({ left: ll.valToPos(r0.t[kmax], "x"), top: ll.valToPos(r0.lead_lag[kmax], "y") });
+    }
     window.addEventListener("resize", function () {
       charts.forEach(function (u) { u.setSize({ width: chartWidth(u.root.parentNode), height: 260 }); });
       drawPath();

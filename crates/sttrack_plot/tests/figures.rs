@@ -5,6 +5,8 @@ mod common;
 use common::{synthetic_run, trajectories};
 use std::path::PathBuf;
 use sttrack::judgement::JudgementSettings;
+use sttrack::time::Timestamp;
+use sttrack::trajectory::{Sample, Trajectory};
 
 use sttrack_plot::*;
 
@@ -95,4 +97,151 @@ fn comparison_figures_render() {
         boxplot_figure(&[], Format::Svg),
         Err(PlotError::NoRuns)
     ));
+}
+
+/// Every figure and the report, in both formats, must render for `run`.
+fn renders_everything(run: &RunData) {
+    let png = run_figure(run, Format::Png).unwrap();
+    std::fs::write(
+        artefacts().join(format!("degenerate-{}.png", run.meta.scenario)),
+        png,
+    )
+    .unwrap();
+    for format in [Format::Png, Format::Svg] {
+        run_figure(run, format).unwrap();
+        spatiotemporal_figure(run, &default_windows(run), format).unwrap();
+        comparison_figure(std::slice::from_ref(run), format).unwrap();
+        boxplot_figure(std::slice::from_ref(run), format).unwrap();
+    }
+    let html = report_html(std::slice::from_ref(run));
+    assert!(html.contains("<canvas id=\"path\""));
+}
+
+fn straight(n: usize, t_start: f64, offset: f64, scale: f64) -> Trajectory {
+    Trajectory::new(
+        Timestamp::default(),
+        (0..n)
+            .map(|k| {
+                let t = t_start + 0.1 * k as f64;
+                Sample::new(t, scale * t, offset * scale, scale, 0.0)
+            })
+            .collect(),
+    )
+    .unwrap()
+}
+
+#[test]
+fn empty_overlap_renders() {
+    let run = RunData::from_evaluation(
+        RunMeta::named("apart", "none", "none"),
+        straight(20, 0.0, 0.0, 1.0),
+        straight(20, 100.0, 0.0, 1.0),
+        &JudgementSettings::default(),
+    );
+    assert!(run.deviations.is_empty());
+    assert!(default_windows(&run).is_empty());
+    renders_everything(&run);
+}
+
+#[test]
+fn single_judged_sample_renders() {
+    // the actual overlaps the target's span at exactly one instant (t = 1.9 s)
+    let run = RunData::from_evaluation(
+        RunMeta::named("touch", "x", "y"),
+        straight(20, 0.0, 0.0, 1.0),
+        straight(20, 1.9, 0.1, 1.0),
+        &JudgementSettings::default(),
+    );
+    assert_eq!(run.deviations.len(), 1);
+    let w = default_windows(&run);
+    assert_eq!(w.len(), 1);
+    assert!((w[0].start_s - 1.9).abs() < 1e-9 && w[0].start_s == w[0].end_s);
+    renders_everything(&run);
+}
+
+#[test]
+fn constant_error_renders() {
+    let run = RunData::from_evaluation(
+        RunMeta::named("constant", "x", "y"),
+        straight(50, 0.0, 0.0, 1.0),
+        straight(50, 0.0, 0.2, 1.0),
+        &JudgementSettings::default(),
+    );
+    assert_eq!(run.deviations.len(), 50);
+    assert!(
+        run.deviations
+            .iter()
+            .all(|d| (d.lateral - 0.2).abs() < 1e-12)
+    );
+    assert!(run.deviations.iter().all(|d| d.speed_error == 0.0));
+    renders_everything(&run);
+}
+
+#[test]
+fn extreme_values_render() {
+    let run = RunData::from_evaluation(
+        RunMeta::named("extreme", "x", "y"),
+        straight(30, 0.0, 0.0, 1e9),
+        straight(30, 0.0, 1e6, 1e9),
+        &JudgementSettings::default(),
+    );
+    assert!(run.deviations.iter().all(|d| d.lateral > 1e14));
+    renders_everything(&run);
+}
+
+/// FNV-1a, 64 bit: a stable fingerprint of rendered bytes.
+fn fnv(bytes: &[u8]) -> String {
+    let mut h: u64 = 0xcbf29ce484222325;
+    for &b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x100000001b3);
+    }
+    format!("{h:016x}")
+}
+
+/// The element structure of an SVG: tag counts and every text in order.
+fn svg_structure(svg: &str) -> String {
+    let mut counts = std::collections::BTreeMap::new();
+    for part in svg.split('<').skip(1) {
+        let tag: String = part
+            .chars()
+            .take_while(|c| c.is_ascii_alphanumeric())
+            .collect();
+        if !tag.is_empty() {
+            *counts.entry(tag).or_insert(0usize) += 1;
+        }
+    }
+    let mut out = String::new();
+    for (tag, n) in &counts {
+        out.push_str(&format!("{tag}: {n}\n"));
+    }
+    out.push_str("texts:\n");
+    for part in svg.split("<text").skip(1) {
+        if let Some((_, body)) = part.split_once('>')
+            && let Some((text, _)) = body.split_once("</text>")
+        {
+            out.push_str(&format!("  {}\n", text.trim()));
+        }
+    }
+    out
+}
+
+#[test]
+fn snapshot_run_figure_svg_structure() {
+    let run = synthetic_run(300, "paper");
+    let svg = String::from_utf8(run_figure(&run, Format::Svg).unwrap()).unwrap();
+    insta::assert_snapshot!("run_svg_structure", svg_structure(&svg));
+}
+
+#[test]
+fn snapshot_png_hashes() {
+    let run = synthetic_run(300, "paper");
+    let a = run_figure(&run, Format::Png).unwrap();
+    let b = run_figure(&run, Format::Png).unwrap();
+    assert_eq!(a, b, "PNG output must be deterministic");
+    let s = spatiotemporal_figure(&run, &default_windows(&run), Format::Png).unwrap();
+    insta::assert_snapshot!(
+        "png_hashes",
+        format!("run.png {}\nspatiotemporal.png {}\n", fnv(&a), fnv(&s))
+    );
 }

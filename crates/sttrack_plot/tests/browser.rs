@@ -1,0 +1,129 @@
+//! Opens report.html in headless Chromium: no console errors, every chart drawn, screenshot
+//! kept under target/test-artifacts/sttrack_plot/.
+
+mod common;
+
+use common::{synthetic_run, trajectories};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+use sttrack::judgement::JudgementSettings;
+use sttrack_plot::{RunData, RunMeta, write_report_html};
+
+fn artefacts() -> PathBuf {
+    let dir =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../target/test-artifacts/sttrack_plot");
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn chromium() -> Option<PathBuf> {
+    ["chromium", "chromium-browser", "google-chrome"]
+        .iter()
+        .find_map(|name| {
+            std::env::var_os("PATH").and_then(|paths| {
+                std::env::split_paths(&paths)
+                    .map(|p| p.join(name))
+                    .find(|p| p.is_file())
+            })
+        })
+}
+
+/// Runs headless Chromium on `page` with `extra` flags; returns (stdout, stderr).
+fn run_chromium(browser: &Path, page: &Path, extra: &[String]) -> (String, String) {
+    let profile = tempfile::tempdir().unwrap();
+    let started = Instant::now();
+    let out = Command::new(browser)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--disable-extensions",
+            "--hide-scrollbars",
+            "--enable-logging=stderr",
+            "--v=0",
+            "--virtual-time-budget=5000",
+        ])
+        .arg(format!("--user-data-dir={}", profile.path().display()))
+        .args(extra)
+        .arg(format!("file://{}", page.display()))
+        .output()
+        .unwrap();
+    eprintln!("chromium took {:?}", started.elapsed());
+    (
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn check_page(name: &str, runs: &[RunData]) {
+    let Some(browser) = chromium() else {
+        if std::env::var_os("STTRACK_SKIP_BROWSER").is_some() {
+            eprintln!("chromium not found; skipped (STTRACK_SKIP_BROWSER is set)");
+            return;
+        }
+        panic!("chromium not found: `apt-get install chromium` (or set STTRACK_SKIP_BROWSER=1)");
+    };
+    let dir = artefacts();
+    let page = dir.join(format!("{name}.html"));
+    write_report_html(&page, runs).unwrap();
+    let page = page.canonicalize().unwrap();
+    let shot = dir.join(format!("{name}-screenshot.png"));
+    let _ = std::fs::remove_file(&shot);
+    let (dom, stderr) = run_chromium(
+        &browser,
+        &page,
+        &[
+            "--dump-dom".to_owned(),
+            format!("--screenshot={}", shot.display()),
+            "--window-size=1400,3300".to_owned(),
+        ],
+    );
+    std::fs::write(dir.join(format!("{name}-chromium.log")), &stderr).unwrap();
+    let console: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.contains("CONSOLE") || l.contains("Uncaught"))
+        .collect();
+    assert!(console.is_empty(), "console messages: {console:#?}");
+    assert!(
+        dom.contains("data-status=\"ready\""),
+        "page did not report ready: {}",
+        dom.lines()
+            .find(|l| l.contains("<body"))
+            .unwrap_or("(no body)")
+    );
+    assert!(dom.contains("data-charts=\"6\""), "not every chart drew");
+    // uPlot made one canvas per time chart, plus the path canvas
+    assert_eq!(dom.matches("<canvas").count(), 6);
+    assert!(dom.contains("[ready]</title>"));
+    // the read-out starts at the largest |lead/lag| and lists every run's errors there
+    let readout = dom.split_once("id=\"readout\">").unwrap().1;
+    let readout = readout.split_once("</table>").unwrap().0;
+    assert_eq!(readout.matches("<tr>").count(), 1 + runs.len(), "{readout}");
+    assert!(readout.contains("lead/lag Δp (m)"));
+    let png = std::fs::read(&shot).expect("chromium wrote no screenshot");
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    assert!(png.len() > 20_000, "screenshot suspiciously small");
+}
+
+#[test]
+fn report_loads_and_draws_in_chromium() {
+    check_page("report", &[synthetic_run(2000, "paper")]);
+}
+
+#[test]
+fn comparison_report_loads_and_draws_in_chromium() {
+    let (t, a) = trajectories(1500, 0.02, |t| -0.04 * t, |_| 0.1);
+    let other = RunData::from_evaluation(
+        RunMeta::named("synthetic-turn", "speed-pid", "sedan"),
+        t,
+        a,
+        &JudgementSettings::default(),
+    );
+    check_page("report-compare", &[synthetic_run(1800, "paper"), other]);
+}
