@@ -3,6 +3,7 @@
 //! each command runs; every error is reported once, as one line, with a non-zero exit.
 
 mod commands;
+mod progress;
 mod units;
 
 use clap::{Parser, Subcommand};
@@ -26,6 +27,8 @@ enum Command {
     Evaluate(commands::evaluate::Args),
     /// Run the main job on built-in data and write everything under ./sttrack-demo/.
     Demo(commands::demo::Args),
+    /// (Re)draw figures and report.html from run directories; several directories are compared.
+    Report(commands::report::Args),
 }
 
 /// Options shared by every command.
@@ -41,6 +44,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Evaluate(a) => commands::evaluate::run(a, global),
         Command::Demo(a) => commands::demo::run(a, global),
+        Command::Report(a) => commands::report::run(a, global),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
