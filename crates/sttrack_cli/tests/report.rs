@@ -161,3 +161,65 @@ fn missing_or_foreign_directories_are_clear_errors() {
         .failure();
     assert!(!out.exists(), "partial output written");
 }
+
+/// A CSV of a 40 m straight then a 30 m-radius left arc at 10 m/s, 20 Hz, with the actual
+/// `lag_m` behind and 0.2 m to the left.
+fn road_csv(lag_m: f64, lateral_m: f64) -> String {
+    let mut s = String::from("t,x,y,v,heading,acceleration,curvature,s\n");
+    for k in 0..160 {
+        let t = f64::from(k) * 0.05;
+        let st = 10.0 * t - lag_m;
+        let (x, y, h, c) = if st <= 40.0 {
+            (st, 0.0, 0.0, 0.0)
+        } else {
+            let a = (st - 40.0) / 30.0;
+            (40.0 + 30.0 * a.sin(), 30.0 * (1.0 - a.cos()), a, 1.0 / 30.0)
+        };
+        let (x, y) = (x - lateral_m * h.sin(), y + lateral_m * h.cos());
+        s.push_str(&format!("{t},{x},{y},10,{h},0,{c},{st}\n"));
+    }
+    s
+}
+
+#[test]
+fn report_reads_simulate_style_directories() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (tp, ap) = (tmp.path().join("t.csv"), tmp.path().join("a.csv"));
+    std::fs::write(&tp, road_csv(0.0, 0.0)).unwrap();
+    std::fs::write(&ap, road_csv(0.8, 0.2)).unwrap();
+    let run = tmp.path().join("sim");
+    sttrack()
+        .args(["--quiet", "evaluate", "--target"])
+        .arg(&tp)
+        .arg("--actual")
+        .arg(&ap)
+        .arg("--out")
+        .arg(&run)
+        .assert()
+        .success();
+    std::fs::copy(&tp, run.join("target.csv")).unwrap();
+    std::fs::copy(&ap, run.join("actual.csv")).unwrap();
+    std::fs::write(
+        run.join("run.json"),
+        r#"{"format": "sttrack-run/1", "scenario": "arc30", "status": "completed",
+            "controller_name": "dual-pid", "vehicle": {"name": "compact"},
+            "simulation": {"dt_s": 0.05, "seed": 7}}"#,
+    )
+    .unwrap();
+    sttrack()
+        .args(["--quiet", "report"])
+        .arg(&run)
+        .assert()
+        .success();
+    let svg = std::fs::read_to_string(run.join("run.svg")).unwrap();
+    assert!(svg.contains("arc30 · controller dual-pid · vehicle compact"));
+    let html = std::fs::read_to_string(run.join("report.html")).unwrap();
+    // one curve stretch from the target's curvature column; run.json's settings shown
+    assert!(html.contains("<tr><th>curve stretches</th><td>1</td></tr>"));
+    assert!(html.contains("<tr><th>simulation seed</th><td>7</td></tr>"));
+    assert!(!html.contains("rebuilt from errors.csv"));
+    // the curve starts where the target reaches station 40 m at 10 m/s: t = 4 s
+    let curves = html.split("\"curves\":[[").nth(1).unwrap();
+    let start: f64 = curves.split(',').next().unwrap().parse().unwrap();
+    assert!((start - 4.0).abs() < 0.06, "curve starts at {start} s");
+}

@@ -7,7 +7,9 @@
 //! rebuilt from `errors.csv` (its target and actual positions at every judged instant; speeds
 //! from the positions, the actual speed as target speed plus speed error). Names come from
 //! `scenario.toml` when present (`name`/`scenario`, `controller`, `vehicle`, as strings or
-//! tables with `name`/`kind`/`type`), otherwise from the target file and the directory name.
+//! tables with `name`/`kind`/`type`) or `run.json` (`scenario`, `controller_name`,
+//! `vehicle.name`, as `sttrack simulate` writes it), otherwise from the target file and the
+//! directory name.
 
 use crate::Global;
 use crate::progress::Progress;
@@ -201,12 +203,39 @@ pub fn load_run(dir: &Path) -> Result<RunData> {
     } else {
         (None, toml::Table::new())
     };
+    // `sttrack simulate` writes run.json: scenario, controller_name, vehicle.name, simulation, status
+    let run_json_path = dir.join("run.json");
+    let run_json: Option<serde_json::Value> = if run_json_path.is_file() {
+        let text = std::fs::read_to_string(&run_json_path)
+            .with_context(|| format!("reading {}", run_json_path.display()))?;
+        let v: serde_json::Value = serde_json::from_str(&text)
+            .with_context(|| format!("{}: not JSON", run_json_path.display()))?;
+        if let Some(sim) = v.get("simulation").and_then(serde_json::Value::as_object) {
+            for (k, val) in sim {
+                settings.push((format!("simulation {k}"), val.to_string()));
+            }
+        }
+        if let Some(st) = v.get("status") {
+            settings.push(("status".to_owned(), st.to_string()));
+        }
+        Some(v)
+    } else {
+        None
+    };
+    let json_str = |path: &[&str]| -> Option<String> {
+        let mut v = run_json.as_ref()?;
+        for k in path {
+            v = v.get(*k)?;
+        }
+        v.as_str().map(str::to_owned)
+    };
     let stem = Path::new(&report.target).file_stem().map_or_else(
         || report.target.clone(),
         |s| s.to_string_lossy().into_owned(),
     );
     let meta = RunMeta {
         scenario: toml_name(&table, &[&["name"], &["scenario", "name"], &["scenario"]])
+            .or_else(|| json_str(&["scenario"]))
             .unwrap_or(stem),
         controller: toml_name(
             &table,
@@ -217,6 +246,7 @@ pub fn load_run(dir: &Path) -> Result<RunData> {
                 &["controller", "type"],
             ],
         )
+        .or_else(|| json_str(&["controller_name"]))
         .unwrap_or_else(|| dir_name(dir)),
         vehicle: toml_name(
             &table,
@@ -227,6 +257,7 @@ pub fn load_run(dir: &Path) -> Result<RunData> {
                 &["vehicle", "type"],
             ],
         )
+        .or_else(|| json_str(&["vehicle", "name"]))
         .unwrap_or_else(|| "–".to_owned()),
         threshold_m: report.settings.threshold_m,
         lateral_threshold_m: report.settings.lateral_threshold_m,
