@@ -53,7 +53,10 @@ fn report_redraws_one_run_directory() {
         assert!(out.join(f).is_file(), "{f} missing");
     }
     let svg = std::fs::read_to_string(out.join("run.svg")).unwrap();
-    assert!(svg.contains("global_pose · controller run · vehicle –"));
+    assert!(
+        svg.contains(">\nglobal_pose\n<") || svg.contains(">global_pose<"),
+        "title is the target name alone"
+    );
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
     // the summary table carries summary.json's numbers: a steady lag of about −1.39 m
     assert!(html.contains("<td>-1.394</td>"), "mean lead/lag missing");

@@ -130,6 +130,8 @@ pub struct RunMeta {
     pub settings: Vec<(String, String)>,
     /// The scenario file's text (for example `scenario.toml`), shown verbatim in the report.
     pub scenario_text: Option<String>,
+    /// Legend label in comparisons (default: the controller, else the scenario).
+    pub label: Option<String>,
 }
 
 impl RunMeta {
@@ -144,15 +146,20 @@ impl RunMeta {
             lateral_threshold_m: d.lateral_threshold_m,
             settings: Vec::new(),
             scenario_text: None,
+            label: None,
         }
     }
 
-    /// The figure title: `scenario · controller · vehicle`.
+    /// The figure title: `scenario · controller NAME · vehicle NAME` (empty names left out).
     pub fn title(&self) -> String {
-        format!(
-            "{} · controller {} · vehicle {}",
-            self.scenario, self.controller, self.vehicle
-        )
+        let mut t = self.scenario.clone();
+        if !self.controller.is_empty() {
+            t.push_str(&format!(" · controller {}", self.controller));
+        }
+        if !self.vehicle.is_empty() {
+            t.push_str(&format!(" · vehicle {}", self.vehicle));
+        }
+        t
     }
 }
 
@@ -215,9 +222,11 @@ impl RunData {
         self.target.start()
     }
 
-    /// Label of the run in comparisons: the controller, or `scenario/controller` when empty.
+    /// Label of the run in comparisons: [`RunMeta::label`], else the controller, else the scenario.
     pub fn label(&self) -> String {
-        if self.meta.controller.is_empty() {
+        if let Some(l) = &self.meta.label {
+            l.clone()
+        } else if self.meta.controller.is_empty() {
             self.meta.scenario.clone()
         } else {
             self.meta.controller.clone()

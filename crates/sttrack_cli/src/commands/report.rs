@@ -247,7 +247,7 @@ pub fn load_run(dir: &Path) -> Result<RunData> {
             ],
         )
         .or_else(|| json_str(&["controller_name"]))
-        .unwrap_or_else(|| dir_name(dir)),
+        .unwrap_or_default(),
         vehicle: toml_name(
             &table,
             &[
@@ -258,11 +258,12 @@ pub fn load_run(dir: &Path) -> Result<RunData> {
             ],
         )
         .or_else(|| json_str(&["vehicle", "name"]))
-        .unwrap_or_else(|| "–".to_owned()),
+        .unwrap_or_default(),
         threshold_m: report.settings.threshold_m,
         lateral_threshold_m: report.settings.lateral_threshold_m,
         settings,
         scenario_text,
+        label: Some(dir_name(dir)),
     };
     Ok(RunData::new(meta, target, actual, devs, report.summary))
 }
