@@ -144,6 +144,7 @@
   }
   var hover = null;
   function readout(idx, xs) {
+    if (readoutEl === null) { return; }
     if (idx == null || xs == null || xs[idx] == null) { return; }
     var t = xs[idx];
     var rows = ["<tr><th>run</th><th>t (s)</th><th>lead/lag Δp (m)</th><th>lateral Δn (m)</th><th>speed error (m/s)</th><th>heading error (°)</th><th>target speed (m/s)</th><th>actual speed (m/s)</th></tr>"];
@@ -240,8 +241,20 @@
       for (var i = 1; i < r0.lead_lag.length; i++) {
         if (Math.abs(r0.lead_lag[i]) > Math.abs(r0.lead_lag[kmax])) { kmax = i; }
       }
-      var ll = charts[1];
-      ll.setCursor({ left: ll.valToPos(r0.t[kmax], "x"), top: ll.valToPos(r0.lead_lag[kmax], "y") });
+      readout(kmax, r0.t);
+    }
+    // self-test of the hover path (used by the browser test): a mouse move over the middle of
+    // the lead/lag chart must fill the read-out at about the middle of the time axis
+    if (location.hash === "#selftest-hover") {
+      setTimeout(function () {
+        var over = charts[1].over, rect = over.getBoundingClientRect();
+        over.dispatchEvent(new MouseEvent("mousemove", {
+          clientX: rect.left + rect.width / 2, clientY: rect.top + rect.height / 2, bubbles: true }));
+        setTimeout(function () {
+          var cell = readoutEl.querySelector("tr:nth-child(2) td:nth-child(2)");
+          body.setAttribute("data-hover", cell ? cell.textContent : "none");
+        }, 50);
+      }, 50);
     }
     window.addEventListener("resize", function () {
       charts.forEach(function (u) { u.setSize({ width: chartWidth(u.root.parentNode), height: 260 }); });

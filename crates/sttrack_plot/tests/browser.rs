@@ -29,8 +29,8 @@ fn chromium() -> Option<PathBuf> {
         })
 }
 
-/// Runs headless Chromium on `page` with `extra` flags; returns (stdout, stderr).
-fn run_chromium(browser: &Path, page: &Path, extra: &[String]) -> (String, String) {
+/// Runs headless Chromium on `page` (URL fragment `hash`) with `extra` flags; returns (stdout, stderr).
+fn run_chromium(browser: &Path, page: &Path, hash: &str, extra: &[String]) -> (String, String) {
     let profile = tempfile::tempdir().unwrap();
     let started = Instant::now();
     let out = Command::new(browser)
@@ -51,7 +51,7 @@ fn run_chromium(browser: &Path, page: &Path, extra: &[String]) -> (String, Strin
         ])
         .arg(format!("--user-data-dir={}", profile.path().display()))
         .args(extra)
-        .arg(format!("file://{}", page.display()))
+        .arg(format!("file://{}{hash}", page.display()))
         .output()
         .unwrap();
     eprintln!("chromium took {:?}", started.elapsed());
@@ -78,6 +78,7 @@ fn check_page(name: &str, runs: &[RunData]) {
     let (dom, stderr) = run_chromium(
         &browser,
         &page,
+        "",
         &[
             "--dump-dom".to_owned(),
             format!("--screenshot={}", shot.display()),
@@ -106,6 +107,12 @@ fn check_page(name: &str, runs: &[RunData]) {
     let readout = readout.split_once("</table>").unwrap().0;
     assert_eq!(readout.matches("<tr>").count(), 1 + runs.len(), "{readout}");
     assert!(readout.contains("lead/lag Δp (m)"));
+    // first run's row: its largest |Δp| (0.8 m for the synthetic runs)
+    let first_row = readout.split("<tr>").nth(2).unwrap();
+    assert!(
+        first_row.contains("<td>0.800</td>") || first_row.contains("<td>-0.800</td>"),
+        "{first_row}"
+    );
     let png = std::fs::read(&shot).expect("chromium wrote no screenshot");
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
     assert!(png.len() > 20_000, "screenshot suspiciously small");
@@ -114,6 +121,33 @@ fn check_page(name: &str, runs: &[RunData]) {
 #[test]
 fn report_loads_and_draws_in_chromium() {
     check_page("report", &[synthetic_run(2000, "paper")]);
+}
+
+#[test]
+fn hovering_a_chart_fills_the_readout() {
+    let Some(browser) = chromium() else {
+        assert!(
+            std::env::var_os("STTRACK_SKIP_BROWSER").is_some(),
+            "chromium not found"
+        );
+        return;
+    };
+    let page = artefacts().join("report-hover.html");
+    write_report_html(&page, &[synthetic_run(1000, "paper")]).unwrap();
+    let page = page.canonicalize().unwrap();
+    let (dom, _) = run_chromium(
+        &browser,
+        &page,
+        "#selftest-hover",
+        &["--dump-dom".to_owned()],
+    );
+    let hover = dom
+        .split_once("data-hover=\"")
+        .map(|(_, r)| r.split('"').next().unwrap_or(""))
+        .expect("the hover self-test did not run");
+    // 1000 samples at 50 Hz: the middle of the axis is about 10 s
+    let t: f64 = hover.parse().unwrap_or(f64::NAN);
+    assert!((t - 10.0).abs() < 1.0, "read-out at {hover}");
 }
 
 #[test]
