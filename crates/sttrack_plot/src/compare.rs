@@ -134,6 +134,8 @@ pub(crate) fn box_stats(values: &[f64]) -> Option<(f64, f64, f64, f64, f64, Vec<
     let q1 = quantile(&mut v, 0.25);
     let q2 = quantile(&mut v, 0.5);
     let q3 = quantile(&mut v, 0.75);
+    // `quantile` may reorder its input
+    v.sort_by(f64::total_cmp);
     let iqr = q3 - q1;
     let (lo_f, hi_f) = (q1 - 1.5 * iqr, q3 + 1.5 * iqr);
     let lo = v.iter().copied().find(|&x| x >= lo_f).unwrap_or(q1);
@@ -267,8 +269,8 @@ mod tests {
 
     #[test]
     fn box_stats_tukey() {
-        let mut v: Vec<f64> = (1..=9).map(f64::from).collect();
-        v.push(100.0);
+        let mut v: Vec<f64> = (1..=9).rev().map(f64::from).collect();
+        v.insert(4, 100.0);
         let (q1, q2, q3, lo, hi, out) = box_stats(&v).unwrap();
         assert_eq!((q1, q2, q3), (3.25, 5.5, 7.75));
         assert_eq!((lo, hi), (1.0, 9.0));
