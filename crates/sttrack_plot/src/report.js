@@ -246,6 +246,8 @@
     // self-test of the hover path (used by the browser test): a mouse move over the middle of
     // the lead/lag chart must fill the read-out at about the middle of the time axis
     if (location.hash === "#selftest-hover") {
+      var first = readoutEl.querySelector("tr:nth-child(2) td:nth-child(3)");
+      body.setAttribute("data-readout-initial", first ? first.textContent : "none");
       setTimeout(function () {
         var over = charts[1].over, rect = over.getBoundingClientRect();
         over.dispatchEvent(new MouseEvent("mousemove", {

@@ -61,7 +61,8 @@ fn run_chromium(browser: &Path, page: &Path, hash: &str, extra: &[String]) -> (S
     )
 }
 
-fn check_page(name: &str, runs: &[RunData]) {
+/// Loads `runs`' report (with the hover self-test when `hover`) and checks it.
+fn check_page(name: &str, runs: &[RunData], hover: bool) {
     let Some(browser) = chromium() else {
         if std::env::var_os("STTRACK_SKIP_BROWSER").is_some() {
             eprintln!("chromium not found; skipped (STTRACK_SKIP_BROWSER is set)");
@@ -78,7 +79,7 @@ fn check_page(name: &str, runs: &[RunData]) {
     let (dom, stderr) = run_chromium(
         &browser,
         &page,
-        "",
+        if hover { "#selftest-hover" } else { "" },
         &[
             "--dump-dom".to_owned(),
             format!("--screenshot={}", shot.display()),
@@ -107,12 +108,39 @@ fn check_page(name: &str, runs: &[RunData]) {
     let readout = readout.split_once("</table>").unwrap().0;
     assert_eq!(readout.matches("<tr>").count(), 1 + runs.len(), "{readout}");
     assert!(readout.contains("lead/lag Δp (m)"));
-    // first run's row: its largest |Δp| (0.8 m for the synthetic runs)
-    let first_row = readout.split("<tr>").nth(2).unwrap();
-    assert!(
-        first_row.contains("<td>0.800</td>") || first_row.contains("<td>-0.800</td>"),
-        "{first_row}"
-    );
+    let attr = |name: &str| {
+        dom.split_once(&format!("{name}=\""))
+            .map(|(_, r)| r.split('"').next().unwrap_or("").to_owned())
+    };
+    if hover {
+        // before the hover, the read-out stood at the first run's largest |Δp| (0.8 m here)
+        let initial = attr("data-readout-initial").expect("hover self-test did not run");
+        assert!(
+            initial == "0.800" || initial == "-0.800",
+            "initial read-out {initial}"
+        );
+        // a mouse move over the middle of the lead/lag chart moved it to mid-axis
+        let t: f64 = attr("data-hover")
+            .unwrap_or_default()
+            .parse()
+            .unwrap_or(f64::NAN);
+        let mid = runs[0]
+            .deviations
+            .last()
+            .map_or(0.0, |d| d.t - runs[0].t0())
+            / 2.0;
+        assert!(
+            (t - mid).abs() < 1.0,
+            "read-out at {t} s after hovering, expected ≈ {mid} s"
+        );
+    } else {
+        // first run's row: its largest |Δp| (0.8 m for the synthetic runs)
+        let first_row = readout.split("<tr>").nth(2).unwrap();
+        assert!(
+            first_row.contains("<td>0.800</td>") || first_row.contains("<td>-0.800</td>"),
+            "{first_row}"
+        );
+    }
     let png = std::fs::read(&shot).expect("chromium wrote no screenshot");
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
     assert!(png.len() > 20_000, "screenshot suspiciously small");
@@ -120,34 +148,7 @@ fn check_page(name: &str, runs: &[RunData]) {
 
 #[test]
 fn report_loads_and_draws_in_chromium() {
-    check_page("report", &[synthetic_run(2000, "paper")]);
-}
-
-#[test]
-fn hovering_a_chart_fills_the_readout() {
-    let Some(browser) = chromium() else {
-        assert!(
-            std::env::var_os("STTRACK_SKIP_BROWSER").is_some(),
-            "chromium not found"
-        );
-        return;
-    };
-    let page = artefacts().join("report-hover.html");
-    write_report_html(&page, &[synthetic_run(1000, "paper")]).unwrap();
-    let page = page.canonicalize().unwrap();
-    let (dom, _) = run_chromium(
-        &browser,
-        &page,
-        "#selftest-hover",
-        &["--dump-dom".to_owned()],
-    );
-    let hover = dom
-        .split_once("data-hover=\"")
-        .map(|(_, r)| r.split('"').next().unwrap_or(""))
-        .expect("the hover self-test did not run");
-    // 1000 samples at 50 Hz: the middle of the axis is about 10 s
-    let t: f64 = hover.parse().unwrap_or(f64::NAN);
-    assert!((t - 10.0).abs() < 1.0, "read-out at {hover}");
+    check_page("report", &[synthetic_run(2000, "paper")], true);
 }
 
 #[test]
@@ -159,5 +160,9 @@ fn comparison_report_loads_and_draws_in_chromium() {
         a,
         &JudgementSettings::default(),
     );
-    check_page("report-compare", &[synthetic_run(1800, "paper"), other]);
+    check_page(
+        "report-compare",
+        &[synthetic_run(1800, "paper"), other],
+        false,
+    );
 }
