@@ -61,6 +61,25 @@ fn report_redraws_one_run_directory() {
     // the summary table carries summary.json's numbers: a steady lag of about −1.39 m
     assert!(html.contains("<td>-1.394</td>"), "mean lead/lag missing");
     assert!(html.contains("rebuilt from errors.csv"));
+    // chosen windows of the spatiotemporal diagram
+    let win = tmp.path().join("win");
+    sttrack()
+        .args([
+            "--quiet", "report", "--window", "20..25s", "--window", "30s..32s",
+        ])
+        .arg(&run)
+        .arg("--out")
+        .arg(&win)
+        .assert()
+        .success();
+    let st = std::fs::read_to_string(win.join("spatiotemporal.svg")).unwrap();
+    assert!(st.contains("20.0–25.0 s") && st.contains("30.0–32.0 s"));
+    sttrack()
+        .args(["report", "--window", "5..1"])
+        .arg(&run)
+        .assert()
+        .failure()
+        .stderr(contains("the end must be after the start"));
     // same input, same bytes
     let again = tmp.path().join("figs2");
     sttrack()

@@ -277,7 +277,15 @@ impl RunFigures {
     /// File names and bytes of the run's figures: `run.png`, `run.svg` (six panels) and
     /// `spatiotemporal.png`, `spatiotemporal.svg` (default windows).
     pub fn render(run: &RunData) -> Result<Vec<(String, Vec<u8>)>, PlotError> {
-        let windows = default_windows(run);
+        Self::render_with_windows(run, &default_windows(run))
+    }
+
+    /// As [`RunFigures::render`] with the spatiotemporal diagram over `windows` (seconds since
+    /// the target's first sample) instead of the default first 10 s and last 4 s.
+    pub fn render_with_windows(
+        run: &RunData,
+        windows: &[Window],
+    ) -> Result<Vec<(String, Vec<u8>)>, PlotError> {
         let mut files = Vec::with_capacity(4);
         for format in [Format::Png, Format::Svg] {
             files.push((
@@ -286,7 +294,7 @@ impl RunFigures {
             ));
             files.push((
                 format!("spatiotemporal.{}", format.extension()),
-                spatiotemporal_figure(run, &windows, format)?,
+                spatiotemporal_figure(run, windows, format)?,
             ));
         }
         files.sort_by(|a, b| a.0.cmp(&b.0));

@@ -21,7 +21,7 @@ use sttrack::trajectory::{Sample, Trajectory};
 use sttrack_io::evaluation::{read_errors_csv, read_summary_json};
 use sttrack_io::output::StagedDir;
 use sttrack_io::trajectory_csv::{CsvOptions, PositionSource, read_trajectory};
-use sttrack_plot::{RunData, RunFigures, RunMeta, render_comparison, report_html};
+use sttrack_plot::{RunData, RunFigures, RunMeta, Window, render_comparison, report_html};
 
 /// Arguments of `sttrack report`.
 #[derive(Debug, clap::Args)]
@@ -32,6 +32,25 @@ pub struct Args {
     /// Output directory (default: the run directory itself for one run; required for several).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// A window `START..END` of the spatiotemporal diagram, seconds since the target's first
+    /// sample (unit suffixes accepted, e.g. `0..10s`, `1min..70s`); repeat for several.
+    /// Default: the first 10 s and the last 4 s.
+    #[arg(long = "window", value_parser = parse_window)]
+    pub windows: Vec<Window>,
+}
+
+fn parse_window(text: &str) -> Result<Window, String> {
+    let (a, b) = text
+        .split_once("..")
+        .ok_or_else(|| format!("`{text}`: expected START..END, e.g. 0..10s"))?;
+    let (start_s, end_s) = (
+        crate::units::duration(a.trim())?,
+        crate::units::duration(b.trim())?,
+    );
+    if !(end_s > start_s) {
+        return Err(format!("`{text}`: the end must be after the start"));
+    }
+    Ok(Window { start_s, end_s })
 }
 
 fn dir_name(dir: &Path) -> String {
@@ -279,6 +298,13 @@ pub fn run(args: Args, global: Global) -> Result<()> {
         ),
     };
     let total = args.dirs.len() as u64;
+    let figures = |run: &RunData| {
+        if args.windows.is_empty() {
+            RunFigures::render(run)
+        } else {
+            RunFigures::render_with_windows(run, &args.windows)
+        }
+    };
     let progress = Progress::new(global, Some(2 * total + 1), "report");
     let mut runs = Vec::with_capacity(args.dirs.len());
     for dir in &args.dirs {
@@ -290,7 +316,7 @@ pub fn run(args: Args, global: Global) -> Result<()> {
     let mut written = Vec::new();
     if let [run] = runs.as_slice() {
         progress.set_message("drawing");
-        for (name, bytes) in RunFigures::render(run)? {
+        for (name, bytes) in figures(run)? {
             stage.write(&name, bytes)?;
             written.push(name);
         }
@@ -304,7 +330,7 @@ pub fn run(args: Args, global: Global) -> Result<()> {
                 sub = format!("{sub}-{}", used.len() + 1);
             }
             used.push(sub.clone());
-            for (name, bytes) in RunFigures::render(run)? {
+            for (name, bytes) in figures(run)? {
                 let rel = format!("{sub}/{name}");
                 stage.write(&rel, bytes)?;
                 written.push(rel);
@@ -365,6 +391,20 @@ mod tests {
         let mut d = devs;
         align(&mut d, e, &line(Timestamp::parse_secs("102").unwrap(), 0.0));
         assert_eq!(d[3].t, 1.0);
+    }
+
+    #[test]
+    fn windows_parse_with_units() {
+        assert_eq!(
+            parse_window("0..10s").unwrap(),
+            Window {
+                start_s: 0.0,
+                end_s: 10.0
+            }
+        );
+        assert_eq!(parse_window("1min..70").unwrap().start_s, 60.0);
+        assert!(parse_window("5..5").is_err());
+        assert!(parse_window("5").unwrap_err().contains("START..END"));
     }
 
     #[test]
