@@ -47,7 +47,7 @@ fn parse_window(text: &str) -> Result<Window, String> {
         crate::units::duration(a.trim())?,
         crate::units::duration(b.trim())?,
     );
-    if !(end_s > start_s) {
+    if end_s.partial_cmp(&start_s) != Some(std::cmp::Ordering::Greater) {
         return Err(format!("`{text}`: the end must be after the start"));
     }
     Ok(Window { start_s, end_s })
