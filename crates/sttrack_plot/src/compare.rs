@@ -192,7 +192,7 @@ impl Boxes<'_> {
             .x_desc("run (controller)")
             .y_desc(y_desc)
             .label_style((FONT, 12))
-            .y_label_formatter(&crate::draw::tick)
+            .y_label_formatter(&crate::draw::ticks(yr))
             .axis_desc_style((FONT, 13))
             .light_line_style(RGBColor(244, 244, 244))
             .max_light_lines(2)

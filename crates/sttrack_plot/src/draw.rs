@@ -62,7 +62,12 @@ pub(crate) fn render<F: Figure>(fig: &F, format: Format) -> Result<Vec<u8>, Plot
         Format::Png => {
             let mut buf = vec![0u8; (w as usize) * (h as usize) * 3];
             {
-                let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+                let backend = crate::text::TextFix::new(
+                    BitMapBackend::with_buffer(&mut buf, (w, h)),
+                    FONT_BYTES,
+                )
+                .map_err(draw_err)?;
+                let root = backend.into_drawing_area();
                 root.fill(&WHITE).map_err(err).map_err(draw_err)?;
                 fig.draw(&root).map_err(draw_err)?;
                 root.present().map_err(err).map_err(draw_err)?;
@@ -89,14 +94,30 @@ fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, String> {
     Ok(out)
 }
 
-/// Axis tick label: up to 3 decimals without trailing zeros, never `-0`; scientific from 1e6.
-pub(crate) fn tick(v: &f64) -> String {
-    let v = *v;
-    if v.abs() >= 1e6 {
-        return format!("{v:.2e}");
+/// Tick-label formatter for an axis spanning `range`: as many decimals as the span needs
+/// (three significant digits of the span, 0…6 decimals), no trailing zeros, never `-0`;
+/// scientific notation only from 1e9.
+pub(crate) fn ticks(range: (f64, f64)) -> impl Fn(&f64) -> String {
+    let span = (range.1 - range.0).abs();
+    let decimals = if span > 0.0 && span.is_finite() {
+        (2.0 - span.log10().floor()).clamp(0.0, 6.0) as usize
+    } else {
+        3
+    };
+    move |v: &f64| tick(*v, decimals)
+}
+
+/// One tick label with `decimals` decimals (see [`ticks`]).
+pub(crate) fn tick(v: f64, decimals: usize) -> String {
+    if v.abs() >= 1e9 {
+        return format!("{v:.3e}");
     }
-    let s = format!("{v:.3}");
-    let s = s.trim_end_matches('0').trim_end_matches('.');
+    let s = format!("{v:.decimals$}");
+    let s = if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.')
+    } else {
+        s.as_str()
+    };
     if s == "-0" {
         "0".to_owned()
     } else {
@@ -131,10 +152,12 @@ pub(crate) fn range(values: impl IntoIterator<Item = f64>, include: &[f64]) -> (
         return (-1.0, 1.0);
     }
     let span = hi - lo;
-    let min_span = 1e-6 * lo.abs().max(hi.abs()).max(1.0);
-    if span < min_span {
+    let magnitude = lo.abs().max(hi.abs());
+    // a span this small against the values (or zero) is a constant: ±0.5 (more for huge
+    // values, so the axis stays resolvable in f64); UTM-sized coordinates keep metre spans
+    if span < 1e-9 * magnitude.max(1.0) {
         let c = 0.5 * (lo + hi);
-        let half = (0.5 * lo.abs().max(hi.abs()) * 0.1).max(0.5);
+        let half = (1e-6 * magnitude).max(0.5);
         return (c - half, c + half);
     }
     (lo - 0.05 * span, hi + 0.05 * span)
@@ -304,10 +327,10 @@ impl TimePanel<'_> {
         chart
             .configure_mesh()
             .x_desc("time (s)")
-            .x_label_formatter(&crate::draw::tick)
+            .x_label_formatter(&crate::draw::ticks((t0, t1)))
             .y_desc(self.y_desc)
             .label_style((FONT, 12))
-            .y_label_formatter(&crate::draw::tick)
+            .y_label_formatter(&crate::draw::ticks((y0, y1)))
             .axis_desc_style((FONT, 13))
             .light_line_style(RGBColor(244, 244, 244))
             .max_light_lines(2)
@@ -430,6 +453,12 @@ mod tests {
         assert!(a < 2.0 && b > 2.0);
         let (a, b) = range([0.0, 10.0], &[]);
         assert!((a + 0.5).abs() < 1e-12 && (b - 10.5).abs() < 1e-12);
+        // UTM northings a few metres apart keep their own span
+        let (a, b) = range([9_849_020.0, 9_849_026.0], &[]);
+        assert!(
+            (a - 9_849_019.7).abs() < 1e-6 && (b - 9_849_026.3).abs() < 1e-6,
+            "{a} {b}"
+        );
         let (a, b) = range([f64::MAX, -f64::MAX], &[]);
         assert!(a.is_finite() && b.is_finite() && b - a > 1e12);
     }
@@ -452,6 +481,17 @@ mod tests {
             neg,
             vec![(0.0, 0.0), (0.0, 0.0), (0.5, 0.0), (1.0, -1.0), (1.0, 0.0)]
         );
+    }
+
+    #[test]
+    fn tick_labels_follow_the_span() {
+        let f = ticks((9_850_000.0, 9_851_200.0));
+        assert_eq!(f(&9_850_400.0), "9850400");
+        let f = ticks((-0.6, 0.6));
+        assert_eq!(f(&-0.25), "-0.25");
+        assert_eq!(f(&-0.0001), "0");
+        assert_eq!(ticks((0.0, 40.0))(&12.5), "12.5");
+        assert_eq!(tick(2.5e12, 0), "2.500e12");
     }
 
     #[test]

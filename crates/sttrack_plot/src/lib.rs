@@ -47,6 +47,7 @@ mod draw;
 mod html;
 mod run;
 mod spatiotemporal;
+mod text;
 
 pub use compare::{boxplot_figure, comparison_figure};
 pub use html::report_html;

@@ -3,8 +3,8 @@
 pub mod alignment;
 pub mod demo;
 pub mod evaluate;
-pub mod report;
 pub mod gains;
 pub mod plan;
+pub mod report;
 pub mod scenarios;
 pub mod simulate;
