@@ -3,6 +3,7 @@
 //! each command runs; every error is reported once, as one line, with a non-zero exit.
 
 mod commands;
+mod progress;
 mod units;
 
 use clap::{Parser, Subcommand};
@@ -32,6 +33,8 @@ enum Command {
     Gains(commands::gains::Args),
     /// Run the main job on built-in data and write everything under ./sttrack-demo/.
     Demo(commands::demo::Args),
+    /// (Re)draw figures and report.html from run directories; several directories are compared.
+    Report(commands::report::Args),
     /// Plan a target trajectory (speed profile on a road) from a scenario or from the command line.
     Plan(Box<commands::plan::Args>),
     /// List the built-in scenarios (the paper's experiments), one line each.
@@ -54,6 +57,7 @@ fn main() -> ExitCode {
         Command::Simulate(a) => commands::simulate::run(a, global),
         Command::Gains(a) => commands::gains::run(a, global),
         Command::Demo(a) => commands::demo::run(a, global),
+        Command::Report(a) => commands::report::run(a, global),
         Command::Alignment(a) => commands::alignment::run(a, global),
         Command::Plan(a) => commands::plan::run(*a, global),
         Command::Scenarios(a) => commands::scenarios::run(a, global),

@@ -5,5 +5,6 @@ pub mod demo;
 pub mod evaluate;
 pub mod gains;
 pub mod plan;
+pub mod report;
 pub mod scenarios;
 pub mod simulate;
