@@ -26,8 +26,16 @@ enum Command {
     Evaluate(commands::evaluate::Args),
     /// Road alignments: stakeout tables, curve tables, OpenDRIVE road lists.
     Alignment(commands::alignment::Args),
+    /// Drive a simulated vehicle along a scenario's target with a named controller.
+    Simulate(commands::simulate::Args),
+    /// Print the LQR design (discrete A, B, Q, R and gain K) per speed as JSON.
+    Gains(commands::gains::Args),
     /// Run the main job on built-in data and write everything under ./sttrack-demo/.
     Demo(commands::demo::Args),
+    /// Plan a target trajectory (speed profile on a road) from a scenario or from the command line.
+    Plan(Box<commands::plan::Args>),
+    /// List the built-in scenarios (the paper's experiments), one line each.
+    Scenarios(commands::scenarios::Args),
 }
 
 /// Options shared by every command.
@@ -38,19 +46,58 @@ pub struct Global {
 }
 
 fn main() -> ExitCode {
+    quiet_broken_pipe();
     let cli = Cli::parse();
     let global = Global { quiet: cli.quiet };
     let result = match cli.command {
         Command::Evaluate(a) => commands::evaluate::run(a, global),
+        Command::Simulate(a) => commands::simulate::run(a, global),
+        Command::Gains(a) => commands::gains::run(a, global),
         Command::Demo(a) => commands::demo::run(a, global),
         Command::Alignment(a) => commands::alignment::run(a, global),
+        Command::Plan(a) => commands::plan::run(*a, global),
+        Command::Scenarios(a) => commands::scenarios::run(a, global),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            // one line: the context chain joined by ": "
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", one_line(&e));
             ExitCode::FAILURE
         }
     }
+}
+
+/// `sttrack ... | head` closes stdout early; `println!` then panics with "Broken pipe". Such a
+/// panic ends the process quietly with status 141 (128 + SIGPIPE), as a C tool would.
+fn quiet_broken_pipe() {
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let msg = info
+            .payload()
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| info.payload().downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        if msg.contains("Broken pipe") {
+            std::process::exit(141);
+        }
+        default(info);
+    }));
+}
+
+/// The error and its causes on one line, joined by ": ", skipping a cause whose text the
+/// message before it already contains (library errors often display their source too).
+fn one_line(e: &anyhow::Error) -> String {
+    let mut out = String::new();
+    for cause in e.chain() {
+        let msg = cause.to_string().replace('\n', " ");
+        if out.contains(msg.as_str()) {
+            continue;
+        }
+        if !out.is_empty() {
+            out.push_str(": ");
+        }
+        out.push_str(&msg);
+    }
+    out
 }

@@ -3,3 +3,7 @@
 pub mod alignment;
 pub mod demo;
 pub mod evaluate;
+pub mod gains;
+pub mod plan;
+pub mod scenarios;
+pub mod simulate;
