@@ -24,6 +24,12 @@ struct Cli {
 enum Command {
     /// Judge an actual trajectory against its target (lead–lag, lateral, speed, heading errors).
     Evaluate(commands::evaluate::Args),
+    /// Road alignments: stakeout tables, curve tables, OpenDRIVE road lists.
+    Alignment(commands::alignment::Args),
+    /// Drive a simulated vehicle along a scenario's target with a named controller.
+    Simulate(commands::simulate::Args),
+    /// Print the LQR design (discrete A, B, Q, R and gain K) per speed as JSON.
+    Gains(commands::gains::Args),
     /// Run the main job on built-in data and write everything under ./sttrack-demo/.
     Demo(commands::demo::Args),
     /// Plan a target trajectory (speed profile on a road) from a scenario or from the command line.
@@ -40,11 +46,15 @@ pub struct Global {
 }
 
 fn main() -> ExitCode {
+    quiet_broken_pipe();
     let cli = Cli::parse();
     let global = Global { quiet: cli.quiet };
     let result = match cli.command {
         Command::Evaluate(a) => commands::evaluate::run(a, global),
+        Command::Simulate(a) => commands::simulate::run(a, global),
+        Command::Gains(a) => commands::gains::run(a, global),
         Command::Demo(a) => commands::demo::run(a, global),
+        Command::Alignment(a) => commands::alignment::run(a, global),
         Command::Plan(a) => commands::plan::run(*a, global),
         Command::Scenarios(a) => commands::scenarios::run(a, global),
     };
@@ -55,6 +65,24 @@ fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// `sttrack ... | head` closes stdout early; `println!` then panics with "Broken pipe". Such a
+/// panic ends the process quietly with status 141 (128 + SIGPIPE), as a C tool would.
+fn quiet_broken_pipe() {
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let msg = info
+            .payload()
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| info.payload().downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        if msg.contains("Broken pipe") {
+            std::process::exit(141);
+        }
+        default(info);
+    }));
 }
 
 /// The error and its causes on one line, joined by ": ", skipping a cause whose text the
