@@ -1105,6 +1105,22 @@ pub fn sample(
 ///
 /// Use it when the recording is noisy (GNSS jitter in position and speed) but its path and
 /// pace are the target; use the recording as it is when it is already clean.
+///
+/// ```
+/// use sttrack::planning::{resample_recorded, Sampling};
+/// use sttrack::road::{Alignment, ElementSpec};
+/// use sttrack::{Sample, Timestamp, Trajectory};
+/// let road = Alignment::from_elements(0.0, 0.0, 0.0, 0.0, &[ElementSpec::Line { length: 100.0 }])
+///     .unwrap();
+/// // 1 Hz at 5 m/s, 0.2 m left of the road
+/// let rec: Vec<Sample> = (0..=10)
+///     .map(|k| Sample::new(f64::from(k), 5.0 * f64::from(k), 0.2, 5.0, 0.0))
+///     .collect();
+/// let rec = Trajectory::new(Timestamp(0), rec).unwrap();
+/// let target = resample_recorded(&rec, &road, 5.0, Sampling::Time { dt: 0.1 }).unwrap();
+/// let s = &target.samples()[25]; // t = 2.5 s
+/// assert!((s.x - 12.5).abs() < 1e-9 && s.y == 0.0);
+/// ```
 pub fn resample_recorded(
     recorded: &Trajectory,
     path: &impl ReferencePath,
