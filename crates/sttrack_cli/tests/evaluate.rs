@@ -198,14 +198,7 @@ fn ros2_mcap_log_odometry_against_fixes() {
     // without the odometry frame's geodetic origin the fixes cannot be placed
     let out = sttrack()
         .current_dir(tmp.path())
-        .args([
-            "evaluate",
-            "--actual-topic",
-            "/gps/fix",
-            "--out",
-            "o",
-            "--target",
-        ])
+        .args(["evaluate", "--actual-topic", "/gps/fix", "--out", "o", "--target"])
         .arg(&log)
         .arg("--actual")
         .arg(&log)
@@ -213,21 +206,11 @@ fn ros2_mcap_log_odometry_against_fixes() {
         .failure()
         .get_output()
         .clone();
-    assert!(
-        String::from_utf8(out.stderr)
-            .unwrap()
-            .contains("give --origin LAT,LON[,H]")
-    );
+    assert!(String::from_utf8(out.stderr).unwrap().contains("give --origin LAT,LON[,H]"));
     assert!(!tmp.path().join("o").exists());
     let out = sttrack()
         .current_dir(tmp.path())
-        .args([
-            "evaluate",
-            "--actual-topic",
-            "/gps/fix",
-            "--origin",
-            "37.721000009,-122.472299089,31.639247387",
-        ])
+        .args(["evaluate", "--actual-topic", "/gps/fix", "--origin", "37.721000009,-122.472299089,31.639247387"])
         .args(["--out", "o", "--target"])
         .arg(&log)
         .arg("--actual")
@@ -238,8 +221,5 @@ fn ros2_mcap_log_odometry_against_fixes() {
         .clone();
     let stdout = String::from_utf8(out.stdout).unwrap();
     assert!(stdout.contains("evaluated 579 of 579"), "{stdout}");
-    assert!(
-        stdout.contains("lead/lag                 m    -2.4400    -0.6573    -1.3915"),
-        "{stdout}"
-    );
+    assert!(stdout.contains("lead/lag                 m    -2.4400    -0.6573    -1.3915"), "{stdout}");
 }
