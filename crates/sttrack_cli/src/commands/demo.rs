@@ -33,7 +33,7 @@ pub fn run(args: Args, global: Global) -> Result<()> {
     for name in CONTROLLERS {
         let sc = simulate::load("highway100", Some(name), None, &[])?;
         let dir = args.out.join(name);
-        let o = simulate::execute(&sc.name, &sc.road, &sc.target, &sc.setup, &dir)
+        let o = simulate::execute(&sc.name, &sc.road, &sc.target, &sc.setup, &dir, true)
             .with_context(|| format!("controller {name}"))?;
         outcomes.push((name, o));
     }

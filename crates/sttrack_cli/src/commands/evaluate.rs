@@ -10,6 +10,7 @@ use sttrack_io::output::StagedDir;
 use sttrack_io::trajectory_csv::{
     AngleUnit, CsvOptions, GeoOrigin, HeadingFrom, PositionSource, SpeedUnit,
 };
+use sttrack_plot::{RunData, RunMeta};
 
 /// Heading unit on the command line.
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -82,6 +83,9 @@ pub struct Args {
     /// Lead/lag class threshold (paper: 0.5 m); unit suffixes accepted.
     #[arg(long, default_value = "0.5", value_parser = crate::units::length)]
     pub threshold: f64,
+    /// Skip the figures (run.png/svg, spatiotemporal.png/svg) and report.html.
+    #[arg(long)]
+    pub no_plots: bool,
     /// Topic to read from an MCAP target (default: the first nav_msgs/Odometry topic, else the first NavSatFix).
     #[arg(long)]
     pub target_topic: Option<String>,
@@ -159,28 +163,52 @@ pub fn run(args: Args, global: Global) -> Result<()> {
         ..JudgementSettings::default()
     };
     let FileEvaluation {
+        target,
         actual,
         evaluation: ev,
         report,
-        ..
     } = evaluation::evaluate_inputs(&args.target, &args.actual, &opts, &settings)?;
     let stage =
         StagedDir::new(&args.out).with_context(|| format!("preparing {}", args.out.display()))?;
     stage.write("errors.csv", evaluation::errors_to_csv(&ev.deviations))?;
     stage.write("summary.json", evaluation::report_to_json(&report))?;
+    let (n_actual, n_eval) = (actual.len(), ev.deviations.len());
+    let (skipped_before, skipped_after) = (ev.skipped_before, ev.skipped_after);
+    if !args.no_plots {
+        let name = |p: &std::path::Path| {
+            p.file_name()
+                .map_or_else(String::new, |n| n.to_string_lossy().into_owned())
+        };
+        let mut meta = RunMeta::named(
+            &format!("{} vs {}", name(&args.actual), name(&args.target)),
+            "",
+            "",
+        );
+        meta.threshold_m = settings.threshold_m;
+        meta.settings = vec![
+            ("target".into(), report.target.clone()),
+            ("actual".into(), report.actual.clone()),
+            ("epoch_s".into(), report.epoch_s.clone()),
+        ];
+        let data = RunData::new(meta, target, actual, ev.deviations, report.summary.clone());
+        crate::commands::write_figures(&stage, &data)?;
+    }
     stage.commit()?;
     if !global.quiet {
-        let skipped = ev.skipped_before + ev.skipped_after;
         println!(
-            "evaluated {} of {} actual samples ({} skipped outside the target's span: {} before, {} after)",
-            ev.deviations.len(),
-            actual.len(),
-            skipped,
-            ev.skipped_before,
-            ev.skipped_after
+            "evaluated {n_eval} of {n_actual} actual samples ({} skipped outside the target's span: {skipped_before} before, {skipped_after} after)",
+            skipped_before + skipped_after,
         );
         print!("{}", evaluation::summary_table(&report.summary));
-        println!("wrote {}/errors.csv and summary.json", args.out.display());
+        let figures = if args.no_plots {
+            ""
+        } else {
+            ", figures and report.html"
+        };
+        println!(
+            "wrote {}/errors.csv, summary.json{figures}",
+            args.out.display()
+        );
     }
     Ok(())
 }

@@ -8,3 +8,19 @@ pub mod plan;
 pub mod report;
 pub mod scenarios;
 pub mod simulate;
+
+/// Renders a run's figures and its `report.html` into a staged output directory.
+pub fn write_figures(
+    stage: &sttrack_io::output::StagedDir,
+    run: &sttrack_plot::RunData,
+) -> anyhow::Result<()> {
+    use anyhow::Context as _;
+    for (name, bytes) in sttrack_plot::RunFigures::render(run).context("drawing the figures")? {
+        stage.write(&name, bytes)?;
+    }
+    stage.write(
+        "report.html",
+        sttrack_plot::report_html(std::slice::from_ref(run)),
+    )?;
+    Ok(())
+}

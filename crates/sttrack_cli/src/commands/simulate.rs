@@ -18,6 +18,7 @@ use sttrack_io::evaluation::{self, EvaluationReport, SUMMARY_FORMAT};
 use sttrack_io::output::StagedDir;
 use sttrack_io::scenario::ScenarioSource;
 use sttrack_io::trajectory_csv::{push_f64, trajectory_to_csv};
+use sttrack_plot::{RunData, RunMeta};
 
 /// Arguments of `sttrack simulate`.
 #[derive(Debug, clap::Args)]
@@ -37,6 +38,9 @@ pub struct Args {
     /// Output directory.
     #[arg(long)]
     pub out: PathBuf,
+    /// Skip the figures (run.png/svg, spatiotemporal.png/svg) and report.html.
+    #[arg(long)]
+    pub no_plots: bool,
 }
 
 /// Everything one finished run produced.
@@ -88,13 +92,15 @@ pub fn load(
 }
 
 /// Runs one simulation and writes every file into `out` (staged: nothing is written if the
-/// run cannot start). Returns the outcome; a diverged run's files are written too.
+/// run cannot start), with the figures and `report.html` when `plots` is set. Returns the
+/// outcome; a diverged run's files are written too.
 pub fn execute(
     scenario_name: &str,
     path: &dyn ReferencePath,
     target: &Trajectory,
     setup: &RunSetup,
     out: &Path,
+    plots: bool,
 ) -> Result<Outcome> {
     let run = closed_loop::run(target, path, &setup.vehicle, &setup.controller, &setup.sim)
         .context("cannot start the run")?;
@@ -122,6 +128,16 @@ pub fn execute(
     stage.write("summary.json", evaluation::report_to_json(&report))?;
     stage.write("control.csv", control_csv(&run))?;
     stage.write("run.json", run_json(scenario_name, setup, &run)?)?;
+    if plots {
+        let mut meta = RunMeta::named(scenario_name, &setup.controller_name, &setup.vehicle.name);
+        meta.settings = vec![
+            ("dt_s".into(), setup.sim.dt_s.to_string()),
+            ("seed".into(), setup.sim.seed.to_string()),
+            ("status".into(), run.status.to_string()),
+        ];
+        let data = RunData::new(meta, target.clone(), actual, ev.deviations, summary.clone());
+        crate::commands::write_figures(&stage, &data)?;
+    }
     stage.commit()?;
     Ok(Outcome { run, summary })
 }
@@ -271,7 +287,14 @@ pub fn run(args: Args, global: Global) -> Result<()> {
         &args.set,
     )?;
     let setup = &sc.setup;
-    let o = execute(&sc.name, &sc.road, &sc.target, setup, &args.out)?;
+    let o = execute(
+        &sc.name,
+        &sc.road,
+        &sc.target,
+        setup,
+        &args.out,
+        !args.no_plots,
+    )?;
     if !global.quiet {
         println!("{}", table_header());
         println!("{}", table_row(&setup.controller_name, &o));
