@@ -1,1 +1,0 @@
-//! Preemptive on-ramp merging: safe spatiotemporal distances from tracking-error envelopes.

@@ -1,0 +1,45 @@
+//! Preemptive on-ramp merging: safe spatiotemporal distances from tracking-error envelopes.
+//!
+//! In a preemptive holistic collaborative system a central unit assigns every vehicle a
+//! trajectory in space and time before it reaches the merge. The gap it must reserve between a
+//! ramp vehicle and the mainline vehicles depends on how well the vehicles track those plans:
+//! this module turns measured tracking-error envelopes (maximum lead, lag and lateral
+//! deviation, see [`Envelope`]) into that *safe spatiotemporal distance*, checks plans against
+//! it ([`analyze_merge`]) and plans merges with it ([`plan_merge`]).
+//!
+//! # Model
+//!
+//! All vehicles are described in one *merge frame*: station `s` (m) along the mainline lane that
+//! the ramp joins and signed lateral offset `n` (m, left positive) from its centre line
+//! ([`LaneTrack`]). `s` is the position of the vehicle's **front**. Under its envelope a vehicle
+//! occupies the tube `[s − lag − length, s + lead]` longitudinally and
+//! `[n − width/2 − lateral, n + width/2 + lateral]` laterally. While the lateral bands of the
+//! ramp vehicle and a mainline vehicle overlap, the longitudinal gap between the leader's rear
+//! and the follower's front must be at least
+//!
+//! `required = lag(leader) + lead(follower) + spacing(v_follower, v_leader)`
+//!
+//! where the spacing rule is a constant time gap plus standstill distance or the RSS safe
+//! longitudinal distance ([`SpacingRule`]). This is checked for the mainline vehicle ahead of
+//! the ramp vehicle and the one behind it ([`PairAnalysis`]).
+
+mod analysis;
+mod error;
+mod profile;
+mod slot;
+mod spacing;
+mod track;
+mod vehicle;
+
+pub use analysis::{
+    MergeAnalysis, MergeGeometry, PairAnalysis, PairSide, PlannedVehicle, analyze_merge,
+    lane_capacity_veh_h,
+};
+pub use error::MergeError;
+pub use profile::{JerkProfile, JerkSegment, ProfileState, SpeedChange};
+pub use slot::{
+    Priority, RampArrival, ScheduledArrival, SlotOutcome, SlotPlan, SlotSettings, plan_merge,
+};
+pub use spacing::{RssParams, SpacingRule};
+pub use track::{LaneTrack, TrackSample};
+pub use vehicle::{Envelope, VehicleSpec};
