@@ -3,6 +3,7 @@
 #![warn(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
 pub mod evaluation;
+pub mod merging;
 pub mod output;
 pub mod results;
 pub mod road;
