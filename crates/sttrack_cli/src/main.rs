@@ -26,6 +26,8 @@ enum Command {
     Evaluate(commands::evaluate::Args),
     /// Run the main job on built-in data and write everything under ./sttrack-demo/.
     Demo(commands::demo::Args),
+    /// Plan and check preemptive on-ramp merges with the safe spatiotemporal distance.
+    Merge(commands::merge::Args),
 }
 
 /// Options shared by every command.
@@ -41,6 +43,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Evaluate(a) => commands::evaluate::run(a, global),
         Command::Demo(a) => commands::demo::run(a, global),
+        Command::Merge(a) => commands::merge::run(a, global),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -26,8 +26,8 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use sttrack::merging::{
-    Envelope, LaneTrack, MergeAnalysis, MergeError, MergeGeometry, PairSide, PlannedVehicle,
-    Priority, SpacingRule, TrackSample, VehicleSpec,
+    Envelope, JerkProfile, LaneTrack, MergeAnalysis, MergeError, MergeGeometry, PairSide,
+    PlannedVehicle, Priority, SpacingRule, TrackSample, VehicleSpec,
 };
 use sttrack::road::{Alignment, AlignmentError, ElementSpec};
 use thiserror::Error;
@@ -499,6 +499,30 @@ pub struct MergeSummary {
     pub envelopes: BTreeMap<String, Envelope>,
     /// The analysis.
     pub analysis: MergeAnalysis,
+}
+
+/// Format marker of `plan.json`.
+pub const SLOT_FORMAT: &str = "sttrack-merge-slot/1";
+
+/// The content of `plan.json`: the chosen slot and the ramp vehicle's profile.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SlotReport {
+    /// Always [`SLOT_FORMAT`].
+    pub format: String,
+    /// Scenario name.
+    pub scenario: String,
+    /// Who yielded.
+    pub priority: Priority,
+    /// When the ramp vehicle's front passes the merge point, s.
+    pub merge_time_s: f64,
+    /// Its speed there, m/s.
+    pub merge_speed_mps: f64,
+    /// Its cruise speed before the final speed change, m/s.
+    pub cruise_speed_mps: f64,
+    /// Delay of each mainline vehicle, s.
+    pub delays_s: BTreeMap<String, f64>,
+    /// The ramp vehicle's jerk-limited profile (station in the merge frame).
+    pub profile: JerkProfile,
 }
 
 /// Renders any serialisable report as pretty JSON with a trailing newline.

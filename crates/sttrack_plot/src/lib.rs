@@ -45,11 +45,13 @@
 mod compare;
 mod draw;
 mod html;
+mod merge_diagram;
 mod run;
 mod spatiotemporal;
 
 pub use compare::{boxplot_figure, comparison_figure};
 pub use html::report_html;
+pub use merge_diagram::merge_diagram;
 pub use run::run_figure;
 pub use spatiotemporal::{Window, default_windows, spatiotemporal_figure};
 
