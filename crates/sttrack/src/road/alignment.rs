@@ -716,22 +716,36 @@ impl Alignment {
             let (s0, s1) = (w[0], w[1]);
             let mid = 0.5 * (s0 + s1);
             let (pi, sig) = self.locate(mid);
-            let kind = self
-                .pieces
-                .get(pi)
-                .map(|p| {
-                    let s = p.ref_station(sig);
-                    let i = p.chain.index_at(s);
-                    p.chain.elements.get(i).map_or("line", |e| e.kind_name())
-                })
-                .unwrap_or("line");
             let e = 1e-9 * (s1 - s0);
+            let mut kind = "line";
+            let mut ks = self.pose_at(s0 + e).curvature;
+            let mut ke = self.pose_at(s1 - e).curvature;
+            if let Some(p) = self.pieces.get(pi) {
+                let s = p.ref_station(sig);
+                if let Some(el) = p.chain.elements.get(p.chain.index_at(s)) {
+                    kind = el.kind_name();
+                    let exact = match el.geometry {
+                        Geometry::Line => Some((0.0, 0.0)),
+                        Geometry::Arc { curvature } => Some((curvature, curvature)),
+                        Geometry::Clothoid {
+                            curvature_start,
+                            curvature_end,
+                        } => Some((curvature_start, curvature_end)),
+                        _ => None,
+                    };
+                    // whole reference elements without offset: the exact curvatures
+                    let whole = (s1 - s0 - el.length).abs() < 1e-9;
+                    if let (Some((a, b)), None, true) = (exact, &p.offset, whole) {
+                        (ks, ke) = if p.reversed { (-b, -a) } else { (a, b) };
+                    }
+                }
+            }
             rows.push(ElementRow {
                 station_start: s0,
                 station_end: s1,
                 kind,
-                curvature_start: self.pose_at(s0 + e).curvature,
-                curvature_end: self.pose_at(s1 - e).curvature,
+                curvature_start: ks,
+                curvature_end: ke,
             });
         }
         rows
@@ -849,34 +863,21 @@ impl Alignment {
         r
     }
 
-    fn project_in(&self, x: f64, y: f64, lo: usize, hi: usize) -> Option<Projection> {
+    /// Refines the foot point near sample `best`: the projection, its distance and whether it
+    /// is a true foot point (not a clamped end beyond which the point lies).
+    fn foot_near(&self, x: f64, y: f64, best: usize) -> Option<(Projection, f64, bool)> {
         let smp = self.samples();
-        let hi = hi.min(smp.len());
-        if lo >= hi {
-            return None;
-        }
-        // nearest sample in the window
-        let mut best = lo;
-        let mut bd = f64::INFINITY;
-        for (j, sp) in smp[lo..hi].iter().enumerate() {
-            let d = (sp.x - x).powi(2) + (sp.y - y).powi(2);
-            if d < bd {
-                bd = d;
-                best = lo + j;
-            }
-        }
-        let a = smp[best.saturating_sub(1)].sig;
-        let b = smp[(best + 1).min(smp.len() - 1)].sig;
-        let r = self.refine(x, y, a, b, smp[best].sig);
+        let a = smp.get(best.saturating_sub(1))?.sig;
+        let b = smp.get((best + 1).min(smp.len().saturating_sub(1)))?.sig;
+        let r = self.refine(x, y, a, b, smp.get(best)?.sig);
         let (px, py, h, k) = self.pose_rel(r);
         let (s, c) = h.sin_cos();
         let (dx, dy) = (x - px, y - py);
         let along = dx * c + dy * s;
-        let tol = 1e-6 * (1.0 + (dx * dx + dy * dy).sqrt());
-        if (r <= 0.0 || r >= self.length) && along.abs() > tol {
-            return None;
-        }
-        Some(Projection {
+        let dist = dx.hypot(dy);
+        let tol = 1e-6 * (1.0 + dist);
+        let valid = !((r <= 0.0 || r >= self.length) && along.abs() > tol);
+        let q = Projection {
             pose: PathPose {
                 s: self.start_station + r,
                 x: px,
@@ -885,7 +886,43 @@ impl Alignment {
                 curvature: k,
             },
             offset: -dx * s + dy * c,
-        })
+        };
+        Some((q, dist, valid))
+    }
+
+    /// Nearest foot point among the local distance minima of samples `lo..hi`.
+    fn project_in(&self, x: f64, y: f64, lo: usize, hi: usize) -> Option<Projection> {
+        let smp = self.samples();
+        let hi = hi.min(smp.len());
+        if lo >= hi {
+            return None;
+        }
+        let d2 = |j: usize| {
+            smp.get(j)
+                .map_or(f64::INFINITY, |sp| (sp.x - x).powi(2) + (sp.y - y).powi(2))
+        };
+        // local minima of the sampled distance, nearest first (at most 4 refined)
+        let mut cand: Vec<(f64, usize)> = Vec::new();
+        for j in lo..hi {
+            let dj = d2(j);
+            let left = if j > lo { d2(j - 1) } else { f64::INFINITY };
+            let right = if j + 1 < hi { d2(j + 1) } else { f64::INFINITY };
+            if dj <= left && dj <= right {
+                cand.push((dj, j));
+            }
+        }
+        cand.sort_by(|a, b| a.0.total_cmp(&b.0));
+        // the nearest candidate wins; if it is an end beyond which the point lies, there is
+        // no foot point (a farther foot elsewhere is not substituted)
+        let mut best: Option<(Projection, f64, bool)> = None;
+        for &(_, j) in cand.iter().take(4) {
+            if let Some(q) = self.foot_near(x, y, j)
+                && best.as_ref().is_none_or(|b| q.1 < b.1)
+            {
+                best = Some(q);
+            }
+        }
+        best.filter(|b| b.2).map(|b| b.0)
     }
 }
 
