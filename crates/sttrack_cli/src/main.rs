@@ -26,6 +26,8 @@ enum Command {
     Evaluate(commands::evaluate::Args),
     /// Road alignments: stakeout tables, curve tables, OpenDRIVE road lists.
     Alignment(commands::alignment::Args),
+    /// Print the LQR design (discrete A, B, Q, R and gain K) per speed as JSON.
+    Gains(commands::gains::Args),
     /// Run the main job on built-in data and write everything under ./sttrack-demo/.
     Demo(commands::demo::Args),
     /// Plan and check preemptive on-ramp merges with the safe spatiotemporal distance.
@@ -44,6 +46,7 @@ fn main() -> ExitCode {
     let global = Global { quiet: cli.quiet };
     let result = match cli.command {
         Command::Evaluate(a) => commands::evaluate::run(a, global),
+        Command::Gains(a) => commands::gains::run(a, global),
         Command::Demo(a) => commands::demo::run(a, global),
         Command::Merge(a) => commands::merge::run(a, global),
         Command::Alignment(a) => commands::alignment::run(a, global),

@@ -4,3 +4,4 @@ pub mod alignment;
 pub mod demo;
 pub mod evaluate;
 pub mod merge;
+pub mod gains;
