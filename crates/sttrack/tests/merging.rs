@@ -98,7 +98,7 @@ fn closing_follower_behind_gives_analytic_ttc_drac_and_window_minimum() {
     // (400 − 5 − 340) − 35 = 20 m
     close(p.min_margin_m, 20.0);
     close(p.min_margin_time_s, 8.0);
-    assert!(p.safe);
+    assert!(p.safe && p.violations_s.is_empty());
     // ramp at 300 m at t = 4 s; m2 at 300 m at 6.667 s
     some_close(p.headway_s, t_mp - 4.0);
     some_close(p.pet_s, t_mp - 4.2); // r's rear leaves 300 m at 305/25 − 8 = 4.2 s
@@ -112,6 +112,23 @@ fn larger_envelopes_make_the_same_plan_unsafe() {
     let a = analyze_merge(&ramp, &[m1], &GEO, &RULE, 0.1).unwrap();
     close(a.pairs[0].margin_m, -0.5);
     assert!(!a.pairs[0].safe && !a.safe);
+    // constant gap: violated over the whole common span
+    assert_eq!(a.pairs[0].violations_s, vec![[0.0, 20.0]]);
+}
+
+#[test]
+fn closing_gap_violates_from_the_exact_instant() {
+    // gap(t) = 200 + 25 t − 5 − (100 + 30 t) = 95 − 5 t; required 35 m:
+    // margin = 60 − 5 t < 0 ⇔ t > 12 s (first grid instant 12.1 s), −20 m at t = 16 s
+    let ramp = veh("r", 16.0, 200.0, 25.0, 0.0);
+    let m2 = veh("m2", 16.0, 100.0, 30.0, 0.0);
+    let a = analyze_merge(&ramp, &[m2], &GEO, &RULE, 0.1).unwrap();
+    let p = &a.pairs[0];
+    assert!(!p.safe);
+    assert_eq!(p.violations_s.len(), 1);
+    close(p.violations_s[0][0], 12.1);
+    close(p.violations_s[0][1], 16.0);
+    close(p.min_margin_m, -20.0);
 }
 
 #[test]

@@ -577,19 +577,72 @@ impl InlineAlignment {
     }
 }
 
+/// Mainline lane and ramp route taken from an OpenDRIVE file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct XodrRoads {
+    /// The `.xodr` file, relative to the scenario file.
+    pub file: PathBuf,
+    /// Road ids of the mainline route in travel order.
+    pub mainline_route: Vec<String>,
+    /// Lane id on the first mainline road whose centre line the mainline vehicles follow.
+    pub mainline_lane: i32,
+    /// Road ids of the ramp route (on-ramp, junction, mainline road) in travel order.
+    pub ramp_route: Vec<String>,
+    /// Lane id on the first ramp road.
+    pub ramp_lane: i32,
+}
+
 /// The merge road of a scenario: the mainline lane's centre line and the ramp lane's centre
-/// line up to where it meets the mainline lane.
+/// line, either inline (`mainline` and `ramp`) or from an OpenDRIVE file (`xodr`). Both are
+/// extended by straight lines of `extend_m` at each end (before the start, after the end,
+/// stations kept) so that plans can begin before and end after the mapped road.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ScenarioRoad {
-    /// Mainline lane centre line.
-    pub mainline: InlineAlignment,
-    /// Ramp lane centre line.
-    pub ramp: InlineAlignment,
-    /// Merge station on the mainline lane, m.
+    /// Inline mainline lane centre line.
+    #[serde(default)]
+    pub mainline: Option<InlineAlignment>,
+    /// Inline ramp lane centre line.
+    #[serde(default)]
+    pub ramp: Option<InlineAlignment>,
+    /// Mainline and ramp from OpenDRIVE.
+    #[serde(default)]
+    pub xodr: Option<XodrRoads>,
+    /// Straight extension at both ends, m.
+    #[serde(default)]
+    pub extend_m: f64,
+    /// Merge station on the mainline lane, m: where the ramp vehicle's front enters it.
     pub merge_station_m: f64,
-    /// Station on the ramp alignment where the ramp vehicle reaches the merge point, m.
-    pub ramp_merge_station_m: f64,
+    /// Station on the ramp alignment abreast of the merge station, m (default: the projection
+    /// of the mainline merge point onto the ramp alignment).
+    #[serde(default)]
+    pub ramp_merge_station_m: Option<f64>,
+}
+
+fn extend(a: Alignment, by: f64) -> Result<Alignment, AlignmentError> {
+    use sttrack::road::ReferencePath;
+    if by <= 0.0 {
+        return Ok(a);
+    }
+    let p0 = a.pose_at(a.start_station());
+    let p1 = a.pose_at(a.end_station());
+    let (c, s) = (p0.heading.cos(), p0.heading.sin());
+    let pre = Alignment::from_elements(
+        p0.x - by * c,
+        p0.y - by * s,
+        p0.heading,
+        a.start_station() - by,
+        &[ElementSpec::Line { length: by }],
+    )?;
+    let post = Alignment::from_elements(
+        p1.x,
+        p1.y,
+        p1.heading,
+        a.end_station(),
+        &[ElementSpec::Line { length: by }],
+    )?;
+    Alignment::concat(&[pre, a, post], p0.s - by)
 }
 
 /// Vehicle dimensions of a scenario.
@@ -711,29 +764,88 @@ pub struct LoadedScenario {
 /// Reads a merge scenario and builds its roads; the merge station must lie on the mainline and
 /// the ramp merge station on the ramp alignment.
 pub fn read_scenario(path: &Path) -> Result<LoadedScenario, MergeFileError> {
-    let text = read_text(path)?;
-    let scenario: MergeScenario = toml::from_str(&text).map_err(|e| syntax(path, e))?;
-    let mainline = scenario.road.mainline.build(path, "mainline")?;
-    let ramp = scenario.road.ramp.build(path, "ramp")?;
     use sttrack::road::ReferencePath;
+    let text = read_text(path)?;
+    let mut scenario: MergeScenario = toml::from_str(&text).map_err(|e| syntax(path, e))?;
+    let road = &scenario.road;
+    let road_err = |which| {
+        move |source| MergeFileError::Road {
+            path: path.into(),
+            which,
+            source,
+        }
+    };
+    let (mainline, ramp) = match (&road.mainline, &road.ramp, &road.xodr) {
+        (Some(m), Some(r), None) => (m.build(path, "mainline")?, r.build(path, "ramp")?),
+        (None, None, Some(x)) => {
+            let file = path.parent().unwrap_or(Path::new(".")).join(&x.file);
+            let load = |route: &[String], lane: i32| {
+                crate::road::load_road(
+                    &file,
+                    &crate::road::RoadOptions {
+                        format: Some(crate::road::RoadFormat::Xodr),
+                        road: route.first().cloned(),
+                        lane: Some(lane),
+                        route: Some(route.to_vec()),
+                        from_station: None,
+                        to_station: None,
+                    },
+                )
+                .map_err(|e| syntax(path, e))
+            };
+            (
+                load(&x.mainline_route, x.mainline_lane)?,
+                load(&x.ramp_route, x.ramp_lane)?,
+            )
+        }
+        _ => {
+            return Err(syntax(
+                path,
+                "[road] needs either both `mainline` and `ramp` alignments or `xodr`",
+            ));
+        }
+    };
+    if !(road.extend_m.is_finite() && road.extend_m >= 0.0) {
+        return Err(syntax(
+            path,
+            format!("road.extend_m = {} must be ≥ 0", road.extend_m),
+        ));
+    }
+    let mainline = extend(mainline, road.extend_m).map_err(road_err("mainline"))?;
+    let ramp = extend(ramp, road.extend_m).map_err(road_err("ramp"))?;
     let merge = |source| MergeFileError::Merge {
         path: path.into(),
         source,
     };
     MergeGeometry {
-        merge_station_m: scenario.road.merge_station_m,
+        merge_station_m: road.merge_station_m,
         road_start_m: mainline.start_station(),
         road_end_m: mainline.end_station(),
     }
     .validate()
     .map_err(merge)?;
+    let ramp_merge = match road.ramp_merge_station_m {
+        Some(s) => s,
+        None => {
+            let p = mainline.pose_at(road.merge_station_m);
+            ramp.project(p.x, p.y, None)
+                .map(|q| q.pose.s)
+                .ok_or_else(|| {
+                    syntax(
+                        path,
+                        "the merge point does not project onto the ramp alignment; give road.ramp_merge_station_m",
+                    )
+                })?
+        }
+    };
     MergeGeometry {
-        merge_station_m: scenario.road.ramp_merge_station_m,
+        merge_station_m: ramp_merge,
         road_start_m: ramp.start_station(),
         road_end_m: ramp.end_station(),
     }
     .validate()
     .map_err(merge)?;
+    scenario.road.ramp_merge_station_m = Some(ramp_merge);
     let mut default = None;
     if let Some(e) = &scenario.envelopes.default {
         default = Some(resolve_entry(path, "default", e)?);
@@ -753,6 +865,14 @@ pub fn read_scenario(path: &Path) -> Result<LoadedScenario, MergeFileError> {
         ramp,
         envelopes,
     })
+}
+
+/// Station on the ramp alignment abreast of the merge station, m (resolved by [`read_scenario`]).
+pub fn ramp_merge_station(l: &LoadedScenario) -> f64 {
+    l.scenario
+        .road
+        .ramp_merge_station_m
+        .unwrap_or(l.scenario.road.merge_station_m)
 }
 
 #[cfg(test)]

@@ -7,12 +7,13 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use sttrack::merging::{MergeAnalysis, PlannedVehicle};
 
-/// Draws the time–space diagram of a merge (1200 × 800 px).
+/// Draws the time–space diagram of a merge (1200 × 900 px): all vehicles on top, the ±6 s
+/// around the ramp vehicle's merge instant below.
 ///
 /// Each vehicle's planned front `s(t)` is a line (mainline blue, ramp orange) over its shaded
 /// error tube `[s − lag − length, s + lead]`; the merge station is a dashed line and the ramp
 /// vehicle's merge instant a black diamond. For every unsafe pair both vehicles' lines are red
-/// over the pair's lateral-overlap window, and a red cross marks the instant of the smallest
+/// where the gap is below the required one, and a red cross marks the instant of the smallest
 /// margin.
 ///
 /// ```
@@ -50,23 +51,41 @@ struct MergeFigure<'a> {
     analysis: &'a MergeAnalysis,
 }
 
-fn tube(v: &PlannedVehicle) -> Vec<(f64, f64)> {
-    let e = v.spec.envelope;
-    let s = v.track.samples();
-    let upper = s.iter().map(|p| (p.t, p.s + e.max_lead_m));
-    let lower = s
-        .iter()
-        .rev()
-        .map(|p| (p.t, p.s - e.max_lag_m - v.spec.length_m));
-    upper.chain(lower).collect()
+/// At most this many points per drawn line (evenly strided; the last point is kept).
+const MAX_POINTS: usize = 600;
+
+fn thin<T: Copy>(points: &[T]) -> Vec<T> {
+    let step = points.len().div_ceil(MAX_POINTS).max(1);
+    let mut out: Vec<T> = points.iter().step_by(step).copied().collect();
+    if let (Some(&last), true) = (points.last(), !(points.len() - 1).is_multiple_of(step)) {
+        out.push(last);
+    }
+    out
 }
 
-fn line_within(v: &PlannedVehicle, t0: f64, t1: f64) -> Vec<(f64, f64)> {
-    v.track
+fn within(v: &PlannedVehicle, t: (f64, f64)) -> Vec<(f64, f64, f64, f64)> {
+    let e = v.spec.envelope;
+    let pts: Vec<_> = v
+        .track
         .samples()
         .iter()
-        .filter(|p| p.t >= t0 && p.t <= t1)
-        .map(|p| (p.t, p.s))
+        .filter(|p| p.t >= t.0 && p.t <= t.1)
+        .map(|p| {
+            (
+                p.t,
+                p.s,
+                p.s + e.max_lead_m,
+                p.s - e.max_lag_m - v.spec.length_m,
+            )
+        })
+        .collect();
+    thin(&pts)
+}
+
+fn tube(pts: &[(f64, f64, f64, f64)]) -> Vec<(f64, f64)> {
+    pts.iter()
+        .map(|p| (p.0, p.2))
+        .chain(pts.iter().rev().map(|p| (p.0, p.3)))
         .collect()
 }
 
@@ -74,40 +93,66 @@ impl Figure for MergeFigure<'_> {
     const NAME: &'static str = "merge diagram";
 
     fn size(&self) -> (u32, u32) {
-        (1200, 800)
+        (1200, 900)
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DResult {
-        let all: Vec<&PlannedVehicle> = std::iter::once(self.ramp).chain(self.mainline).collect();
-        let (t0, t1) = range(
-            all.iter()
-                .flat_map(|v| v.track.samples().iter().map(|p| p.t)),
-            &[],
-        );
-        let (s0, s1) = range(
-            all.iter().flat_map(|v| {
-                v.track.samples().iter().flat_map(move |p| {
-                    [
-                        p.s + v.spec.envelope.max_lead_m,
-                        p.s - v.spec.envelope.max_lag_m - v.spec.length_m,
-                    ]
-                })
-            }),
-            &[self.analysis.merge_station_m],
-        );
         let a = self.analysis;
-        let caption = format!(
+        let title = format!(
             "merge of {} at station {:.1} m — {}",
             a.ramp,
             a.merge_station_m,
             if a.safe { "safe" } else { "UNSAFE" }
         );
-        let mut chart = ChartBuilder::on(root)
-            .caption(caption, (FONT, 18))
-            .margin(12)
-            .x_label_area_size(42)
+        let root = root.titled(&title, (FONT, 18)).map_err(err)?;
+        let (top, bottom) = root.split_vertically(360);
+        let all: Vec<&PlannedVehicle> = std::iter::once(self.ramp).chain(self.mainline).collect();
+        let t_all = range(
+            all.iter()
+                .flat_map(|v| v.track.samples().iter().map(|p| p.t)),
+            &[],
+        );
+        self.panel(&top, &all, t_all, None, "all vehicles")?;
+        // zoom: ±6 s around the ramp's merge instant, stations the ramp covers then ± 60 m
+        let tz = (a.ramp_merge_time_s - 6.0, a.ramp_merge_time_s + 6.0);
+        let ramp_s: Vec<f64> = self
+            .ramp
+            .track
+            .samples()
+            .iter()
+            .filter(|p| p.t >= tz.0 && p.t <= tz.1)
+            .map(|p| p.s)
+            .collect();
+        let sz = range(ramp_s.iter().copied(), &[a.merge_station_m]);
+        let sz = (sz.0 - 60.0, sz.1 + 60.0);
+        self.panel(&bottom, &all, tz, Some(sz), "around the merge point")?;
+        Ok(())
+    }
+}
+
+impl MergeFigure<'_> {
+    fn panel<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        all: &[&PlannedVehicle],
+        t: (f64, f64),
+        s_range: Option<(f64, f64)>,
+        caption: &str,
+    ) -> DResult {
+        let a = self.analysis;
+        let lines: Vec<Vec<(f64, f64, f64, f64)>> = all.iter().map(|v| within(v, t)).collect();
+        let (s0, s1) = s_range.unwrap_or_else(|| {
+            range(
+                lines.iter().flat_map(|l| l.iter().flat_map(|p| [p.2, p.3])),
+                &[a.merge_station_m],
+            )
+        });
+        let mut chart = ChartBuilder::on(area)
+            .caption(caption, (FONT, 14))
+            .margin(10)
+            .x_label_area_size(40)
             .y_label_area_size(70)
-            .build_cartesian_2d(t0..t1, s0..s1)
+            .build_cartesian_2d(t.0..t.1, s0..s1)
             .map_err(err)?;
         chart
             .configure_mesh()
@@ -121,18 +166,22 @@ impl Figure for MergeFigure<'_> {
             .bold_line_style(RGBColor(215, 215, 215))
             .draw()
             .map_err(err)?;
-        for (i, v) in all.iter().enumerate() {
+        let inside = |p: &(f64, f64, f64, f64)| p.3 >= s0 && p.2 <= s1;
+        for (i, l) in lines.iter().enumerate() {
             let colour = if i == 0 { LAG } else { TARGET };
-            chart
-                .draw_series(std::iter::once(Polygon::new(
-                    tube(v),
-                    colour.mix(0.22).filled(),
-                )))
-                .map_err(err)?;
+            let l: Vec<_> = l.iter().copied().filter(inside).collect();
+            if l.len() > 1 {
+                chart
+                    .draw_series(std::iter::once(Polygon::new(
+                        tube(&l),
+                        colour.mix(0.3).filled(),
+                    )))
+                    .map_err(err)?;
+            }
         }
         chart
             .draw_series(DashedLineSeries::new(
-                [(t0, a.merge_station_m), (t1, a.merge_station_m)],
+                [(t.0, a.merge_station_m), (t.1, a.merge_station_m)],
                 8,
                 5,
                 stroke(GUIDE, 1),
@@ -140,17 +189,18 @@ impl Figure for MergeFigure<'_> {
             .map_err(err)?
             .label("merge station")
             .legend(|(x, y)| PathElement::new([(x, y), (x + 18, y)], stroke(GUIDE, 1)));
-        for (i, v) in all.iter().enumerate() {
+        for (i, (v, l)) in all.iter().zip(&lines).enumerate() {
             let colour = if i == 0 { LAG } else { TARGET };
+            let l: Vec<_> = l.iter().copied().filter(inside).collect();
             let series = chart
                 .draw_series(LineSeries::new(
-                    v.track.samples().iter().map(|p| (p.t, p.s)),
+                    l.iter().map(|p| (p.0, p.1)),
                     stroke(colour, 2),
                 ))
                 .map_err(err)?;
             if i <= 1 {
                 let label = if i == 0 {
-                    format!("ramp {} (front, error tube shaded)", v.id)
+                    format!("ramp {} (front; error tube shaded)", v.id)
                 } else {
                     "mainline vehicles".to_owned()
                 };
@@ -158,11 +208,11 @@ impl Figure for MergeFigure<'_> {
                     PathElement::new([(x, y), (x + 18, y)], stroke(colour, 2))
                 });
             }
-            if let Some(p) = v.track.samples().first() {
+            if let Some(p) = l.iter().find(|p| p.1 >= s0 && p.1 <= s1) {
                 chart
                     .draw_series(std::iter::once(Text::new(
                         v.id.clone(),
-                        (p.t, p.s),
+                        (p.0, p.1),
                         (FONT, 12).into_font().color(&colour),
                     )))
                     .map_err(err)?;
@@ -170,13 +220,18 @@ impl Figure for MergeFigure<'_> {
         }
         let mut labelled = false;
         for p in a.pairs.iter().filter(|p| !p.safe) {
-            for id in [&p.leader, &p.follower] {
-                if let Some(v) = all.iter().find(|v| &v.id == id) {
+            for w in &p.violations_s {
+                for id in [&p.leader, &p.follower] {
+                    let Some(v) = all.iter().find(|v| &v.id == id) else {
+                        continue;
+                    };
+                    let pts: Vec<_> = within(v, (w[0].max(t.0), w[1].min(t.1)))
+                        .into_iter()
+                        .filter(inside)
+                        .map(|p| (p.0, p.1))
+                        .collect();
                     let series = chart
-                        .draw_series(LineSeries::new(
-                            line_within(v, p.window_start_s, p.window_end_s),
-                            stroke(ACTUAL, 3),
-                        ))
+                        .draw_series(LineSeries::new(pts, stroke(ACTUAL, 3)))
                         .map_err(err)?;
                     if !labelled {
                         series
@@ -192,6 +247,7 @@ impl Figure for MergeFigure<'_> {
                 .iter()
                 .find(|v| v.id == p.follower)
                 .and_then(|v| v.track.at(p.min_margin_time_s))
+                .filter(|f| f.t >= t.0 && f.t <= t.1 && f.s >= s0 && f.s <= s1)
             {
                 chart
                     .draw_series(std::iter::once(Cross::new(

@@ -96,6 +96,8 @@ pub struct PairAnalysis {
     pub min_margin_time_s: f64,
     /// Whether the margin never goes negative over the window.
     pub safe: bool,
+    /// The stretches `[from, to]` (s, check-grid instants) in which the margin is negative.
+    pub violations_s: Vec<[f64; 2]>,
     /// Planned front-to-front time headway at the merge station, s.
     pub headway_s: Option<f64>,
     /// Worst-case headway (leader late by its lag, follower early by its lead), s.
@@ -344,11 +346,14 @@ fn analyze_pair(
     }
     let mut window: Option<(f64, f64)> = None;
     let mut min_margin = (f64::INFINITY, t_mp);
+    let mut violations: Vec<[f64; 2]> = Vec::new();
+    let mut in_violation = false;
     for &t in &times {
         let (Some(l), Some(f)) = (leader.track.at(t), follower.track.at(t)) else {
             continue;
         };
         if !bands_overlap(&l, &f, ls, fs) {
+            in_violation = false;
             continue;
         }
         window = Some(window.map_or((t, t), |(a, _)| (a, t)));
@@ -357,6 +362,13 @@ fn analyze_pair(
         if margin < min_margin.0 {
             min_margin = (margin, t);
         }
+        if margin < 0.0 {
+            match violations.last_mut() {
+                Some(v) if in_violation => v[1] = t,
+                _ => violations.push([t, t]),
+            }
+        }
+        in_violation = margin < 0.0;
     }
     let (window_start_s, window_end_s) = window.ok_or_else(never_meet)?;
 
@@ -401,6 +413,7 @@ fn analyze_pair(
         min_margin_m: min_margin.0,
         min_margin_time_s: min_margin.1,
         safe: min_margin.0 >= 0.0,
+        violations_s: violations,
         headway_s,
         worst_headway_s,
         pet_s,

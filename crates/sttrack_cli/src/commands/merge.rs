@@ -255,13 +255,14 @@ fn plan(a: PlanArgs, global: Global) -> Result<()> {
         road_start_m: loaded.mainline.start_station(),
         road_end_m: loaded.mainline.end_station(),
     };
-    let to_go = sc.road.ramp_merge_station_m - sc.ramp.station_m;
+    let ramp_merge = mio::ramp_merge_station(&loaded);
+    let to_go = ramp_merge - sc.ramp.station_m;
     if to_go.is_nan() || to_go <= 0.0 {
         bail!(
             "{}: ramp.station_m {} m is not before ramp_merge_station_m {} m",
             a.scenario.display(),
             sc.ramp.station_m,
-            sc.road.ramp_merge_station_m
+            ramp_merge
         );
     }
     let ramp_offset_m = ramp_offset(&loaded, p.taper_length_m);
@@ -302,8 +303,7 @@ fn plan(a: PlanArgs, global: Global) -> Result<()> {
         ),
     };
     // real geometry: the ramp vehicle on its route, its lateral offset from the mainline lane
-    let route = ramp_route(&loaded).with_context(|| format!("{}: road", a.scenario.display()))?;
-    let (ramp_traj, ramp_track) = ramp_on_route(&loaded, &route, &plan, &settings)?;
+    let (ramp_traj, ramp_track) = ramp_on_road(&loaded, &plan, &settings)?;
     let ramp_real = PlannedVehicle {
         track: ramp_track,
         ..plan.ramp.clone()
@@ -391,56 +391,64 @@ fn plan(a: PlanArgs, global: Global) -> Result<()> {
 
 /// Lateral offset of the ramp lane from the mainline lane where the taper starts.
 fn ramp_offset(l: &LoadedScenario, taper_m: f64) -> f64 {
-    let s = (l.scenario.road.ramp_merge_station_m - taper_m.max(1.0)).max(l.ramp.start_station());
+    let s = (mio::ramp_merge_station(l) - taper_m).max(l.ramp.start_station());
     let p = l.ramp.pose_at(s);
     l.mainline
         .project(p.x, p.y, Some(l.scenario.road.merge_station_m - taper_m))
         .map_or(-3.5, |q| q.offset)
 }
 
-/// The ramp route: the ramp alignment to its merge station, then the mainline lane.
-fn ramp_route(l: &LoadedScenario) -> Result<Alignment> {
-    let r = l
-        .ramp
-        .sub(l.ramp.start_station(), l.scenario.road.ramp_merge_station_m)?;
-    let m = l
-        .mainline
-        .sub(l.scenario.road.merge_station_m, l.mainline.end_station())?;
-    Ok(Alignment::concat(&[r, m], l.ramp.start_station())?)
-}
-
 fn epoch() -> Timestamp {
     Timestamp::default()
 }
 
-fn ramp_on_route(
+/// The ramp vehicle's ENU trajectory and merge-frame track: on the ramp alignment until the
+/// taper starts, then along the mainline lane with its lateral offset closing linearly to zero
+/// at the merge station (a lane change), then in the mainline lane.
+fn ramp_on_road(
     l: &LoadedScenario,
-    route: &Alignment,
     plan: &SlotPlan,
     settings: &SlotSettings,
 ) -> Result<(Trajectory, LaneTrack)> {
     let s_m = l.scenario.road.merge_station_m;
-    let ramp_merge = l.scenario.road.ramp_merge_station_m;
+    let ramp_merge = mio::ramp_merge_station(l);
+    let taper = settings.taper_length_m;
+    let off = settings.ramp_offset_m;
     let mut samples = Vec::new();
     let mut track = Vec::new();
     let mut hint = None;
     for p in plan.ramp.track.samples() {
         let st = plan.profile.state_at(p.t);
-        // route station: ramp merge station at the merge point
-        let r = ramp_merge + (st.s - s_m);
-        let pose = route.pose_at(r);
-        let mut smp = Sample::new(p.t, pose.x, pose.y, st.v, pose.heading);
-        smp.accel = Some(st.a);
-        smp.curvature = Some(pose.curvature);
-        smp.s = Some(r);
-        samples.push(smp);
-        let n = if st.s >= s_m {
-            0.0
-        } else {
+        let to_go = s_m - st.s;
+        let (x, y, heading, curvature, n, station) = if to_go >= taper {
+            let r = ramp_merge - to_go;
+            let pose = l.ramp.pose_at(r);
             let q = l.mainline.project(pose.x, pose.y, hint);
             hint = q.map(|q| q.pose.s);
-            q.map_or(settings.ramp_offset_m, |q| q.offset)
+            let n = q.map_or(off, |q| q.offset);
+            (pose.x, pose.y, pose.heading, pose.curvature, n, r)
+        } else {
+            let mp = l.mainline.pose_at(st.s);
+            let (n, slope) = if to_go > 0.0 {
+                (off * to_go / taper, -off / taper)
+            } else {
+                (0.0, 0.0)
+            };
+            let (sn, cs) = mp.heading.sin_cos();
+            (
+                mp.x - n * sn,
+                mp.y + n * cs,
+                mp.heading + slope.atan(),
+                mp.curvature,
+                n,
+                ramp_merge - to_go,
+            )
         };
+        let mut smp = Sample::new(p.t, x, y, st.v, heading);
+        smp.accel = Some(st.a);
+        smp.curvature = Some(curvature);
+        smp.s = Some(station);
+        samples.push(smp);
         track.push(TrackSample {
             t: p.t,
             s: st.s,

@@ -3,5 +3,5 @@
 pub mod alignment;
 pub mod demo;
 pub mod evaluate;
-pub mod merge;
 pub mod gains;
+pub mod merge;
