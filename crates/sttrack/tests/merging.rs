@@ -97,6 +97,7 @@ fn closing_follower_behind_gives_analytic_ttc_drac_and_window_minimum() {
     // the gap shrinks at 5 m/s: smallest margin at the end of the plans, t = 8 s:
     // (400 − 5 − 340) − 35 = 20 m
     close(p.min_margin_m, 20.0);
+    close(p.min_gap_m, 55.0);
     close(p.min_margin_time_s, 8.0);
     assert!(p.safe && p.violations_s.is_empty());
     // ramp at 300 m at t = 4 s; m2 at 300 m at 6.667 s

@@ -433,7 +433,7 @@ pub fn manifest_to_json(m: &PlanManifest) -> String {
 // ---------------------------------------------------------------- outputs
 
 /// Columns of `pairs.csv`.
-pub const PAIRS_HEADER: &str = "side,leader,follower,merge_time_s,leader_speed_mps,follower_speed_mps,spacing_m,required_gap_m,required_gap_s,planned_gap_m,worst_gap_m,margin_m,window_start_s,window_end_s,min_margin_m,min_margin_time_s,safe,headway_s,worst_headway_s,pet_s,worst_pet_s,ttc_s,worst_ttc_s,drac_mps2,worst_drac_mps2,capacity_veh_h,capacity_no_error_veh_h";
+pub const PAIRS_HEADER: &str = "side,leader,follower,merge_time_s,leader_speed_mps,follower_speed_mps,spacing_m,required_gap_m,required_gap_s,planned_gap_m,worst_gap_m,margin_m,window_start_s,window_end_s,min_gap_m,min_margin_m,min_margin_time_s,safe,headway_s,worst_headway_s,pet_s,worst_pet_s,ttc_s,worst_ttc_s,drac_mps2,worst_drac_mps2,capacity_veh_h,capacity_no_error_veh_h";
 
 /// Renders the pairs of an analysis as CSV (empty cells where undefined).
 pub fn pairs_to_csv(a: &MergeAnalysis) -> String {
@@ -460,6 +460,7 @@ pub fn pairs_to_csv(a: &MergeAnalysis) -> String {
             Some(p.margin_m),
             Some(p.window_start_s),
             Some(p.window_end_s),
+            Some(p.min_gap_m),
             Some(p.min_margin_m),
             Some(p.min_margin_time_s),
         ];

@@ -90,6 +90,10 @@ pub struct PairAnalysis {
     pub window_start_s: f64,
     /// End of that window, s.
     pub window_end_s: f64,
+    /// Smallest planned gap over the window, m.
+    pub min_gap_m: f64,
+    /// Smallest worst-case gap over the window (`min_gap_m − lag(leader) − lead(follower)`), m.
+    pub min_worst_gap_m: f64,
     /// Smallest planned-minus-required margin over the window, m.
     pub min_margin_m: f64,
     /// When that smallest margin occurs, s.
@@ -347,6 +351,7 @@ fn analyze_pair(
     let mut window: Option<(f64, f64)> = None;
     let mut min_margin = (f64::INFINITY, t_mp);
     let mut violations: Vec<[f64; 2]> = Vec::new();
+    let mut min_gap = f64::INFINITY;
     let mut in_violation = false;
     for &t in &times {
         let (Some(l), Some(f)) = (leader.track.at(t), follower.track.at(t)) else {
@@ -358,7 +363,9 @@ fn analyze_pair(
         }
         window = Some(window.map_or((t, t), |(a, _)| (a, t)));
         let required = lag_l + lead_f + rule.spacing_m(f.v, l.v);
-        let margin = gap(&l, &f, ls) - required;
+        let g = gap(&l, &f, ls);
+        min_gap = min_gap.min(g);
+        let margin = g - required;
         if margin < min_margin.0 {
             min_margin = (margin, t);
         }
@@ -410,6 +417,8 @@ fn analyze_pair(
         margin_m: planned_gap_m - required_gap_m,
         window_start_s,
         window_end_s,
+        min_gap_m: min_gap,
+        min_worst_gap_m: min_gap - lag_l - lead_f,
         min_margin_m: min_margin.0,
         min_margin_time_s: min_margin.1,
         safe: min_margin.0 >= 0.0,

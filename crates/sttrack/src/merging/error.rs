@@ -115,6 +115,14 @@ pub enum MergeError {
         /// The vehicle passing the merge point then.
         other: String,
     },
+    /// A closed-loop run could not be set up.
+    #[error("vehicle `{vehicle}`: closed-loop run: {message}")]
+    Simulation {
+        /// Vehicle id.
+        vehicle: String,
+        /// The runner's message.
+        message: String,
+    },
     /// Two vehicles share an id.
     #[error("vehicle id `{0}` is used twice")]
     DuplicateId(String),

@@ -26,6 +26,7 @@
 mod analysis;
 mod error;
 mod profile;
+mod simulate;
 mod slot;
 mod spacing;
 mod track;
@@ -37,8 +38,10 @@ pub use analysis::{
 };
 pub use error::MergeError;
 pub use profile::{JerkProfile, JerkSegment, ProfileState, SpeedChange};
+pub use simulate::{MergeSimSettings, SeedRun, SimVehicle, max_envelope, simulate_merge};
 pub use slot::{
     Priority, RampArrival, ScheduledArrival, SlotOutcome, SlotPlan, SlotSettings, plan_merge,
+    taper_offset,
 };
 pub use spacing::{RssParams, SpacingRule};
 pub use track::{LaneTrack, TrackSample};

@@ -95,7 +95,9 @@ pub struct SlotSettings {
     /// Lateral offset of the ramp lane centre from the mainline lane centre before the taper, m
     /// (negative: ramp on the right).
     pub ramp_offset_m: f64,
-    /// Length over which the ramp lane's offset closes linearly to zero at the merge point, m.
+    /// Length over which the ramp vehicle's offset closes to zero at the merge point (a smooth
+    /// cubic lane change, [`taper_offset`]), m. 100–150 m at highway speed keeps the lateral
+    /// acceleration near 1 m/s².
     pub taper_length_m: f64,
     /// How long the ramp vehicle's plan continues after the merge point, s.
     pub after_merge_s: f64,
@@ -366,13 +368,7 @@ impl<'a> RampPlanner<'a> {
             let t = (profile.t0 + f64::from(k) * st.dt_s).min(t_end);
             let p = profile.state_at(t);
             let to_go = self.merge_station_m - p.s;
-            let n = if to_go <= 0.0 {
-                0.0
-            } else if to_go >= st.taper_length_m {
-                st.ramp_offset_m
-            } else {
-                st.ramp_offset_m * to_go / st.taper_length_m
-            };
+            let n = taper_offset(to_go, st.taper_length_m, st.ramp_offset_m)[0];
             samples.push(TrackSample {
                 t,
                 s: p.s,
@@ -397,6 +393,35 @@ fn plans_end(plans: &[PlannedVehicle]) -> f64 {
         .iter()
         .map(|p| p.track.end())
         .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// Lateral offset of the ramp vehicle `to_go_m` before the merge station on a smooth (cubic,
+/// C¹) taper of length `taper_m` from `offset_m` to 0: `[n, dn/ds, d²n/ds²]` (m, –, 1/m).
+/// Zero at and after the merge station, `offset_m` before the taper.
+///
+/// ```
+/// use sttrack::merging::taper_offset;
+/// assert_eq!(taper_offset(150.0, 100.0, -3.0), [-3.0, 0.0, 0.0]);
+/// assert_eq!(taper_offset(50.0, 100.0, -3.0)[0], -1.5); // half-way
+/// assert_eq!(taper_offset(-1.0, 100.0, -3.0), [0.0, 0.0, 0.0]);
+/// ```
+pub fn taper_offset(to_go_m: f64, taper_m: f64, offset_m: f64) -> [f64; 3] {
+    if to_go_m <= 0.0 {
+        [0.0; 3]
+    } else if to_go_m >= taper_m {
+        [offset_m, 0.0, 0.0]
+    } else {
+        // w = remaining fraction of the offset as a function of u = 1 − to_go / taper
+        let u = 1.0 - to_go_m / taper_m;
+        let w = 1.0 - u * u * (3.0 - 2.0 * u);
+        let dw_du = -6.0 * u * (1.0 - u);
+        let d2w_du2 = -6.0 + 12.0 * u;
+        [
+            offset_m * w,
+            offset_m * dw_du / taper_m,
+            offset_m * d2w_du2 / (taper_m * taper_m),
+        ]
+    }
 }
 
 /// Checks a candidate; `Ok(None)` when it cannot be shown safe.

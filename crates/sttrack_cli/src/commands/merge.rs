@@ -37,6 +37,53 @@ enum MergeCommand {
     Plan(PlanArgs),
     /// Check given plans against tracking-error envelopes (pairs.csv, summary.json, diagram).
     Check(CheckArgs),
+    /// Drive every vehicle of a plan in closed loop with seeded disturbances; compare the
+    /// measured gaps and PET with the planned worst case (runs.csv, envelopes.toml,
+    /// summary.json).
+    Simulate(SimulateArgs),
+}
+
+#[derive(Debug, clap::Args)]
+struct SimulateArgs {
+    /// Plan directory written by `sttrack merge plan` (needs the <id>.csv trajectories).
+    #[arg(long)]
+    plans: PathBuf,
+    /// Output directory.
+    #[arg(long)]
+    out: PathBuf,
+    /// Controller of every vehicle (`paper`, `dual-pid`, `speed-pid`, ...).
+    #[arg(long, default_value = "paper")]
+    controller: String,
+    /// Vehicle preset (`midsize`, `bmw320i`, `lincoln-mkz`, `ideal`).
+    #[arg(long, default_value = "midsize")]
+    vehicle: String,
+    /// Number of seeds (runs of every vehicle).
+    #[arg(long, default_value_t = 5)]
+    seeds: u64,
+    /// First seed.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Localisation profile: `off` or `real-vehicle` (RTK-grade noise, 50 ms latency).
+    #[arg(long, default_value = "real-vehicle")]
+    localisation: String,
+    /// Initial longitudinal offset spread (uniform ±), e.g. `0.5m`.
+    #[arg(long, value_parser = units::length, default_value = "0.5m")]
+    station_spread: f64,
+    /// Initial speed offset spread (uniform ±), e.g. `0.5m/s`.
+    #[arg(long, value_parser = units::speed, default_value = "0.5m/s")]
+    speed_spread: f64,
+    /// Control period.
+    #[arg(long, value_parser = units::duration, default_value = "0.02s")]
+    control_period: f64,
+    /// Spacing rule.
+    #[arg(long, value_enum, default_value = "time-gap")]
+    spacing: SpacingArg,
+    /// Time gap of the time-gap rule.
+    #[arg(long, value_parser = units::duration, default_value = "1.0s")]
+    time_gap: f64,
+    /// Standstill distance of the time-gap rule.
+    #[arg(long, value_parser = units::length, default_value = "2m")]
+    standstill: f64,
 }
 
 /// Priority on the command line.
@@ -115,6 +162,7 @@ pub fn run(args: Args, global: Global) -> Result<()> {
     match args.command {
         MergeCommand::Plan(a) => plan(a, global),
         MergeCommand::Check(a) => check(a, global),
+        MergeCommand::Simulate(a) => simulate(a, global),
     }
 }
 
@@ -403,7 +451,7 @@ fn epoch() -> Timestamp {
 }
 
 /// The ramp vehicle's ENU trajectory and merge-frame track: on the ramp alignment until the
-/// taper starts, then along the mainline lane with its lateral offset closing linearly to zero
+/// taper starts, then along the mainline lane with its lateral offset closing smoothly to zero
 /// at the merge station (a lane change), then in the mainline lane.
 fn ramp_on_road(
     l: &LoadedScenario,
@@ -429,17 +477,13 @@ fn ramp_on_road(
             (pose.x, pose.y, pose.heading, pose.curvature, n, r)
         } else {
             let mp = l.mainline.pose_at(st.s);
-            let (n, slope) = if to_go > 0.0 {
-                (off * to_go / taper, -off / taper)
-            } else {
-                (0.0, 0.0)
-            };
+            let [n, slope, bend] = sttrack::merging::taper_offset(to_go, taper, off);
             let (sn, cs) = mp.heading.sin_cos();
             (
                 mp.x - n * sn,
                 mp.y + n * cs,
                 mp.heading + slope.atan(),
-                mp.curvature,
+                mp.curvature + bend,
                 n,
                 ramp_merge - to_go,
             )
@@ -477,4 +521,247 @@ fn mainline_trajectory(lane: &Alignment, track: &LaneTrack) -> Result<Trajectory
         })
         .collect();
     Ok(Trajectory::new(epoch(), samples)?)
+}
+
+// ------------------------------------------------------------------ simulate
+
+fn fit_own_path(id: &str, traj: &Trajectory) -> Result<Alignment> {
+    use std::fmt::Write as _;
+    let mut text = String::from("x,y\n");
+    let mut last: Option<(f64, f64)> = None;
+    for p in traj.samples() {
+        if last.is_none_or(|q| (q.0 - p.x).hypot(q.1 - p.y) > 0.5) {
+            let _ = writeln!(text, "{},{}", p.x, p.y);
+            last = Some((p.x, p.y));
+        }
+    }
+    Ok(sttrack_io::road::fit_path(
+        &text,
+        &format!("{id} target path"),
+        &sttrack_io::road::CsvPathOptions::default(),
+    )?)
+}
+
+fn simulate(a: SimulateArgs, global: Global) -> Result<()> {
+    use sttrack::merging::{MergeSimSettings, SimVehicle, max_envelope, simulate_merge};
+    let plans = mio::read_plans(&a.plans)?;
+    let mut vehicles = Vec::new();
+    let mut trajectories = Vec::new();
+    for (v, track) in plans.manifest.vehicles.iter().zip(&plans.tracks) {
+        let file = v.trajectory.as_ref().with_context(|| {
+            format!(
+                "{}: vehicle `{}` has no trajectory file",
+                a.plans.join("merge.json").display(),
+                v.id
+            )
+        })?;
+        let (traj, _) = sttrack_io::trajectory_csv::read_trajectory(
+            &a.plans.join(file),
+            &sttrack_io::trajectory_csv::CsvOptions::default(),
+        )?;
+        let path = fit_own_path(&v.id, &traj)?;
+        vehicles.push((
+            v.role,
+            PlannedVehicle {
+                id: v.id.clone(),
+                spec: VehicleSpec {
+                    length_m: v.length_m,
+                    width_m: v.width_m,
+                    envelope: sttrack::merging::Envelope::ZERO,
+                },
+                track: track.clone(),
+            },
+            path,
+        ));
+        trajectories.push(traj);
+    }
+    let sims: Vec<SimVehicle<'_>> = vehicles
+        .iter()
+        .zip(&trajectories)
+        .map(|((_, plan, path), target)| SimVehicle { plan, target, path })
+        .collect();
+    let ramp_idx = vehicles
+        .iter()
+        .position(|v| v.0 == Role::Ramp)
+        .context("no ramp vehicle in merge.json")?;
+    let ramp = sims[ramp_idx];
+    let mainline: Vec<SimVehicle<'_>> = sims
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| *i != ramp_idx)
+        .map(|(_, s)| *s)
+        .collect();
+    let mut setup = sttrack::closed_loop::RunSetup::default();
+    for (k, v) in [
+        ("controller", a.controller.as_str()),
+        ("vehicle", a.vehicle.as_str()),
+        ("localisation", a.localisation.as_str()),
+    ] {
+        setup.set(k, v).with_context(|| format!("--{k} {v}"))?;
+    }
+    setup.sim.dt_s = a.control_period;
+    let rule = spacing_rule(a.spacing, a.time_gap, a.standstill);
+    let settings = MergeSimSettings {
+        vehicle: setup.vehicle.clone(),
+        controller: setup.controller,
+        sim: setup.sim,
+        seeds: (a.seed..a.seed + a.seeds).collect(),
+        initial_station_spread_m: a.station_spread,
+        initial_speed_spread_mps: a.speed_spread,
+        geometry: plans.manifest.geometry,
+        spacing: rule,
+        dt_s: 0.05,
+    };
+    let runs = simulate_merge(ramp, &mainline, &settings)?;
+    // measured envelopes: per vehicle over the seeds, and over everything
+    let mut per_vehicle: BTreeMap<String, sttrack::merging::Envelope> = BTreeMap::new();
+    for r in &runs {
+        for (id, e) in &r.envelopes {
+            let cur = per_vehicle.entry(id.clone()).or_insert(*e);
+            *cur = max_envelope([&*cur, e]);
+        }
+    }
+    let overall = max_envelope(per_vehicle.values());
+    // the planned worst case under the measured envelopes
+    let with_env = |v: &PlannedVehicle| PlannedVehicle {
+        spec: VehicleSpec {
+            envelope: per_vehicle.get(&v.id).copied().unwrap_or(overall),
+            ..v.spec
+        },
+        ..v.clone()
+    };
+    let ramp_plan = with_env(ramp.plan);
+    let main_plans: Vec<PlannedVehicle> = mainline.iter().map(|m| with_env(m.plan)).collect();
+    let planned = analyze_merge(
+        &ramp_plan,
+        &main_plans,
+        &plans.manifest.geometry,
+        &rule,
+        0.05,
+    )
+    .context("checking the plans with the measured envelopes")?;
+
+    let mut csv = String::from(
+        "seed,side,leader,follower,measured_gap_at_merge_m,measured_min_gap_m,required_gap_m,measured_min_margin_m,measured_pet_s,planned_worst_min_gap_m,planned_worst_pet_s,below_required\n",
+    );
+    let mut violations = Vec::new();
+    let fmt = |v: Option<f64>| v.map_or_else(String::new, |v| format!("{v:.4}"));
+    for r in &runs {
+        match &r.measured {
+            Ok(m) => {
+                for p in &m.pairs {
+                    let plan_pair = planned
+                        .pairs
+                        .iter()
+                        .find(|q| q.leader == p.leader && q.follower == p.follower);
+                    let below = p.min_margin_m < 0.0;
+                    csv.push_str(&format!(
+                        "{},{},{},{},{:.4},{:.4},{:.4},{:.4},{},{},{},{}\n",
+                        r.seed,
+                        if p.side == sttrack::merging::PairSide::Ahead {
+                            "ahead"
+                        } else {
+                            "behind"
+                        },
+                        p.leader,
+                        p.follower,
+                        p.planned_gap_m,
+                        p.min_gap_m,
+                        p.required_gap_m,
+                        p.min_margin_m,
+                        fmt(p.pet_s),
+                        fmt(plan_pair.map(|q| q.min_worst_gap_m)),
+                        fmt(plan_pair.and_then(|q| q.worst_pet_s)),
+                        below
+                    ));
+                    if below {
+                        violations.push(format!(
+                            "seed {}: {} → {} measured gap {:.2} m below the required {:.2} m",
+                            r.seed,
+                            p.leader,
+                            p.follower,
+                            p.min_gap_m,
+                            p.min_gap_m - p.min_margin_m
+                        ));
+                    }
+                }
+            }
+            Err(e) => violations.push(format!("seed {}: not checkable: {e}", r.seed)),
+        }
+    }
+    let mut env_toml = format!(
+        "# measured tracking-error envelopes: controller {}, vehicle {}, seeds {}..{}\n[default]\nmax_lead_m = {:.4}\nmax_lag_m = {:.4}\nmax_lateral_m = {:.4}\n",
+        a.controller,
+        a.vehicle,
+        a.seed,
+        a.seed + a.seeds,
+        overall.max_lead_m,
+        overall.max_lag_m,
+        overall.max_lateral_m
+    );
+    for (id, e) in &per_vehicle {
+        env_toml.push_str(&format!(
+            "\n[vehicles.{id}]\nmax_lead_m = {:.4}\nmax_lag_m = {:.4}\nmax_lateral_m = {:.4}\n",
+            e.max_lead_m, e.max_lag_m, e.max_lateral_m
+        ));
+    }
+    let summary = serde_json::json!({
+        "format": "sttrack-merge-simulation/1",
+        "controller": a.controller,
+        "vehicle": a.vehicle,
+        "seeds": settings.seeds,
+        "envelope": overall,
+        "envelopes": per_vehicle,
+        "planned_with_measured_envelopes": planned,
+        "runs": runs,
+        "violations": violations,
+    });
+    let stage = StagedDir::new(&a.out)?;
+    stage.write("runs.csv", csv)?;
+    stage.write("envelopes.toml", env_toml)?;
+    stage.write("summary.json", mio::to_json(&summary))?;
+    stage.commit()?;
+    if !global.quiet {
+        println!(
+            "controller {}: measured envelope lead {:.3} m, lag {:.3} m, lateral {:.3} m over {} seeds",
+            a.controller, overall.max_lead_m, overall.max_lag_m, overall.max_lateral_m, a.seeds
+        );
+        for p in &planned.pairs {
+            let measured: Vec<f64> = runs
+                .iter()
+                .filter_map(|r| r.measured.as_ref().ok())
+                .flat_map(|m| m.pairs.iter())
+                .filter(|q| q.leader == p.leader && q.follower == p.follower)
+                .map(|q| q.min_gap_m)
+                .collect();
+            let pets: Vec<f64> = runs
+                .iter()
+                .filter_map(|r| r.measured.as_ref().ok())
+                .flat_map(|m| m.pairs.iter())
+                .filter(|q| q.leader == p.leader && q.follower == p.follower)
+                .filter_map(|q| q.pet_s)
+                .collect();
+            println!(
+                "  {} → {}: required {:.2} m ({}) at the merge point; planned worst-case min gap {:.2} m, PET {}; measured min gap {:.2} m, min PET {:.2} s",
+                p.leader,
+                p.follower,
+                p.required_gap_m,
+                opt(p.required_gap_s, "s"),
+                p.min_worst_gap_m,
+                opt(p.worst_pet_s, "s"),
+                measured.iter().copied().fold(f64::INFINITY, f64::min),
+                pets.iter().copied().fold(f64::INFINITY, f64::min),
+            );
+        }
+        if let (Some(c), Some(c0)) = (planned.capacity_veh_h, planned.capacity_no_error_veh_h) {
+            println!("  capacity {c:.0} veh/h ({c0:.0} with perfect tracking)");
+        }
+        if violations.is_empty() {
+            println!("  no run had a measured gap below the required one");
+        }
+        for v in &violations {
+            println!("  VIOLATION {v}");
+        }
+    }
+    Ok(())
 }

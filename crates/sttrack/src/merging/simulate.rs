@@ -1,0 +1,180 @@
+//! Verification by simulation: every vehicle of a merge plan driven in closed loop.
+
+use super::{
+    Envelope, LaneTrack, MergeAnalysis, MergeError, MergeGeometry, PlannedVehicle, SpacingRule,
+    TrackSample, analyze_merge,
+};
+use crate::closed_loop::{RunStatus, SimSettings, run};
+use crate::control::ControllerConfig;
+use crate::judgement::{JudgementSettings, evaluate};
+use crate::road::ReferencePath;
+use crate::trajectory::Trajectory;
+use crate::vehicle::VehicleParams;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+/// One vehicle to simulate: its plan (merge frame), target trajectory (ENU) and the path the
+/// controller projects on.
+#[derive(Clone, Copy)]
+pub struct SimVehicle<'a> {
+    /// The plan in the merge frame (id, dimensions, planned track).
+    pub plan: &'a PlannedVehicle,
+    /// The target trajectory in ENU (same time base as the track).
+    pub target: &'a Trajectory,
+    /// The reference path of the target.
+    pub path: &'a dyn ReferencePath,
+}
+
+/// Settings of [`simulate_merge`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct MergeSimSettings {
+    /// Vehicle model of every vehicle.
+    pub vehicle: VehicleParams,
+    /// Controller of every vehicle.
+    pub controller: ControllerConfig,
+    /// Simulation settings; `seed` is replaced per run and vehicle.
+    pub sim: SimSettings,
+    /// Seeds, one closed-loop run of every vehicle each.
+    pub seeds: Vec<u64>,
+    /// Initial longitudinal offset drawn uniformly from ±this, m (seeded disturbance).
+    pub initial_station_spread_m: f64,
+    /// Initial speed offset drawn uniformly from ±this, m/s.
+    pub initial_speed_spread_mps: f64,
+    /// Merge geometry.
+    pub geometry: MergeGeometry,
+    /// Spacing rule the measured gaps are compared with.
+    pub spacing: SpacingRule,
+    /// Check step, s.
+    pub dt_s: f64,
+}
+
+/// The outcome of one seed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SeedRun {
+    /// The seed.
+    pub seed: u64,
+    /// How each vehicle's run ended, by id.
+    pub status: Vec<(String, RunStatus)>,
+    /// Measured envelope of each vehicle (its actual against its target), by id.
+    pub envelopes: Vec<(String, Envelope)>,
+    /// The check of the driven (actual) motions with zero envelopes: its gaps, PET and margins
+    /// are measured values; a negative margin means a measured gap fell below the required one.
+    /// `Err` carries the message when the actual motions could not be checked (for example a
+    /// diverged run that never reached the merge station).
+    pub measured: Result<MergeAnalysis, String>,
+}
+
+impl SeedRun {
+    /// Whether a measured gap fell below the required one (or the run could not be checked).
+    pub fn violated(&self) -> bool {
+        self.measured.as_ref().map_or(true, |a| !a.safe)
+    }
+}
+
+/// Drives every vehicle of a plan in closed loop, once per seed, and measures the merge.
+///
+/// Each vehicle gets its own seed (`seed · 1000 + index`) for localisation noise and the
+/// initial offsets. Its actual motion is mapped into the merge frame with the lead–lag
+/// judgement against its own target (`s = s_plan + Δp`, `n = n_plan + Δn`), and the driven
+/// merge is checked like a plan with zero envelopes.
+pub fn simulate_merge(
+    ramp: SimVehicle<'_>,
+    mainline: &[SimVehicle<'_>],
+    settings: &MergeSimSettings,
+) -> Result<Vec<SeedRun>, MergeError> {
+    let all: Vec<SimVehicle<'_>> = std::iter::once(ramp)
+        .chain(mainline.iter().copied())
+        .collect();
+    let mut out = Vec::with_capacity(settings.seeds.len());
+    let judge = JudgementSettings::default();
+    for &seed in &settings.seeds {
+        let mut status = Vec::new();
+        let mut envelopes = Vec::new();
+        let mut actual_plans = Vec::new();
+        for (idx, v) in all.iter().enumerate() {
+            let vseed = seed.wrapping_mul(1000).wrapping_add(idx as u64);
+            let mut rng = ChaCha8Rng::seed_from_u64(vseed);
+            let mut sim = settings.sim;
+            sim.seed = vseed;
+            let ds = settings.initial_station_spread_m;
+            let dv = settings.initial_speed_spread_mps;
+            if ds > 0.0 {
+                sim.initial.station_m += rng.random_range(-ds..=ds);
+            }
+            if dv > 0.0 {
+                sim.initial.speed_mps += rng.random_range(-dv..=dv);
+            }
+            let r = run(
+                v.target,
+                v.path,
+                &settings.vehicle,
+                &settings.controller,
+                &sim,
+            )
+            .map_err(|e| MergeError::Simulation {
+                vehicle: v.plan.id.clone(),
+                message: e.to_string(),
+            })?;
+            status.push((v.plan.id.clone(), r.status));
+            let actual = r.trajectory(v.target).map_err(|e| MergeError::Simulation {
+                vehicle: v.plan.id.clone(),
+                message: e.to_string(),
+            })?;
+            let ev = evaluate(v.target, &actual, &judge);
+            let mut env = Envelope::ZERO;
+            let mut samples = Vec::with_capacity(ev.deviations.len());
+            for d in &ev.deviations {
+                env.max_lead_m = env.max_lead_m.max(d.lead_lag);
+                env.max_lag_m = env.max_lag_m.max(-d.lead_lag);
+                env.max_lateral_m = env.max_lateral_m.max(d.lateral.abs());
+                if let Some(p) = v.plan.track.at(d.t) {
+                    samples.push(TrackSample {
+                        t: d.t,
+                        s: p.s + d.lead_lag,
+                        n: p.n + d.lateral,
+                        v: p.v + d.speed_error,
+                    });
+                }
+            }
+            envelopes.push((v.plan.id.clone(), env));
+            let mut spec = v.plan.spec;
+            spec.envelope = Envelope::ZERO;
+            actual_plans.push(
+                LaneTrack::new(&v.plan.id, samples).map(|track| PlannedVehicle {
+                    id: v.plan.id.clone(),
+                    spec,
+                    track,
+                }),
+            );
+        }
+        let measured = (|| {
+            let mut it = actual_plans.into_iter();
+            let r = it
+                .next()
+                .ok_or("no vehicles".to_string())?
+                .map_err(|e| e.to_string())?;
+            let m: Vec<PlannedVehicle> = it
+                .collect::<Result<_, _>>()
+                .map_err(|e: MergeError| e.to_string())?;
+            analyze_merge(&r, &m, &settings.geometry, &settings.spacing, settings.dt_s)
+                .map_err(|e| e.to_string())
+        })();
+        out.push(SeedRun {
+            seed,
+            status,
+            envelopes,
+            measured,
+        });
+    }
+    Ok(out)
+}
+
+/// The element-wise maximum of envelopes.
+pub fn max_envelope<'a>(envs: impl IntoIterator<Item = &'a Envelope>) -> Envelope {
+    envs.into_iter().fold(Envelope::ZERO, |a, e| Envelope {
+        max_lead_m: a.max_lead_m.max(e.max_lead_m),
+        max_lag_m: a.max_lag_m.max(e.max_lag_m),
+        max_lateral_m: a.max_lateral_m.max(e.max_lateral_m),
+    })
+}
