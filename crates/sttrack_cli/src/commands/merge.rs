@@ -117,6 +117,10 @@ struct PlanArgs {
     /// Override the scenario's priority.
     #[arg(long, value_enum)]
     priority: Option<PriorityArg>,
+    /// Envelope file replacing the scenario's `[envelopes]` (for example the `envelopes.toml`
+    /// measured by `sttrack merge simulate`).
+    #[arg(long)]
+    envelopes: Option<PathBuf>,
 }
 
 #[derive(Debug, clap::Args)]
@@ -268,7 +272,11 @@ fn print_analysis(a: &MergeAnalysis) {
 // ------------------------------------------------------------------ plan
 
 fn plan(a: PlanArgs, global: Global) -> Result<()> {
-    let loaded = mio::read_scenario(&a.scenario)?;
+    let mut loaded = mio::read_scenario(&a.scenario)?;
+    if let Some(e) = &a.envelopes {
+        loaded.envelopes = mio::read_envelopes(e)?;
+    }
+    let loaded = loaded;
     let sc = &loaded.scenario;
     let priority = match a.priority {
         Some(PriorityArg::Mainline) => Priority::Mainline,
