@@ -374,3 +374,126 @@ fn planning_rejects_a_merge_station_off_the_road() {
         Err(MergeError::MergeStationOffRoad { .. })
     ));
 }
+
+mod invariants {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(48))]
+        /// For constant-speed pairs in one lane: worst = planned − lag − lead, margin = planned −
+        /// required, and enlarging an envelope never increases the margin.
+        #[test]
+        fn gap_bookkeeping(gap0 in 10.0..120.0f64, v in 5.0..35.0f64, dv in -3.0..3.0f64,
+                           lead in 0.0..3.0f64, lag in 0.0..3.0f64, extra in 0.0..2.0f64) {
+            let spec = |lead: f64, lag: f64| VehicleSpec { length_m: 5.0, width_m: 2.0,
+                envelope: Envelope { max_lead_m: lead, max_lag_m: lag, max_lateral_m: 0.1 } };
+            let leader = PlannedVehicle { id: "m".into(), spec: spec(lead, lag),
+                track: LaneTrack::constant_speed("m", 0.0, 10.0, 0.5, 200.0 + gap0 + 5.0, v + dv, 0.0).unwrap() };
+            let ramp = PlannedVehicle { id: "r".into(), spec: spec(lead, lag),
+                track: LaneTrack::constant_speed("r", 0.0, 10.0, 0.5, 200.0, v, 0.0).unwrap() };
+            let geo = MergeGeometry { merge_station_m: 210.0, road_start_m: 0.0, road_end_m: 2000.0 };
+            let a = analyze_merge(&ramp, std::slice::from_ref(&leader), &geo, &RULE, 0.5).unwrap();
+            let p = &a.pairs[0];
+            prop_assert!((p.worst_gap_m - (p.planned_gap_m - lag - lead)).abs() < 1e-9);
+            prop_assert!((p.margin_m - (p.planned_gap_m - p.required_gap_m)).abs() < 1e-9);
+            prop_assert!(p.min_margin_m <= p.margin_m + 1e-9);
+            let mut bigger = leader.clone();
+            bigger.spec.envelope.max_lag_m += extra;
+            let b = analyze_merge(&ramp, &[bigger], &geo, &RULE, 0.5).unwrap();
+            prop_assert!(b.pairs[0].min_margin_m <= p.min_margin_m + 1e-9);
+            prop_assert!(b.pairs[0].capacity_veh_h <= p.capacity_veh_h + 1e-9);
+        }
+
+        /// The RSS distance never decreases with the rear speed nor increases with the front speed.
+        #[test]
+        fn rss_monotone(vr in 0.0..40.0f64, vf in 0.0..40.0f64, d in 0.0..5.0f64) {
+            let p = RssParams::AD_RSS_LIB;
+            prop_assert!(p.safe_distance_m(vr + d, vf) >= p.safe_distance_m(vr, vf) - 1e-12);
+            prop_assert!(p.safe_distance_m(vr, vf + d) <= p.safe_distance_m(vr, vf) + 1e-12);
+        }
+    }
+}
+
+#[test]
+fn closed_loop_verification_on_a_straight_lane() {
+    use sttrack::closed_loop::SimSettings;
+    use sttrack::control::ControllerConfig;
+    use sttrack::road::{Alignment, ElementSpec};
+    use sttrack::trajectory::{Sample, Trajectory};
+    use sttrack::vehicle::VehicleParams;
+    let road =
+        Alignment::from_elements(0.0, 0.0, 0.0, 0.0, &[ElementSpec::Line { length: 2000.0 }])
+            .unwrap();
+    let mk = |id: &str, s0: f64| {
+        let track = LaneTrack::constant_speed(id, 0.0, 12.0, 0.05, s0, 25.0, 0.0).unwrap();
+        let samples: Vec<Sample> = track
+            .samples()
+            .iter()
+            .map(|p| Sample::new(p.t, p.s, 0.0, p.v, 0.0))
+            .collect();
+        let target = Trajectory::new(sttrack::Timestamp(0), samples).unwrap();
+        (
+            PlannedVehicle {
+                id: id.into(),
+                spec: CAR,
+                track,
+            },
+            target,
+        )
+    };
+    let (rp, rt) = mk("r", 100.0);
+    let (mp, mt) = mk("m", 150.0);
+    let settings = MergeSimSettings {
+        vehicle: VehicleParams::default(),
+        controller: ControllerConfig::named("paper").unwrap(),
+        sim: SimSettings {
+            dt_s: 0.02,
+            ..SimSettings::default()
+        },
+        seeds: vec![0, 1],
+        initial_station_spread_m: 0.3,
+        initial_speed_spread_mps: 0.0,
+        geometry: MergeGeometry {
+            merge_station_m: 200.0,
+            road_start_m: 0.0,
+            road_end_m: 2000.0,
+        },
+        spacing: SpacingRule::TimeGap {
+            time_gap_s: 1.0,
+            standstill_m: 2.0,
+        },
+        dt_s: 0.05,
+    };
+    let runs = simulate_merge(
+        SimVehicle {
+            plan: &rp,
+            target: &rt,
+            path: &road,
+        },
+        &[SimVehicle {
+            plan: &mp,
+            target: &mt,
+            path: &road,
+        }],
+        &settings,
+    )
+    .unwrap();
+    assert_eq!(runs.len(), 2);
+    for r in &runs {
+        let a = r.measured.as_ref().unwrap();
+        let p = &a.pairs[0];
+        // planned gap 50 − 4.8 = 45.2 m; each vehicle starts up to 0.3 m off its plan and
+        // overshoots a little while it settles
+        assert!((p.min_gap_m - 45.2).abs() < 0.7, "{}", p.min_gap_m);
+        for (_, e) in &r.envelopes {
+            assert!(
+                e.max_lead_m <= 0.6 && e.max_lag_m <= 0.6 && e.max_lateral_m < 0.05,
+                "{e:?}"
+            );
+        }
+        assert!(!r.violated());
+    }
+    // the two seeds draw different initial offsets
+    assert_ne!(runs[0].envelopes, runs[1].envelopes);
+}
