@@ -913,6 +913,43 @@ mod tests {
     }
 
     #[test]
+    fn pairs_csv_snapshot() {
+        use sttrack::merging::{MergeGeometry, PlannedVehicle, VehicleSpec, analyze_merge};
+        let spec = VehicleSpec {
+            length_m: 5.0,
+            width_m: 2.0,
+            envelope: Envelope {
+                max_lead_m: 1.0,
+                max_lag_m: 2.0,
+                max_lateral_m: 0.2,
+            },
+        };
+        let v = |id: &str, s0: f64, speed: f64| PlannedVehicle {
+            id: id.into(),
+            spec,
+            track: LaneTrack::constant_speed(id, 0.0, 8.0, 0.5, s0, speed, 0.0).unwrap(),
+        };
+        let geo = MergeGeometry {
+            merge_station_m: 300.0,
+            road_start_m: 0.0,
+            road_end_m: 1000.0,
+        };
+        let rule = SpacingRule::TimeGap {
+            time_gap_s: 1.0,
+            standstill_m: 2.0,
+        };
+        let a = analyze_merge(
+            &v("r", 200.0, 25.0),
+            &[v("m1", 260.0, 25.0), v("m2", 100.0, 30.0)],
+            &geo,
+            &rule,
+            0.5,
+        )
+        .unwrap();
+        insta::assert_snapshot!(pairs_to_csv(&a));
+    }
+
+    #[test]
     fn track_csv_round_trips_and_bad_cells_name_the_line() {
         let tr = LaneTrack::constant_speed("a", 0.0, 1.0, 0.5, 10.0, 20.0, -0.25).unwrap();
         let text = track_to_csv(&tr);
