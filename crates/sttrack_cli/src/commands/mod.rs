@@ -5,3 +5,6 @@ pub mod demo;
 pub mod evaluate;
 pub mod gains;
 pub mod merge;
+pub mod plan;
+pub mod scenarios;
+pub mod simulate;
