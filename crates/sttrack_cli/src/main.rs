@@ -35,6 +35,8 @@ enum Command {
     Demo(commands::demo::Args),
     /// (Re)draw figures and report.html from run directories; several directories are compared.
     Report(commands::report::Args),
+    /// Plan and check preemptive on-ramp merges with the safe spatiotemporal distance.
+    Merge(commands::merge::Args),
     /// Plan a target trajectory (speed profile on a road) from a scenario or from the command line.
     Plan(Box<commands::plan::Args>),
     /// List the built-in scenarios (the paper's experiments), one line each.
@@ -58,6 +60,7 @@ fn main() -> ExitCode {
         Command::Gains(a) => commands::gains::run(a, global),
         Command::Demo(a) => commands::demo::run(a, global),
         Command::Report(a) => commands::report::run(a, global),
+        Command::Merge(a) => commands::merge::run(a, global),
         Command::Alignment(a) => commands::alignment::run(a, global),
         Command::Plan(a) => commands::plan::run(*a, global),
         Command::Scenarios(a) => commands::scenarios::run(a, global),

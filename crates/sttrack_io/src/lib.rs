@@ -4,6 +4,7 @@
 
 pub mod evaluation;
 pub mod mcap_log;
+pub mod merging;
 pub mod output;
 pub mod results;
 pub mod road;

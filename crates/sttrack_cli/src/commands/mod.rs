@@ -4,6 +4,7 @@ pub mod alignment;
 pub mod demo;
 pub mod evaluate;
 pub mod gains;
+pub mod merge;
 pub mod plan;
 pub mod report;
 pub mod scenarios;
