@@ -17,6 +17,8 @@ seed jd "$fix"/cn_alignment_srbpy/*.JD
 seed icd "$fix"/cn_alignment_srbpy/*.ICD
 seed xodr "$fix"/esmini/highway_merge.xodr "$fix"/esmini/curves.xodr "$fix"/esmini/lane_width_and_offset.xodr "$fix"/asam_qc_opendrive/*.xodr
 seed csv_path "$fix"/autoware_mini_tartu/*.csv
+seed trajectory_csv "$fix"/autoware_mini_tartu/*.csv "$fix"/comma2k19/gnss_ublox.csv
+seed mcap_log "$fix"/comma2k19/*.mcap
 mkdir -p corpus/landxml
 cat > corpus/landxml/small.xml <<'XML'
 <LandXML><Alignments><Alignment name="A" staStart="100"><CoordGeom>
@@ -25,7 +27,10 @@ cat > corpus/landxml/small.xml <<'XML'
 <Curve rot="ccw" radius="200" length="60"><Start>149.9 2.08</Start><Center>140 200</Center><End>200 20</End></Curve>
 </CoordGeom></Alignment></Alignments></LandXML>
 XML
-for t in jd icd xodr landxml csv_path; do
+# mcap_log is left out of the default run: mutated zstd chunks make the mcap crate (0.26) reserve
+# absurd buffers inside its decompressor, which aborts the process; run it by name
+# (`fuzz/run.sh` then `cargo +nightly fuzz run mcap_log corpus/mcap_log`) to reproduce.
+for t in jd icd xodr landxml csv_path trajectory_csv; do
     echo "== fuzzing $t for ${secs}s"
     cargo +nightly fuzz run "$t" "corpus/$t" -- -max_total_time="$secs" -max_len=65536 -timeout=10
 done

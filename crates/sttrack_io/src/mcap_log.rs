@@ -204,6 +204,73 @@ struct NavSatFix {
     altitude: f64,
 }
 
+/// Topics with their schema names (in order of first appearance) and the messages of `topic`
+/// (all topics when `None`) as (topic, log time ns, payload).
+type Scan = (Vec<(String, String)>, Vec<(String, i64, Vec<u8>)>);
+
+fn scan(bytes: &[u8], topic: Option<&str>) -> Result<Scan, String> {
+    let mut topics: Vec<(String, String)> = Vec::new();
+    let mut messages: Vec<(String, i64, Vec<u8>)> = Vec::new();
+    for m in mcap::MessageStream::new(bytes).map_err(|e| e.to_string())? {
+        let m = m.map_err(|e| e.to_string())?;
+        let schema = m
+            .channel
+            .schema
+            .as_ref()
+            .map(|s| s.name.clone())
+            .unwrap_or_default();
+        if !topics.iter().any(|(t, _)| *t == m.channel.topic) {
+            topics.push((m.channel.topic.clone(), schema));
+        }
+        if topic.is_none_or(|t| t == m.channel.topic) {
+            #[allow(clippy::cast_possible_wrap)]
+            messages.push((
+                m.channel.topic.clone(),
+                m.log_time as i64,
+                m.data.into_owned(),
+            ));
+        }
+    }
+    Ok((topics, messages))
+}
+
+/// Largest uncompressed chunk accepted, bytes.
+const MAX_CHUNK_BYTES: u64 = 1 << 30;
+
+/// Walks the top-level records and rejects chunks that claim an absurd uncompressed size
+/// (more than 1 GiB, or more than 1000 times their compressed size) before anything allocates
+/// for them. Structural errors are left to the MCAP reader, which names them.
+fn check_chunk_sizes(bytes: &[u8]) -> Result<(), String> {
+    let u64_at = |i: usize| -> Option<u64> {
+        bytes
+            .get(i..i + 8)
+            .and_then(|b| b.try_into().ok())
+            .map(u64::from_le_bytes)
+    };
+    let mut i = 8; // after the magic
+    while let (Some(&op), Some(len)) = (bytes.get(i), u64_at(i + 1)) {
+        let body = i + 9;
+        if op == 0x06 {
+            // chunk: start time, end time, uncompressed size, ...
+            if let Some(size) = u64_at(body + 16)
+                && (size > MAX_CHUNK_BYTES || size > len.saturating_mul(1000).max(1 << 20))
+            {
+                return Err(format!(
+                    "chunk at byte {i} claims {size} uncompressed bytes"
+                ));
+            }
+        }
+        let Some(next) = usize::try_from(len).ok().and_then(|l| body.checked_add(l)) else {
+            break;
+        };
+        if next > bytes.len() {
+            break;
+        }
+        i = next;
+    }
+    Ok(())
+}
+
 /// Decodes a CDR payload with its 4-byte encapsulation header (big- or little-endian plain CDR).
 fn decode<'de, T: Deserialize<'de>>(data: &'de [u8]) -> Result<T, String> {
     let (head, body) = data
@@ -242,33 +309,15 @@ pub fn parse_mcap_trajectory(
     origin: Option<GeoOrigin>,
 ) -> Result<(Trajectory, McapInfo), McapError> {
     let p = || path.to_path_buf();
-    let container = |e: mcap::McapError| McapError::Container {
-        path: p(),
-        message: e.to_string(),
-    };
-    // topics and their schemas, in order of first appearance
-    let mut topics: Vec<(String, String)> = Vec::new();
-    let mut messages: Vec<(String, i64, Vec<u8>)> = Vec::new();
-    for m in mcap::MessageStream::new(bytes).map_err(container)? {
-        let m = m.map_err(container)?;
-        let schema = m
-            .channel
-            .schema
-            .as_ref()
-            .map(|s| s.name.clone())
-            .unwrap_or_default();
-        if !topics.iter().any(|(t, _)| *t == m.channel.topic) {
-            topics.push((m.channel.topic.clone(), schema));
-        }
-        if topic.is_none_or(|t| t == m.channel.topic) {
-            #[allow(clippy::cast_possible_wrap)]
-            messages.push((
-                m.channel.topic.clone(),
-                m.log_time as i64,
-                m.data.into_owned(),
-            ));
-        }
+    if let Err(message) = check_chunk_sizes(bytes) {
+        return Err(McapError::Container { path: p(), message });
     }
+    // The mcap crate panics on some corrupt chunks (found by fuzzing: capacity overflow while
+    // decompressing); report those as a broken container too.
+    let scanned = std::panic::catch_unwind(|| scan(bytes, topic))
+        .unwrap_or_else(|_| Err("corrupt chunk (the MCAP reader gave up)".to_string()));
+    let (topics, messages) =
+        scanned.map_err(|message| McapError::Container { path: p(), message })?;
     let kind_of = |schema: &str| match schema {
         "nav_msgs/msg/Odometry" | "nav_msgs/Odometry" => Some(TopicKind::Odometry),
         "sensor_msgs/msg/NavSatFix" | "sensor_msgs/NavSatFix" => Some(TopicKind::NavSatFix),
