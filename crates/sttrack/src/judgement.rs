@@ -74,7 +74,7 @@ pub enum LateralClass {
 /// the speed is below `stopped_speed_mps`.
 #[inline]
 pub fn tangent(target: &State, stopped_speed_mps: f64) -> (f64, f64) {
-    let speed = target.vx.hypot(target.vy);
+    let speed = (target.vx * target.vx + target.vy * target.vy).sqrt(); // speeds never overflow: no need for hypot
     if speed > stopped_speed_mps && speed.is_finite() {
         (target.vx / speed, target.vy / speed)
     } else {
@@ -175,7 +175,7 @@ pub fn deviation(
     let (x, y, v, heading) = actual;
     let (dp, dn) = lead_lag(target, x, y, settings.stopped_speed_mps);
     let (lon, lat) = classify(dp, dn, settings);
-    let speed = target.vx.hypot(target.vy);
+    let speed = (target.vx * target.vx + target.vy * target.vy).sqrt();
     Deviation {
         t: target.t,
         x_target: target.x,
