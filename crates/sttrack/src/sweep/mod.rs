@@ -48,6 +48,8 @@ use thiserror::Error;
 
 use crate::metrics::{Stats, Summary};
 
+pub mod judgement_case;
+
 /// A typed parameter value.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Value {
@@ -117,6 +119,16 @@ pub enum GridError {
         axis: usize,
         /// The key.
         key: String,
+    },
+    /// The same value twice on one axis (two cases would share an id).
+    #[error("grid axis {axis} `{key}`: value `{value}` is listed twice")]
+    DuplicateValue {
+        /// 1-based axis number.
+        axis: usize,
+        /// The key.
+        key: String,
+        /// The repeated value.
+        value: String,
     },
     /// A token that looks like a number but is not one.
     #[error("grid axis {axis} `{key}`: bad number `{token}`")]
@@ -263,6 +275,15 @@ impl Grid {
                 });
             }
             let values = parse_spec(axis_no, key, spec)?;
+            for (j, v) in values.iter().enumerate() {
+                if values[..j].iter().any(|w| w.canonical() == v.canonical()) {
+                    return Err(GridError::DuplicateValue {
+                        axis: axis_no,
+                        key: key.to_string(),
+                        value: v.canonical(),
+                    });
+                }
+            }
             for v in &values {
                 check(key, v).map_err(|message| GridError::Rejected {
                     axis: axis_no,
@@ -627,11 +648,11 @@ pub const STAT_NAMES: [&str; 6] = ["min", "max", "mean", "rms", "p95_abs", "max_
 /// The error series of a [`Summary`], in column order (prefixes of the metric names).
 pub const SERIES_NAMES: [&str; 4] = ["speed_error", "heading_error", "lateral", "lead_lag"];
 
-/// The metric columns of a sweep result row, in order: `samples`, `duration_s`, then
+/// The metric columns of a sweep result row, in order: `eval_samples`, `eval_duration_s` (samples and seconds judged), then
 /// `<series>_<stat>` for every series of [`SERIES_NAMES`] and stat of [`STAT_NAMES`], then
 /// `lead_share`, `lag_share`, `on_time_share`.
 pub fn summary_metric_names() -> Vec<String> {
-    let mut v = vec!["samples".to_string(), "duration_s".to_string()];
+    let mut v = vec!["eval_samples".to_string(), "eval_duration_s".to_string()];
     for s in SERIES_NAMES {
         for st in STAT_NAMES {
             v.push(format!("{s}_{st}"));
@@ -717,6 +738,7 @@ mod tests {
         assert!(matches!(e("a="), GridError::Empty { .. }));
         assert!(matches!(e("a=1; a=2"), GridError::DuplicateKey { .. }));
         assert!(matches!(e("novalue"), GridError::MissingEquals { .. }));
+        assert!(matches!(e("a=1,2,1"), GridError::DuplicateValue { .. }));
         assert!(matches!(e("a=1..10000000"), GridError::TooLarge { .. }));
         let r = Grid::parse("controller=paper; bogus=1", |k, _| {
             if k == "bogus" {
