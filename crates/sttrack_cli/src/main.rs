@@ -26,6 +26,9 @@ enum Command {
     Evaluate(commands::evaluate::Args),
     /// Run the main job on built-in data and write everything under ./sttrack-demo/.
     Demo(commands::demo::Args),
+    /// Run a scenario over a grid of parameters in parallel (resumable, shardable); `merge` and
+    /// `summarize` the results.
+    Sweep(commands::sweep::Args),
 }
 
 /// Options shared by every command.
@@ -41,6 +44,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Evaluate(a) => commands::evaluate::run(a, global),
         Command::Demo(a) => commands::demo::run(a, global),
+        Command::Sweep(a) => commands::sweep::run(a, global),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

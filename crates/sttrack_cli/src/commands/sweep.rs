@@ -1,0 +1,264 @@
+//! `sttrack sweep`: run a scenario over a grid of `--set` parameters in parallel, resumably;
+//! `sttrack sweep merge` joins shard directories; `sttrack sweep summarize` prints
+//! per-parameter statistics.
+
+use crate::Global;
+use anyhow::{Context, bail};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::sync::Mutex;
+use sttrack::sweep::{
+    Case, Grid, Shard, Value, fnv1a64, judgement_case, run_cases, summary_metric_names,
+    summary_metrics,
+};
+use sttrack_io::results::{self, Manifest, ResultsWriter};
+
+/// Arguments of `sttrack sweep`.
+#[derive(Debug, clap::Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+pub struct Args {
+    #[command(subcommand)]
+    action: Option<Action>,
+    #[command(flatten)]
+    run: RunArgs,
+}
+
+/// Running a sweep.
+#[derive(Debug, clap::Args)]
+struct RunArgs {
+    /// Scenario: a built-in name, a scenario TOML file, or `synthetic-offsets` (no vehicle: the
+    /// judgement of a target against a copy of itself with given lead/lateral offsets, delay
+    /// and position noise; keys speed_mps, radius_m, duration_s, lead_m, lateral_m, delay_s,
+    /// noise_m, threshold_m, seed).
+    #[arg(long, required = true)]
+    scenario: Option<String>,
+    /// The grid: `key=v1,v2; key=a:step:b; key=1..200` with the `--set` keys of `simulate`.
+    #[arg(long, default_value = "")]
+    grid: String,
+    /// Output directory (created; a re-run into it resumes and skips the cases already done).
+    #[arg(long, required = true)]
+    out: Option<PathBuf>,
+    /// Run only the cases whose index mod n is i (`i/n`, 0 ≤ i < n).
+    #[arg(long)]
+    shard: Option<String>,
+    /// Worker threads (0: one per core).
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
+}
+
+#[derive(Debug, clap::Subcommand)]
+enum Action {
+    /// Join the results of shard directories into one unsharded result.
+    Merge {
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+        /// The shard directories.
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
+    },
+    /// Print the mean, p95 and max of metrics for every value of every parameter.
+    Summarize {
+        /// A sweep directory.
+        dir: PathBuf,
+        /// Metrics to show (default: the max_abs of lead_lag, lateral, speed_error, heading_error).
+        #[arg(long, value_delimiter = ',')]
+        metric: Vec<String>,
+    },
+}
+
+/// What a case runs.
+enum Runner {
+    /// [`judgement_case`]: the judgement of a perturbed copy of a planned target.
+    Synthetic,
+}
+
+impl Runner {
+    fn load(scenario: &str) -> anyhow::Result<Self> {
+        match scenario {
+            "synthetic-offsets" => Ok(Self::Synthetic),
+            other => bail!(
+                "scenario `{other}`: unknown (closed-loop scenarios need `sttrack simulate`'s \
+                 scenario loader; available here: synthetic-offsets)"
+            ),
+        }
+    }
+
+    fn check(&self, key: &str, value: &Value) -> Result<(), String> {
+        match self {
+            Self::Synthetic => judgement_case::check(key, value),
+        }
+    }
+
+    /// A fingerprint of everything a case depends on besides its parameters.
+    fn fingerprint(&self) -> String {
+        match self {
+            Self::Synthetic => format!("{:016x}", fnv1a64(b"synthetic-offsets v1")),
+        }
+    }
+
+    fn metrics(&self) -> Vec<String> {
+        summary_metric_names()
+    }
+
+    fn run(&self, case: &Case) -> Result<Vec<f64>, String> {
+        match self {
+            Self::Synthetic => judgement_case::run(case).map(|s| summary_metrics(&s)),
+        }
+    }
+}
+
+/// Runs the command.
+pub fn run(args: Args, global: Global) -> anyhow::Result<()> {
+    match args.action {
+        Some(Action::Merge { out, shards }) => merge(&shards, &out, global),
+        Some(Action::Summarize { dir, metric }) => summarize(&dir, &metric, global),
+        None => sweep(args.run, global),
+    }
+}
+
+fn sweep(a: RunArgs, global: Global) -> anyhow::Result<()> {
+    let (Some(scenario), Some(out)) = (a.scenario, a.out) else {
+        bail!("--scenario and --out are required");
+    };
+    let runner = Runner::load(&scenario)?;
+    let grid = Grid::parse(&a.grid, |k, v| runner.check(k, v)).context("--grid")?;
+    let shard = match &a.shard {
+        Some(s) => Shard::parse(s).context("--shard")?,
+        None => Shard::ALL,
+    };
+    let manifest = Manifest {
+        scenario: scenario.clone(),
+        fingerprint: runner.fingerprint(),
+        grid: a.grid.clone(),
+        shard: (shard.count > 1).then(|| shard.to_string()),
+        metrics: runner.metrics(),
+    };
+    let (writer, done) = ResultsWriter::open(&out, &manifest)?;
+    let todo = results::remaining(shard.cases(&grid), &done);
+    let total = todo.len() + done.len();
+    let bar = if global.quiet || !std::io::stderr().is_terminal() {
+        indicatif::ProgressBar::hidden()
+    } else {
+        indicatif::ProgressBar::new(total as u64)
+    };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:40}] {pos}/{len} cases, {per_sec}, eta {eta} {msg}",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+        .progress_chars("=> "),
+    );
+    bar.set_position(done.len() as u64);
+    let write_error: Mutex<Option<anyhow::Error>> = Mutex::new(None);
+    let outcomes = run_cases(
+        &todo,
+        a.threads,
+        |c| runner.run(c),
+        |o| {
+            if let Err(e) = writer.append(o) {
+                if let Ok(mut slot) = write_error.lock() {
+                    slot.get_or_insert(e.into());
+                }
+            }
+            bar.inc(1);
+        },
+    )?;
+    bar.finish_and_clear();
+    if let Some(e) = write_error.into_inner().ok().flatten() {
+        return Err(e.context("appending results"));
+    }
+    let failed = outcomes.iter().filter(|o| o.result.is_err()).count()
+        + done.iter().filter(|o| o.result.is_err()).count();
+    let resumed = done.len();
+    let mut all = done;
+    all.extend(outcomes);
+    writer.finish(&all)?;
+    if !global.quiet {
+        println!(
+            "{total} cases ({resumed} already done, {failed} failed) -> {}",
+            out.join(results::CSV_NAME).display()
+        );
+    }
+    if failed > 0 {
+        eprintln!(
+            "warning: {failed} case(s) failed; their errors are in the `error` column of {}",
+            out.join(results::CSV_NAME).display()
+        );
+    }
+    Ok(())
+}
+
+fn merge(shards: &[PathBuf], out: &std::path::Path, global: Global) -> anyhow::Result<()> {
+    let rep = results::merge(shards, out)?;
+    if !global.quiet {
+        println!("{} rows -> {}", rep.rows, out.join(results::CSV_NAME).display());
+    }
+    if rep.missing > 0 {
+        eprintln!("warning: {} case(s) of the grid are in no shard", rep.missing);
+    }
+    Ok(())
+}
+
+fn summarize(dir: &std::path::Path, metric: &[String], global: Global) -> anyhow::Result<()> {
+    let (manifest, grid, rows) = results::read_dir(dir)?;
+    let wanted: Vec<String> = if metric.is_empty() {
+        ["lead_lag", "lateral", "speed_error", "heading_error"]
+            .iter()
+            .map(|s| format!("{s}_max_abs"))
+            .filter(|m| manifest.metrics.contains(m))
+            .collect()
+    } else {
+        metric.to_vec()
+    };
+    for m in &wanted {
+        if !manifest.metrics.contains(m) {
+            bail!(
+                "--metric `{m}`: not a metric of {} (known: {})",
+                dir.display(),
+                manifest.metrics.join(", ")
+            );
+        }
+    }
+    let stats = results::summarize(&grid, &manifest.metrics, &rows);
+    if global.quiet {
+        return Ok(());
+    }
+    print!("{}", render_table(&stats, &wanted, rows.len(), grid.len()));
+    Ok(())
+}
+
+/// The summary table as text (one block per parameter).
+fn render_table(
+    stats: &[results::ParamStats],
+    wanted: &[String],
+    rows: usize,
+    cases: usize,
+) -> String {
+    use std::fmt::Write;
+    let mut s = String::new();
+    let _ = writeln!(s, "{rows} of {cases} cases done");
+    for p in stats {
+        let _ = writeln!(s, "\n{}", p.key);
+        let _ = write!(s, "  {:>14} {:>6} {:>6}", "value", "cases", "failed");
+        for m in wanted {
+            let _ = write!(s, " | {m:^38}");
+        }
+        let _ = writeln!(s);
+        let _ = write!(s, "  {:>14} {:>6} {:>6}", "", "", "");
+        for _ in wanted {
+            let _ = write!(s, " | {:>12} {:>12} {:>12}", "mean", "p95", "max");
+        }
+        let _ = writeln!(s);
+        for v in &p.values {
+            let _ = write!(s, "  {:>14} {:>6} {:>6}", v.value.canonical(), v.cases, v.failed);
+            for m in wanted {
+                if let Some(ms) = v.metrics.iter().find(|x| &x.metric == m) {
+                    let _ = write!(s, " | {:>12.6} {:>12.6} {:>12.6}", ms.mean, ms.p95, ms.max);
+                }
+            }
+            let _ = writeln!(s);
+        }
+    }
+    s
+}
