@@ -11,7 +11,14 @@ fn sttrack() -> Command {
 
 fn sweep(dir: &std::path::Path, extra: &[&str]) {
     sttrack()
-        .args(["sweep", "--scenario", "synthetic-offsets", "--grid", GRID, "--out"])
+        .args([
+            "sweep",
+            "--scenario",
+            "synthetic-offsets",
+            "--grid",
+            GRID,
+            "--out",
+        ])
         .arg(dir)
         .args(extra)
         .assert()
@@ -41,11 +48,20 @@ fn threads_shards_merge_and_summarize() {
     }
     // a re-run resumes and has nothing to do
     sttrack()
-        .args(["sweep", "--scenario", "synthetic-offsets", "--grid", GRID, "--out"])
+        .args([
+            "sweep",
+            "--scenario",
+            "synthetic-offsets",
+            "--grid",
+            GRID,
+            "--out",
+        ])
         .arg(p.join("one"))
         .assert()
         .success()
-        .stdout(predicate::str::contains("24 cases (24 already done, 0 failed)"));
+        .stdout(predicate::str::contains(
+            "24 cases (24 already done, 0 failed)",
+        ));
     let out = sttrack()
         .args(["sweep", "summarize"])
         .arg(p.join("one"))
@@ -80,7 +96,14 @@ fn malformed_grids_fail_before_any_output() {
     ] {
         let out = t.path().join("out");
         sttrack()
-            .args(["sweep", "--scenario", "synthetic-offsets", "--grid", grid, "--out"])
+            .args([
+                "sweep",
+                "--scenario",
+                "synthetic-offsets",
+                "--grid",
+                grid,
+                "--out",
+            ])
             .arg(&out)
             .assert()
             .failure()
@@ -88,7 +111,14 @@ fn malformed_grids_fail_before_any_output() {
         assert!(!out.exists(), "{grid}: no output on a bad grid");
     }
     sttrack()
-        .args(["sweep", "--scenario", "synthetic-offsets", "--shard", "2/2", "--out"])
+        .args([
+            "sweep",
+            "--scenario",
+            "synthetic-offsets",
+            "--shard",
+            "2/2",
+            "--out",
+        ])
         .arg(t.path().join("x"))
         .assert()
         .failure()

@@ -29,7 +29,7 @@
 //! order, values in canonical form), an id — the FNV-1a 64-bit hash of that text as 16 hex
 //! digits — and a seed: the value of the grid's `seed` axis if there is one (so that cases on the
 //! same seed share their noise and can be compared pairwise), otherwise the SplitMix64 finaliser
-//! of that FNV-1a hash. Neither depends on the process, the machine, the scheduling or the
+//! of that FNV-1a hash, shifted right one bit (63 bits). Neither depends on the process, the machine, the scheduling or the
 //! thread count.
 //!
 //! ```
@@ -488,11 +488,12 @@ impl Case {
     }
 
     /// The case's seed: the `seed` parameter if present (as an unsigned integer), otherwise
-    /// [`splitmix64`] of the FNV-1a hash of the canonical text.
+    /// [`splitmix64`] of the FNV-1a hash of the canonical text shifted right by one bit (so that
+    /// it fits a TOML integer, which is signed 64-bit, when passed on as `seed=...`).
     pub fn seed(&self) -> u64 {
         match self.get("seed") {
             Some(Value::Int(s)) => s.cast_unsigned(),
-            _ => splitmix64(fnv1a64(self.canonical.as_bytes())),
+            _ => splitmix64(fnv1a64(self.canonical.as_bytes())) >> 1,
         }
     }
 

@@ -1,20 +1,18 @@
-//! `sttrack demo`: the main job on built-in data.
+//! `sttrack demo`: the README's first command.
 //!
-//! Judges a real drive bundled with the binary — 60 s of the comma2k19 example segment — : the
-//! u-blox GNSS fixes (10 Hz) as the *actual* trajectory against the fused 20 Hz pose of the same
-//! drive as the *target*, and writes `errors.csv` and `summary.json` under `./sttrack-demo/`.
+//! Plans the built-in `highway100` target (1.594 km of a real expressway at 100 km/h with a
+//! 2 % speed error, the paper's §4 simulation), drives it with the default car under the
+//! `paper` controller (LQR + dual PID + lead–lag compensation), `dual-pid` (the same without
+//! compensation), `speed-pid` and `speed-pid+comp` (speed-only baselines), prints a comparison table and writes each run's files
+//! (`target.csv`, `actual.csv`, `errors.csv`, `summary.json`, `control.csv`, `run.json`) under
+//! `./sttrack-demo/<controller>/`, plus `comparison.csv`.
 
 use crate::Global;
-use anyhow::{Context, Result};
-use std::path::{Path, PathBuf};
-use sttrack::judgement::{self, JudgementSettings};
-use sttrack::metrics::Summary;
-use sttrack_io::evaluation::{self, EvaluationReport, SUMMARY_FORMAT};
-use sttrack_io::output::StagedDir;
-use sttrack_io::trajectory_csv::{self, CsvOptions, PositionSource};
-
-const POSE: &[u8] = include_bytes!("../../../sttrack_io/tests/fixtures/comma2k19/global_pose.csv");
-const GNSS: &[u8] = include_bytes!("../../../sttrack_io/tests/fixtures/comma2k19/gnss_ublox.csv");
+use crate::commands::simulate::{self, Outcome};
+use anyhow::{Context, Result, bail};
+use std::path::PathBuf;
+use sttrack::closed_loop::RunStatus;
+use sttrack_io::trajectory_csv::push_f64;
 
 /// Arguments of `sttrack demo`.
 #[derive(Debug, clap::Args)]
@@ -24,44 +22,64 @@ pub struct Args {
     pub out: PathBuf,
 }
 
+/// The controllers compared.
+/// `paper` and `dual-pid` side by side, and the speed-only baselines with and without
+/// compensation, which show what the compensation does when no station loop is there.
+pub const CONTROLLERS: [&str; 4] = ["paper", "dual-pid", "speed-pid", "speed-pid+comp"];
+
 /// Runs the command.
 pub fn run(args: Args, global: Global) -> Result<()> {
-    let geo = CsvOptions {
-        positions: PositionSource::Geodetic,
-        ..CsvOptions::default()
-    };
-    let (target, info) =
-        trajectory_csv::parse_trajectory(POSE, Path::new("comma2k19/global_pose.csv"), &geo)
-            .context("built-in target")?;
-    let opts = CsvOptions {
-        origin: info.origin,
-        ..geo
-    };
-    let (actual, _) =
-        trajectory_csv::parse_trajectory(GNSS, Path::new("comma2k19/gnss_ublox.csv"), &opts)
-            .context("built-in actual")?;
-    let settings = JudgementSettings::default();
-    let ev = judgement::evaluate(&target, &actual, &settings);
-    let report = EvaluationReport {
-        format: SUMMARY_FORMAT.to_string(),
-        target: "built-in comma2k19 segment 40: fused global pose (20 Hz)".into(),
-        actual: "built-in comma2k19 segment 40: u-blox GNSS fixes (10 Hz)".into(),
-        epoch_s: target.epoch().to_string(),
-        skipped_before: ev.skipped_before,
-        skipped_after: ev.skipped_after,
-        settings,
-        summary: Summary::from_deviations(&ev.deviations),
-    };
-    let stage = StagedDir::new(&args.out)?;
-    stage.write("errors.csv", evaluation::errors_to_csv(&ev.deviations))?;
-    stage.write("summary.json", evaluation::report_to_json(&report))?;
-    stage.commit()?;
+    let mut outcomes: Vec<(&str, Outcome)> = Vec::new();
+    for name in CONTROLLERS {
+        let sc = simulate::load("highway100", Some(name), None, &[])?;
+        let dir = args.out.join(name);
+        let o = simulate::execute(&sc.name, &sc.road, &sc.target, &sc.setup, &dir)
+            .with_context(|| format!("controller {name}"))?;
+        outcomes.push((name, o));
+    }
+    let mut csv = String::from(
+        "controller,status,lead_lag_max_abs_m,lead_lag_rms_m,lateral_max_abs_m,lateral_rms_m,speed_error_rms_mps,heading_error_max_abs_rad\n",
+    );
+    for (name, o) in &outcomes {
+        let s = &o.summary;
+        csv.push_str(name);
+        csv.push(',');
+        csv.push_str(if o.run.status == RunStatus::Completed {
+            "completed"
+        } else {
+            "diverged"
+        });
+        for v in [
+            s.lead_lag.map(|x| x.max_abs),
+            s.lead_lag.map(|x| x.rms),
+            s.lateral.map(|x| x.max_abs),
+            s.lateral.map(|x| x.rms),
+            s.speed_error.map(|x| x.rms),
+            s.heading_error.map(|x| x.max_abs),
+        ] {
+            csv.push(',');
+            push_f64(&mut csv, v.unwrap_or(f64::NAN));
+        }
+        csv.push('\n');
+    }
+    // next to the per-controller folders, which exist by now
+    std::fs::write(args.out.join("comparison.csv"), &csv).context("writing comparison.csv")?;
     if !global.quiet {
         println!(
-            "sttrack demo: real GNSS fixes judged against the fused pose of the same drive (comma2k19)"
+            "highway100: 1594.433 m of the M1K expressway at 100 km/h, 2 % speed noise, default car, 0.01 s"
         );
-        print!("{}", evaluation::summary_table(&report.summary));
-        println!("wrote {}/errors.csv and summary.json", args.out.display());
+        println!("{}", simulate::table_header());
+        for (name, o) in &outcomes {
+            println!("{}", simulate::table_row(name, o));
+        }
+        println!("paper (§4): max |Δp| ≈ 1.21 m; lateral within [-0.0001, 0.00026] m");
+        println!("wrote {}", args.out.display());
+    }
+    if let Some((name, o)) = outcomes
+        .iter()
+        .find(|(_, o)| o.run.status != RunStatus::Completed)
+    {
+        bail!("{name}: run {}", o.run.status);
     }
     Ok(())
 }

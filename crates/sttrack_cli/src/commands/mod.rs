@@ -2,4 +2,8 @@
 
 pub mod demo;
 pub mod evaluate;
+pub mod gains;
+pub mod plan;
+pub mod scenarios;
+pub mod simulate;
 pub mod sweep;
