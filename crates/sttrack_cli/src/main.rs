@@ -37,6 +37,8 @@ enum Command {
     /// Run a scenario over a grid of parameters in parallel (resumable, shardable); `merge` and
     /// `summarize` the results.
     Sweep(commands::sweep::Args),
+    /// Run every experiment of the paper and write REPRODUCTION.md beside the paper's figures.
+    Reproduce(commands::reproduce::Args),
 }
 
 /// Options shared by every command.
@@ -57,6 +59,7 @@ fn main() -> ExitCode {
         Command::Plan(a) => commands::plan::run(*a, global),
         Command::Scenarios(a) => commands::scenarios::run(a, global),
         Command::Sweep(a) => commands::sweep::run(a, global),
+        Command::Reproduce(a) => commands::reproduce::run(a, global),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -125,3 +125,63 @@ fn malformed_grids_fail_before_any_output() {
         .stderr(predicate::str::contains("shard `2/2`"));
     assert_eq!(std::fs::read_dir(t.path()).unwrap().count(), 0);
 }
+
+#[test]
+fn closed_loop_scenario_sweep() {
+    let t = tempfile::tempdir().unwrap();
+    let grid = "controller=paper,speed-pid; localisation=off,real-vehicle";
+    for (dir, threads) in [("a", "1"), ("b", "2")] {
+        sttrack()
+            .args([
+                "sweep",
+                "--scenario",
+                "straight_30",
+                "--grid",
+                grid,
+                "--threads",
+                threads,
+                "--out",
+            ])
+            .arg(t.path().join(dir))
+            .assert()
+            .success()
+            .stdout(predicate::str::contains(
+                "4 cases (0 already done, 0 failed)",
+            ));
+    }
+    let a = std::fs::read_to_string(t.path().join("a/results.csv")).unwrap();
+    assert_eq!(
+        a,
+        std::fs::read_to_string(t.path().join("b/results.csv")).unwrap()
+    );
+    // speed-pid has no station loop: its lead/lag differs from paper's in the ideal profile
+    let col = |row: usize, name: &str| -> f64 {
+        let header: Vec<&str> = a.lines().next().unwrap().split(',').collect();
+        let i = header.iter().position(|h| *h == name).unwrap();
+        a.lines()
+            .nth(row + 1)
+            .unwrap()
+            .split(',')
+            .nth(i)
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    assert!(col(0, "lead_lag_max_abs") < col(2, "lead_lag_max_abs"));
+    // a bad value of a real key fails before anything runs
+    let out = t.path().join("bad");
+    sttrack()
+        .args([
+            "sweep",
+            "--scenario",
+            "straight_30",
+            "--grid",
+            "controller=paper,bogus",
+            "--out",
+        ])
+        .arg(&out)
+        .assert()
+        .failure()
+        .stderr(predicate::str::contains("grid axis 1"));
+    assert!(!out.exists());
+}

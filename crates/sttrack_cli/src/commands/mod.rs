@@ -4,6 +4,7 @@ pub mod demo;
 pub mod evaluate;
 pub mod gains;
 pub mod plan;
+pub mod reproduce;
 pub mod scenarios;
 pub mod simulate;
 pub mod sweep;

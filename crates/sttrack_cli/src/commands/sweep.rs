@@ -254,10 +254,8 @@ fn sweep(a: RunArgs, global: Global) -> anyhow::Result<()> {
         a.threads,
         |c| runner.run(c),
         |o| {
-            if let Err(e) = writer.append(o) {
-                if let Ok(mut slot) = write_error.lock() {
-                    slot.get_or_insert(e.into());
-                }
+            if let (Err(e), Ok(mut slot)) = (writer.append(o), write_error.lock()) {
+                slot.get_or_insert(e.into());
             }
             bar.inc(1);
         },
