@@ -3,6 +3,7 @@
 //! each command runs; every error is reported once, as one line, with a non-zero exit.
 
 mod commands;
+mod progress;
 mod units;
 
 use clap::{Parser, Subcommand};
@@ -24,12 +25,16 @@ struct Cli {
 enum Command {
     /// Judge an actual trajectory against its target (lead–lag, lateral, speed, heading errors).
     Evaluate(commands::evaluate::Args),
+    /// Road alignments: stakeout tables, curve tables, OpenDRIVE road lists.
+    Alignment(commands::alignment::Args),
     /// Drive a simulated vehicle along a scenario's target with a named controller.
     Simulate(commands::simulate::Args),
     /// Print the LQR design (discrete A, B, Q, R and gain K) per speed as JSON.
     Gains(commands::gains::Args),
     /// Run the main job on built-in data and write everything under ./sttrack-demo/.
     Demo(commands::demo::Args),
+    /// (Re)draw figures and report.html from run directories; several directories are compared.
+    Report(commands::report::Args),
     /// Plan a target trajectory (speed profile on a road) from a scenario or from the command line.
     Plan(Box<commands::plan::Args>),
     /// List the built-in scenarios (the paper's experiments), one line each.
@@ -49,6 +54,7 @@ pub struct Global {
 }
 
 fn main() -> ExitCode {
+    quiet_broken_pipe();
     let cli = Cli::parse();
     let global = Global { quiet: cli.quiet };
     let result = match cli.command {
@@ -56,6 +62,8 @@ fn main() -> ExitCode {
         Command::Simulate(a) => commands::simulate::run(a, global),
         Command::Gains(a) => commands::gains::run(a, global),
         Command::Demo(a) => commands::demo::run(a, global),
+        Command::Report(a) => commands::report::run(a, global),
+        Command::Alignment(a) => commands::alignment::run(a, global),
         Command::Plan(a) => commands::plan::run(*a, global),
         Command::Scenarios(a) => commands::scenarios::run(a, global),
         Command::Sweep(a) => commands::sweep::run(a, global),
@@ -68,6 +76,24 @@ fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// `sttrack ... | head` closes stdout early; `println!` then panics with "Broken pipe". Such a
+/// panic ends the process quietly with status 141 (128 + SIGPIPE), as a C tool would.
+fn quiet_broken_pipe() {
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let msg = info
+            .payload()
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| info.payload().downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        if msg.contains("Broken pipe") {
+            std::process::exit(141);
+        }
+        default(info);
+    }));
 }
 
 /// The error and its causes on one line, joined by ": ", skipping a cause whose text the
