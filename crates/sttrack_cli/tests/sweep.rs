@@ -65,14 +65,27 @@ fn threads_shards_merge_and_summarize() {
     let out = sttrack()
         .args(["sweep", "summarize"])
         .arg(p.join("one"))
-        .args(["--metric", "lead_lag_max_abs"])
+        .args(["--metric", "lead_lag_max_abs", "--figures"])
         .assert()
         .success()
         .get_output()
         .stdout
         .clone();
     let text = String::from_utf8(out).unwrap();
-    assert!(text.starts_with("24 of 24 cases done"), "{text}");
+    assert!(text.contains("24 of 24 cases done"), "{text}");
+    // numeric axes but seed: delay_s, noise_m, speed_mps, duration_s
+    for axis in ["delay_s", "noise_m", "speed_mps", "duration_s"] {
+        let svg = std::fs::read_to_string(
+            p.join("one/figures")
+                .join(format!("lead_lag_max_abs_vs_{axis}.svg")),
+        )
+        .unwrap();
+        assert!(
+            svg.starts_with("<svg") && svg.contains("all cases"),
+            "{axis}"
+        );
+    }
+    assert!(!p.join("one/figures/lead_lag_max_abs_vs_seed.svg").exists());
     // delay 0.1 s at 20 m/s lags 2 m: the max over its 12 cases is about 2 m (+ noise)
     let line = text
         .lines()

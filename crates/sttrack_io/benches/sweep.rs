@@ -9,7 +9,9 @@ use sttrack::closed_loop;
 use sttrack::judgement::{JudgementSettings, evaluate};
 use sttrack::metrics::Summary;
 use sttrack::road::Alignment;
-use sttrack::sweep::{Case, Grid, judgement_case, run_cases, summary_metric_names, summary_metrics};
+use sttrack::sweep::{
+    Case, Grid, judgement_case, run_cases, summary_metric_names, summary_metrics,
+};
 use sttrack::trajectory::Trajectory;
 use sttrack_io::results::{Manifest, Row, write_final};
 use sttrack_io::scenario::ScenarioSource;
@@ -37,9 +39,18 @@ fn highway_case(c: &Case) -> Result<Summary, String> {
     for (k, v) in &c.params {
         src.set(k, &v.canonical()).map_err(|e| e.to_string())?;
     }
-    let setup = src.parse().and_then(|s| s.run_setup()).map_err(|e| e.to_string())?;
-    let run = closed_loop::run(&h.target, &h.road, &setup.vehicle, &setup.controller, &setup.sim)
+    let setup = src
+        .parse()
+        .and_then(|s| s.run_setup())
         .map_err(|e| e.to_string())?;
+    let run = closed_loop::run(
+        &h.target,
+        &h.road,
+        &setup.vehicle,
+        &setup.controller,
+        &setup.sim,
+    )
+    .map_err(|e| e.to_string())?;
     let actual = run.trajectory(&h.target).map_err(|e| e.to_string())?;
     Ok(Summary::from_deviations(
         &evaluate(&h.target, &actual, &JudgementSettings::default()).deviations,
@@ -61,10 +72,15 @@ fn highway100_1000_cases(threads: usize) -> usize {
 
 #[divan::bench(args = [1, 2], sample_count = 3, sample_size = 1)]
 fn synthetic_1000_cases(threads: usize) -> usize {
-    let cases = Grid::parse("seed=1..250; noise_m=0,0.1; delay_s=0,0.1; duration_s=2", judgement_case::check)
+    let cases = Grid::parse(
+        "seed=1..250; noise_m=0,0.1; delay_s=0,0.1; duration_s=2",
+        judgement_case::check,
+    )
+    .unwrap()
+    .cases();
+    run_cases(&cases, threads, judgement_case::run, |_| {})
         .unwrap()
-        .cases();
-    run_cases(&cases, threads, judgement_case::run, |_| {}).unwrap().len()
+        .len()
 }
 
 #[divan::bench(sample_count = 5, sample_size = 1)]
@@ -79,7 +95,10 @@ fn write_results_1000_cases(bencher: divan::Bencher) {
             #[allow(clippy::cast_precision_loss)]
             let x = c.index as f64;
             let v = (0..m.len()).map(|k| x.sqrt() * k as f64).collect();
-            sttrack::sweep::Outcome { case: c, result: Ok(v) }
+            sttrack::sweep::Outcome {
+                case: c,
+                result: Ok(v),
+            }
         })
         .collect();
     let manifest = Manifest {

@@ -10,6 +10,8 @@
 //!   segments, coloured by time, for chosen windows (default the first 10 s and the last 4 s),
 //!   plus the distance–time view.
 //! - [`comparison_figure`] and [`boxplot_figure`]: several runs of one scenario overlaid.
+//! - [`sensitivity_figure`]: a metric of a parameter sweep against one parameter, one line per
+//!   controller (`sttrack sweep summarize --figures`).
 //! - [`report_html`]: one self-contained, offline HTML file with interactive charts (uPlot,
 //!   vendored and inlined).
 //!
@@ -46,11 +48,13 @@ mod compare;
 mod draw;
 mod html;
 mod run;
+mod sensitivity;
 mod spatiotemporal;
 
 pub use compare::{boxplot_figure, comparison_figure};
 pub use html::report_html;
 pub use run::run_figure;
+pub use sensitivity::{SensitivityLine, sensitivity_figure};
 pub use spatiotemporal::{Window, default_windows, spatiotemporal_figure};
 
 use std::path::{Path, PathBuf};

@@ -3,9 +3,9 @@
 pub mod alignment;
 pub mod demo;
 pub mod evaluate;
-pub mod report;
 pub mod gains;
 pub mod plan;
+pub mod report;
 pub mod reproduce;
 pub mod scenarios;
 pub mod simulate;

@@ -74,6 +74,10 @@ enum Action {
         /// Metrics to show (default: the max_abs of lead_lag, lateral, speed_error, heading_error).
         #[arg(long, value_delimiter = ',')]
         metric: Vec<String>,
+        /// Also draw `DIR/figures/<metric>_vs_<parameter>.svg`: the mean of each metric against
+        /// each numeric parameter (except `seed`), one line per controller.
+        #[arg(long)]
+        figures: bool,
     },
 }
 
@@ -207,7 +211,11 @@ impl ScenarioRunner {
 pub fn run(args: Args, global: Global) -> anyhow::Result<()> {
     match args.action {
         Some(Action::Merge { out, shards }) => merge(&shards, &out, global),
-        Some(Action::Summarize { dir, metric }) => summarize(&dir, &metric, global),
+        Some(Action::Summarize {
+            dir,
+            metric,
+            figures,
+        }) => summarize(&dir, &metric, figures, global),
         None => sweep(args.run, global),
     }
 }
@@ -303,7 +311,12 @@ fn merge(shards: &[PathBuf], out: &std::path::Path, global: Global) -> anyhow::R
     Ok(())
 }
 
-fn summarize(dir: &std::path::Path, metric: &[String], global: Global) -> anyhow::Result<()> {
+fn summarize(
+    dir: &std::path::Path,
+    metric: &[String],
+    figures: bool,
+    global: Global,
+) -> anyhow::Result<()> {
     let (manifest, grid, rows) = results::read_dir(dir)?;
     let wanted: Vec<String> = if metric.is_empty() {
         ["lead_lag", "lateral", "speed_error", "heading_error"]
@@ -324,11 +337,83 @@ fn summarize(dir: &std::path::Path, metric: &[String], global: Global) -> anyhow
         }
     }
     let stats = results::summarize(&grid, &manifest.metrics, &rows);
+    if figures {
+        let n = draw_figures(dir, &grid, &manifest.metrics, &wanted, &rows)?;
+        if !global.quiet {
+            println!("{n} figures -> {}", dir.join("figures").display());
+        }
+    }
     if global.quiet {
         return Ok(());
     }
     print!("{}", render_table(&stats, &wanted, rows.len(), grid.len()));
     Ok(())
+}
+
+/// Sensitivity figures: for every numeric axis but `seed` and every wanted metric, the mean over
+/// the successful cases at each value, one line per controller (or one line when the grid has
+/// no controller axis). Returns the number of figures.
+fn draw_figures(
+    dir: &std::path::Path,
+    grid: &Grid,
+    metrics: &[String],
+    wanted: &[String],
+    rows: &[results::Row],
+) -> anyhow::Result<usize> {
+    use sttrack_plot::{Format, SensitivityLine, sensitivity_figure};
+    let ctl_axis = grid.axes.iter().position(|a| a.key == "controller");
+    let groups: Vec<Option<&Value>> = match ctl_axis {
+        Some(k) => grid.axes[k].values.iter().map(Some).collect(),
+        None => vec![None],
+    };
+    let stage = sttrack_io::output::StagedDir::new(dir.join("figures"))?;
+    let mut n = 0;
+    for (k, axis) in grid.axes.iter().enumerate() {
+        if axis.key == "seed" || axis.values.iter().any(|v| v.as_f64().is_none()) {
+            continue;
+        }
+        for m in wanted {
+            let Some(mi) = metrics.iter().position(|x| x == m) else {
+                continue;
+            };
+            let lines: Vec<SensitivityLine> = groups
+                .iter()
+                .map(|g| SensitivityLine {
+                    label: g.map_or_else(|| "all cases".to_string(), Value::canonical),
+                    points: axis
+                        .values
+                        .iter()
+                        .map(|x| {
+                            let ys: Vec<f64> = rows
+                                .iter()
+                                .filter(|r| r.case.params.get(k).map(|p| &p.1) == Some(x))
+                                .filter(|r| {
+                                    g.is_none_or(|g| {
+                                        ctl_axis.and_then(|c| r.case.params.get(c)).map(|p| &p.1)
+                                            == Some(g)
+                                    })
+                                })
+                                .filter_map(|r| r.result.as_ref().ok()?.get(mi).copied())
+                                .filter(|y| y.is_finite())
+                                .collect();
+                            #[allow(clippy::cast_precision_loss)]
+                            let mean = ys.iter().sum::<f64>() / ys.len() as f64;
+                            (x.as_f64().unwrap_or(f64::NAN), mean)
+                        })
+                        .collect(),
+                })
+                .collect();
+            let Ok(svg) =
+                sensitivity_figure(&axis.key, &format!("{m} (mean)"), &lines, Format::Svg)
+            else {
+                continue;
+            };
+            stage.write(&format!("{m}_vs_{}.svg", axis.key), svg)?;
+            n += 1;
+        }
+    }
+    stage.commit()?;
+    Ok(n)
 }
 
 /// The summary table as text (one block per parameter).
