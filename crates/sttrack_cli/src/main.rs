@@ -41,6 +41,11 @@ enum Command {
     Plan(Box<commands::plan::Args>),
     /// List the built-in scenarios (the paper's experiments), one line each.
     Scenarios(commands::scenarios::Args),
+    /// Run a scenario over a grid of parameters in parallel (resumable, shardable); `merge` and
+    /// `summarize` the results.
+    Sweep(commands::sweep::Args),
+    /// Run every experiment of the paper and write REPRODUCTION.md beside the paper's figures.
+    Reproduce(commands::reproduce::Args),
 }
 
 /// Options shared by every command.
@@ -64,6 +69,8 @@ fn main() -> ExitCode {
         Command::Alignment(a) => commands::alignment::run(a, global),
         Command::Plan(a) => commands::plan::run(*a, global),
         Command::Scenarios(a) => commands::scenarios::run(a, global),
+        Command::Sweep(a) => commands::sweep::run(a, global),
+        Command::Reproduce(a) => commands::reproduce::run(a, global),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -25,3 +25,5 @@ pub fn write_figures(
     )?;
     Ok(())
 }
+pub mod reproduce;
+pub mod sweep;

@@ -1,1 +1,0 @@
-//! Parameter sweeps: grids, case enumeration, sharding and per-case seeds.
