@@ -31,11 +31,25 @@ fn lat_name(c: LateralClass) -> &'static str {
     }
 }
 
-/// Renders deviations as `errors.csv` text (deterministic float formatting).
+/// Renders deviations as `errors.csv` text (deterministic float formatting). Large inputs are
+/// rendered in parallel chunks and joined in order, so the text never depends on thread count.
 pub fn errors_to_csv(d: &[Deviation]) -> String {
-    let mut out = String::with_capacity(d.len() * 200 + ERRORS_HEADER.len() + 1);
+    use rayon::prelude::*;
+    const CHUNK: usize = 32_768;
+    let parts: Vec<String> = d.par_chunks(CHUNK).map(error_rows).collect();
+    let mut out = String::with_capacity(
+        parts.iter().map(String::len).sum::<usize>() + ERRORS_HEADER.len() + 1,
+    );
     out.push_str(ERRORS_HEADER);
     out.push('\n');
+    for p in &parts {
+        out.push_str(p);
+    }
+    out
+}
+
+fn error_rows(d: &[Deviation]) -> String {
+    let mut out = String::with_capacity(d.len() * 200);
     for r in d {
         for v in [
             r.t,
@@ -359,13 +373,20 @@ pub fn evaluate_inputs(
         }
     }
     let given_origin = csv.origin;
-    let (target, target_origin) = read_input(target_path, opts.target_topic.as_deref(), &csv)
-        .map_err(EvaluateError::Target)?;
-    if csv.origin.is_none() {
+    // Read both files at once; an actual file in latitude/longitude read about its own first
+    // row is read again about the target's origin (only then does it depend on the target).
+    let (tr, ar) = rayon::join(
+        || read_input(target_path, opts.target_topic.as_deref(), &csv),
+        || read_input(actual_path, opts.actual_topic.as_deref(), &csv),
+    );
+    let (target, target_origin) = tr.map_err(EvaluateError::Target)?;
+    let (mut actual, actual_origin) = ar.map_err(EvaluateError::Actual)?;
+    if given_origin.is_none() && target_origin.is_some() && actual_origin.is_some() {
         csv.origin = target_origin;
+        actual = read_input(actual_path, opts.actual_topic.as_deref(), &csv)
+            .map_err(EvaluateError::Actual)?
+            .0;
     }
-    let (actual, actual_origin) = read_input(actual_path, opts.actual_topic.as_deref(), &csv)
-        .map_err(EvaluateError::Actual)?;
     if actual_origin.is_some() && target_origin.is_none() && given_origin.is_none() {
         return Err(EvaluateError::Actual(InputError::NeedsOrigin(
             actual_path.display().to_string(),
