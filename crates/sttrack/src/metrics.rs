@@ -166,16 +166,44 @@ impl Summary {
                 0.0
             };
         }
+        // the seven series are independent: compute them in parallel (results do not depend on
+        // the thread count)
+        type S = Option<Stats>;
+        let series: [&(dyn Fn(&Deviation) -> Option<f64> + Sync); 7] = [
+            &|x| Some(x.lead_lag),
+            &|x| Some(x.lateral),
+            &|x| Some(x.speed_error),
+            &|x| Some(x.heading_error),
+            &|x| x.lead_lag_time,
+            &|x| x.cross_track,
+            &|x| x.arrival_time_error,
+        ];
+        let stats: Vec<S> = {
+            use rayon::prelude::*;
+            series
+                .par_iter()
+                .map(|f| Stats::from_values(d.iter().filter_map(|x| f(x))))
+                .collect()
+        };
+        let [
+            lead_lag,
+            lateral,
+            speed_error,
+            heading_error,
+            lead_lag_time,
+            cross_track,
+            arrival_time_error,
+        ] = <[S; 7]>::try_from(stats).unwrap_or([None; 7]);
         Self {
             samples: n,
             duration_s,
-            lead_lag: Stats::from_values(d.iter().map(|x| x.lead_lag)),
-            lateral: Stats::from_values(d.iter().map(|x| x.lateral)),
-            speed_error: Stats::from_values(d.iter().map(|x| x.speed_error)),
-            heading_error: Stats::from_values(d.iter().map(|x| x.heading_error)),
-            lead_lag_time: Stats::from_values(d.iter().filter_map(|x| x.lead_lag_time)),
-            cross_track: Stats::from_values(d.iter().filter_map(|x| x.cross_track)),
-            arrival_time_error: Stats::from_values(d.iter().filter_map(|x| x.arrival_time_error)),
+            lead_lag,
+            lateral,
+            speed_error,
+            heading_error,
+            lead_lag_time,
+            cross_track,
+            arrival_time_error,
             lead: lon[0],
             lag: lon[1],
             on_time: lon[2],

@@ -310,7 +310,7 @@ pub fn parse_trajectory(
 ) -> Result<(Trajectory, CsvInfo), CsvError> {
     let p = || path.to_path_buf();
     let mut rdr = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
+        .trim(csv::Trim::Headers)
         .flexible(false)
         .from_reader(bytes);
     let malformed = |e: csv::Error| CsvError::Malformed {
@@ -427,7 +427,7 @@ pub fn parse_trajectory(
         }
         let line = record.position().map_or(0, csv::Position::line);
         let cell = |i: usize| -> Result<f64, CsvError> {
-            let text = record.get(i).unwrap_or("");
+            let text = record.get(i).unwrap_or("").trim();
             match text.parse::<f64>() {
                 Ok(v) if v.is_finite() => Ok(v),
                 _ => Err(CsvError::BadCell {
@@ -443,12 +443,12 @@ pub fn parse_trajectory(
         // optional quantities: an empty cell means "not known"
         let maybe_cell = |i: Option<usize>| -> Result<Option<f64>, CsvError> {
             match i {
-                Some(i) if !record.get(i).unwrap_or("").is_empty() => cell(i).map(Some),
+                Some(i) if !record.get(i).unwrap_or("").trim().is_empty() => cell(i).map(Some),
                 _ => Ok(None),
             }
         };
         if let Some((ti, factor)) = cols.t {
-            let text = record.get(ti).unwrap_or("");
+            let text = record.get(ti).unwrap_or("").trim();
             let bad = || CsvError::BadCell {
                 path: p(),
                 line,
