@@ -169,7 +169,8 @@ impl Summary {
         // the seven series are independent: compute them in parallel (results do not depend on
         // the thread count)
         type S = Option<Stats>;
-        let series: [&(dyn Fn(&Deviation) -> Option<f64> + Sync); 7] = [
+        type Series<'a> = &'a (dyn Fn(&Deviation) -> Option<f64> + Sync);
+        let series: [Series; 7] = [
             &|x| Some(x.lead_lag),
             &|x| Some(x.lateral),
             &|x| Some(x.speed_error),
@@ -182,7 +183,7 @@ impl Summary {
             use rayon::prelude::*;
             series
                 .par_iter()
-                .map(|f| Stats::from_values(d.iter().filter_map(|x| f(x))))
+                .map(|f| Stats::from_values(d.iter().filter_map(f)))
                 .collect()
         };
         let [
