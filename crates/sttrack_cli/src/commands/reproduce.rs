@@ -88,9 +88,10 @@ pub fn run(args: Args, global: Global) -> anyhow::Result<()> {
             eprintln!("reproduce: {sc} done");
         }
     }
-    let md = render(&measured);
+    let mut md = render(&measured);
     let csv = render_csv(&measured);
     let stage = StagedDir::new(&args.out)?;
+    md.push_str(&write_paper_figures(&stage)?);
     stage.write("REPRODUCTION.md", md)?;
     stage.write("reproduction.csv", csv)?;
     stage.commit()?;
@@ -102,6 +103,68 @@ pub fn run(args: Args, global: Global) -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+/// The paper's figures redrawn from our runs (ideal profile): figs. 2–4 (the combined track at
+/// three speeds) and 5 (highway) as six-panel figures with the `paper` controller, fig. 6 (the
+/// spatiotemporal diagram of the highway run) and the highway comparison of `paper` with the
+/// baselines. Returns the REPRODUCTION.md section that shows them.
+fn write_paper_figures(stage: &StagedDir) -> anyhow::Result<String> {
+    use sttrack::judgement::{self, JudgementSettings};
+    use sttrack_plot::{Format, RunData, RunFigures, RunMeta, render_comparison};
+    let drive = |sc: &str, ctl: &str| -> anyhow::Result<RunData> {
+        let l = crate::commands::simulate::load(sc, Some(ctl), None, &[])?;
+        let run = sttrack::closed_loop::run(
+            &l.target,
+            &l.road,
+            &l.setup.vehicle,
+            &l.setup.controller,
+            &l.setup.sim,
+        )
+        .with_context(|| format!("{sc} with {ctl}"))?;
+        let actual = run.trajectory(&l.target).context("actual trajectory")?;
+        let ev = judgement::evaluate(&l.target, &actual, &JudgementSettings::default());
+        let summary = Summary::from_deviations(&ev.deviations);
+        let meta = RunMeta::named(sc, ctl, &l.setup.vehicle.name);
+        Ok(RunData::new(meta, l.target, actual, ev.deviations, summary))
+    };
+    let mut md = String::from(
+        "\n## Figures (ideal profile)\n\nThe paper's figures 2–6 redrawn from these runs with the `paper` controller.\n\n",
+    );
+    for (sc, fig) in [
+        ("mix2010", 2),
+        ("mix2512", 3),
+        ("mix3015", 4),
+        ("highway100", 5),
+    ] {
+        let run = drive(sc, "paper")?;
+        let name = format!("figures/{sc}-paper.png");
+        stage.write(&name, RunFigures::draw(&run, Format::Png)?)?;
+        let _ = writeln!(md, "Fig. {fig} — {sc}:\n\n![{sc}]({name})\n");
+        if sc == "highway100" {
+            let files = RunFigures::render(&run)?;
+            if let Some((_, bytes)) = files.iter().find(|(n, _)| n == "spatiotemporal.png") {
+                stage.write("figures/highway100-spatiotemporal.png", bytes)?;
+                let _ = writeln!(
+                    md,
+                    "Fig. 6 — highway100, target and actual at the same instants (first 10 s, last 4 s):\n\n![spatiotemporal](figures/highway100-spatiotemporal.png)\n"
+                );
+            }
+            let mut runs = vec![run];
+            for ctl in ["dual-pid", "speed-pid"] {
+                runs.push(drive(sc, ctl)?);
+            }
+            let cmp = render_comparison(&runs)?;
+            if let Some((_, bytes)) = cmp.iter().find(|(n, _)| n == "compare.png") {
+                stage.write("figures/highway100-compare.png", bytes)?;
+                let _ = writeln!(
+                    md,
+                    "highway100, `paper` against `dual-pid` and `speed-pid`:\n\n![compare](figures/highway100-compare.png)\n"
+                );
+            }
+        }
+    }
+    Ok(md)
 }
 
 fn render_csv(m: &[Measured]) -> String {
