@@ -13,7 +13,7 @@ use sttrack::control::{ControlInput, Controller, ControllerConfig};
 use sttrack::planning::{PlanSettings, Sampling, SpeedNoise, plan};
 use sttrack::road::{Alignment, ElementSpec, ReferencePath};
 use sttrack::trajectory::{Sample, Trajectory};
-use sttrack::vehicle::{Measured, VehicleParams};
+use sttrack::vehicle::{Commands, Measured, ModelKind, Vehicle, VehicleParams, VehicleState};
 
 fn main() {
     divan::main();
@@ -215,4 +215,29 @@ fn batch_1000_seeded_runs_rayon() -> f64 {
             r.actual.last().map_or(0.0, |a| a.x)
         })
         .sum()
+}
+
+/// One vehicle-model step of 0.01 s (dynamic single-track, actuator delays and lags, RK4) at
+/// 100 km/h in a gentle left turn.
+#[divan::bench(args = [ModelKind::Dynamic, ModelKind::Kinematic])]
+fn vehicle_model_step(b: divan::Bencher, kind: ModelKind) {
+    let state = VehicleState {
+        vx: 27.8,
+        ..VehicleState::default()
+    };
+    let mut v = Vehicle::new(VehicleParams::default(), kind, state);
+    let cmd = Commands {
+        steer_rad: 0.002,
+        accel_mps2: 0.1,
+    };
+    let mut k = 0usize;
+    b.bench_local(|| {
+        k += 1;
+        v.step(
+            sttrack::time::step_time(k, 0.01),
+            0.01,
+            divan::black_box(cmd),
+        );
+        v.state().x
+    });
 }
