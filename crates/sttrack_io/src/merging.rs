@@ -18,6 +18,11 @@
 //!
 //! [vehicles.r]
 //! summary = "runs/ramp/summary.json"
+//!
+//! [vehicles.m1]            # p99.9 over the seeds of a sweep, `paper` cases only
+//! sweep = "sweeps/highway"
+//! quantile = 0.999
+//! where = { controller = "paper" }
 //! ```
 
 use crate::evaluation::read_summary_json;
@@ -128,6 +133,16 @@ pub struct EnvelopeEntry {
     pub max_lateral_m: Option<f64>,
     /// A judged run's `summary.json` (relative to the envelope file).
     pub summary: Option<PathBuf>,
+    /// A sweep directory (`sttrack sweep --out DIR`, relative to the envelope file): the
+    /// envelope is the [`EnvelopeEntry::quantile`] over its successful cases of each case's
+    /// largest lead, largest lag and largest |lateral|.
+    pub sweep: Option<PathBuf>,
+    /// Quantile over the sweep's cases, 0..1 (default 0.999, i.e. p99.9 over seeds).
+    pub quantile: Option<f64>,
+    /// Only the sweep cases whose parameters have these values (for example
+    /// `where = { controller = "paper" }`), compared as the grid writes them.
+    #[serde(rename = "where", default)]
+    pub filter: BTreeMap<String, toml::Value>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -175,6 +190,30 @@ fn resolve_entry(
         path: path.into(),
         source,
     };
+    if let Some(dir) = &e.sweep {
+        if e.summary.is_some()
+            || e.max_lead_m.is_some()
+            || e.max_lag_m.is_some()
+            || e.max_lateral_m.is_some()
+        {
+            return Err(syntax(
+                path,
+                format!(
+                    "vehicle `{vehicle}`: give `sweep` alone, without `summary` or max_* values"
+                ),
+            ));
+        }
+        let dir = path.parent().unwrap_or(Path::new(".")).join(dir);
+        let env =
+            envelope_from_sweep(&dir, e.quantile.unwrap_or(0.999), &e.filter).map_err(|m| {
+                syntax(
+                    path,
+                    format!("vehicle `{vehicle}`: sweep {}: {m}", dir.display()),
+                )
+            })?;
+        env.validate(vehicle).map_err(merge)?;
+        return Ok(env);
+    }
     if let Some(summary) = &e.summary {
         if e.max_lead_m.is_some() || e.max_lag_m.is_some() || e.max_lateral_m.is_some() {
             return Err(syntax(
@@ -207,6 +246,63 @@ fn resolve_entry(
     };
     env.validate(vehicle).map_err(merge)?;
     Ok(env)
+}
+
+/// The `q`-quantile over a sweep's successful cases (optionally only those whose parameters
+/// match `filter`) of each case's largest lead (`lead_lag_max`, floored at 0), largest lag
+/// (`−lead_lag_min`, floored at 0) and largest |lateral| (`lateral_max_abs`).
+pub fn envelope_from_sweep(
+    dir: &Path,
+    q: f64,
+    filter: &BTreeMap<String, toml::Value>,
+) -> Result<Envelope, String> {
+    if !(0.0..=1.0).contains(&q) {
+        return Err(format!("quantile {q} is not within 0..1"));
+    }
+    let (manifest, _, rows) = crate::results::read_dir(dir).map_err(|e| e.to_string())?;
+    let col = |name: &str| {
+        manifest
+            .metrics
+            .iter()
+            .position(|m| m == name)
+            .ok_or_else(|| format!("no `{name}` column"))
+    };
+    let (lmax, lmin, lat) = (
+        col("lead_lag_max")?,
+        col("lead_lag_min")?,
+        col("lateral_max_abs")?,
+    );
+    let want = |v: &toml::Value| match v {
+        toml::Value::String(s) => s.clone(),
+        other => other.to_string(),
+    };
+    let (mut lead, mut lag, mut lateral) = (Vec::new(), Vec::new(), Vec::new());
+    for row in &rows {
+        let keep = filter.iter().all(|(k, v)| {
+            row.case
+                .get(k)
+                .is_some_and(|have| have.canonical() == want(v))
+        });
+        let Ok(m) = &row.result else { continue };
+        if !keep {
+            continue;
+        }
+        let get = |i: usize| m.get(i).copied().filter(|x| x.is_finite());
+        if let (Some(a), Some(b), Some(c)) = (get(lmax), get(lmin), get(lat)) {
+            lead.push(a.max(0.0));
+            lag.push((-b).max(0.0));
+            lateral.push(c);
+        }
+    }
+    if lead.is_empty() {
+        return Err("no successful case matches".into());
+    }
+    use sttrack::metrics::quantile;
+    Ok(Envelope {
+        max_lead_m: quantile(&mut lead, q),
+        max_lag_m: quantile(&mut lag, q),
+        max_lateral_m: quantile(&mut lateral, q),
+    })
 }
 
 /// Parses envelope-file text; `path` names it and anchors relative `summary` paths.
