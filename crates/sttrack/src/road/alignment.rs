@@ -1,6 +1,6 @@
 //! [`Alignment`]: the one concrete, arc-length-parameterised road path of sttrack.
 
-use super::element::{Element, FresnelStart, Geometry};
+use super::element::{Element, FresnelStart, Geometry, gl8};
 use super::offset::LateralOffset;
 use super::path::{PathPose, Projection, ReferencePath};
 use serde::{Deserialize, Serialize};
@@ -198,38 +198,6 @@ struct OffsetMap {
     s_nodes: Vec<f64>,
     /// Arc length of the offset curve from `s_from` at each node.
     sig_nodes: Vec<f64>,
-}
-
-/// Gauss–Legendre 8-point nodes/weights (as in `element`).
-const GL_X: [f64; 8] = [
-    -0.960_289_856_497_536_3,
-    -0.796_666_477_413_626_7,
-    -0.525_532_409_916_329,
-    -0.183_434_642_495_649_8,
-    0.183_434_642_495_649_8,
-    0.525_532_409_916_329,
-    0.796_666_477_413_626_7,
-    0.960_289_856_497_536_3,
-];
-const GL_W: [f64; 8] = [
-    0.101_228_536_290_376_26,
-    0.222_381_034_453_374_47,
-    0.313_706_645_877_887_3,
-    0.362_683_783_378_362,
-    0.362_683_783_378_362,
-    0.313_706_645_877_887_3,
-    0.222_381_034_453_374_47,
-    0.101_228_536_290_376_26,
-];
-
-fn gl8(a: f64, b: f64, f: impl Fn(f64) -> f64) -> f64 {
-    let h = 0.5 * (b - a);
-    let m = 0.5 * (b + a);
-    let mut acc = 0.0;
-    for i in 0..8 {
-        acc += GL_W[i] * f(m + h * GL_X[i]);
-    }
-    acc * h
 }
 
 /// A piece of an alignment: a stretch of a reference chain, possibly offset and reversed.

@@ -68,7 +68,7 @@ const GL_W: [f64; 8] = [
 ];
 
 /// Integrates `f` over `[a, b]` with 8-point Gauss–Legendre.
-fn gl8(a: f64, b: f64, f: impl Fn(f64) -> f64) -> f64 {
+pub(crate) fn gl8(a: f64, b: f64, f: impl Fn(f64) -> f64) -> f64 {
     let h = 0.5 * (b - a);
     let m = 0.5 * (b + a);
     let mut acc = 0.0;

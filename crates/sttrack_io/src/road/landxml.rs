@@ -5,18 +5,9 @@ use super::{RoadError, geometry_err};
 use roxmltree::{Document, Node};
 use sttrack::road::{Alignment, Element, Geometry};
 
-struct Ctx<'a> {
-    file: &'a str,
-}
+use super::xml::Ctx;
 
 impl Ctx<'_> {
-    fn err(&self, path: &str, message: String) -> RoadError {
-        RoadError::Xml {
-            file: self.file.to_string(),
-            path: path.to_string(),
-            message,
-        }
-    }
     fn point(&self, n: Node, path: &str, tag: &str) -> Result<Option<(f64, f64)>, RoadError> {
         let Some(c) = n
             .children()
@@ -39,21 +30,6 @@ impl Ctx<'_> {
     fn need_point(&self, n: Node, path: &str, tag: &str) -> Result<(f64, f64), RoadError> {
         self.point(n, path, tag)?
             .ok_or_else(|| self.err(path, format!("missing <{tag}>")))
-    }
-    fn num(&self, n: Node, path: &str, attr: &str) -> Result<f64, RoadError> {
-        let v = n
-            .attribute(attr)
-            .ok_or_else(|| self.err(path, format!("missing attribute `{attr}`")))?;
-        v.trim()
-            .parse::<f64>()
-            .ok()
-            .filter(|x| x.is_finite())
-            .ok_or_else(|| {
-                self.err(
-                    path,
-                    format!("attribute `{attr}`: expected a number, got {v:?}"),
-                )
-            })
     }
     /// Curvature magnitude from a radius attribute (`INF` or absent = 0).
     fn inv_radius(&self, n: Node, path: &str, attr: &str) -> Result<f64, RoadError> {

@@ -21,6 +21,7 @@ mod jd;
 mod landxml;
 mod stakeout;
 mod text;
+mod xml;
 mod xodr;
 
 pub use csv_path::{CsvPathOptions, fit_path};

@@ -139,33 +139,9 @@ pub struct OpenDrive {
     junctions: Vec<Junction>,
 }
 
-struct Ctx<'a> {
-    file: &'a str,
-}
+use super::xml::Ctx;
 
 impl Ctx<'_> {
-    fn err(&self, path: &str, message: String) -> RoadError {
-        RoadError::Xml {
-            file: self.file.to_string(),
-            path: path.to_string(),
-            message,
-        }
-    }
-    fn num(&self, n: Node, path: &str, attr: &str) -> Result<f64, RoadError> {
-        let v = n
-            .attribute(attr)
-            .ok_or_else(|| self.err(path, format!("missing attribute `{attr}`")))?;
-        v.trim()
-            .parse::<f64>()
-            .ok()
-            .filter(|x| x.is_finite())
-            .ok_or_else(|| {
-                self.err(
-                    path,
-                    format!("attribute `{attr}`: expected a number, got {v:?}"),
-                )
-            })
-    }
     fn int(&self, n: Node, path: &str, attr: &str) -> Result<i32, RoadError> {
         let v = n
             .attribute(attr)
