@@ -166,45 +166,18 @@ impl Summary {
                 0.0
             };
         }
-        // the seven series are independent: compute them in parallel (results do not depend on
-        // the thread count)
-        type S = Option<Stats>;
-        type Series<'a> = &'a (dyn Fn(&Deviation) -> Option<f64> + Sync);
-        let series: [Series; 7] = [
-            &|x| Some(x.lead_lag),
-            &|x| Some(x.lateral),
-            &|x| Some(x.speed_error),
-            &|x| Some(x.heading_error),
-            &|x| x.lead_lag_time,
-            &|x| x.cross_track,
-            &|x| x.arrival_time_error,
-        ];
-        let stats: Vec<S> = {
-            use rayon::prelude::*;
-            series
-                .par_iter()
-                .map(|f| Stats::from_values(d.iter().filter_map(f)))
-                .collect()
-        };
-        let [
-            lead_lag,
-            lateral,
-            speed_error,
-            heading_error,
-            lead_lag_time,
-            cross_track,
-            arrival_time_error,
-        ] = <[S; 7]>::try_from(stats).unwrap_or([None; 7]);
+        let stat =
+            |f: &dyn Fn(&Deviation) -> Option<f64>| Stats::from_values(d.iter().filter_map(f));
         Self {
             samples: n,
             duration_s,
-            lead_lag,
-            lateral,
-            speed_error,
-            heading_error,
-            lead_lag_time,
-            cross_track,
-            arrival_time_error,
+            lead_lag: stat(&|x| Some(x.lead_lag)),
+            lateral: stat(&|x| Some(x.lateral)),
+            speed_error: stat(&|x| Some(x.speed_error)),
+            heading_error: stat(&|x| Some(x.heading_error)),
+            lead_lag_time: stat(&|x| x.lead_lag_time),
+            cross_track: stat(&|x| x.cross_track),
+            arrival_time_error: stat(&|x| x.arrival_time_error),
             lead: lon[0],
             lag: lon[1],
             on_time: lon[2],

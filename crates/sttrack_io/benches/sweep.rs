@@ -9,10 +9,9 @@ use sttrack::closed_loop;
 use sttrack::judgement::{JudgementSettings, evaluate};
 use sttrack::metrics::Summary;
 use sttrack::road::Alignment;
-use sttrack::sweep::{
-    Case, Grid, judgement_case, run_cases, summary_metric_names, summary_metrics,
-};
+use sttrack::sweep::{Case, Grid, judgement_case, summary_metric_names, summary_metrics};
 use sttrack::trajectory::Trajectory;
+use sttrack_io::executor::run_cases;
 use sttrack_io::results::{Manifest, Row, write_final};
 use sttrack_io::scenario::ScenarioSource;
 

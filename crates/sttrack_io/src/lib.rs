@@ -3,6 +3,7 @@
 #![warn(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
 pub mod evaluation;
+pub mod executor;
 pub mod mcap_log;
 pub mod merging;
 pub mod output;

@@ -1,9 +1,8 @@
 //! Sweep results: thread-count independence, kill-and-resume, shard union, Parquet read-back.
 
 use std::path::Path;
-use sttrack::sweep::{
-    Grid, Shard, judgement_case, run_cases, summary_metric_names, summary_metrics,
-};
+use sttrack::sweep::{Grid, Shard, judgement_case, summary_metric_names, summary_metrics};
+use sttrack_io::executor::run_cases;
 use sttrack_io::results::{self, Manifest, ResultsWriter, Row};
 
 const GRID: &str = "noise_m=0,0.1; delay_s=0:0.05:0.1; speed_mps=5,20; seed=1..3; duration_s=2";

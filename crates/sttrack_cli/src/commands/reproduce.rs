@@ -7,7 +7,8 @@ use anyhow::Context;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use sttrack::metrics::{Stats, Summary};
-use sttrack::sweep::{Grid, run_cases};
+use sttrack::sweep::Grid;
+use sttrack_io::executor::run_cases;
 use sttrack_io::output::StagedDir;
 
 /// Arguments of `sttrack reproduce`.

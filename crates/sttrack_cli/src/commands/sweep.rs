@@ -12,10 +12,10 @@ use sttrack::judgement::{self, JudgementSettings};
 use sttrack::metrics::Summary;
 use sttrack::road::Alignment;
 use sttrack::sweep::{
-    Case, Grid, Shard, Value, fnv1a64, judgement_case, run_cases, summary_metric_names,
-    summary_metrics,
+    Case, Grid, Shard, Value, fnv1a64, judgement_case, summary_metric_names, summary_metrics,
 };
 use sttrack::trajectory::Trajectory;
+use sttrack_io::executor::run_cases;
 use sttrack_io::results::{self, Manifest, ResultsWriter};
 use sttrack_io::scenario::{ScenarioSource, resolve_alias};
 
