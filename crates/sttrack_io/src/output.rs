@@ -1,8 +1,10 @@
-//! All-or-nothing output directories.
+//! All-or-nothing output: directories and single files.
 //!
 //! A command stages its files in a hidden sibling directory and moves them into the output
 //! directory only when everything has been written ([`StagedDir::commit`]): bad input leaves no
 //! partial output files behind. Dropping a [`StagedDir`] without committing removes the stage.
+//! A single file is written through a hidden temporary sibling and a rename
+//! ([`write_file_atomic`]): readers see the old file or the new one, never a partial one.
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -24,6 +26,24 @@ fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> OutputError + '_ {
         path: path.to_path_buf(),
         source,
     }
+}
+
+/// Writes `bytes` to `path` through a hidden temporary sibling (`.NAME.tmp-PID`, same
+/// directory, so the rename stays on one file system) and a rename: never a partial file. The
+/// parent directory must exist. On failure the temporary file is removed and the error names
+/// the path that failed.
+pub fn write_file_atomic(path: &Path, bytes: impl AsRef<[u8]>) -> Result<(), OutputError> {
+    let name = path
+        .file_name()
+        .map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
+    let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
+    let written = fs::write(&tmp, bytes)
+        .map_err(io_err(&tmp))
+        .and_then(|()| fs::rename(&tmp, path).map_err(io_err(path)));
+    if written.is_err() {
+        let _ = fs::remove_file(&tmp);
+    }
+    written
 }
 
 /// A staging directory for the files of one output directory.
@@ -134,5 +154,22 @@ mod tests {
         assert_eq!(fs::read_to_string(out.join("a.txt")).unwrap(), "x");
         assert_eq!(fs::read_to_string(out.join("fig/b.svg")).unwrap(), "y");
         assert_eq!(fs::read_dir(tmp.path()).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn single_file_replaced_whole_and_failure_leaves_nothing() {
+        let tmp = tempfile::tempdir().unwrap();
+        let f = tmp.path().join("a.csv");
+        write_file_atomic(&f, "old").unwrap();
+        write_file_atomic(&f, "new").unwrap();
+        assert_eq!(fs::read_to_string(&f).unwrap(), "new");
+        assert_eq!(fs::read_dir(tmp.path()).unwrap().count(), 1);
+        // a directory in the way: the rename fails, the error names it, no temporary is left
+        let d = tmp.path().join("dir");
+        fs::create_dir(&d).unwrap();
+        fs::write(d.join("x"), "x").unwrap();
+        let e = write_file_atomic(&d, "y").unwrap_err();
+        assert_eq!(e.path, d);
+        assert_eq!(fs::read_dir(tmp.path()).unwrap().count(), 2);
     }
 }

@@ -417,12 +417,10 @@ impl ResultsWriter {
 }
 
 fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ResultsError> {
-    let name = path
-        .file_name()
-        .map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
-    let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
-    fs::write(&tmp, bytes).map_err(io(&tmp))?;
-    fs::rename(&tmp, path).map_err(io(path))
+    crate::output::write_file_atomic(path, bytes).map_err(|e| ResultsError::Io {
+        path: e.path,
+        source: e.source,
+    })
 }
 
 /// Writes the final `sweep.json`, `results.csv` and `results.parquet` of `dir` from `rows`

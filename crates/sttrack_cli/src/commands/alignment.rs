@@ -4,8 +4,9 @@
 use crate::Global;
 use anyhow::{Context, bail};
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use sttrack::road::{Alignment, ReferencePath};
+use sttrack_io::output::write_file_atomic;
 use sttrack_io::road::{
     OpenDrive, RoadFormat, RoadOptions, decode_text, format_station, load_road, parse_jd_table,
     parse_station, stakeout_csv, stakeout_stations,
@@ -145,7 +146,7 @@ fn stakeout(a: StakeoutArgs, global: Global) -> anyhow::Result<()> {
         )
     })?;
     let out = stakeout_csv(&road, &stations, a.survey);
-    write_atomic(&a.out, out.as_bytes())?;
+    write_file_atomic(&a.out, out.as_bytes()).context("writing the stakeout table")?;
     if !global.quiet {
         eprintln!(
             "{} stations {}..{} → {}",
@@ -155,21 +156,6 @@ fn stakeout(a: StakeoutArgs, global: Global) -> anyhow::Result<()> {
             a.out.display()
         );
     }
-    Ok(())
-}
-
-/// Writes a file through a temporary sibling and a rename: never a partial file.
-fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let name = path
-        .file_name()
-        .map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
-    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    std::fs::write(&tmp, bytes).with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("writing {}", path.display()))?;
     Ok(())
 }
 

@@ -11,7 +11,7 @@ use crate::units;
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
 use sttrack::road::ReferencePath;
-use sttrack_io::output::StagedDir;
+use sttrack_io::output::write_file_atomic;
 use sttrack_io::scenario::{Origin, ScenarioSource, remove_key};
 use sttrack_io::trajectory_csv;
 
@@ -230,21 +230,15 @@ pub fn source(args: &Args) -> Result<ScenarioSource> {
     Ok(src)
 }
 
-/// Writes `contents` to `path` all at once (staged, then moved into place).
+/// Writes `contents` to `path` all at once, creating its directory if needed.
 fn write_atomically(path: &Path, contents: &str) -> Result<()> {
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let name = path
-        .file_name()
-        .with_context(|| format!("{}: not a file name", path.display()))?
-        .to_string_lossy()
-        .into_owned();
-    let stage = StagedDir::new(&dir)?;
-    stage.write(&name, contents)?;
-    stage.commit()?;
-    Ok(())
+    if path.file_name().is_none() {
+        bail!("{}: not a file name", path.display());
+    }
+    if let Some(dir) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    Ok(write_file_atomic(path, contents)?)
 }
 
 /// Runs the command.
