@@ -9,5 +9,6 @@ pub mod merging;
 pub mod output;
 pub mod results;
 pub mod road;
+pub mod run_dir;
 pub mod scenario;
 pub mod trajectory_csv;

@@ -16,8 +16,9 @@ use sttrack::road::ReferencePath;
 use sttrack::trajectory::Trajectory;
 use sttrack_io::evaluation::{self, EvaluationReport, SUMMARY_FORMAT};
 use sttrack_io::output::StagedDir;
+use sttrack_io::run_dir;
 use sttrack_io::scenario::ScenarioSource;
-use sttrack_io::trajectory_csv::{push_f64, trajectory_to_csv};
+use sttrack_io::trajectory_csv::trajectory_to_csv;
 use sttrack_plot::{RunData, RunMeta};
 
 /// Arguments of `sttrack simulate`.
@@ -123,11 +124,11 @@ pub fn execute(
     };
     let stage = StagedDir::new(out)?;
     stage.write("target.csv", trajectory_to_csv(target))?;
-    stage.write("actual.csv", actual_csv(&run))?;
+    stage.write("actual.csv", run_dir::actual_csv(&run))?;
     stage.write("errors.csv", evaluation::errors_to_csv(&ev.deviations))?;
     stage.write("summary.json", evaluation::report_to_json(&report))?;
-    stage.write("control.csv", control_csv(&run))?;
-    stage.write("run.json", run_json(scenario_name, setup, &run)?)?;
+    stage.write("control.csv", run_dir::control_csv(&run))?;
+    stage.write("run.json", run_dir::run_json(scenario_name, setup, &run))?;
     if plots {
         let mut meta = RunMeta::named(scenario_name, &setup.controller_name, &setup.vehicle.name);
         meta.settings = vec![
@@ -140,100 +141,6 @@ pub fn execute(
     }
     stage.commit()?;
     Ok(Outcome { run, summary })
-}
-
-/// `actual.csv`: the trajectory columns of `target.csv` plus steering and commands.
-pub fn actual_csv(run: &ClosedLoopRun) -> String {
-    let mut out = String::with_capacity(run.actual.len() * 160 + 128);
-    out.push_str("t,x,y,v,heading,acceleration,curvature,s,yaw_rate,steer_rad,steer_cmd_rad,accel_cmd_mps2\n");
-    for a in &run.actual {
-        let curv = if a.v > 0.1 { a.yaw_rate / a.v } else { 0.0 };
-        for (i, v) in [
-            a.t,
-            a.x,
-            a.y,
-            a.v,
-            a.heading,
-            a.accel,
-            curv,
-            a.s,
-            a.yaw_rate,
-            a.steer,
-            a.steer_cmd,
-            a.accel_cmd,
-        ]
-        .into_iter()
-        .enumerate()
-        {
-            if i > 0 {
-                out.push(',');
-            }
-            push_f64(&mut out, v);
-        }
-        out.push('\n');
-    }
-    out
-}
-
-/// `control.csv`: every controller term per control step.
-pub fn control_csv(run: &ClosedLoopRun) -> String {
-    let mut out = String::with_capacity(run.log.len() * 260 + 400);
-    out.push_str(
-        "t,lateral_error_m,lateral_error_rate_mps,heading_error_rad,heading_error_rate_radps,\
-steer_feedback_rad,steer_feedforward_rad,steer_cmd_rad,station_error_m,station_p,station_i,station_d,\
-speed_correction_mps,speed_error_mps,speed_p,speed_i,speed_d,accel_feedforward_mps2,\
-accel_compensation_mps2,accel_cmd_mps2\n",
-    );
-    for c in &run.log {
-        for (i, v) in [
-            c.t,
-            c.lateral_error_m,
-            c.lateral_error_rate_mps,
-            c.heading_error_rad,
-            c.heading_error_rate_radps,
-            c.steer_feedback_rad,
-            c.steer_feedforward_rad,
-            c.steer_cmd_rad,
-            c.station_error_m,
-            c.station_p,
-            c.station_i,
-            c.station_d,
-            c.speed_correction_mps,
-            c.speed_error_mps,
-            c.speed_p,
-            c.speed_i,
-            c.speed_d,
-            c.accel_feedforward_mps2,
-            c.accel_compensation_mps2,
-            c.accel_cmd_mps2,
-        ]
-        .into_iter()
-        .enumerate()
-        {
-            if i > 0 {
-                out.push(',');
-            }
-            push_f64(&mut out, v);
-        }
-        out.push('\n');
-    }
-    out
-}
-
-fn run_json(scenario: &str, setup: &RunSetup, run: &ClosedLoopRun) -> Result<String> {
-    let doc = serde_json::json!({
-        "format": "sttrack-run/1",
-        "scenario": scenario,
-        "status": run.status,
-        "controller_name": setup.controller_name,
-        "controller": setup.controller,
-        "vehicle": setup.vehicle,
-        "simulation": setup.sim,
-        "steps": run.log.len(),
-    });
-    let mut s = serde_json::to_string_pretty(&doc)?;
-    s.push('\n');
-    Ok(s)
 }
 
 /// One line of the comparison table.
