@@ -1,5 +1,7 @@
 use super::*;
-use crate::road::{PathPose, Projection};
+use crate::road::{PathPose, Projection, ReferencePath};
+use crate::time::Timestamp;
+use crate::trajectory::{Sample, Trajectory};
 use approx::assert_relative_eq;
 
 /// A straight of `l1` metres heading east from the origin, then a left arc of radius `r` and
