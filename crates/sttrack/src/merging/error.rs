@@ -1,5 +1,6 @@
 //! Errors of the merging analysis and planning.
 
+use crate::trajectory::TrajectoryError;
 use thiserror::Error;
 
 /// Why a merge could not be analysed or planned. Every variant names the vehicle(s) or value.
@@ -126,4 +127,13 @@ pub enum MergeError {
     /// Two vehicles share an id.
     #[error("vehicle id `{0}` is used twice")]
     DuplicateId(String),
+    /// A vehicle's ENU trajectory on the road is invalid (for example time not increasing).
+    #[error("vehicle `{vehicle}`: trajectory on the road")]
+    Trajectory {
+        /// Vehicle id.
+        vehicle: String,
+        /// Cause.
+        #[source]
+        source: TrajectoryError,
+    },
 }

@@ -25,6 +25,7 @@
 
 mod analysis;
 mod error;
+mod on_road;
 mod profile;
 mod simulate;
 mod slot;
@@ -37,8 +38,12 @@ pub use analysis::{
     lane_capacity_veh_h,
 };
 pub use error::MergeError;
+pub use on_road::{MergeRoads, UNPROJECTED_RAMP_OFFSET_M, lane_trajectory};
 pub use profile::{JerkProfile, JerkSegment, ProfileState, SpeedChange};
-pub use simulate::{MergeSimSettings, SeedRun, SimVehicle, max_envelope, simulate_merge};
+pub use simulate::{
+    MergeSimSettings, SeedRun, SimVehicle, max_envelope, measured_envelopes, simulate_merge,
+    with_envelope,
+};
 pub use slot::{
     Priority, RampArrival, ScheduledArrival, SlotOutcome, SlotPlan, SlotSettings, plan_merge,
     taper_offset,

@@ -2,7 +2,7 @@
 
 use super::{
     Envelope, LaneTrack, MergeAnalysis, MergeError, MergeGeometry, PlannedVehicle, SpacingRule,
-    TrackSample, analyze_merge,
+    TrackSample, VehicleSpec, analyze_merge,
 };
 use crate::closed_loop::{RunStatus, SimSettings, run};
 use crate::control::ControllerConfig;
@@ -13,6 +13,7 @@ use crate::vehicle::VehicleParams;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 
 /// One vehicle to simulate: its plan (merge frame), target trajectory (ENU) and the path the
 /// controller projects on.
@@ -177,4 +178,77 @@ pub fn max_envelope<'a>(envs: impl IntoIterator<Item = &'a Envelope>) -> Envelop
         max_lag_m: a.max_lag_m.max(e.max_lag_m),
         max_lateral_m: a.max_lateral_m.max(e.max_lateral_m),
     })
+}
+
+/// The envelopes measured by a set of seed runs: per vehicle id the element-wise maximum over
+/// the seeds ([`max_envelope`]), and the maximum over every vehicle (the envelope for a
+/// vehicle not simulated). `(empty, Envelope::ZERO)` for no runs.
+pub fn measured_envelopes(runs: &[SeedRun]) -> (BTreeMap<String, Envelope>, Envelope) {
+    let mut per_vehicle: BTreeMap<String, Envelope> = BTreeMap::new();
+    for r in runs {
+        for (id, e) in &r.envelopes {
+            let cur = per_vehicle.entry(id.clone()).or_insert(*e);
+            *cur = max_envelope([&*cur, e]);
+        }
+    }
+    let overall = max_envelope(per_vehicle.values());
+    (per_vehicle, overall)
+}
+
+/// `vehicle` with its envelope replaced by `envelopes[id]`, or by `fallback` where the map has
+/// no entry for it (for checking plans under measured envelopes).
+pub fn with_envelope(
+    vehicle: &PlannedVehicle,
+    envelopes: &BTreeMap<String, Envelope>,
+    fallback: Envelope,
+) -> PlannedVehicle {
+    PlannedVehicle {
+        spec: VehicleSpec {
+            envelope: envelopes.get(&vehicle.id).copied().unwrap_or(fallback),
+            ..vehicle.spec
+        },
+        ..vehicle.clone()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn env(lead: f64, lag: f64, lat: f64) -> Envelope {
+        Envelope {
+            max_lead_m: lead,
+            max_lag_m: lag,
+            max_lateral_m: lat,
+        }
+    }
+
+    #[test]
+    fn measured_envelopes_are_maxima_per_vehicle_and_overall() {
+        let run = |seed, a: Envelope, b: Envelope| SeedRun {
+            seed,
+            status: Vec::new(),
+            envelopes: vec![("a".into(), a), ("b".into(), b)],
+            measured: Err("not checked".into()),
+        };
+        let runs = [
+            run(0, env(0.1, 0.5, 0.02), env(0.3, 0.2, 0.05)),
+            run(1, env(0.4, 0.1, 0.01), env(0.2, 0.6, 0.03)),
+        ];
+        let (per, all) = measured_envelopes(&runs);
+        assert_eq!(per["a"], env(0.4, 0.5, 0.02));
+        assert_eq!(per["b"], env(0.3, 0.6, 0.05));
+        assert_eq!(all, env(0.4, 0.6, 0.05));
+        assert_eq!(measured_envelopes(&[]), (BTreeMap::new(), Envelope::ZERO));
+        let v = PlannedVehicle {
+            id: "c".into(),
+            spec: VehicleSpec {
+                length_m: 4.0,
+                width_m: 1.8,
+                envelope: Envelope::ZERO,
+            },
+            track: LaneTrack::constant_speed("c", 0.0, 10.0, 1.0, 0.0, 20.0, 0.0).unwrap(),
+        };
+        assert_eq!(with_envelope(&v, &per, all).spec.envelope, all);
+    }
 }
