@@ -8,15 +8,12 @@ use clap::{Subcommand, ValueEnum};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use sttrack::merging::{
-    LaneTrack, MergeAnalysis, MergeGeometry, PlannedVehicle, Priority, RampArrival, RssParams,
-    ScheduledArrival, SlotOutcome, SlotPlan, SlotSettings, SpacingRule, TrackSample, VehicleSpec,
-    analyze_merge, plan_merge,
+    MergeAnalysis, MergeGeometry, PlannedVehicle, Priority, RssParams, SlotOutcome, SpacingRule,
+    VehicleSpec, analyze_merge, lane_trajectory, plan_merge,
 };
-use sttrack::road::{Alignment, ReferencePath};
-use sttrack::time::Timestamp;
-use sttrack::trajectory::{Sample, Trajectory};
+use sttrack::trajectory::Trajectory;
 use sttrack_io::merging::{
-    self as mio, LoadedScenario, MergeSummary, PLAN_FORMAT, PlanManifest, PlanVehicle, Role,
+    self as mio, MergeInputs, MergeSummary, PLAN_FORMAT, PlanManifest, PlanVehicle, Role,
     SUMMARY_FORMAT,
 };
 use sttrack_io::output::StagedDir;
@@ -75,15 +72,35 @@ struct SimulateArgs {
     /// Control period.
     #[arg(long, value_parser = units::duration, default_value = "0.02s")]
     control_period: f64,
+    #[command(flatten)]
+    spacing: SpacingArgs,
+}
+
+/// The spacing rule's arguments (`merge check`, `merge simulate`).
+#[derive(Debug, clap::Args)]
+struct SpacingArgs {
     /// Spacing rule.
     #[arg(long, value_enum, default_value = "time-gap")]
     spacing: SpacingArg,
-    /// Time gap of the time-gap rule.
+    /// Time gap of the time-gap rule (`1.0s`).
     #[arg(long, value_parser = units::duration, default_value = "1.0s")]
     time_gap: f64,
-    /// Standstill distance of the time-gap rule.
+    /// Standstill distance of the time-gap rule (`2m`).
     #[arg(long, value_parser = units::length, default_value = "2m")]
     standstill: f64,
+}
+
+impl SpacingArgs {
+    fn rule(&self) -> SpacingRule {
+        match self.spacing {
+            SpacingArg::TimeGap => SpacingRule::TimeGap {
+                time_gap_s: self.time_gap,
+                standstill_m: self.standstill,
+            },
+            SpacingArg::Rss => SpacingRule::Rss(RssParams::AD_RSS_LIB),
+            SpacingArg::RssConnected => SpacingRule::Rss(RssParams::CONNECTED),
+        }
+    }
 }
 
 /// Priority on the command line.
@@ -135,15 +152,8 @@ struct CheckArgs {
     /// Output directory (default: the plan directory).
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Spacing rule.
-    #[arg(long, value_enum, default_value = "time-gap")]
-    spacing: SpacingArg,
-    /// Time gap of the time-gap rule (`1.0s`).
-    #[arg(long, value_parser = units::duration, default_value = "1.0s")]
-    time_gap: f64,
-    /// Standstill distance of the time-gap rule (`2m`).
-    #[arg(long, value_parser = units::length, default_value = "2m")]
-    standstill: f64,
+    #[command(flatten)]
+    spacing: SpacingArgs,
     /// Check step (`0.05s`).
     #[arg(long, value_parser = units::duration, default_value = "0.05s")]
     dt: f64,
@@ -170,24 +180,13 @@ pub fn run(args: Args, global: Global) -> Result<()> {
     }
 }
 
-fn spacing_rule(arg: SpacingArg, time_gap_s: f64, standstill_m: f64) -> SpacingRule {
-    match arg {
-        SpacingArg::TimeGap => SpacingRule::TimeGap {
-            time_gap_s,
-            standstill_m,
-        },
-        SpacingArg::Rss => SpacingRule::Rss(RssParams::AD_RSS_LIB),
-        SpacingArg::RssConnected => SpacingRule::Rss(RssParams::CONNECTED),
-    }
-}
-
 fn check(a: CheckArgs, global: Global) -> Result<()> {
     let plans = mio::read_plans(&a.plans)?;
     let envelopes = mio::read_envelopes(&a.envelopes)?;
     let (ramp, mainline) = plans
         .vehicles(&envelopes)
         .with_context(|| format!("{}", a.plans.join("merge.json").display()))?;
-    let rule = spacing_rule(a.spacing, a.time_gap, a.standstill);
+    let rule = a.spacing.rule();
     let analysis = analyze_merge(&ramp, &mainline, &plans.manifest.geometry, &rule, a.dt)
         .with_context(|| format!("checking the plans in {}", a.plans.display()))?;
     let format = match a.format {
@@ -283,67 +282,12 @@ fn plan(a: PlanArgs, global: Global) -> Result<()> {
         Some(PriorityArg::Ramp) => Priority::Ramp,
         None => sc.planning.priority,
     };
-    let spec = |id: &str| -> Result<VehicleSpec> {
-        Ok(VehicleSpec {
-            length_m: sc.vehicle.length_m,
-            width_m: sc.vehicle.width_m,
-            envelope: loaded.envelopes.get(id)?,
-        })
-    };
-    let p = &sc.planning;
-    let [span0, span1] = sc.plan_span_s;
-    let mainline: Vec<PlannedVehicle> = sc
-        .mainline
-        .iter()
-        .map(|m| {
-            ScheduledArrival {
-                id: m.id.clone(),
-                spec: spec(&m.id)?,
-                t_s: m.t_s,
-                v_mps: m.speed_mps,
-            }
-            .to_planned(sc.reference_station_m, span0, span1, p.dt_s)
-            .with_context(|| format!("{}: mainline vehicle `{}`", a.scenario.display(), m.id))
-        })
-        .collect::<Result<_>>()?;
-    let geometry = MergeGeometry {
-        merge_station_m: sc.road.merge_station_m,
-        road_start_m: loaded.mainline.start_station(),
-        road_end_m: loaded.mainline.end_station(),
-    };
-    let ramp_merge = mio::ramp_merge_station(&loaded);
-    let to_go = ramp_merge - sc.ramp.station_m;
-    if to_go.is_nan() || to_go <= 0.0 {
-        bail!(
-            "{}: ramp.station_m {} m is not before ramp_merge_station_m {} m",
-            a.scenario.display(),
-            sc.ramp.station_m,
-            ramp_merge
-        );
-    }
-    let ramp_offset_m = ramp_offset(&loaded, p.taper_length_m);
-    let settings = SlotSettings {
-        priority,
-        spacing: sc.spacing,
-        merge_speed_mps: p.merge_speed_mps,
-        accel_max_mps2: p.accel_max_mps2,
-        jerk_max_mps3: p.jerk_max_mps3,
-        speed_min_mps: p.speed_min_mps,
-        speed_max_mps: p.speed_max_mps,
-        horizon_s: p.horizon_s,
-        search_step_s: p.search_step_s,
-        dt_s: p.dt_s,
-        ramp_offset_m,
-        taper_length_m: p.taper_length_m,
-        after_merge_s: p.after_merge_s,
-    };
-    let arrival = RampArrival {
-        id: sc.ramp.id.clone(),
-        spec: spec(&sc.ramp.id)?,
-        t_s: sc.ramp.t_s,
-        distance_to_merge_m: to_go,
-        v_mps: sc.ramp.speed_mps,
-    };
+    let MergeInputs {
+        geometry,
+        settings,
+        arrival,
+        mainline,
+    } = loaded.merge_inputs(priority)?;
     let outcome = plan_merge(&arrival, &mainline, &geometry, &settings)
         .with_context(|| format!("{}: planning the merge", a.scenario.display()))?;
     let plan = match outcome {
@@ -359,7 +303,12 @@ fn plan(a: PlanArgs, global: Global) -> Result<()> {
         ),
     };
     // real geometry: the ramp vehicle on its route, its lateral offset from the mainline lane
-    let (ramp_traj, ramp_track) = ramp_on_road(&loaded, &plan, &settings)?;
+    let (ramp_traj, ramp_track) = loaded.roads().ramp_on_road(
+        &plan.ramp,
+        &plan.profile,
+        settings.taper_length_m,
+        settings.ramp_offset_m,
+    )?;
     let ramp_real = PlannedVehicle {
         track: ramp_track,
         ..plan.ramp.clone()
@@ -369,55 +318,17 @@ fn plan(a: PlanArgs, global: Global) -> Result<()> {
         &plan.mainline,
         &geometry,
         &settings.spacing,
-        p.dt_s,
+        settings.dt_s,
     )
     .with_context(|| format!("{}: checking the plan on the road", a.scenario.display()))?;
 
     let stage = StagedDir::new(&a.out)?;
-    let mut vehicles = Vec::new();
-    let mut add = |v: &PlannedVehicle, role: Role, traj: &Trajectory| -> Result<()> {
-        let track = format!("{}.track.csv", v.id);
-        let tfile = format!("{}.csv", v.id);
-        stage.write(&track, mio::track_to_csv(&v.track))?;
-        stage.write(&tfile, trajectory_to_csv(traj))?;
-        vehicles.push(PlanVehicle {
-            id: v.id.clone(),
-            role,
-            length_m: v.spec.length_m,
-            width_m: v.spec.width_m,
-            track,
-            trajectory: Some(tfile),
-        });
-        Ok(())
-    };
-    add(&ramp_real, Role::Ramp, &ramp_traj)?;
-    for m in &plan.mainline {
-        add(
-            m,
-            Role::Mainline,
-            &mainline_trajectory(&loaded.mainline, &m.track)?,
-        )?;
-    }
-    stage.write(
-        "merge.json",
-        mio::manifest_to_json(&PlanManifest {
-            format: PLAN_FORMAT.into(),
-            geometry,
-            vehicles,
-        }),
-    )?;
-    stage.write(
-        "plan.json",
-        mio::to_json(&mio::SlotReport {
-            format: mio::SLOT_FORMAT.into(),
-            scenario: sc.name.clone(),
-            priority,
-            merge_time_s: plan.merge_time_s,
-            merge_speed_mps: plan.merge_speed_mps,
-            cruise_speed_mps: plan.cruise_speed_mps,
-            delays_s: plan.delays_s.iter().cloned().collect(),
-            profile: plan.profile.clone(),
-        }),
+    write_plan_files(
+        &stage,
+        &loaded,
+        &plan,
+        (&ramp_real, &ramp_traj),
+        (geometry, priority),
     )?;
     write_check_outputs(
         &stage,
@@ -445,152 +356,97 @@ fn plan(a: PlanArgs, global: Global) -> Result<()> {
     Ok(())
 }
 
-/// Lateral offset of the ramp lane from the mainline lane where the taper starts.
-fn ramp_offset(l: &LoadedScenario, taper_m: f64) -> f64 {
-    let s = (mio::ramp_merge_station(l) - taper_m).max(l.ramp.start_station());
-    let p = l.ramp.pose_at(s);
-    l.mainline
-        .project(p.x, p.y, Some(l.scenario.road.merge_station_m - taper_m))
-        .map_or(-3.5, |q| q.offset)
-}
-
-fn epoch() -> Timestamp {
-    Timestamp::default()
-}
-
-/// The ramp vehicle's ENU trajectory and merge-frame track: on the ramp alignment until the
-/// taper starts, then along the mainline lane with its lateral offset closing smoothly to zero
-/// at the merge station (a lane change), then in the mainline lane.
-fn ramp_on_road(
-    l: &LoadedScenario,
-    plan: &SlotPlan,
-    settings: &SlotSettings,
-) -> Result<(Trajectory, LaneTrack)> {
-    let s_m = l.scenario.road.merge_station_m;
-    let ramp_merge = mio::ramp_merge_station(l);
-    let taper = settings.taper_length_m;
-    let off = settings.ramp_offset_m;
-    let mut samples = Vec::new();
-    let mut track = Vec::new();
-    let mut hint = None;
-    for p in plan.ramp.track.samples() {
-        let st = plan.profile.state_at(p.t);
-        let to_go = s_m - st.s;
-        let (x, y, heading, curvature, n, station) = if to_go >= taper {
-            let r = ramp_merge - to_go;
-            let pose = l.ramp.pose_at(r);
-            let q = l.mainline.project(pose.x, pose.y, hint);
-            hint = q.map(|q| q.pose.s);
-            let n = q.map_or(off, |q| q.offset);
-            (pose.x, pose.y, pose.heading, pose.curvature, n, r)
-        } else {
-            let mp = l.mainline.pose_at(st.s);
-            let [n, slope, bend] = sttrack::merging::taper_offset(to_go, taper, off);
-            let (sn, cs) = mp.heading.sin_cos();
-            (
-                mp.x - n * sn,
-                mp.y + n * cs,
-                mp.heading + slope.atan(),
-                mp.curvature + bend,
-                n,
-                ramp_merge - to_go,
-            )
-        };
-        let mut smp = Sample::new(p.t, x, y, st.v, heading);
-        smp.accel = Some(st.a);
-        smp.curvature = Some(curvature);
-        smp.s = Some(station);
-        samples.push(smp);
-        track.push(TrackSample {
-            t: p.t,
-            s: st.s,
-            n,
-            v: st.v,
+/// Stages every vehicle's track and trajectory, `merge.json` and `plan.json`; `ramp` is the
+/// ramp vehicle's plan on the road and its trajectory.
+fn write_plan_files(
+    stage: &StagedDir,
+    loaded: &mio::LoadedScenario,
+    plan: &sttrack::merging::SlotPlan,
+    ramp: (&PlannedVehicle, &Trajectory),
+    (geometry, priority): (MergeGeometry, Priority),
+) -> Result<()> {
+    let mut vehicles = Vec::new();
+    let mut add = |v: &PlannedVehicle, role: Role, traj: &Trajectory| -> Result<()> {
+        let track = format!("{}.track.csv", v.id);
+        let tfile = format!("{}.csv", v.id);
+        stage.write(&track, mio::track_to_csv(&v.track))?;
+        stage.write(&tfile, trajectory_to_csv(traj))?;
+        vehicles.push(PlanVehicle {
+            id: v.id.clone(),
+            role,
+            length_m: v.spec.length_m,
+            width_m: v.spec.width_m,
+            track,
+            trajectory: Some(tfile),
         });
+        Ok(())
+    };
+    add(ramp.0, Role::Ramp, ramp.1)?;
+    for m in &plan.mainline {
+        let traj = lane_trajectory(&m.id, &loaded.mainline, &m.track)?;
+        add(m, Role::Mainline, &traj)?;
     }
-    let id = &plan.ramp.id;
-    Ok((
-        Trajectory::new(epoch(), samples).with_context(|| format!("ramp vehicle `{id}`"))?,
-        LaneTrack::new(id, track)?,
-    ))
-}
-
-fn mainline_trajectory(lane: &Alignment, track: &LaneTrack) -> Result<Trajectory> {
-    let samples = track
-        .samples()
-        .iter()
-        .map(|p| {
-            let pose = lane.pose_at(p.s);
-            let mut smp = Sample::new(p.t, pose.x, pose.y, p.v, pose.heading);
-            smp.accel = Some(0.0);
-            smp.curvature = Some(pose.curvature);
-            smp.s = Some(p.s);
-            smp
-        })
-        .collect();
-    Ok(Trajectory::new(epoch(), samples)?)
+    stage.write(
+        "merge.json",
+        mio::manifest_to_json(&PlanManifest {
+            format: PLAN_FORMAT.into(),
+            geometry,
+            vehicles,
+        }),
+    )?;
+    stage.write(
+        "plan.json",
+        mio::to_json(&mio::SlotReport {
+            format: mio::SLOT_FORMAT.into(),
+            scenario: loaded.scenario.name.clone(),
+            priority,
+            merge_time_s: plan.merge_time_s,
+            merge_speed_mps: plan.merge_speed_mps,
+            cruise_speed_mps: plan.cruise_speed_mps,
+            delays_s: plan.delays_s.iter().cloned().collect(),
+            profile: plan.profile.clone(),
+        }),
+    )?;
+    Ok(())
 }
 
 // ------------------------------------------------------------------ simulate
 
-fn fit_own_path(id: &str, traj: &Trajectory) -> Result<Alignment> {
-    use std::fmt::Write as _;
-    let mut text = String::from("x,y\n");
-    let mut last: Option<(f64, f64)> = None;
-    for p in traj.samples() {
-        if last.is_none_or(|q| (q.0 - p.x).hypot(q.1 - p.y) > 0.5) {
-            let _ = writeln!(text, "{},{}", p.x, p.y);
-            last = Some((p.x, p.y));
-        }
-    }
-    Ok(sttrack_io::road::fit_path(
-        &text,
-        &format!("{id} target path"),
-        &sttrack_io::road::CsvPathOptions::default(),
-    )?)
-}
-
 fn simulate(a: SimulateArgs, global: Global) -> Result<()> {
-    use sttrack::merging::{MergeSimSettings, SimVehicle, max_envelope, simulate_merge};
+    use sttrack::merging::{
+        Envelope, SimVehicle, measured_envelopes, simulate_merge, with_envelope,
+    };
     let plans = mio::read_plans(&a.plans)?;
-    let mut vehicles = Vec::new();
-    let mut trajectories = Vec::new();
-    for (v, track) in plans.manifest.vehicles.iter().zip(&plans.tracks) {
-        let file = v.trajectory.as_ref().with_context(|| {
-            format!(
-                "{}: vehicle `{}` has no trajectory file",
-                a.plans.join("merge.json").display(),
-                v.id
-            )
-        })?;
-        let (traj, _) = sttrack_io::trajectory_csv::read_trajectory(
-            &a.plans.join(file),
-            &sttrack_io::trajectory_csv::CsvOptions::default(),
-        )?;
-        let path = fit_own_path(&v.id, &traj)?;
-        vehicles.push((
-            v.role,
-            PlannedVehicle {
-                id: v.id.clone(),
-                spec: VehicleSpec {
-                    length_m: v.length_m,
-                    width_m: v.width_m,
-                    envelope: sttrack::merging::Envelope::ZERO,
-                },
-                track: track.clone(),
+    let targets = mio::read_plan_targets(&a.plans, &plans)?;
+    let vehicles: Vec<PlannedVehicle> = plans
+        .manifest
+        .vehicles
+        .iter()
+        .zip(&plans.tracks)
+        .map(|(v, track)| PlannedVehicle {
+            id: v.id.clone(),
+            spec: VehicleSpec {
+                length_m: v.length_m,
+                width_m: v.width_m,
+                envelope: Envelope::ZERO,
             },
-            path,
-        ));
-        trajectories.push(traj);
-    }
+            track: track.clone(),
+        })
+        .collect();
     let sims: Vec<SimVehicle<'_>> = vehicles
         .iter()
-        .zip(&trajectories)
-        .map(|((_, plan, path), target)| SimVehicle { plan, target, path })
+        .zip(&targets)
+        .map(|(plan, t)| SimVehicle {
+            plan,
+            target: &t.trajectory,
+            path: &t.path,
+        })
         .collect();
-    let ramp_idx = vehicles
+    let ramp_idx = plans
+        .manifest
+        .vehicles
         .iter()
-        .position(|v| v.0 == Role::Ramp)
+        .position(|v| v.role == Role::Ramp)
         .context("no ramp vehicle in merge.json")?;
     let ramp = sims[ramp_idx];
     let mainline: Vec<SimVehicle<'_>> = sims
@@ -599,6 +455,63 @@ fn simulate(a: SimulateArgs, global: Global) -> Result<()> {
         .filter(|(i, _)| *i != ramp_idx)
         .map(|(_, s)| *s)
         .collect();
+    let settings = sim_settings(&a, plans.manifest.geometry)?;
+    let rule = settings.spacing;
+    let runs = simulate_merge(ramp, &mainline, &settings)?;
+    let (per_vehicle, overall) = measured_envelopes(&runs);
+    // the planned worst case under the measured envelopes
+    let ramp_plan = with_envelope(ramp.plan, &per_vehicle, overall);
+    let main_plans: Vec<PlannedVehicle> = mainline
+        .iter()
+        .map(|m| with_envelope(m.plan, &per_vehicle, overall))
+        .collect();
+    let planned = analyze_merge(
+        &ramp_plan,
+        &main_plans,
+        &plans.manifest.geometry,
+        &rule,
+        0.05,
+    )
+    .context("checking the plans with the measured envelopes")?;
+    let violations = mio::violations(&runs);
+    let env_toml = mio::envelopes_to_toml(
+        &format!(
+            "measured tracking-error envelopes: controller {}, vehicle {}, seeds {}..{}",
+            a.controller,
+            a.vehicle,
+            a.seed,
+            a.seed + a.seeds
+        ),
+        &overall,
+        &per_vehicle,
+    );
+    let stage = StagedDir::new(&a.out)?;
+    stage.write("runs.csv", mio::runs_to_csv(&runs, &planned))?;
+    stage.write("envelopes.toml", env_toml)?;
+    let summary = mio::MergeSimulationSummary {
+        format: mio::SIMULATION_FORMAT.into(),
+        controller: a.controller.clone(),
+        vehicle: a.vehicle.clone(),
+        seeds: settings.seeds.clone(),
+        envelope: overall,
+        envelopes: per_vehicle,
+        planned_with_measured_envelopes: planned,
+        runs,
+        violations,
+    };
+    stage.write("summary.json", summary.to_json())?;
+    stage.commit()?;
+    if !global.quiet {
+        print_simulation(&a, &summary);
+    }
+    Ok(())
+}
+
+/// The closed-loop settings of `merge simulate` from its arguments.
+fn sim_settings(
+    a: &SimulateArgs,
+    geometry: sttrack::merging::MergeGeometry,
+) -> Result<sttrack::merging::MergeSimSettings> {
     let mut setup = sttrack::closed_loop::RunSetup::default();
     for (k, v) in [
         ("controller", a.controller.as_str()),
@@ -608,168 +521,57 @@ fn simulate(a: SimulateArgs, global: Global) -> Result<()> {
         setup.set(k, v).with_context(|| format!("--{k} {v}"))?;
     }
     setup.sim.dt_s = a.control_period;
-    let rule = spacing_rule(a.spacing, a.time_gap, a.standstill);
-    let settings = MergeSimSettings {
-        vehicle: setup.vehicle.clone(),
+    Ok(sttrack::merging::MergeSimSettings {
+        vehicle: setup.vehicle,
         controller: setup.controller,
         sim: setup.sim,
         seeds: (a.seed..a.seed + a.seeds).collect(),
         initial_station_spread_m: a.station_spread,
         initial_speed_spread_mps: a.speed_spread,
-        geometry: plans.manifest.geometry,
-        spacing: rule,
+        geometry,
+        spacing: a.spacing.rule(),
         dt_s: 0.05,
-    };
-    let runs = simulate_merge(ramp, &mainline, &settings)?;
-    // measured envelopes: per vehicle over the seeds, and over everything
-    let mut per_vehicle: BTreeMap<String, sttrack::merging::Envelope> = BTreeMap::new();
-    for r in &runs {
-        for (id, e) in &r.envelopes {
-            let cur = per_vehicle.entry(id.clone()).or_insert(*e);
-            *cur = max_envelope([&*cur, e]);
-        }
-    }
-    let overall = max_envelope(per_vehicle.values());
-    // the planned worst case under the measured envelopes
-    let with_env = |v: &PlannedVehicle| PlannedVehicle {
-        spec: VehicleSpec {
-            envelope: per_vehicle.get(&v.id).copied().unwrap_or(overall),
-            ..v.spec
-        },
-        ..v.clone()
-    };
-    let ramp_plan = with_env(ramp.plan);
-    let main_plans: Vec<PlannedVehicle> = mainline.iter().map(|m| with_env(m.plan)).collect();
-    let planned = analyze_merge(
-        &ramp_plan,
-        &main_plans,
-        &plans.manifest.geometry,
-        &rule,
-        0.05,
-    )
-    .context("checking the plans with the measured envelopes")?;
+    })
+}
 
-    let mut csv = String::from(
-        "seed,side,leader,follower,measured_gap_at_merge_m,measured_min_gap_m,required_gap_m,measured_min_margin_m,measured_pet_s,planned_worst_min_gap_m,planned_worst_pet_s,below_required\n",
+fn print_simulation(a: &SimulateArgs, s: &mio::MergeSimulationSummary) {
+    let overall = &s.envelope;
+    println!(
+        "controller {}: measured envelope lead {:.3} m, lag {:.3} m, lateral {:.3} m over {} seeds",
+        a.controller, overall.max_lead_m, overall.max_lag_m, overall.max_lateral_m, a.seeds
     );
-    let mut violations = Vec::new();
-    let fmt = |v: Option<f64>| v.map_or_else(String::new, |v| format!("{v:.4}"));
-    for r in &runs {
-        match &r.measured {
-            Ok(m) => {
-                for p in &m.pairs {
-                    let plan_pair = planned
-                        .pairs
-                        .iter()
-                        .find(|q| q.leader == p.leader && q.follower == p.follower);
-                    let below = p.min_margin_m < 0.0;
-                    csv.push_str(&format!(
-                        "{},{},{},{},{:.4},{:.4},{:.4},{:.4},{},{},{},{}\n",
-                        r.seed,
-                        if p.side == sttrack::merging::PairSide::Ahead {
-                            "ahead"
-                        } else {
-                            "behind"
-                        },
-                        p.leader,
-                        p.follower,
-                        p.planned_gap_m,
-                        p.min_gap_m,
-                        p.required_gap_m,
-                        p.min_margin_m,
-                        fmt(p.pet_s),
-                        fmt(plan_pair.map(|q| q.min_worst_gap_m)),
-                        fmt(plan_pair.and_then(|q| q.worst_pet_s)),
-                        below
-                    ));
-                    if below {
-                        violations.push(format!(
-                            "seed {}: {} → {} measured gap {:.2} m below the required {:.2} m",
-                            r.seed,
-                            p.leader,
-                            p.follower,
-                            p.min_gap_m,
-                            p.min_gap_m - p.min_margin_m
-                        ));
-                    }
-                }
-            }
-            Err(e) => violations.push(format!("seed {}: not checkable: {e}", r.seed)),
-        }
-    }
-    let mut env_toml = format!(
-        "# measured tracking-error envelopes: controller {}, vehicle {}, seeds {}..{}\n[default]\nmax_lead_m = {:.4}\nmax_lag_m = {:.4}\nmax_lateral_m = {:.4}\n",
-        a.controller,
-        a.vehicle,
-        a.seed,
-        a.seed + a.seeds,
-        overall.max_lead_m,
-        overall.max_lag_m,
-        overall.max_lateral_m
-    );
-    for (id, e) in &per_vehicle {
-        env_toml.push_str(&format!(
-            "\n[vehicles.{id}]\nmax_lead_m = {:.4}\nmax_lag_m = {:.4}\nmax_lateral_m = {:.4}\n",
-            e.max_lead_m, e.max_lag_m, e.max_lateral_m
-        ));
-    }
-    let summary = serde_json::json!({
-        "format": "sttrack-merge-simulation/1",
-        "controller": a.controller,
-        "vehicle": a.vehicle,
-        "seeds": settings.seeds,
-        "envelope": overall,
-        "envelopes": per_vehicle,
-        "planned_with_measured_envelopes": planned,
-        "runs": runs,
-        "violations": violations,
-    });
-    let stage = StagedDir::new(&a.out)?;
-    stage.write("runs.csv", csv)?;
-    stage.write("envelopes.toml", env_toml)?;
-    stage.write("summary.json", mio::to_json(&summary))?;
-    stage.commit()?;
-    if !global.quiet {
+    let planned = &s.planned_with_measured_envelopes;
+    for p in &planned.pairs {
+        let measured = || {
+            s.runs
+                .iter()
+                .filter_map(|r| r.measured.as_ref().ok())
+                .flat_map(|m| m.pairs.iter())
+                .filter(|q| q.leader == p.leader && q.follower == p.follower)
+        };
         println!(
-            "controller {}: measured envelope lead {:.3} m, lag {:.3} m, lateral {:.3} m over {} seeds",
-            a.controller, overall.max_lead_m, overall.max_lag_m, overall.max_lateral_m, a.seeds
-        );
-        for p in &planned.pairs {
-            let measured: Vec<f64> = runs
-                .iter()
-                .filter_map(|r| r.measured.as_ref().ok())
-                .flat_map(|m| m.pairs.iter())
-                .filter(|q| q.leader == p.leader && q.follower == p.follower)
+            "  {} → {}: required {:.2} m ({}) at the merge point; planned worst-case min gap {:.2} m, PET {}; measured min gap {:.2} m, min PET {:.2} s",
+            p.leader,
+            p.follower,
+            p.required_gap_m,
+            opt(p.required_gap_s, "s"),
+            p.min_worst_gap_m,
+            opt(p.worst_pet_s, "s"),
+            measured()
                 .map(|q| q.min_gap_m)
-                .collect();
-            let pets: Vec<f64> = runs
-                .iter()
-                .filter_map(|r| r.measured.as_ref().ok())
-                .flat_map(|m| m.pairs.iter())
-                .filter(|q| q.leader == p.leader && q.follower == p.follower)
+                .fold(f64::INFINITY, f64::min),
+            measured()
                 .filter_map(|q| q.pet_s)
-                .collect();
-            println!(
-                "  {} → {}: required {:.2} m ({}) at the merge point; planned worst-case min gap {:.2} m, PET {}; measured min gap {:.2} m, min PET {:.2} s",
-                p.leader,
-                p.follower,
-                p.required_gap_m,
-                opt(p.required_gap_s, "s"),
-                p.min_worst_gap_m,
-                opt(p.worst_pet_s, "s"),
-                measured.iter().copied().fold(f64::INFINITY, f64::min),
-                pets.iter().copied().fold(f64::INFINITY, f64::min),
-            );
-        }
-        if let (Some(c), Some(c0)) = (planned.capacity_veh_h, planned.capacity_no_error_veh_h) {
-            println!("  capacity {c:.0} veh/h ({c0:.0} with perfect tracking)");
-        }
-        if violations.is_empty() {
-            println!("  no run had a measured gap below the required one");
-        }
-        for v in &violations {
-            println!("  VIOLATION {v}");
-        }
+                .fold(f64::INFINITY, f64::min),
+        );
     }
-    Ok(())
+    if let (Some(c), Some(c0)) = (planned.capacity_veh_h, planned.capacity_no_error_veh_h) {
+        println!("  capacity {c:.0} veh/h ({c0:.0} with perfect tracking)");
+    }
+    if s.violations.is_empty() {
+        println!("  no run had a measured gap below the required one");
+    }
+    for v in &s.violations {
+        println!("  VIOLATION {v}");
+    }
 }
