@@ -1,5 +1,6 @@
 //! Comparison figures of several runs (for example one scenario driven by several controllers).
 
+use crate::axes::{Axes, AxesStyle, chart};
 use crate::draw::{
     DResult, FONT, Figure, Guide, Line, TimePanel, clampv, err, range, render, run_colour, stroke,
 };
@@ -94,20 +95,11 @@ impl Figure for Comparison<'_> {
                     points: pick(s).as_slice(),
                 })
                 .collect();
-            let mut guides = vec![Guide {
-                y: 0.0,
-                dashed: false,
-            }];
-            if band > 0.0 {
-                guides.push(Guide {
-                    y: band,
-                    dashed: true,
-                });
-                guides.push(Guide {
-                    y: -band,
-                    dashed: true,
-                });
-            }
+            let guides = if band > 0.0 {
+                Guide::zero_and_band(band)
+            } else {
+                vec![Guide::ZERO]
+            };
             TimePanel {
                 caption,
                 y_desc,
@@ -170,35 +162,25 @@ impl Boxes<'_> {
             &[0.0],
         );
         let labels: Vec<String> = self.runs.iter().map(RunData::label).collect();
-        let mut chart = ChartBuilder::on(area)
-            .caption(caption, (FONT, 17))
-            .margin(10)
-            .x_label_area_size(44)
-            .y_label_area_size(62)
-            .build_cartesian_2d(-0.5..(n as f64 - 0.5), yr.0..yr.1)
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .disable_x_mesh()
-            .x_labels(n.max(1))
-            .x_label_formatter(&|x| {
-                let i = x.round();
-                if (x - i).abs() < 1e-6 && i >= 0.0 {
-                    labels.get(i as usize).cloned().unwrap_or_default()
-                } else {
-                    String::new()
-                }
-            })
-            .x_desc("run (controller)")
-            .y_desc(y_desc)
-            .label_style((FONT, 12))
-            .y_label_formatter(&crate::draw::ticks(yr))
-            .axis_desc_style((FONT, 13))
-            .light_line_style(RGBColor(244, 244, 244))
-            .max_light_lines(2)
-            .bold_line_style(RGBColor(215, 215, 215))
-            .draw()
-            .map_err(err)?;
+        let run_label = |x: &f64| {
+            let i = x.round();
+            if (x - i).abs() < 1e-6 && i >= 0.0 {
+                labels.get(i as usize).cloned().unwrap_or_default()
+            } else {
+                String::new()
+            }
+        };
+        let axes = Axes {
+            x_labels: Some((n.max(1), &run_label)),
+            ..Axes::new(
+                caption,
+                ("run (controller)", y_desc),
+                (-0.5, n as f64 - 0.5),
+                yr,
+                AxesStyle::PANEL.label_areas(44, 62),
+            )
+        };
+        let mut chart = chart(area, &axes)?;
         chart
             .draw_series(LineSeries::new(
                 [(-0.5, 0.0), (n as f64 - 0.5, 0.0)],

@@ -1,6 +1,7 @@
 //! Shared drawing machinery: the embedded font, PNG/SVG rendering of one drawing function,
 //! safe axis ranges, colours and the time-series panel used by several figures.
 
+use crate::axes::{Axes, AxesStyle, LEGEND_BORDER, chart, draw_legend};
 use crate::{Format, PlotError};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -258,6 +259,29 @@ pub(crate) struct Guide {
     pub dashed: bool,
 }
 
+impl Guide {
+    /// The solid zero line.
+    pub(crate) const ZERO: Guide = Guide {
+        y: 0.0,
+        dashed: false,
+    };
+
+    /// The solid zero line and dashed lines at `±half_width` (a class threshold band).
+    pub(crate) fn zero_and_band(half_width: f64) -> Vec<Guide> {
+        vec![
+            Guide::ZERO,
+            Guide {
+                y: half_width,
+                dashed: true,
+            },
+            Guide {
+                y: -half_width,
+                dashed: true,
+            },
+        ]
+    }
+}
+
 /// A time-series panel.
 pub(crate) struct TimePanel<'a> {
     /// Caption above the panel.
@@ -317,26 +341,14 @@ impl TimePanel<'_> {
             &guides,
         );
         let (t0, t1) = self.t_range;
-        let mut chart = ChartBuilder::on(area)
-            .caption(&self.caption, (FONT, 17))
-            .margin(10)
-            .x_label_area_size(40)
-            .y_label_area_size(62)
-            .build_cartesian_2d(t0..t1, y0..y1)
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc("time (s)")
-            .x_label_formatter(&crate::draw::ticks((t0, t1)))
-            .y_desc(self.y_desc)
-            .label_style((FONT, 12))
-            .y_label_formatter(&crate::draw::ticks((y0, y1)))
-            .axis_desc_style((FONT, 13))
-            .light_line_style(RGBColor(244, 244, 244))
-            .max_light_lines(2)
-            .bold_line_style(RGBColor(215, 215, 215))
-            .draw()
-            .map_err(err)?;
+        let axes = Axes::new(
+            &self.caption,
+            ("time (s)", self.y_desc),
+            (t0, t1),
+            (y0, y1),
+            AxesStyle::PANEL,
+        );
+        let mut chart = chart(area, &axes)?;
         // curve stretches
         chart
             .draw_series(self.shaded.iter().map(|&(a, b)| {
@@ -412,14 +424,7 @@ impl TimePanel<'_> {
             }
         }
         if labelled {
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperRight)
-                .background_style(WHITE.mix(0.85))
-                .border_style(RGBColor(180, 180, 180))
-                .label_font((FONT, 12))
-                .draw()
-                .map_err(err)?;
+            draw_legend(&mut chart, SeriesLabelPosition::UpperRight, LEGEND_BORDER)?;
         }
         Ok(())
     }

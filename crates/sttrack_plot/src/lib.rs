@@ -44,6 +44,7 @@
 //! ```
 #![warn(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
+mod axes;
 mod compare;
 mod draw;
 mod html;

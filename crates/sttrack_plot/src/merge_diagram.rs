@@ -1,6 +1,7 @@
 //! The merge time–space diagram: station against time for the mainline and ramp vehicles,
 //! their error tubes shaded, the merge point marked and violations in red.
 
+use crate::axes::{Axes, AxesStyle, Chart, chart, draw_legend};
 use crate::draw::{ACTUAL, DResult, FONT, Figure, GUIDE, LAG, TARGET, err, range, render, stroke};
 use crate::{Format, PlotError};
 use plotters::coord::Shift;
@@ -130,6 +131,16 @@ impl Figure for MergeFigure<'_> {
     }
 }
 
+/// A merge-frame point `(t, s_front, s_tube_lo, s_tube_hi)` overlaps the stations `s`.
+fn overlaps(p: &(f64, f64, f64, f64), s: (f64, f64)) -> bool {
+    p.3 >= s.0 && p.2 <= s.1
+}
+
+/// The ramp vehicle (index 0) in the lag colour, mainline vehicles in the target colour.
+fn vehicle_colour(i: usize) -> RGBColor {
+    if i == 0 { LAG } else { TARGET }
+}
+
 impl MergeFigure<'_> {
     fn panel<DB: DrawingBackend>(
         &self,
@@ -147,34 +158,29 @@ impl MergeFigure<'_> {
                 &[a.merge_station_m],
             )
         });
-        let mut chart = ChartBuilder::on(area)
-            .caption(caption, (FONT, 14))
-            .margin(10)
-            .x_label_area_size(40)
-            .y_label_area_size(70)
-            .build_cartesian_2d(t.0..t.1, s0..s1)
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc("time (s)")
-            .y_desc("station along the merge lane (m)")
-            .x_label_formatter(&crate::draw::ticks(t))
-            .y_label_formatter(&crate::draw::ticks((s0, s1)))
-            .label_style((FONT, 12))
-            .axis_desc_style((FONT, 13))
-            .light_line_style(RGBColor(244, 244, 244))
-            .bold_line_style(RGBColor(215, 215, 215))
-            .draw()
-            .map_err(err)?;
-        let inside = |p: &(f64, f64, f64, f64)| p.3 >= s0 && p.2 <= s1;
+        let style = AxesStyle {
+            max_light_lines: None,
+            ..AxesStyle::PANEL.caption(14).label_areas(40, 70)
+        };
+        let axes = Axes::new(
+            caption,
+            ("time (s)", "station along the merge lane (m)"),
+            t,
+            (s0, s1),
+            style,
+        );
+        let mut chart = chart(area, &axes)?;
         for (i, l) in lines.iter().enumerate() {
-            let colour = if i == 0 { LAG } else { TARGET };
-            let l: Vec<_> = l.iter().copied().filter(inside).collect();
+            let l: Vec<_> = l
+                .iter()
+                .copied()
+                .filter(|p| overlaps(p, (s0, s1)))
+                .collect();
             if l.len() > 1 {
                 chart
                     .draw_series(std::iter::once(Polygon::new(
                         tube(&l),
-                        colour.mix(0.3).filled(),
+                        vehicle_colour(i).mix(0.3).filled(),
                     )))
                     .map_err(err)?;
             }
@@ -189,37 +195,22 @@ impl MergeFigure<'_> {
             .map_err(err)?
             .label("merge station")
             .legend(|(x, y)| PathElement::new([(x, y), (x + 18, y)], stroke(GUIDE, 1)));
-        for (i, (v, l)) in all.iter().zip(&lines).enumerate() {
-            let colour = if i == 0 { LAG } else { TARGET };
-            let l: Vec<_> = l.iter().copied().filter(inside).collect();
-            let series = chart
-                .draw_series(LineSeries::new(
-                    l.iter().map(|p| (p.0, p.1)),
-                    stroke(colour, 2),
-                ))
-                .map_err(err)?;
-            if i <= 1 {
-                let label = if i == 0 {
-                    format!("ramp {} (front; error tube shaded)", v.id)
-                } else {
-                    "mainline vehicles".to_owned()
-                };
-                series.label(label).legend(move |(x, y)| {
-                    PathElement::new([(x, y), (x + 18, y)], stroke(colour, 2))
-                });
-            }
-            if let Some(p) = l.iter().find(|p| p.1 >= s0 && p.1 <= s1) {
-                chart
-                    .draw_series(std::iter::once(Text::new(
-                        v.id.clone(),
-                        (p.0, p.1),
-                        (FONT, 12).into_font().color(&colour),
-                    )))
-                    .map_err(err)?;
-            }
-        }
+        draw_fronts(&mut chart, all, &lines, (s0, s1))?;
+        self.draw_violations(&mut chart, all, t, (s0, s1))?;
+        self.draw_merge_point(&mut chart)
+    }
+
+    /// The unsafe pairs' violation windows on both vehicles' fronts and a cross at each
+    /// follower's smallest margin.
+    fn draw_violations<'a, DB: DrawingBackend + 'a>(
+        &self,
+        chart: &mut Chart<'a, DB>,
+        all: &[&PlannedVehicle],
+        t: (f64, f64),
+        s: (f64, f64),
+    ) -> DResult {
         let mut labelled = false;
-        for p in a.pairs.iter().filter(|p| !p.safe) {
+        for p in self.analysis.pairs.iter().filter(|p| !p.safe) {
             for w in &p.violations_s {
                 for id in [&p.leader, &p.follower] {
                     let Some(v) = all.iter().find(|v| &v.id == id) else {
@@ -227,7 +218,7 @@ impl MergeFigure<'_> {
                     };
                     let pts: Vec<_> = within(v, (w[0].max(t.0), w[1].min(t.1)))
                         .into_iter()
-                        .filter(inside)
+                        .filter(|p| overlaps(p, s))
                         .map(|p| (p.0, p.1))
                         .collect();
                     let series = chart
@@ -247,7 +238,7 @@ impl MergeFigure<'_> {
                 .iter()
                 .find(|v| v.id == p.follower)
                 .and_then(|v| v.track.at(p.min_margin_time_s))
-                .filter(|f| f.t >= t.0 && f.t <= t.1 && f.s >= s0 && f.s <= s1)
+                .filter(|f| f.t >= t.0 && f.t <= t.1 && f.s >= s.0 && f.s <= s.1)
             {
                 chart
                     .draw_series(std::iter::once(Cross::new(
@@ -258,6 +249,12 @@ impl MergeFigure<'_> {
                     .map_err(err)?;
             }
         }
+        Ok(())
+    }
+
+    /// The ramp vehicle's merge point and the legend.
+    fn draw_merge_point<'a, DB: DrawingBackend + 'a>(&self, chart: &mut Chart<'a, DB>) -> DResult {
+        let a = self.analysis;
         chart
             .draw_series(std::iter::once(
                 EmptyElement::at((a.ramp_merge_time_s, a.merge_station_m))
@@ -271,14 +268,50 @@ impl MergeFigure<'_> {
                     BLACK.filled(),
                 )
             });
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(200, 200, 200))
-            .label_font((FONT, 12))
-            .draw()
-            .map_err(err)?;
-        Ok(())
+        draw_legend(
+            chart,
+            SeriesLabelPosition::UpperLeft,
+            RGBColor(200, 200, 200),
+        )
     }
+}
+
+/// Every vehicle's front line, labelled with its id where it first enters the panel; legend
+/// entries for the ramp vehicle and the mainline vehicles.
+fn draw_fronts<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    all: &[&PlannedVehicle],
+    lines: &[Vec<(f64, f64, f64, f64)>],
+    s: (f64, f64),
+) -> DResult {
+    for (i, (v, l)) in all.iter().zip(lines).enumerate() {
+        let colour = vehicle_colour(i);
+        let l: Vec<_> = l.iter().copied().filter(|p| overlaps(p, s)).collect();
+        let series = chart
+            .draw_series(LineSeries::new(
+                l.iter().map(|p| (p.0, p.1)),
+                stroke(colour, 2),
+            ))
+            .map_err(err)?;
+        if i <= 1 {
+            let label = if i == 0 {
+                format!("ramp {} (front; error tube shaded)", v.id)
+            } else {
+                "mainline vehicles".to_owned()
+            };
+            series
+                .label(label)
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], stroke(colour, 2)));
+        }
+        if let Some(p) = l.iter().find(|p| p.1 >= s.0 && p.1 <= s.1) {
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    v.id.clone(),
+                    (p.0, p.1),
+                    (FONT, 12).into_font().color(&colour),
+                )))
+                .map_err(err)?;
+        }
+    }
+    Ok(())
 }

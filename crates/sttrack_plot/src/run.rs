@@ -1,5 +1,6 @@
 //! The paper's six-panel run figure (figures 2–5 of the paper).
 
+use crate::axes::{Axes, AxesStyle, LEGEND_BORDER, chart, draw_legend};
 use crate::draw::{
     ACTUAL, DResult, FONT, Figure, Guide, Line, TARGET, TimePanel, clampv, equal_aspect, err,
     range, render, stroke,
@@ -121,82 +122,54 @@ impl Figure for RunFigure<'_> {
         }
         .draw(pb)?;
         draw_histogram(pc, &s.speed_error)?;
-        TimePanel {
-            caption: "(d) heading error".to_owned(),
-            y_desc: "heading error (°)",
-            t_range: s.t_range,
-            lines: vec![Line {
-                label: String::new(),
-                colour: ACTUAL,
-                points: &s.heading_error_deg,
-            }],
-            guides: vec![Guide {
-                y: 0.0,
-                dashed: false,
-            }],
-            shaded: &s.curves,
-            lead_lag_fill: false,
-            empty_note: Some("no overlap of target and actual"),
+        let (lat, th) = (run.meta.lateral_threshold_m, run.meta.threshold_m);
+        let panels = [
+            (
+                "(d) heading error".to_owned(),
+                "heading error (°)",
+                ACTUAL,
+                &s.heading_error_deg,
+                vec![Guide::ZERO],
+                false,
+                pd,
+            ),
+            (
+                format!("(e) lateral error (left +, right −; ±{lat} m)"),
+                "lateral error Δn (m)",
+                ACTUAL,
+                &s.lateral,
+                Guide::zero_and_band(lat),
+                false,
+                pe,
+            ),
+            (
+                format!("(f) lead/lag error (lead +, lag −; ±{th} m)"),
+                "lead/lag error Δp (m)",
+                RGBColor(40, 40, 40),
+                &s.lead_lag,
+                Guide::zero_and_band(th),
+                true,
+                pf,
+            ),
+        ];
+        // (d)–(f): one error series each; lead (green) / lag (orange) fill on (f)
+        for (caption, y_desc, colour, points, guides, lead_lag_fill, area) in panels {
+            TimePanel {
+                caption,
+                y_desc,
+                t_range: s.t_range,
+                lines: vec![Line {
+                    label: String::new(),
+                    colour,
+                    points,
+                }],
+                guides,
+                shaded: &s.curves,
+                lead_lag_fill,
+                empty_note: Some("no overlap of target and actual"),
+            }
+            .draw(area)?;
         }
-        .draw(pd)?;
-        let lat = run.meta.lateral_threshold_m;
-        TimePanel {
-            caption: format!("(e) lateral error (left +, right −; ±{lat} m)"),
-            y_desc: "lateral error Δn (m)",
-            t_range: s.t_range,
-            lines: vec![Line {
-                label: String::new(),
-                colour: ACTUAL,
-                points: &s.lateral,
-            }],
-            guides: vec![
-                Guide {
-                    y: 0.0,
-                    dashed: false,
-                },
-                Guide {
-                    y: lat,
-                    dashed: true,
-                },
-                Guide {
-                    y: -lat,
-                    dashed: true,
-                },
-            ],
-            shaded: &s.curves,
-            lead_lag_fill: false,
-            empty_note: Some("no overlap of target and actual"),
-        }
-        .draw(pe)?;
-        let th = run.meta.threshold_m;
-        TimePanel {
-            caption: format!("(f) lead/lag error (lead +, lag −; ±{th} m)"),
-            y_desc: "lead/lag error Δp (m)",
-            t_range: s.t_range,
-            lines: vec![Line {
-                label: String::new(),
-                colour: RGBColor(40, 40, 40),
-                points: &s.lead_lag,
-            }],
-            guides: vec![
-                Guide {
-                    y: 0.0,
-                    dashed: false,
-                },
-                Guide {
-                    y: th,
-                    dashed: true,
-                },
-                Guide {
-                    y: -th,
-                    dashed: true,
-                },
-            ],
-            shaded: &s.curves,
-            lead_lag_fill: true,
-            empty_note: Some("no overlap of target and actual"),
-        }
-        .draw(pf)?;
         Ok(())
     }
 }
@@ -209,26 +182,14 @@ pub(crate) fn draw_path<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, s: &S
     // plot area ≈ panel minus caption, label areas and margins
     let px = (w.saturating_sub(62 + 20), h.saturating_sub(40 + 30 + 20));
     let (xr, yr) = equal_aspect(xr, yr, px);
-    let mut chart = ChartBuilder::on(area)
-        .caption("(a) path", (FONT, 17))
-        .margin(10)
-        .x_label_area_size(40)
-        .y_label_area_size(62)
-        .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc("east x (m)")
-        .x_label_formatter(&crate::draw::ticks(xr))
-        .y_desc("north y (m)")
-        .label_style((FONT, 12))
-        .y_label_formatter(&crate::draw::ticks(yr))
-        .axis_desc_style((FONT, 13))
-        .light_line_style(RGBColor(244, 244, 244))
-        .max_light_lines(2)
-        .bold_line_style(RGBColor(215, 215, 215))
-        .draw()
-        .map_err(err)?;
+    let axes = Axes::new(
+        "(a) path",
+        ("east x (m)", "north y (m)"),
+        xr,
+        yr,
+        AxesStyle::PANEL,
+    );
+    let mut chart = chart(area, &axes)?;
     chart
         .draw_series(LineSeries::new(
             s.target_path.iter().copied(),
@@ -252,14 +213,7 @@ pub(crate) fn draw_path<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, s: &S
             .label("start")
             .legend(|(x, y)| Circle::new((x + 9, y), 4, TARGET.filled()));
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(RGBColor(180, 180, 180))
-        .label_font((FONT, 12))
-        .draw()
-        .map_err(err)?;
+    draw_legend(&mut chart, SeriesLabelPosition::UpperRight, LEGEND_BORDER)?;
     Ok(())
 }
 
@@ -301,26 +255,14 @@ fn draw_histogram<DB: DrawingBackend>(
     let bins = histogram(&values);
     let xr = range(bins.iter().flat_map(|b| [b.0, b.1]), &[0.0]);
     let top = bins.iter().map(|b| b.2).max().unwrap_or(0).max(1) as f64;
-    let mut chart = ChartBuilder::on(area)
-        .caption("(c) speed error distribution", (FONT, 17))
-        .margin(10)
-        .x_label_area_size(40)
-        .y_label_area_size(62)
-        .build_cartesian_2d(xr.0..xr.1, 0.0..top * 1.08)
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc("speed error v′ − v (m/s)")
-        .x_label_formatter(&crate::draw::ticks(xr))
-        .y_desc("samples")
-        .label_style((FONT, 12))
-        .y_label_formatter(&crate::draw::ticks((0.0, top * 1.08)))
-        .axis_desc_style((FONT, 13))
-        .light_line_style(RGBColor(244, 244, 244))
-        .max_light_lines(2)
-        .bold_line_style(RGBColor(215, 215, 215))
-        .draw()
-        .map_err(err)?;
+    let axes = Axes::new(
+        "(c) speed error distribution",
+        ("speed error v′ − v (m/s)", "samples"),
+        xr,
+        (0.0, top * 1.08),
+        AxesStyle::PANEL,
+    );
+    let mut chart = chart(area, &axes)?;
     chart
         .draw_series(
             bins.iter().map(|&(a, b, c)| {
@@ -352,14 +294,7 @@ fn draw_histogram<DB: DrawingBackend>(
             .map_err(err)?
             .label(format!("mean {mean:.3} m/s"))
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], stroke(ACTUAL, 2)));
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(180, 180, 180))
-            .label_font((FONT, 12))
-            .draw()
-            .map_err(err)?;
+        draw_legend(&mut chart, SeriesLabelPosition::UpperRight, LEGEND_BORDER)?;
     } else {
         crate::draw::note(area, "no overlap of target and actual")?;
     }

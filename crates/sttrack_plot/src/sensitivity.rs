@@ -1,6 +1,7 @@
 //! Sensitivity figures of a parameter sweep: one metric against one parameter, one line per
 //! group (typically per controller).
 
+use crate::axes::{Axes, AxesStyle, chart};
 use crate::draw::{DResult, FONT, Figure, err, range, render, run_colour, stroke};
 use crate::{Format, PlotError};
 use plotters::coord::Shift;
@@ -67,26 +68,25 @@ impl Figure for Sensitivity<'_> {
         };
         let (x0, x1) = range(pts().map(|p| p.0), &[]);
         let (y0, y1) = range(pts().map(|p| p.1), &[0.0]);
-        let mut chart = ChartBuilder::on(root)
-            .caption(
-                format!("{} against {}", self.metric, self.parameter),
-                (FONT, 22),
-            )
-            .margin(16)
-            .x_label_area_size(48)
-            .y_label_area_size(72)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc(self.parameter)
-            .y_desc(self.metric)
-            .x_label_formatter(&crate::draw::ticks((x0, x1)))
-            .y_label_formatter(&crate::draw::ticks((y0, y1)))
-            .label_style((FONT, 14))
-            .axis_desc_style((FONT, 16))
-            .draw()
-            .map_err(err)?;
+        let caption = format!("{} against {}", self.metric, self.parameter);
+        let style = AxesStyle {
+            caption_pt: 22,
+            margin_px: 16,
+            x_label_px: 48,
+            y_label_px: 72,
+            label_pt: 14,
+            desc_pt: 16,
+            grey_grid: false,
+            max_light_lines: None,
+        };
+        let axes = Axes::new(
+            &caption,
+            (self.parameter, self.metric),
+            (x0, x1),
+            (y0, y1),
+            style,
+        );
+        let mut chart = chart(root, &axes)?;
         for (i, l) in self.lines.iter().enumerate() {
             let c = run_colour(i);
             let p: Vec<(f64, f64)> = l

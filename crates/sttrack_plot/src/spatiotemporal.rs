@@ -1,5 +1,6 @@
 //! The spatiotemporal diagram (the paper's figure 6) and the distance–time view.
 
+use crate::axes::{Axes, AxesStyle, LEGEND_BORDER, chart, draw_legend};
 use crate::draw::{
     ACTUAL, DResult, FONT, Figure, TARGET, clampv, equal_aspect, err, note, range, render, stroke,
     time_colour,
@@ -139,26 +140,14 @@ fn draw_window<DB: DrawingBackend>(
         yr,
         (pw.saturating_sub(62 + 20), ph.saturating_sub(40 + 30 + 20)),
     );
-    let mut chart = ChartBuilder::on(area)
-        .caption(caption, (FONT, 16))
-        .margin(10)
-        .x_label_area_size(40)
-        .y_label_area_size(62)
-        .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc("east x (m)")
-        .x_label_formatter(&crate::draw::ticks(xr))
-        .y_desc("north y (m)")
-        .label_style((FONT, 12))
-        .y_label_formatter(&crate::draw::ticks(yr))
-        .axis_desc_style((FONT, 13))
-        .light_line_style(RGBColor(244, 244, 244))
-        .max_light_lines(2)
-        .bold_line_style(RGBColor(215, 215, 215))
-        .draw()
-        .map_err(err)?;
+    let axes = Axes::new(
+        &caption,
+        ("east x (m)", "north y (m)"),
+        xr,
+        yr,
+        AxesStyle::PANEL.caption(16),
+    );
+    let mut chart = chart(area, &axes)?;
     let span = (w.end_s - w.start_s).max(1e-9);
     let colour = |d: &Deviation| time_colour((d.t - t0 - w.start_s) / span);
     chart
@@ -191,14 +180,7 @@ fn draw_window<DB: DrawingBackend>(
         .map_err(err)?
         .label("actual")
         .legend(|(x, y)| TriangleMarker::new((x + 9, y), 6, ACTUAL.filled()));
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .background_style(WHITE.mix(0.85))
-        .border_style(RGBColor(180, 180, 180))
-        .label_font((FONT, 12))
-        .draw()
-        .map_err(err)?;
+    draw_legend(&mut chart, SeriesLabelPosition::UpperLeft, LEGEND_BORDER)?;
     Ok(())
 }
 
@@ -233,26 +215,14 @@ fn draw_distance_time<DB: DrawingBackend>(
         ),
         None => "distance–time (vertical gap = lead/lag)".to_owned(),
     };
-    let mut chart = ChartBuilder::on(area)
-        .caption(caption, (FONT, 16))
-        .margin(10)
-        .x_label_area_size(40)
-        .y_label_area_size(70)
-        .build_cartesian_2d(tr.0..tr.1, sr.0..sr.1)
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc("time (s)")
-        .x_label_formatter(&crate::draw::ticks(tr))
-        .y_desc("station along the target path s (m)")
-        .label_style((FONT, 12))
-        .y_label_formatter(&crate::draw::ticks(sr))
-        .axis_desc_style((FONT, 13))
-        .light_line_style(RGBColor(244, 244, 244))
-        .max_light_lines(2)
-        .bold_line_style(RGBColor(215, 215, 215))
-        .draw()
-        .map_err(err)?;
+    let axes = Axes::new(
+        &caption,
+        ("time (s)", "station along the target path s (m)"),
+        tr,
+        sr,
+        AxesStyle::PANEL.caption(16).label_areas(40, 70),
+    );
+    let mut chart = chart(area, &axes)?;
     chart
         .draw_series(LineSeries::new(target, stroke(TARGET, 2)))
         .map_err(err)?
@@ -263,14 +233,7 @@ fn draw_distance_time<DB: DrawingBackend>(
         .map_err(err)?
         .label("actual s(t) + Δp(t)")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], stroke(ACTUAL, 2)));
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .background_style(WHITE.mix(0.85))
-        .border_style(RGBColor(180, 180, 180))
-        .label_font((FONT, 12))
-        .draw()
-        .map_err(err)?;
+    draw_legend(&mut chart, SeriesLabelPosition::UpperLeft, LEGEND_BORDER)?;
     Ok(())
 }
 
