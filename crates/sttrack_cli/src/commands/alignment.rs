@@ -167,95 +167,108 @@ fn dms(deg: f64) -> String {
     format!("{d}°{m:02}′{:02}.{}″", s10 / 10, s10 % 10)
 }
 
+/// The curve table of a whole PI table (JD), or the element list of any road.
 fn table(sel: &Select) -> anyhow::Result<String> {
-    let mut out = String::new();
     if sel.format() == Some(RoadFormat::Jd) && sel.from.is_none() && sel.to.is_none() {
-        let bytes = std::fs::read(&sel.input).with_context(|| sel.input.display().to_string())?;
-        let name = sel.input.display().to_string();
-        let t = parse_jd_table(&decode_text(&bytes), &name)?;
-        let _ = writeln!(out, "直线、曲线及转角表 (curve table): {name}");
-        let _ = writeln!(
-            out,
-            "{:<5} {:>14} {:>13} {:>13} {:>17} {:>10} {:>8} {:>8} {:>10} {:>10} {:>10} {:>9} {:>8} {:>13} {:>13} {:>13} {:>13} {:>13} {:>10}",
-            "PI",
-            "X(N)",
-            "Y(E)",
-            "station",
-            "deflection",
-            "R",
-            "Ls1",
-            "Ls2",
-            "T1",
-            "T2",
-            "L",
-            "E",
-            "J",
-            "ZH/ZY",
-            "HY",
-            "QZ",
-            "YH",
-            "HZ/YZ",
-            "straight"
-        );
-        let _ = writeln!(
-            out,
-            "{:<5} {:>14.4} {:>13.4} {:>13}",
-            "JD0",
-            t.start.0,
-            t.start.1,
-            format_station(t.start_station, 3)
-        );
-        for c in &t.curves {
-            let side = if c.deflection_deg >= 0.0 {
-                "右"
-            } else {
-                "左"
-            };
-            let plain = c.is_plain_circle();
-            let _ = writeln!(
-                out,
-                "{:<5} {:>14.4} {:>13.4} {:>13} {:>15}{} {:>10.3} {:>8.3} {:>8.3} {:>10.4} {:>10.4} {:>10.4} {:>9.4} {:>8.4} {:>13} {:>13} {:>13} {:>13} {:>13} {:>10.4}",
-                format!("JD{}", c.pi),
-                c.north,
-                c.east,
-                format_station(c.station, 3),
-                dms(c.deflection_deg),
-                side,
-                c.radius,
-                c.ls1,
-                c.ls2,
-                c.t1,
-                c.t2,
-                c.length,
-                c.external,
-                c.correction,
-                format_station(c.zh, 3),
-                if plain {
-                    "-".to_string()
-                } else {
-                    format_station(c.hy, 3)
-                },
-                format_station(c.qz, 3),
-                if plain {
-                    "-".to_string()
-                } else {
-                    format_station(c.yh, 3)
-                },
-                format_station(c.hz, 3),
-                c.tangent_before
-            );
-        }
-        let _ = writeln!(
-            out,
-            "{:<5} {:>14.4} {:>13.4} {:>13} {:>180.4}",
-            format!("JD{}", t.curves.len() + 1),
-            t.end.0,
-            t.end.1,
-            format_station(t.end_station, 3),
-            t.tangent_after
-        );
-        return Ok(out);
+        curve_table(sel)
+    } else {
+        element_list(sel)
     }
+}
+
+/// 直线、曲线及转角表: every PI of a JD file with its curve elements and main points.
+fn curve_table(sel: &Select) -> anyhow::Result<String> {
+    let mut out = String::new();
+    let bytes = std::fs::read(&sel.input).with_context(|| sel.input.display().to_string())?;
+    let name = sel.input.display().to_string();
+    let t = parse_jd_table(&decode_text(&bytes), &name)?;
+    let _ = writeln!(out, "直线、曲线及转角表 (curve table): {name}");
+    let _ = writeln!(
+        out,
+        "{:<5} {:>14} {:>13} {:>13} {:>17} {:>10} {:>8} {:>8} {:>10} {:>10} {:>10} {:>9} {:>8} {:>13} {:>13} {:>13} {:>13} {:>13} {:>10}",
+        "PI",
+        "X(N)",
+        "Y(E)",
+        "station",
+        "deflection",
+        "R",
+        "Ls1",
+        "Ls2",
+        "T1",
+        "T2",
+        "L",
+        "E",
+        "J",
+        "ZH/ZY",
+        "HY",
+        "QZ",
+        "YH",
+        "HZ/YZ",
+        "straight"
+    );
+    let _ = writeln!(
+        out,
+        "{:<5} {:>14.4} {:>13.4} {:>13}",
+        "JD0",
+        t.start.0,
+        t.start.1,
+        format_station(t.start_station, 3)
+    );
+    for c in &t.curves {
+        let side = if c.deflection_deg >= 0.0 {
+            "右"
+        } else {
+            "左"
+        };
+        let plain = c.is_plain_circle();
+        let _ = writeln!(
+            out,
+            "{:<5} {:>14.4} {:>13.4} {:>13} {:>15}{} {:>10.3} {:>8.3} {:>8.3} {:>10.4} {:>10.4} {:>10.4} {:>9.4} {:>8.4} {:>13} {:>13} {:>13} {:>13} {:>13} {:>10.4}",
+            format!("JD{}", c.pi),
+            c.north,
+            c.east,
+            format_station(c.station, 3),
+            dms(c.deflection_deg),
+            side,
+            c.radius,
+            c.ls1,
+            c.ls2,
+            c.t1,
+            c.t2,
+            c.length,
+            c.external,
+            c.correction,
+            format_station(c.zh, 3),
+            if plain {
+                "-".to_string()
+            } else {
+                format_station(c.hy, 3)
+            },
+            format_station(c.qz, 3),
+            if plain {
+                "-".to_string()
+            } else {
+                format_station(c.yh, 3)
+            },
+            format_station(c.hz, 3),
+            c.tangent_before
+        );
+    }
+    let _ = writeln!(
+        out,
+        "{:<5} {:>14.4} {:>13.4} {:>13} {:>180.4}",
+        format!("JD{}", t.curves.len() + 1),
+        t.end.0,
+        t.end.1,
+        format_station(t.end_station, 3),
+        t.tangent_after
+    );
+    Ok(out)
+}
+
+/// Every element of the road with its stations, length and curvatures.
+fn element_list(sel: &Select) -> anyhow::Result<String> {
+    let mut out = String::new();
     let a = sel.load()?;
     let _ = writeln!(out, "element list: {}", sel.input.display());
     let _ = writeln!(

@@ -119,6 +119,17 @@ pub fn source(args: &Args) -> Result<ScenarioSource> {
             bail!("give --scenario FILE|NAME, --road FILE with --speed, or --recorded FILE")
         }
     };
+    set_paths(&mut src, args)?;
+    for (k, v) in typed_settings(args) {
+        src.set_typed(k, v)?;
+    }
+    set_noise_and_sampling(&mut src, args)?;
+    src.set_all(&args.sets)?;
+    Ok(src)
+}
+
+/// `--recorded` and `--road`: the files, as absolute paths.
+fn set_paths(src: &mut ScenarioSource, args: &Args) -> Result<()> {
     let abs = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
     if let Some(rec) = &args.recorded {
         let rec = abs(rec);
@@ -142,7 +153,12 @@ pub fn source(args: &Args) -> Result<ScenarioSource> {
         }
         src.set_typed("road.file", s(&abs(road).to_string_lossy()))?;
     }
-    let mut typed: Vec<(&str, toml::Value)> = Vec::new();
+    Ok(())
+}
+
+/// The road and profile settings given as plain options, as typed scenario values.
+fn typed_settings(args: &Args) -> Vec<(&'static str, toml::Value)> {
+    let mut typed: Vec<(&'static str, toml::Value)> = Vec::new();
     if let Some(v) = &args.format {
         typed.push(("road.format", s(&v.to_ascii_lowercase())));
     }
@@ -181,9 +197,11 @@ pub fn source(args: &Args) -> Result<ScenarioSource> {
             typed.push((k, sttrack_io::scenario::parse_value(v)));
         }
     }
-    for (k, v) in typed {
-        src.set_typed(k, v)?;
-    }
+    typed
+}
+
+/// `--noise`, `--seed`, `--noise-time` (which need noise) and the sampling options.
+fn set_noise_and_sampling(src: &mut ScenarioSource, args: &Args) -> Result<()> {
     if let Some(n) = &args.noise {
         let amp = sttrack_io::scenario::parse_quantity(
             n,
@@ -226,8 +244,7 @@ pub fn source(args: &Args) -> Result<ScenarioSource> {
         remove_key(&mut src.table, "sampling.dt");
         src.set_typed("sampling.spacing", f(sp))?;
     }
-    src.set_all(&args.sets)?;
-    Ok(src)
+    Ok(())
 }
 
 /// Writes `contents` to `path` all at once, creating its directory if needed.

@@ -214,7 +214,14 @@ fn render(m: &[Measured]) -> String {
          is `localisation=real-vehicle` (measurement noise and 50 ms latency). Errors are actual\n\
          minus target (lead and left positive), judged on the true vehicle state.\n"
     );
-    // highway
+    render_highway(&mut s, m);
+    render_test_field(&mut s, m);
+    render_baselines(&mut s, m);
+    s
+}
+
+/// The highway section (paper §4): the table and the verdicts of the `paper` runs.
+fn render_highway(s: &mut String, m: &[Measured]) {
     let _ = writeln!(s, "## Highway, 100 km/h (paper §4)\n");
     let _ = writeln!(
         s,
@@ -225,7 +232,7 @@ fn render(m: &[Measured]) -> String {
         "| **paper (reported)** | test vehicle | [-0.1, 0.5] | [-0.0005, 0.0015] | [-0.0001, 0.00026] | | ≈ {PAPER_HIGHWAY_LEAD_LAG_M} |"
     );
     for r in m.iter().filter(|r| r.scenario == "highway100") {
-        row(&mut s, r);
+        row(s, r);
     }
     let _ = writeln!(s);
     for prof in ["ideal", "real-vehicle"] {
@@ -272,7 +279,10 @@ fn render(m: &[Measured]) -> String {
             100.0 * (ll / PAPER_HIGHWAY_LEAD_LAG_M - 1.0)
         );
     }
-    // test field
+}
+
+/// The test-field section (paper §3, Table 1): the table and the combined-track verdicts.
+fn render_test_field(s: &mut String, m: &[Measured]) {
     let _ = writeln!(s, "\n## Test field (paper §3, Table 1)\n");
     let _ = writeln!(
         s,
@@ -280,7 +290,7 @@ fn render(m: &[Measured]) -> String {
     );
     for r in m.iter().filter(|r| r.scenario != "highway100") {
         let _ = write!(s, "| {} ", r.scenario);
-        row(&mut s, r);
+        row(s, r);
     }
     let _ = writeln!(s);
     for prof in ["ideal", "real-vehicle"] {
@@ -320,7 +330,10 @@ fn render(m: &[Measured]) -> String {
             }
         );
     }
-    // baselines
+}
+
+/// The controllers compared: mean max |lead/lag| over all scenarios.
+fn render_baselines(s: &mut String, m: &[Measured]) {
     let _ = writeln!(
         s,
         "\n## Controllers compared (max |lead/lag|, m, mean over all ten scenarios)\n"
@@ -345,7 +358,6 @@ fn render(m: &[Measured]) -> String {
             mean("real-vehicle")
         );
     }
-    s
 }
 
 fn row(s: &mut String, r: &Measured) {
