@@ -206,7 +206,7 @@ fn batch_1000_seeded_runs_rayon() -> f64 {
     let (road, full) = cruise(1);
     let target = Trajectory::new(full.epoch(), full.samples()[..=1000].to_vec()).unwrap();
     let mut base = RunSetup::default();
-    base.set("localisation", "real-vehicle").unwrap();
+    base.sim.localisation = sttrack::vehicle::LocalisationSettings::real_vehicle();
     (0..1000u64)
         .into_par_iter()
         .map(|seed| {

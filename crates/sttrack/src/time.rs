@@ -130,6 +130,40 @@ impl std::fmt::Display for Timestamp {
     }
 }
 
+/// Writes an offset in seconds (a trajectory's `t`) as the exact decimal of its nearest
+/// nanosecond, without trailing zeros: `34.980000000000004` (the `f64` of step 3498 at
+/// 0.01 s) prints as `34.98`. Offsets are exact to well below a nanosecond, so this prints
+/// the time the integer-nanosecond clock meant. Non-finite values print as Rust does.
+///
+/// ```
+/// use sttrack::time::{push_secs, step_time};
+/// let mut s = String::new();
+/// push_secs(&mut s, step_time(3498, 0.01));
+/// s.push(',');
+/// push_secs(&mut s, 0.0);
+/// s.push(',');
+/// push_secs(&mut s, -1.5);
+/// s.push(',');
+/// push_secs(&mut s, 1496957374.6146);
+/// assert_eq!(s, "34.98,0,-1.5,1496957374.614599943");
+/// ```
+pub fn push_secs(out: &mut String, secs: f64) {
+    use std::fmt::Write as _;
+    let Some(ts) = Timestamp::from_secs_f64(secs) else {
+        let _ = write!(out, "{secs}");
+        return;
+    };
+    let sign = if ts.0 < 0 { "-" } else { "" };
+    let a = ts.0.unsigned_abs();
+    let (whole, frac) = (a / 1_000_000_000, a % 1_000_000_000);
+    if frac == 0 {
+        let _ = write!(out, "{sign}{whole}");
+    } else {
+        let digits = format!("{frac:09}");
+        let _ = write!(out, "{sign}{whole}.{}", digits.trim_end_matches('0'));
+    }
+}
+
 /// Time `k·dt` of step `k` for a fixed step, computed by multiplication (never by
 /// accumulating `+= dt`, which drifts).
 ///

@@ -107,8 +107,8 @@ fn four_state_model_that_ignores_the_actuator_diverges_at_100_kmh() {
     let road = road();
     let tg = target(&road, 0.0);
     let mut setup = RunSetup::default();
-    setup.set("lqr.actuator_state", "false").unwrap();
-    setup.set("lqr.delay_compensation", "false").unwrap();
+    setup.controller.lqr.actuator_state = false;
+    setup.controller.lqr.delay_compensation = false;
     setup.sim.dt_s = 0.1;
     let r = run(&tg, &road, &setup.vehicle, &setup.controller, &setup.sim).unwrap();
     let RunStatus::Diverged { t_s, .. } = r.status else {
@@ -174,12 +174,12 @@ fn same_seed_same_bits_with_noise_on() {
     let road = road();
     let tg = target(&road, 0.0);
     let mut setup = RunSetup::default();
-    setup.set("localisation", "real-vehicle").unwrap();
-    setup.set("seed", "7").unwrap();
+    setup.sim.localisation = sttrack::vehicle::LocalisationSettings::real_vehicle();
+    setup.sim.seed = 7;
     let go = |s: &RunSetup| run(&tg, &road, &s.vehicle, &s.controller, &s.sim).unwrap();
     let (a, b) = (go(&setup), go(&setup));
     assert_eq!(a, b);
-    setup.set("seed", "8").unwrap();
+    setup.sim.seed = 8;
     let c = go(&setup);
     assert_ne!(a.actual, c.actual);
     // noise is realistic: still tracks well

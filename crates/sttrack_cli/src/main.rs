@@ -46,6 +46,9 @@ enum Command {
     Sweep(commands::sweep::Args),
     /// Run every experiment of the paper and write REPRODUCTION.md beside the paper's figures.
     Reproduce(commands::reproduce::Args),
+    /// List every settable key (scenario, vehicle, controller, simulation) with type, unit,
+    /// default and meaning.
+    Settings(commands::settings::Args),
 }
 
 /// Options shared by every command.
@@ -71,6 +74,7 @@ fn main() -> ExitCode {
         Command::Scenarios(a) => commands::scenarios::run(a, global),
         Command::Sweep(a) => commands::sweep::run(a, global),
         Command::Reproduce(a) => commands::reproduce::run(a, global),
+        Command::Settings(a) => commands::settings::run(a, global),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

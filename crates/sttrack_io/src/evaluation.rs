@@ -51,8 +51,9 @@ pub fn errors_to_csv(d: &[Deviation]) -> String {
 fn error_rows(d: &[Deviation]) -> String {
     let mut out = String::with_capacity(d.len() * 200);
     for r in d {
+        sttrack::time::push_secs(&mut out, r.t);
+        out.push(',');
         for v in [
-            r.t,
             r.x_target,
             r.y_target,
             r.x,

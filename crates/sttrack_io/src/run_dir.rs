@@ -35,12 +35,12 @@ steer_feedback_rad,steer_feedforward_rad,steer_cmd_rad,station_error_m,station_p
 speed_correction_mps,speed_error_mps,speed_p,speed_i,speed_d,accel_feedforward_mps2,\
 accel_compensation_mps2,accel_cmd_mps2";
 
-/// Appends one CSV record of shortest round-trip floats and a newline.
-fn push_record(out: &mut String, values: &[f64]) {
-    for (i, v) in values.iter().enumerate() {
-        if i > 0 {
-            out.push(',');
-        }
+/// Appends one CSV record — the time `t` as an exact decimal ([`sttrack::time::push_secs`]),
+/// then shortest round-trip floats — and a newline.
+fn push_record(out: &mut String, t: f64, values: &[f64]) {
+    sttrack::time::push_secs(out, t);
+    for v in values {
+        out.push(',');
         push_f64(out, *v);
     }
     out.push('\n');
@@ -56,8 +56,8 @@ pub fn actual_csv(run: &ClosedLoopRun) -> String {
         let curv = if a.v > 0.1 { a.yaw_rate / a.v } else { 0.0 };
         push_record(
             &mut out,
+            a.t,
             &[
-                a.t,
                 a.x,
                 a.y,
                 a.v,
@@ -83,8 +83,8 @@ pub fn control_csv(run: &ClosedLoopRun) -> String {
     for c in &run.log {
         push_record(
             &mut out,
+            c.t,
             &[
-                c.t,
                 c.lateral_error_m,
                 c.lateral_error_rate_mps,
                 c.heading_error_rad,
@@ -118,11 +118,13 @@ pub fn run_json(scenario: &str, setup: &RunSetup, run: &ClosedLoopRun) -> String
         "format": RUN_FORMAT,
         "scenario": scenario,
         "status": run.status,
-        "controller_name": setup.controller_name,
+        "controller_name": setup.presets.controller,
+        "settings": crate::settings::setup_to_json(setup),
         "controller": setup.controller,
         "vehicle": setup.vehicle,
         "simulation": setup.sim,
         "steps": run.log.len(),
+        "control_faults": run.faults,
     });
     let mut s = format!("{doc:#}");
     s.push('\n');

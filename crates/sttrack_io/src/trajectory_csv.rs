@@ -595,8 +595,8 @@ pub fn trajectory_to_csv(traj: &Trajectory) -> String {
     let mut out = String::with_capacity(traj.len() * 96 + 64);
     out.push_str("t,x,y,v,heading,acceleration,curvature,s\n");
     for s in traj.samples() {
-        for (i, v) in [
-            Some(s.t),
+        sttrack::time::push_secs(&mut out, s.t);
+        for v in [
             Some(s.x),
             Some(s.y),
             Some(s.v),
@@ -604,13 +604,8 @@ pub fn trajectory_to_csv(traj: &Trajectory) -> String {
             s.accel,
             s.curvature,
             s.s,
-        ]
-        .into_iter()
-        .enumerate()
-        {
-            if i > 0 {
-                out.push(',');
-            }
+        ] {
+            out.push(',');
             push_opt(&mut out, v);
         }
         out.push('\n');

@@ -16,10 +16,12 @@
 
 mod setup;
 
-pub use setup::{RunSetup, SetError};
+pub use setup::{LOCALISATION_PROFILES, PresetError, Presets, RunSetup};
 
 use crate::angle::wrap_pi;
-use crate::control::{ControlError, ControlInput, ControlTerms, Controller, ControllerConfig};
+use crate::control::{
+    ControlError, ControlFaults, ControlInput, ControlTerms, Controller, ControllerConfig,
+};
 use crate::road::ReferencePath;
 use crate::time::step_time;
 use crate::trajectory::{OutOfSpan, Sample, Trajectory, TrajectoryError};
@@ -31,7 +33,7 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 /// Offsets of the initial state from the target's first state.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct InitialOffset {
     /// Speed offset, m/s (−7 starts 7 m/s slower than the target).
@@ -45,7 +47,7 @@ pub struct InitialOffset {
 }
 
 /// Simulation settings.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct SimSettings {
     /// Control period, s (0.001–1).
@@ -191,6 +193,8 @@ pub struct ClosedLoopRun {
     pub log: Vec<ControlTerms>,
     /// How the run ended.
     pub status: RunStatus,
+    /// Numeric failures the controller recovered from (all zero in a healthy run).
+    pub faults: ControlFaults,
 }
 
 impl ClosedLoopRun {
@@ -213,6 +217,71 @@ impl ClosedLoopRun {
             .collect();
         Trajectory::new(target.epoch(), samples)
     }
+}
+
+fn setting(
+    field: &'static str,
+    value: f64,
+    ok: bool,
+    expected: &'static str,
+) -> Result<(), SetupError> {
+    if ok && value.is_finite() {
+        Ok(())
+    } else {
+        Err(SetupError::Setting {
+            field,
+            value,
+            expected,
+        })
+    }
+}
+
+/// Checks the simulation settings that do not depend on the target; errors name the setting
+/// by its dotted key.
+pub(crate) fn check_sim(sim: &SimSettings) -> Result<(), SetupError> {
+    setting(
+        "simulation.dt_s",
+        sim.dt_s,
+        sim.dt_s >= 1e-3 && sim.dt_s <= 1.0,
+        "must be in [0.001, 1] s",
+    )?;
+    setting(
+        "simulation.max_substep_s",
+        sim.max_substep_s,
+        sim.max_substep_s >= 1e-4 && sim.max_substep_s <= 1.0,
+        "must be in [0.0001, 1] s",
+    )?;
+    setting(
+        "simulation.max_lateral_error_m",
+        sim.max_lateral_error_m,
+        sim.max_lateral_error_m > 0.0,
+        "must be > 0",
+    )?;
+    let l = &sim.localisation;
+    setting(
+        "simulation.localisation.latency_s",
+        l.latency_s,
+        (0.0..=10.0).contains(&l.latency_s),
+        "must be in [0, 10] s",
+    )?;
+    for (field, v) in [
+        (
+            "simulation.localisation.position_sigma_m",
+            l.position_sigma_m,
+        ),
+        (
+            "simulation.localisation.heading_sigma_rad",
+            l.heading_sigma_rad,
+        ),
+        ("simulation.localisation.speed_sigma_mps", l.speed_sigma_mps),
+        (
+            "simulation.localisation.correlation_time_s",
+            l.correlation_time_s,
+        ),
+    ] {
+        setting(field, v, v >= 0.0, "must be finite and ≥ 0")?;
+    }
+    Ok(())
 }
 
 /// Runs `controller` on `vehicle` along `target` (positions on `path`).
@@ -239,56 +308,22 @@ pub fn run(
     sim: &SimSettings,
 ) -> Result<ClosedLoopRun, SetupError> {
     vehicle.validate()?;
-    let setting = |field, value: f64, ok: bool, expected| {
-        if ok && value.is_finite() {
-            Ok(())
-        } else {
-            Err(SetupError::Setting {
-                field,
-                value,
-                expected,
-            })
-        }
-    };
-    setting(
-        "dt_s",
-        sim.dt_s,
-        sim.dt_s >= 1e-3 && sim.dt_s <= 1.0,
-        "must be in [0.001, 1] s",
-    )?;
-    setting(
-        "max_substep_s",
-        sim.max_substep_s,
-        sim.max_substep_s >= 1e-4,
-        "must be ≥ 0.0001 s",
-    )?;
-    setting(
-        "max_lateral_error_m",
-        sim.max_lateral_error_m,
-        sim.max_lateral_error_m > 0.0,
-        "must be > 0",
-    )?;
+    check_sim(sim)?;
     let horizon = target.duration();
     for (field, d) in [
         ("vehicle.steer_delay_s", vehicle.steer_delay_s),
         ("vehicle.accel_delay_s", vehicle.accel_delay_s),
-        ("localisation.latency_s", sim.localisation.latency_s),
+        (
+            "simulation.localisation.latency_s",
+            sim.localisation.latency_s,
+        ),
     ] {
         setting(
             field,
             d,
-            d >= 0.0 && d < horizon,
-            "delay must be ≥ 0 and shorter than the target's duration",
+            d < horizon,
+            "delay must be shorter than the target's duration",
         )?;
-    }
-    let l = &sim.localisation;
-    for (field, v) in [
-        ("localisation.position_sigma_m", l.position_sigma_m),
-        ("localisation.heading_sigma_rad", l.heading_sigma_rad),
-        ("localisation.speed_sigma_mps", l.speed_sigma_mps),
-        ("localisation.correlation_time_s", l.correlation_time_s),
-    ] {
-        setting(field, v, v >= 0.0, "must be ≥ 0")?;
     }
     let mut ctrl = Controller::new(controller, vehicle, sim.dt_s)?;
 
@@ -389,6 +424,7 @@ pub fn run(
         actual,
         log,
         status,
+        faults: ctrl.faults(),
     })
 }
 

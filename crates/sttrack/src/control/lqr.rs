@@ -24,7 +24,9 @@ use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
 /// Discretisation rule (applied to both A and B).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum Discretisation {
     /// Exact zero-order hold (matrix exponential).
@@ -35,7 +37,9 @@ pub enum Discretisation {
 }
 
 /// How the gain follows the speed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum Scheduling {
     /// Gains precomputed every 0.5 m/s up to 60 m/s, linearly interpolated.
@@ -46,7 +50,7 @@ pub enum Scheduling {
 }
 
 /// LQR lateral controller settings.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct LqrSettings {
     /// Diagonal state weights for `[e, ė, e_ψ, ė_ψ]`. Raise `q[0]` for tighter lateral

@@ -5,7 +5,9 @@ use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 
 /// Which single-track model the plant uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum ModelKind {
     /// Kinematic bicycle: no tyre slip, yaw rate `v·tan δ / L`.

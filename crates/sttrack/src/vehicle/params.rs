@@ -12,7 +12,7 @@ pub const PRESET_NAMES: [&str; 4] = ["default", "bmw320i", "lincoln-mkz", "ideal
 /// Physical and actuator parameters of a single-track vehicle model. SI units.
 ///
 /// Cornering stiffnesses are per **axle** (both tyres together), N/rad.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct VehicleParams {
     /// Name of the set (for reports).

@@ -11,7 +11,7 @@ use super::VehicleState;
 ///
 /// Noise is a first-order Gauss–Markov process per channel (white when
 /// `correlation_time_s` is 0): GNSS/INS errors drift slowly rather than jump every step.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct LocalisationSettings {
     /// Standard deviation of the position error per axis, m.

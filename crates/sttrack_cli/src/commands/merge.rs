@@ -512,15 +512,13 @@ fn sim_settings(
     a: &SimulateArgs,
     geometry: sttrack::merging::MergeGeometry,
 ) -> Result<sttrack::merging::MergeSimSettings> {
-    let mut setup = sttrack::closed_loop::RunSetup::default();
-    for (k, v) in [
+    let dt = a.control_period.to_string();
+    let setup = sttrack_io::settings::resolve_overrides([
         ("controller", a.controller.as_str()),
         ("vehicle", a.vehicle.as_str()),
         ("localisation", a.localisation.as_str()),
-    ] {
-        setup.set(k, v).with_context(|| format!("--{k} {v}"))?;
-    }
-    setup.sim.dt_s = a.control_period;
+        ("simulation.dt_s", dt.as_str()),
+    ])?;
     Ok(sttrack::merging::MergeSimSettings {
         vehicle: setup.vehicle,
         controller: setup.controller,

@@ -8,6 +8,7 @@ pub mod merge;
 pub mod plan;
 pub mod report;
 pub mod scenarios;
+pub mod settings;
 pub mod simulate;
 
 /// Renders a run's figures and its `report.html` into a staged output directory.

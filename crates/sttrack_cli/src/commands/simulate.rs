@@ -114,7 +114,11 @@ pub fn execute(
         target: format!("scenario {scenario_name}: planned target"),
         actual: format!(
             "closed loop: controller {}, vehicle {}, dt {} s, seed {} ({})",
-            setup.controller_name, setup.vehicle.name, setup.sim.dt_s, setup.sim.seed, run.status
+            setup.presets.controller,
+            setup.vehicle.name,
+            setup.sim.dt_s,
+            setup.sim.seed,
+            run.status
         ),
         epoch_s: target.epoch().to_string(),
         skipped_before: ev.skipped_before,
@@ -130,7 +134,11 @@ pub fn execute(
     stage.write("control.csv", run_dir::control_csv(&run))?;
     stage.write("run.json", run_dir::run_json(scenario_name, setup, &run))?;
     if plots {
-        let mut meta = RunMeta::named(scenario_name, &setup.controller_name, &setup.vehicle.name);
+        let mut meta = RunMeta::named(
+            scenario_name,
+            &setup.presets.controller,
+            &setup.vehicle.name,
+        );
         meta.settings = vec![
             ("dt_s".into(), setup.sim.dt_s.to_string()),
             ("seed".into(), setup.sim.seed.to_string()),
@@ -204,7 +212,7 @@ pub fn run(args: Args, global: Global) -> Result<()> {
     )?;
     if !global.quiet {
         println!("{}", table_header());
-        println!("{}", table_row(&setup.controller_name, &o));
+        println!("{}", table_row(&setup.presets.controller, &o));
         println!("wrote {}", args.out.display());
     }
     if let RunStatus::Diverged { .. } = o.run.status {

@@ -17,7 +17,8 @@ use sttrack::sweep::{
 use sttrack::trajectory::Trajectory;
 use sttrack_io::executor::run_cases;
 use sttrack_io::results::{self, Manifest, ResultsWriter};
-use sttrack_io::scenario::{ScenarioSource, resolve_alias};
+use sttrack_io::scenario::ScenarioSource;
+use sttrack_io::settings::canonical_key;
 
 /// Arguments of `sttrack sweep`.
 #[derive(Debug, clap::Args)]
@@ -100,7 +101,7 @@ pub(crate) struct ScenarioRunner {
 
 /// Whether a `--set` key (after its alias is resolved) leaves road, profile and sampling alone.
 fn closed_loop_only(key: &str) -> bool {
-    let k = resolve_alias(key);
+    let k = canonical_key(key);
     ["controller.", "vehicle.", "simulation."]
         .iter()
         .any(|p| k.starts_with(p))

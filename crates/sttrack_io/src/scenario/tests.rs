@@ -1,4 +1,5 @@
 use super::*;
+use sttrack::planning::Sampling;
 use sttrack::road::ReferencePath;
 
 fn inline(extra: &str) -> ScenarioSource {

@@ -1,0 +1,405 @@
+//! Controller settings: the named configurations, every law's settings section and their
+//! checks.
+
+use super::compensation::CompensationSettings;
+use super::dare;
+use super::lqr::LqrSettings;
+use super::pid::PidGains;
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// Names accepted by [`ControllerConfig::named`].
+pub const CONTROLLER_NAMES: [&str; 6] = [
+    "paper",
+    "dual-pid",
+    "speed-pid",
+    "speed-pid+comp",
+    "stanley",
+    "pure-pursuit",
+];
+
+/// Why a controller could not be built.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ControlError {
+    /// Unknown configuration name.
+    #[error(
+        "unknown controller `{0}` (expected one of: paper, dual-pid, speed-pid, speed-pid+comp, stanley, pure-pursuit)"
+    )]
+    UnknownName(String),
+    /// A setting outside its valid range.
+    #[error("controller setting `{field}` = {value}: {expected}")]
+    OutOfRange {
+        /// Setting.
+        field: &'static str,
+        /// Value.
+        value: f64,
+        /// What was expected.
+        expected: &'static str,
+    },
+    /// The controller's vehicle model is invalid.
+    #[error(transparent)]
+    Model(#[from] crate::vehicle::ParamError),
+    /// The LQR design failed.
+    #[error("LQR design at {speed_mps} m/s: {source}")]
+    Lqr {
+        /// Speed of the failing design, m/s.
+        speed_mps: f64,
+        /// The Riccati failure.
+        source: dare::DareError,
+    },
+}
+
+/// Stanley settings (Hoffmann et al. 2007): `δ = −k_h e_ψ − atan(k e_f /(v + k_soft)) + δ_ss`
+/// with the front-axle error `e_f ≈ e + l_f sin e_ψ`. Defaults (k = 0.5, k_h = 0.3) keep it
+/// stable at 100 km/h on the default car's lagging actuator; with k_h = 1 it diverges there.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields, default)]
+pub struct StanleySettings {
+    /// Cross-track gain k, 1/s.
+    pub k: f64,
+    /// Softening speed, m/s.
+    pub k_soft_mps: f64,
+    /// Gain on the heading error (1 in the original law; below 1 damps the yaw loop when the
+    /// steering actuator lags).
+    pub k_heading: f64,
+}
+
+impl Default for StanleySettings {
+    fn default() -> Self {
+        Self {
+            k: 0.5,
+            k_soft_mps: 1.0,
+            k_heading: 0.3,
+        }
+    }
+}
+
+/// Pure-pursuit settings (speed-adaptive look-ahead `L_d = clamp(t·v, min, max)`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields, default)]
+pub struct PurePursuitSettings {
+    /// Look-ahead time, s.
+    pub lookahead_time_s: f64,
+    /// Minimum look-ahead distance, m.
+    pub min_lookahead_m: f64,
+    /// Maximum look-ahead distance, m.
+    pub max_lookahead_m: f64,
+}
+
+impl Default for PurePursuitSettings {
+    fn default() -> Self {
+        Self {
+            lookahead_time_s: 1.0,
+            min_lookahead_m: 4.0,
+            max_lookahead_m: 60.0,
+        }
+    }
+}
+
+/// Which lateral control law runs (`controller.lateral`). Each law keeps its own settings
+/// section (`controller.lqr`, `controller.stanley`, `controller.pure_pursuit`), so every key is
+/// valid whatever law is selected; only the selected law's section is used.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "kebab-case")]
+pub enum LateralKind {
+    /// LQR on the single-track error model (the paper's lateral controller).
+    #[default]
+    Lqr,
+    /// Stanley, with the same curvature feedforward as the LQR.
+    Stanley,
+    /// Pure pursuit from the rear axle.
+    PurePursuit,
+}
+
+impl LateralKind {
+    /// The name used in settings (`lqr`, `stanley`, `pure-pursuit`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Lqr => "lqr",
+            Self::Stanley => "stanley",
+            Self::PurePursuit => "pure-pursuit",
+        }
+    }
+}
+
+/// Longitudinal settings: station PID (its output corrects the target speed) then speed PID,
+/// plus the target acceleration as feedforward. With `station_loop` off it is the speed-only
+/// PID.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields, default)]
+pub struct LongitudinalSettings {
+    /// Use the station (position) loop.
+    pub station_loop: bool,
+    /// Station PID: error −Δp in m → speed correction in m/s.
+    pub station: PidGains,
+    /// Speed PID: error in m/s → acceleration in m/s².
+    pub speed: PidGains,
+    /// Gain on the target acceleration feedforward (1 = full).
+    pub feedforward_gain: f64,
+}
+
+impl Default for LongitudinalSettings {
+    fn default() -> Self {
+        Self {
+            station_loop: true,
+            station: PidGains {
+                kp: 0.3,
+                ki: 0.0,
+                kd: 0.0,
+                integral_limit: 1.0,
+                output_limit: 3.0,
+            },
+            speed: PidGains {
+                kp: 1.0,
+                ki: 0.3,
+                kd: 0.0,
+                integral_limit: 1.5,
+                output_limit: f64::INFINITY,
+            },
+            feedforward_gain: 1.0,
+        }
+    }
+}
+
+/// A complete controller configuration: the `[controller]` section of a scenario (its keys
+/// are `controller.<field>`, e.g. `controller.lqr.r`, `controller.compensation.t_omega_s`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields, default)]
+pub struct ControllerConfig {
+    /// Lateral control law: `lqr` (default), `stanley` or `pure-pursuit`.
+    pub lateral: LateralKind,
+    /// LQR settings (used when `lateral = "lqr"`).
+    pub lqr: LqrSettings,
+    /// Stanley settings (used when `lateral = "stanley"`).
+    pub stanley: StanleySettings,
+    /// Pure-pursuit settings (used when `lateral = "pure-pursuit"`).
+    pub pure_pursuit: PurePursuitSettings,
+    /// Longitudinal controller (station PID → speed PID + feedforward).
+    pub longitudinal: LongitudinalSettings,
+    /// Lead–lag acceleration compensation (paper eq. 7).
+    pub compensation: CompensationSettings,
+}
+
+impl Default for ControllerConfig {
+    /// The `paper` configuration.
+    fn default() -> Self {
+        Self {
+            lateral: LateralKind::Lqr,
+            lqr: LqrSettings::default(),
+            stanley: StanleySettings::default(),
+            pure_pursuit: PurePursuitSettings::default(),
+            longitudinal: LongitudinalSettings::default(),
+            compensation: CompensationSettings::default(),
+        }
+    }
+}
+
+impl ControllerConfig {
+    /// A named configuration (see the module table).
+    ///
+    /// ```
+    /// use sttrack::control::ControllerConfig;
+    /// let c = ControllerConfig::named("speed-pid").unwrap();
+    /// assert!(!c.longitudinal.station_loop && !c.compensation.enabled);
+    /// assert!(ControllerConfig::named("mpc").is_err());
+    /// ```
+    pub fn named(name: &str) -> Result<Self, ControlError> {
+        let paper = Self::default();
+        let off = CompensationSettings {
+            enabled: false,
+            ..CompensationSettings::default()
+        };
+        let speed_only = LongitudinalSettings {
+            station_loop: false,
+            ..LongitudinalSettings::default()
+        };
+        Ok(match name {
+            "paper" => paper,
+            "dual-pid" => Self {
+                compensation: off,
+                ..paper
+            },
+            "speed-pid" => Self {
+                longitudinal: speed_only,
+                compensation: off,
+                ..paper
+            },
+            "speed-pid+comp" => Self {
+                longitudinal: speed_only,
+                ..paper
+            },
+            "stanley" => Self {
+                lateral: LateralKind::Stanley,
+                ..paper
+            },
+            "pure-pursuit" => Self {
+                lateral: LateralKind::PurePursuit,
+                ..paper
+            },
+            other => return Err(ControlError::UnknownName(other.to_string())),
+        })
+    }
+
+    /// Checks every setting; an error names the setting by its dotted key
+    /// (`controller.lqr.r`).
+    pub fn validate(&self) -> Result<(), ControlError> {
+        let c = &self.compensation;
+        check(
+            "controller.compensation.t_omega_s",
+            c.t_omega_s,
+            c.t_omega_s > 0.0,
+            "must be > 0",
+        )?;
+        check(
+            "controller.compensation.threshold_m",
+            c.threshold_m,
+            c.threshold_m >= 0.0,
+            "must be ≥ 0",
+        )?;
+        let l = &self.longitudinal;
+        check_pid(&l.station, PID_KEYS_STATION)?;
+        check_pid(&l.speed, PID_KEYS_SPEED)?;
+        check(
+            "controller.longitudinal.feedforward_gain",
+            l.feedforward_gain,
+            l.feedforward_gain.is_finite(),
+            "must be finite",
+        )?;
+        let s = &self.lqr;
+        for q in s.q {
+            check(
+                "controller.lqr.q",
+                q,
+                q >= 0.0 && q.is_finite(),
+                "must be finite and ≥ 0",
+            )?;
+        }
+        check(
+            "controller.lqr.q_steer",
+            s.q_steer,
+            s.q_steer >= 0.0 && s.q_steer.is_finite(),
+            "must be finite and ≥ 0",
+        )?;
+        check(
+            "controller.lqr.r",
+            s.r,
+            s.r > 0.0 && s.r.is_finite(),
+            "must be finite and > 0",
+        )?;
+        check(
+            "controller.lqr.lookahead_time_s",
+            s.lookahead_time_s,
+            (0.0..=10.0).contains(&s.lookahead_time_s),
+            "must be in [0, 10] s",
+        )?;
+        check(
+            "controller.lqr.lowpass_hz",
+            s.lowpass_hz,
+            s.lowpass_hz >= 0.0 && s.lowpass_hz.is_finite(),
+            "must be finite and ≥ 0",
+        )?;
+        let s = &self.stanley;
+        check(
+            "controller.stanley.k",
+            s.k,
+            s.k > 0.0 && s.k.is_finite(),
+            "must be finite and > 0",
+        )?;
+        check(
+            "controller.stanley.k_soft_mps",
+            s.k_soft_mps,
+            s.k_soft_mps > 0.0 && s.k_soft_mps.is_finite(),
+            "must be finite and > 0",
+        )?;
+        check(
+            "controller.stanley.k_heading",
+            s.k_heading,
+            s.k_heading.is_finite(),
+            "must be finite",
+        )?;
+        let s = &self.pure_pursuit;
+        check(
+            "controller.pure_pursuit.lookahead_time_s",
+            s.lookahead_time_s,
+            (0.0..=10.0).contains(&s.lookahead_time_s),
+            "must be in [0, 10] s",
+        )?;
+        check(
+            "controller.pure_pursuit.min_lookahead_m",
+            s.min_lookahead_m,
+            s.min_lookahead_m > 0.0 && s.min_lookahead_m.is_finite(),
+            "must be finite and > 0",
+        )?;
+        check(
+            "controller.pure_pursuit.max_lookahead_m",
+            s.max_lookahead_m,
+            s.max_lookahead_m >= s.min_lookahead_m && s.max_lookahead_m.is_finite(),
+            "must be finite and ≥ min_lookahead_m",
+        )?;
+        Ok(())
+    }
+}
+
+/// Dotted keys of the PID fields in [`check_pid`]'s order.
+type PidKeys = [&'static str; 5];
+const PID_KEYS_STATION: PidKeys = [
+    "controller.longitudinal.station.kp",
+    "controller.longitudinal.station.ki",
+    "controller.longitudinal.station.kd",
+    "controller.longitudinal.station.integral_limit",
+    "controller.longitudinal.station.output_limit",
+];
+const PID_KEYS_SPEED: PidKeys = [
+    "controller.longitudinal.speed.kp",
+    "controller.longitudinal.speed.ki",
+    "controller.longitudinal.speed.kd",
+    "controller.longitudinal.speed.integral_limit",
+    "controller.longitudinal.speed.output_limit",
+];
+
+fn check_pid(g: &PidGains, keys: PidKeys) -> Result<(), ControlError> {
+    let [kp, ki, kd, il, ol] = keys;
+    check(
+        kp,
+        g.kp,
+        g.kp >= 0.0 && g.kp.is_finite(),
+        "must be finite and ≥ 0",
+    )?;
+    check(
+        ki,
+        g.ki,
+        g.ki >= 0.0 && g.ki.is_finite(),
+        "must be finite and ≥ 0",
+    )?;
+    check(
+        kd,
+        g.kd,
+        g.kd >= 0.0 && g.kd.is_finite(),
+        "must be finite and ≥ 0",
+    )?;
+    check(il, g.integral_limit, g.integral_limit >= 0.0, "must be ≥ 0")?;
+    check(
+        ol,
+        g.output_limit,
+        g.output_limit > 0.0,
+        "must be > 0 (inf: no limit)",
+    )
+}
+
+pub(super) fn check(
+    field: &'static str,
+    value: f64,
+    ok: bool,
+    expected: &'static str,
+) -> Result<(), ControlError> {
+    if ok && !value.is_nan() {
+        Ok(())
+    } else {
+        Err(ControlError::OutOfRange {
+            field,
+            value,
+            expected,
+        })
+    }
+}

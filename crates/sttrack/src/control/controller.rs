@@ -1,0 +1,454 @@
+//! [`Controller`]: the lateral law and the dual-PID longitudinal loop with the lead–lag
+//! compensation, stepped once per control period.
+
+use super::compensation::a_compensation;
+use super::config::{
+    ControlError, ControllerConfig, LateralKind, PurePursuitSettings, StanleySettings, check,
+};
+use super::lqr::{self, GainPoint, GainTable, LqrSettings, Scheduling};
+use super::pid::{Pid, PidTerms};
+use crate::angle::wrap_pi;
+use crate::judgement::lead_lag;
+use crate::road::{Projection, ReferencePath};
+use crate::trajectory::State;
+use crate::vehicle::{Commands, Measured, VehicleParams};
+use serde::{Deserialize, Serialize};
+
+/// What the controller sees at one step.
+#[derive(Clone, Copy)]
+pub struct ControlInput<'a> {
+    /// Time, s (target trajectory base).
+    pub t: f64,
+    /// Measured vehicle state.
+    pub meas: Measured,
+    /// Target trajectory state at `t`.
+    pub target: State,
+    /// Projection of the measured centre of gravity on the reference path.
+    pub matched: Projection,
+    /// The reference path (for look-ahead poses).
+    pub path: &'a dyn ReferencePath,
+}
+
+/// Every internal term of one step (one row of `control.csv`).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct ControlTerms {
+    /// Time, s.
+    pub t: f64,
+    /// Lateral error e (left positive), m.
+    pub lateral_error_m: f64,
+    /// Its rate, m/s.
+    pub lateral_error_rate_mps: f64,
+    /// Heading error ψ − ψ_path, rad.
+    pub heading_error_rad: f64,
+    /// Its rate, rad/s.
+    pub heading_error_rate_radps: f64,
+    /// Steering feedback −K·x, rad.
+    pub steer_feedback_rad: f64,
+    /// Steering curvature feedforward, rad.
+    pub steer_feedforward_rad: f64,
+    /// Steering command after limits and filter, rad.
+    pub steer_cmd_rad: f64,
+    /// Lead–lag Δp (station error, lead positive), m.
+    pub station_error_m: f64,
+    /// Station PID proportional term, m/s.
+    pub station_p: f64,
+    /// Station PID integral term, m/s.
+    pub station_i: f64,
+    /// Station PID derivative term, m/s.
+    pub station_d: f64,
+    /// Speed correction from the station loop, m/s.
+    pub speed_correction_mps: f64,
+    /// Speed error (target + correction − measured), m/s.
+    pub speed_error_mps: f64,
+    /// Speed PID proportional term, m/s².
+    pub speed_p: f64,
+    /// Speed PID integral term, m/s².
+    pub speed_i: f64,
+    /// Speed PID derivative term, m/s².
+    pub speed_d: f64,
+    /// Target acceleration feedforward, m/s².
+    pub accel_feedforward_mps2: f64,
+    /// Lead–lag compensation a_comp, m/s².
+    pub accel_compensation_mps2: f64,
+    /// Acceleration command after limits, m/s².
+    pub accel_cmd_mps2: f64,
+}
+
+/// Numeric failures the controller recovered from, counted over a run (`run.json`
+/// `control_faults`). All zero in a healthy run; any non-zero count means the commands of
+/// those steps were not the control law's.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct ControlFaults {
+    /// Steps whose per-step LQR design failed (`lqr.scheduling = "per-step"`); that step
+    /// steered by the curvature feedforward alone.
+    pub lqr_design_failures: u64,
+    /// Steps whose steering command was NaN or infinite; the previous command was held.
+    pub non_finite_steer: u64,
+    /// Steps whose acceleration command was NaN or infinite; 0 m/s² was commanded.
+    pub non_finite_accel: u64,
+}
+
+impl ControlFaults {
+    /// Total number of faulty steps.
+    pub fn total(&self) -> u64 {
+        self.lqr_design_failures + self.non_finite_steer + self.non_finite_accel
+    }
+}
+
+enum Lateral {
+    Lqr {
+        s: LqrSettings,
+        table: Option<GainTable>,
+        delay_steps: usize,
+        history: std::collections::VecDeque<f64>,
+    },
+    Stanley(StanleySettings),
+    PurePursuit(PurePursuitSettings),
+}
+
+/// The combined lateral + longitudinal controller.
+///
+/// ```
+/// use sttrack::control::{Controller, ControllerConfig};
+/// let c = Controller::new(&ControllerConfig::named("paper").unwrap(), &Default::default(), 0.01).unwrap();
+/// assert_eq!(c.period_s(), 0.01);
+/// ```
+pub struct Controller {
+    cfg: ControllerConfig,
+    p: VehicleParams,
+    dt: f64,
+    lateral: Lateral,
+    station: Pid,
+    speed: Pid,
+    last_accel_sat: i8,
+    last_steer: f64,
+    filtered_steer: Option<f64>,
+    faults: ControlFaults,
+}
+
+impl Controller {
+    /// Builds a controller for the vehicle model `p` (nominal parameters the design uses) at
+    /// control period `dt`. Validates the configuration and precomputes the gain table.
+    ///
+    /// Errors: a setting out of range ([`ControllerConfig::validate`]), a model parameter out
+    /// of range (the model's delays must be within [0, 2] s), a control period outside
+    /// [0.001, 1] s, or a failed gain design.
+    pub fn new(cfg: &ControllerConfig, p: &VehicleParams, dt: f64) -> Result<Self, ControlError> {
+        cfg.validate()?;
+        p.validate()?;
+        check(
+            "simulation.dt_s",
+            dt,
+            (1e-3..=1.0).contains(&dt),
+            "control period must be in [0.001, 1] s",
+        )?;
+        let lateral = match cfg.lateral {
+            LateralKind::Lqr => {
+                let s = cfg.lqr;
+                let table = match s.scheduling {
+                    Scheduling::Table => {
+                        Some(GainTable::build(p, dt, &s).map_err(|e| ControlError::Lqr {
+                            speed_mps: f64::NAN,
+                            source: e,
+                        })?)
+                    }
+                    Scheduling::PerStep => {
+                        // validate the design once up front
+                        lqr::gain_point(p, 20.0, dt, &s).map_err(|e| ControlError::Lqr {
+                            speed_mps: 20.0,
+                            source: e,
+                        })?;
+                        None
+                    }
+                };
+                #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+                let delay_steps = if s.delay_compensation {
+                    (p.steer_delay_s / dt).round() as usize
+                } else {
+                    0
+                };
+                Lateral::Lqr {
+                    s,
+                    table,
+                    delay_steps,
+                    history: std::collections::VecDeque::with_capacity(delay_steps + 1),
+                }
+            }
+            LateralKind::Stanley => Lateral::Stanley(cfg.stanley),
+            LateralKind::PurePursuit => Lateral::PurePursuit(cfg.pure_pursuit),
+        };
+        Ok(Self {
+            cfg: *cfg,
+            p: p.clone(),
+            dt,
+            lateral,
+            station: Pid::new(cfg.longitudinal.station),
+            speed: Pid::new(cfg.longitudinal.speed),
+            last_accel_sat: 0,
+            last_steer: 0.0,
+            filtered_steer: None,
+            faults: ControlFaults::default(),
+        })
+    }
+
+    /// Control period, s.
+    pub fn period_s(&self) -> f64 {
+        self.dt
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &ControllerConfig {
+        &self.cfg
+    }
+
+    /// The numeric failures counted so far.
+    pub fn faults(&self) -> ControlFaults {
+        self.faults
+    }
+
+    /// One control step: commands and every internal term.
+    pub fn step(&mut self, inp: &ControlInput<'_>) -> (Commands, ControlTerms) {
+        let mut terms = ControlTerms {
+            t: inp.t,
+            ..ControlTerms::default()
+        };
+        let steer = self.lateral_step(inp, &mut terms);
+        let accel = self.longitudinal_step(inp, &mut terms);
+        (
+            Commands {
+                steer_rad: steer,
+                accel_mps2: accel,
+            },
+            terms,
+        )
+    }
+
+    fn lateral_step(&mut self, inp: &ControlInput<'_>, terms: &mut ControlTerms) -> f64 {
+        let m = &inp.meas;
+        let pose = inp.matched.pose;
+        let e = inp.matched.offset;
+        let epsi = wrap_pi(m.yaw - pose.heading);
+        let (se, ce) = epsi.sin_cos();
+        let e_dot = m.vy * ce + m.vx * se;
+        let s_dot = (m.vx * ce - m.vy * se) / (1.0 - pose.curvature * e).max(0.1);
+        let epsi_dot = m.yaw_rate - pose.curvature * s_dot;
+        terms.lateral_error_m = e;
+        terms.lateral_error_rate_mps = e_dot;
+        terms.heading_error_rad = epsi;
+        terms.heading_error_rate_radps = epsi_dot;
+        let err = ErrorState {
+            e,
+            e_dot,
+            epsi,
+            epsi_dot,
+        };
+        let (raw, ff, lowpass_hz) = match &self.lateral {
+            Lateral::Lqr { .. } => self.lqr_steer(inp, &err),
+            Lateral::Stanley(s) => stanley_steer(s, &self.p, inp, &err),
+            Lateral::PurePursuit(s) => pure_pursuit_steer(s, &self.p, inp),
+        };
+        terms.steer_feedback_rad = raw - ff;
+        let out = self.limit_steer(raw, lowpass_hz);
+        if let Lateral::Lqr {
+            delay_steps,
+            history,
+            ..
+        } = &mut self.lateral
+            && *delay_steps > 0
+        {
+            history.push_back(out);
+            while history.len() > *delay_steps {
+                history.pop_front();
+            }
+        }
+        terms.steer_feedforward_rad = ff;
+        terms.steer_cmd_rad = out;
+        out
+    }
+
+    /// The LQR law: `−K·ξ` on the error state relative to the steady turn, predicted over the
+    /// steering delay with the commands already sent, plus `δ_ss`. Returns (raw command,
+    /// feedforward, low-pass cut-off).
+    fn lqr_steer(&mut self, inp: &ControlInput<'_>, err: &ErrorState) -> (f64, f64, f64) {
+        let Lateral::Lqr {
+            s, table, history, ..
+        } = &self.lateral
+        else {
+            return (0.0, 0.0, 0.0);
+        };
+        let p = &self.p;
+        let m = &inp.meas;
+        let v = m.vx.max(0.0);
+        let pose = inp.matched.pose;
+        let g = match table {
+            Some(t) => t.at(v),
+            None => lqr::gain_point(p, v, self.dt, s).unwrap_or_else(|_| {
+                // a failed per-step design steers by feedforward only for this step, and is
+                // counted
+                self.faults.lqr_design_failures += 1;
+                GainPoint {
+                    v,
+                    k: [0.0; 5],
+                    phi: [[0.0; 5]; 5],
+                    gamma: [0.0; 5],
+                }
+            }),
+        };
+        let kappa = if s.lookahead_time_s > 0.0 {
+            inp.path.pose_at(pose.s + v * s.lookahead_time_s).curvature
+        } else {
+            pose.curvature
+        };
+        // equilibrium of the error model in a steady turn of curvature κ
+        let (delta_ss, epsi_ss) = steady_turn(p, kappa, v);
+        let n = if s.actuator_state { 5 } else { 4 };
+        let mut xi = [
+            err.e,
+            err.e_dot,
+            err.epsi - epsi_ss,
+            err.epsi_dot,
+            if n == 5 { m.steer - delta_ss } else { 0.0 },
+        ];
+        // predict over the steering delay with the commands already in the pipe
+        for &u in history {
+            xi = predict(&g, &xi, u - delta_ss, n);
+        }
+        let fb: f64 = -(0..n).map(|i| g.k[i] * xi[i]).sum::<f64>();
+        (fb + delta_ss, delta_ss, s.lowpass_hz)
+    }
+
+    fn limit_steer(&mut self, raw: f64, lowpass_hz: f64) -> f64 {
+        let p = &self.p;
+        let mut u = raw.clamp(-p.max_steer_rad, p.max_steer_rad);
+        if lowpass_hz > 0.0 {
+            let tau = 1.0 / (2.0 * std::f64::consts::PI * lowpass_hz);
+            let a = self.dt / (tau + self.dt);
+            let y = self.filtered_steer.map_or(u, |y| y + a * (u - y));
+            self.filtered_steer = Some(y);
+            u = y;
+        }
+        let du = p.max_steer_rate_radps * self.dt;
+        u = u.clamp(self.last_steer - du, self.last_steer + du);
+        if !u.is_finite() {
+            self.faults.non_finite_steer += 1;
+            u = self.last_steer;
+        }
+        self.last_steer = u;
+        u
+    }
+
+    fn longitudinal_step(&mut self, inp: &ControlInput<'_>, terms: &mut ControlTerms) -> f64 {
+        let m = &inp.meas;
+        let l = &self.cfg.longitudinal;
+        let (dp, _) = lead_lag(&inp.target, m.x, m.y, 1e-3);
+        terms.station_error_m = dp;
+        let st = if l.station_loop {
+            self.station.step(-dp, self.dt, self.last_accel_sat)
+        } else {
+            PidTerms::default()
+        };
+        terms.station_p = st.p;
+        terms.station_i = st.i;
+        terms.station_d = st.d;
+        terms.speed_correction_mps = st.out;
+        let ev = inp.target.v + st.out - m.vx;
+        terms.speed_error_mps = ev;
+        let sp = self.speed.step(ev, self.dt, self.last_accel_sat);
+        terms.speed_p = sp.p;
+        terms.speed_i = sp.i;
+        terms.speed_d = sp.d;
+        let ff = l.feedforward_gain * inp.target.accel.unwrap_or(0.0);
+        terms.accel_feedforward_mps2 = ff;
+        let c = &self.cfg.compensation;
+        let comp = if c.enabled {
+            a_compensation(dp, c.threshold_m, c.t_omega_s)
+        } else {
+            0.0
+        };
+        terms.accel_compensation_mps2 = comp;
+        let raw = ff + sp.out + comp;
+        let out = raw.clamp(self.p.min_accel_mps2, self.p.max_accel_mps2);
+        self.last_accel_sat = if raw > out {
+            1
+        } else if raw < out {
+            -1
+        } else {
+            0
+        };
+        let out = if out.is_finite() {
+            out
+        } else {
+            self.faults.non_finite_accel += 1;
+            0.0
+        };
+        terms.accel_cmd_mps2 = out;
+        out
+    }
+}
+
+/// The lateral error state at the matched point: offset e (left positive), its rate, the
+/// heading error and its rate.
+struct ErrorState {
+    e: f64,
+    e_dot: f64,
+    epsi: f64,
+    epsi_dot: f64,
+}
+
+/// Stanley: `−k_h e_ψ − atan(k e_f/(v + k_soft))` plus the steady-turn feedforward.
+fn stanley_steer(
+    s: &StanleySettings,
+    p: &VehicleParams,
+    inp: &ControlInput<'_>,
+    err: &ErrorState,
+) -> (f64, f64, f64) {
+    let v = inp.meas.vx.max(0.0);
+    let kappa = inp.matched.pose.curvature;
+    let ff = p.wheelbase_m() * kappa + p.understeer_gradient() * v * v * kappa;
+    let e_front = err.e + p.lf_m * err.epsi.sin();
+    let fb = -s.k_heading * err.epsi - (s.k * e_front).atan2(v + s.k_soft_mps);
+    (fb + ff, ff, 0.0)
+}
+
+/// Pure pursuit from the rear axle to the path point one look-ahead ahead.
+fn pure_pursuit_steer(
+    s: &PurePursuitSettings,
+    p: &VehicleParams,
+    inp: &ControlInput<'_>,
+) -> (f64, f64, f64) {
+    let m = &inp.meas;
+    let v = m.vx.max(0.0);
+    let ld = (s.lookahead_time_s * v).clamp(s.min_lookahead_m, s.max_lookahead_m);
+    let tp = inp.path.pose_at(inp.matched.pose.s + ld);
+    let (sy, cy) = m.yaw.sin_cos();
+    let (rx, ry) = (m.x - p.lr_m * cy, m.y - p.lr_m * sy);
+    let (dx, dy) = (tp.x - rx, tp.y - ry);
+    let lat = -dx * sy + dy * cy;
+    let d2 = (dx * dx + dy * dy).max(1e-6);
+    let delta = (2.0 * p.wheelbase_m() * lat / d2).atan();
+    (delta, 0.0, 0.0)
+}
+
+/// Steady turn of curvature `κ` at speed `v`: road-wheel angle `δ_ss = L κ + K_V v² κ`
+/// (geometric plus understeer term) and the heading error the error model settles at,
+/// `e_ψ,ss = l_f m v² κ /(C_r L) − l_r κ` (Rajamani §3.2). The LQR regulates the deviation
+/// from this equilibrium, which is equivalent to Rajamani's feedforward
+/// `δ_ff = δ_ss + k₃ e_ψ,ss` (plus `k₅ δ_ss` with the actuator state).
+pub fn steady_turn(p: &VehicleParams, kappa: f64, v: f64) -> (f64, f64) {
+    let l = p.wheelbase_m();
+    let delta_ss = l * kappa + p.understeer_gradient() * v * v * kappa;
+    let epsi_ss = p.lf_m * p.mass_kg * v * v * kappa / (p.cr_n_per_rad * l) - p.lr_m * kappa;
+    (delta_ss, epsi_ss)
+}
+
+fn predict(g: &GainPoint, x: &[f64; 5], u: f64, n: usize) -> [f64; 5] {
+    let mut o = [0.0; 5];
+    for (i, oi) in o.iter_mut().enumerate().take(n) {
+        let mut acc = g.gamma[i] * u;
+        for (j, xj) in x.iter().enumerate().take(n) {
+            acc += g.phi[i][j] * xj;
+        }
+        *oi = acc;
+    }
+    o
+}

@@ -1,0 +1,516 @@
+//! The scenario schema: `[road]`, `[profile]`, `[sampling]`, `[target]` and the closed-loop
+//! sections, and planning a target from them.
+
+use super::{BUILTIN_ROADS, ScenarioError};
+use crate::quantity::*;
+use crate::road::{RoadFormat, RoadOptions};
+use serde::{Deserialize, Deserializer, Serialize};
+use std::path::{Path, PathBuf};
+use sttrack::planning::{self, DecelStart, PlanSettings, Sampling, SpeedNoise, SpeedZone};
+use sttrack::road::{Alignment, ElementSpec};
+use sttrack::trajectory::Trajectory;
+
+/// A scenario: road, speed profile and sampling (plus the closed-loop sections).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Name (default: the file stem or built-in name).
+    #[serde(default)]
+    pub name: Option<String>,
+    /// One line describing the scenario (shown by `sttrack scenarios`).
+    #[serde(default)]
+    pub description: String,
+    /// The road.
+    pub road: RoadSection,
+    /// The speed profile of the target.
+    #[serde(default)]
+    pub profile: ProfileSection,
+    /// How the target is sampled.
+    #[serde(default)]
+    pub sampling: SamplingSection,
+    /// A recorded drive as the target instead of a planned profile.
+    #[serde(default)]
+    pub target: Option<TargetSection>,
+    /// `[vehicle]`: `preset` (`default`, `bmw320i`, `lincoln-mkz`, `ideal`) and any vehicle
+    /// parameter by its field name (`mass_kg = 1600`, `steer_delay_s = 0.15`). Keys are
+    /// canonical after loading ([`crate::settings`]); `sttrack settings` lists every key.
+    #[serde(default)]
+    #[schemars(skip)]
+    pub vehicle: Option<toml::Table>,
+    /// `[controller]`: `name` (`paper`, `dual-pid`, `speed-pid`, `speed-pid+comp`, `stanley`,
+    /// `pure-pursuit`) and settings as nested tables or dotted keys (`compensation.t_omega_s =
+    /// 3`, `lqr.r = 10`, `longitudinal.station.kp = 0.3`; short forms such as `comp.t_omega_s`
+    /// are accepted).
+    #[serde(default)]
+    #[schemars(skip)]
+    pub controller: Option<toml::Table>,
+    /// `[simulation]`: `dt_s`, `seed`, `model`, `localisation.profile` (`off` /
+    /// `real-vehicle`), `localisation.latency_s`, `initial.speed_mps`, ... (SI numbers, or
+    /// quantities with units for fields with a unit suffix).
+    #[serde(default)]
+    #[schemars(skip)]
+    pub simulation: Option<toml::Table>,
+}
+
+/// `[target]`: a recorded drive (trajectory CSV, any of the reader's column aliases) used as
+/// the target — as it is, or resampled and smoothed onto the road (for a recording, usually
+/// `[road] file = ` the same CSV, fitted as a path).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct TargetSection {
+    /// The recorded trajectory CSV, relative to the scenario file.
+    pub recorded: String,
+    /// Resample onto the road with the `[sampling]` step (default false: use as it is).
+    #[serde(default)]
+    pub resample: bool,
+    /// Moving-average window of the recorded speed along the road when resampling, m
+    /// (default 5).
+    #[serde(default = "default_smoothing", deserialize_with = "de_length")]
+    #[schemars(extend("unit" = "m"))]
+    pub smoothing: f64,
+}
+
+fn default_smoothing() -> f64 {
+    5.0
+}
+
+/// `[road]`: exactly one of `builtin`, `file` or `elements`, optionally cut to a station range.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RoadSection {
+    /// Name of an embedded road ([`BUILTIN_ROADS`], e.g. `"m1k"`).
+    #[serde(default)]
+    pub builtin: Option<String>,
+    /// A road file (.JD, .ICD, LandXML, OpenDRIVE, path CSV), relative to the scenario file.
+    #[serde(default)]
+    pub file: Option<String>,
+    /// The file's format when the extension does not tell (`jd`, `icd`, `landxml`, `xodr`, `csv`).
+    #[serde(default)]
+    #[schemars(with = "Option<String>")]
+    pub format: Option<RoadFormat>,
+    /// OpenDRIVE road id or LandXML alignment name.
+    #[serde(default)]
+    pub road: Option<String>,
+    /// OpenDRIVE lane id whose centre line to follow (positive left).
+    #[serde(default)]
+    pub lane: Option<i32>,
+    /// OpenDRIVE route: road ids in travel order.
+    #[serde(default)]
+    pub route: Option<Vec<String>>,
+    /// Inline elements chained from the start pose (`{ kind = "line", length = 200.0 }`,
+    /// `{ kind = "arc", length, curvature }`, `{ kind = "clothoid", length, curvature_start,
+    /// curvature_end }`; curvature 1/m, positive left).
+    #[serde(default)]
+    #[schemars(with = "Option<Vec<serde_json::Map<String, serde_json::Value>>>")]
+    pub elements: Option<Vec<ElementSpec>>,
+    /// Inline road: start east, m.
+    #[serde(default)]
+    pub start_x: f64,
+    /// Inline road: start north, m.
+    #[serde(default)]
+    pub start_y: f64,
+    /// Inline road: start heading, degrees counter-clockwise from east.
+    #[serde(default)]
+    pub start_heading_deg: f64,
+    /// Inline road: station of the start, m.
+    #[serde(default)]
+    pub start_station: f64,
+    /// Keep only the stretch from this absolute station, m.
+    #[serde(default, deserialize_with = "de_opt_length")]
+    #[schemars(extend("unit" = "m"))]
+    pub from_station: Option<f64>,
+    /// Keep only the stretch up to this absolute station, m.
+    #[serde(default, deserialize_with = "de_opt_length")]
+    #[schemars(extend("unit" = "m"))]
+    pub to_station: Option<f64>,
+}
+
+/// `[profile]`: the speed profile ([`PlanSettings`] with unit-suffixed quantities).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields, default)]
+pub struct ProfileSection {
+    /// Speed at the start, m/s (default 0).
+    #[serde(deserialize_with = "de_speed")]
+    #[schemars(extend("unit" = "m/s"))]
+    pub initial_speed: f64,
+    /// Desired cruising speed, m/s (default 100 km/h).
+    #[serde(deserialize_with = "de_speed")]
+    #[schemars(extend("unit" = "m/s"))]
+    pub desired_speed: f64,
+    /// Speed at the end, m/s (default 0).
+    #[serde(deserialize_with = "de_speed")]
+    #[schemars(extend("unit" = "m/s"))]
+    pub final_speed: f64,
+    /// Largest acceleration, m/s² (default 1).
+    #[serde(deserialize_with = "de_accel")]
+    #[schemars(extend("unit" = "m/s²"))]
+    pub max_accel: f64,
+    /// Largest deceleration magnitude, m/s² (default 1).
+    #[serde(deserialize_with = "de_accel")]
+    #[schemars(extend("unit" = "m/s²"))]
+    pub max_decel: f64,
+    /// Largest jerk, m/s³, or `"none"` (default 1).
+    #[serde(deserialize_with = "de_opt_jerk")]
+    #[schemars(extend("unit" = "m/s³"))]
+    pub max_jerk: Option<f64>,
+    /// Largest lateral acceleration, m/s², or `"none"` (default 2).
+    #[serde(deserialize_with = "de_opt_accel")]
+    #[schemars(extend("unit" = "m/s²"))]
+    pub max_lateral_accel: Option<f64>,
+    /// Smallest acceptable curve speed, m/s (default 0.5).
+    #[serde(deserialize_with = "de_speed")]
+    #[schemars(extend("unit" = "m/s"))]
+    pub min_curve_speed: f64,
+    /// `"auto"` or the absolute station where the final deceleration starts, m.
+    #[schemars(with = "String")]
+    pub decel_start: DecelStartField,
+    /// Station grid spacing, m (default 0.5).
+    #[serde(deserialize_with = "de_length")]
+    #[schemars(extend("unit" = "m"))]
+    pub grid_step: f64,
+    /// Station ranges with lower speed limits.
+    pub zones: Vec<ZoneSection>,
+    /// The random speed error; absent = none.
+    pub noise: Option<NoiseSection>,
+}
+
+impl Default for ProfileSection {
+    fn default() -> Self {
+        let p = PlanSettings::default();
+        Self {
+            initial_speed: p.initial_speed,
+            desired_speed: p.desired_speed,
+            final_speed: p.final_speed,
+            max_accel: p.max_accel,
+            max_decel: p.max_decel,
+            max_jerk: p.max_jerk,
+            max_lateral_accel: p.max_lateral_accel,
+            min_curve_speed: p.min_curve_speed,
+            decel_start: DecelStartField::Auto,
+            grid_step: p.grid_step_m,
+            zones: Vec::new(),
+            noise: None,
+        }
+    }
+}
+
+/// `decel_start = "auto"` or a station.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum DecelStartField {
+    /// As late as possible.
+    #[default]
+    Auto,
+    /// At this absolute station, m.
+    Station(f64),
+}
+
+impl Serialize for DecelStartField {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            DecelStartField::Auto => s.serialize_str("auto"),
+            DecelStartField::Station(v) => s.serialize_f64(*v),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for DecelStartField {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl serde::de::Visitor<'_> for V {
+            type Value = DecelStartField;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("\"auto\" or a station in m")
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<Self::Value, E> {
+                Ok(DecelStartField::Station(v))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<Self::Value, E> {
+                #[allow(clippy::cast_precision_loss)]
+                Ok(DecelStartField::Station(v as f64))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<Self::Value, E> {
+                #[allow(clippy::cast_precision_loss)]
+                Ok(DecelStartField::Station(v as f64))
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<Self::Value, E> {
+                if v.trim().eq_ignore_ascii_case("auto") {
+                    Ok(DecelStartField::Auto)
+                } else {
+                    parse_quantity(v, LENGTH_UNITS, "station")
+                        .map(DecelStartField::Station)
+                        .map_err(E::custom)
+                }
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// `[[profile.zones]]`: a station range with a lower speed limit.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ZoneSection {
+    /// First absolute station, m.
+    #[serde(deserialize_with = "de_length")]
+    #[schemars(extend("unit" = "m"))]
+    pub from_station: f64,
+    /// Last absolute station, m.
+    #[serde(deserialize_with = "de_length")]
+    #[schemars(extend("unit" = "m"))]
+    pub to_station: f64,
+    /// Speed limit inside, m/s.
+    #[serde(deserialize_with = "de_speed")]
+    #[schemars(extend("unit" = "m/s"))]
+    pub max_speed: f64,
+}
+
+/// `[profile.noise]`: the seeded band-limited relative speed error.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields, default)]
+pub struct NoiseSection {
+    /// Largest relative error (default 0.02 = `"2%"`).
+    #[serde(deserialize_with = "de_fraction")]
+    pub amplitude: f64,
+    /// Correlation time, s (default 4).
+    #[serde(deserialize_with = "de_duration")]
+    #[schemars(extend("unit" = "s"))]
+    pub correlation_time: f64,
+    /// Seed (default 7).
+    pub seed: u64,
+}
+
+impl Default for NoiseSection {
+    fn default() -> Self {
+        let n = SpeedNoise::default();
+        Self {
+            amplitude: n.amplitude,
+            correlation_time: n.correlation_time_s,
+            seed: n.seed,
+        }
+    }
+}
+
+/// `[sampling]`: `dt` (s, default 0.01) or `spacing` (m), not both.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SamplingSection {
+    /// Time step, s.
+    #[serde(default, deserialize_with = "de_opt_duration")]
+    #[schemars(extend("unit" = "s"))]
+    pub dt: Option<f64>,
+    /// Spacing along the path, m.
+    #[serde(default, deserialize_with = "de_opt_length")]
+    #[schemars(extend("unit" = "m"))]
+    pub spacing: Option<f64>,
+}
+
+impl ProfileSection {
+    /// The planner settings.
+    pub fn plan_settings(&self) -> PlanSettings {
+        PlanSettings {
+            initial_speed: self.initial_speed,
+            desired_speed: self.desired_speed,
+            final_speed: self.final_speed,
+            max_accel: self.max_accel,
+            max_decel: self.max_decel,
+            max_jerk: self.max_jerk,
+            max_lateral_accel: self.max_lateral_accel,
+            min_curve_speed: self.min_curve_speed,
+            decel_start: match self.decel_start {
+                DecelStartField::Auto => DecelStart::Auto,
+                DecelStartField::Station(s) => DecelStart::Station(s),
+            },
+            zones: self
+                .zones
+                .iter()
+                .map(|z| SpeedZone {
+                    from_station: z.from_station,
+                    to_station: z.to_station,
+                    max_speed: z.max_speed,
+                })
+                .collect(),
+            noise: self.noise.map(|n| SpeedNoise {
+                amplitude: n.amplitude,
+                correlation_time_s: n.correlation_time,
+                seed: n.seed,
+            }),
+            grid_step_m: self.grid_step,
+        }
+    }
+}
+
+impl SamplingSection {
+    /// The sampling; an error message when both `dt` and `spacing` are given.
+    pub fn sampling(&self) -> Result<Sampling, String> {
+        match (self.dt, self.spacing) {
+            (Some(_), Some(_)) => Err("[sampling]: give `dt` or `spacing`, not both".into()),
+            (None, Some(spacing)) => Ok(Sampling::Distance { spacing }),
+            (Some(dt), None) => Ok(Sampling::Time { dt }),
+            (None, None) => Ok(Sampling::default()),
+        }
+    }
+}
+
+/// Loads the road of a `[road]` section; `base_dir` resolves relative file names; `scenario`
+/// names the scenario in errors.
+pub fn load_road_section(
+    road: &RoadSection,
+    base_dir: Option<&Path>,
+    scenario: &str,
+) -> Result<Alignment, ScenarioError> {
+    let invalid = |message: String| ScenarioError::Invalid {
+        file: scenario.to_string(),
+        message,
+    };
+    let given = [
+        road.builtin.is_some(),
+        road.file.is_some(),
+        road.elements.is_some(),
+    ]
+    .iter()
+    .filter(|&&b| b)
+    .count();
+    if given != 1 {
+        return Err(invalid(format!(
+            "[road] needs exactly one of `builtin`, `file` or `elements` (got {given})"
+        )));
+    }
+    let opts = RoadOptions {
+        format: road.format,
+        road: road.road.clone(),
+        lane: road.lane,
+        route: road.route.clone(),
+        from_station: road.from_station,
+        to_station: road.to_station,
+    };
+    let road_err = |source| ScenarioError::Road {
+        file: scenario.to_string(),
+        source,
+    };
+    if let Some(name) = &road.builtin {
+        let b = BUILTIN_ROADS
+            .iter()
+            .find(|b| b.name.eq_ignore_ascii_case(name))
+            .ok_or_else(|| {
+                let known: Vec<&str> = BUILTIN_ROADS.iter().map(|b| b.name).collect();
+                invalid(format!(
+                    "[road] builtin `{name}` is unknown (known: {})",
+                    known.join(", ")
+                ))
+            })?;
+        return crate::road::parse_road(b.bytes, b.file, &opts).map_err(road_err);
+    }
+    if let Some(file) = &road.file {
+        let p = Path::new(file);
+        let path: PathBuf = match base_dir {
+            Some(d) if p.is_relative() => d.join(p),
+            _ => p.to_path_buf(),
+        };
+        return crate::road::load_road(&path, &opts).map_err(road_err);
+    }
+    let specs = road.elements.as_deref().unwrap_or_default();
+    let geo = |source| ScenarioError::Geometry {
+        file: scenario.to_string(),
+        source,
+    };
+    let a = Alignment::from_elements(
+        road.start_x,
+        road.start_y,
+        road.start_heading_deg.to_radians(),
+        road.start_station,
+        specs,
+    )
+    .map_err(geo)?;
+    if road.from_station.is_some() || road.to_station.is_some() {
+        use sttrack::road::ReferencePath;
+        let from = road.from_station.unwrap_or(a.start_station());
+        let to = road.to_station.unwrap_or(a.end_station());
+        return a.sub(from, to).map_err(geo);
+    }
+    Ok(a)
+}
+
+impl Scenario {
+    /// The closed-loop setup of the `vehicle`, `controller` and `simulation` sections on top of
+    /// the defaults (default car, `paper`, 0.01 s), resolved by [`crate::settings::resolve`]:
+    /// profile names before fields, so their order does not matter. Every value is checked,
+    /// so a bad field fails here, before anything runs.
+    pub fn run_setup(&self) -> Result<sttrack::closed_loop::RunSetup, ScenarioError> {
+        let mut sections = toml::Table::new();
+        for (name, t) in [
+            ("vehicle", &self.vehicle),
+            ("controller", &self.controller),
+            ("simulation", &self.simulation),
+        ] {
+            if let Some(t) = t {
+                sections.insert(name.into(), toml::Value::Table(t.clone()));
+            }
+        }
+        crate::settings::resolve(&sections).map_err(|e| ScenarioError::Invalid {
+            file: self.display_name("scenario").to_string(),
+            message: e.to_string(),
+        })
+    }
+
+    /// The name to show: `name` if given, else `fallback`.
+    pub fn display_name<'a>(&'a self, fallback: &'a str) -> &'a str {
+        self.name.as_deref().unwrap_or(fallback)
+    }
+
+    /// Loads the road (file names relative to `base_dir`).
+    pub fn load_road(&self, base_dir: Option<&Path>) -> Result<Alignment, ScenarioError> {
+        load_road_section(&self.road, base_dir, self.display_name("scenario"))
+    }
+
+    /// The sampling of the target.
+    pub fn sampling(&self) -> Result<Sampling, ScenarioError> {
+        self.sampling
+            .sampling()
+            .map_err(|message| ScenarioError::Invalid {
+                file: self.display_name("scenario").to_string(),
+                message,
+            })
+    }
+
+    /// Loads the road and plans the target trajectory (or reads the recorded one, see
+    /// [`TargetSection`]).
+    pub fn plan_target(
+        &self,
+        base_dir: Option<&Path>,
+    ) -> Result<(Alignment, Trajectory), ScenarioError> {
+        let road = self.load_road(base_dir)?;
+        let sampling = self.sampling()?;
+        let name = self.display_name("scenario").to_string();
+        let plan_err = |source| ScenarioError::Plan {
+            file: name.clone(),
+            source,
+        };
+        let target = match &self.target {
+            None => {
+                planning::plan(&road, &self.profile.plan_settings(), sampling).map_err(plan_err)?
+            }
+            Some(t) => {
+                let p = Path::new(&t.recorded);
+                let path = match base_dir {
+                    Some(d) if p.is_relative() => d.join(p),
+                    _ => p.to_path_buf(),
+                };
+                let (rec, _) = crate::trajectory_csv::read_trajectory(
+                    &path,
+                    &crate::trajectory_csv::CsvOptions::default(),
+                )
+                .map_err(|source| ScenarioError::Recorded {
+                    file: name.clone(),
+                    source,
+                })?;
+                if t.resample {
+                    planning::resample_recorded(&rec, &road, t.smoothing, sampling)
+                        .map_err(plan_err)?
+                } else {
+                    rec
+                }
+            }
+        };
+        Ok((road, target))
+    }
+}
