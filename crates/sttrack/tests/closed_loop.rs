@@ -77,46 +77,194 @@ fn judge(
     (r.status, Summary::from_deviations(&ev.deviations), dp)
 }
 
+/// Regression detector: `value` may not exceed the value `measured` with this code (recorded
+/// in the call) by more than `rel` (relative). Used where no independent bound exists; a
+/// legitimate improvement should lower the recorded value.
+fn regression(value: f64, measured: f64, rel: f64, what: &str) {
+    assert!(
+        value <= measured * (1.0 + rel),
+        "{what}: {value} (recorded {measured}, allowed +{}%)",
+        rel * 100.0
+    );
+}
+
+/// Change detector: `value` within `rel` (relative) of the value `measured` with this code.
+fn change(value: f64, measured: f64, rel: f64, what: &str) {
+    assert!(
+        (value - measured).abs() <= rel * measured.abs(),
+        "{what}: {value} (recorded {measured}, allowed ±{}%)",
+        rel * 100.0
+    );
+}
+
+/// On this road the station loop keeps |Δp| below eq. 7's 0.5 m dead band at every control
+/// period, so (dead-band argument) the compensation outputs exactly 0 at every step and
+/// `paper` must be bit-identical to `dual-pid`: that is checked, and is what the 0.5 m bound
+/// means. The error sizes themselves have no independent bound: regression detectors at +3 %
+/// over the values measured with this code (max |Δp| / lateral RMS / max |lateral|):
+///
+/// | dt, s | max \|Δp\|, m | lateral RMS, mm | max \|lateral\|, mm |
+/// |---|---|---|---|
+/// | 0.01 | 0.3039 | 1.825 | 8.39 |
+/// | 0.02 | 0.3046 | 1.885 | 8.67 |
+/// | 0.05 | 0.3067 | 2.077 | 9.55 |
+/// | 0.1 | 0.3107 | 2.451 | 11.27 |
 #[test]
 fn paper_tracks_within_paper_bounds_at_every_period() {
     let road = road();
     let tg = target(&road, 0.0);
-    for dt in [0.01, 0.02, 0.05, 0.1] {
-        let (status, s, _) = judge(
-            &tg,
-            "paper",
-            SimSettings {
-                dt_s: dt,
-                ..Default::default()
-            },
-            &road,
-        );
-        assert_eq!(status, RunStatus::Completed, "dt {dt}");
+    for (dt, ll_max, lat_rms, lat_max) in [
+        (0.01, 0.3039, 1.825e-3, 8.39e-3),
+        (0.02, 0.3046, 1.885e-3, 8.67e-3),
+        (0.05, 0.3067, 2.077e-3, 9.55e-3),
+        (0.1, 0.3107, 2.451e-3, 11.27e-3),
+    ] {
+        let sim = SimSettings {
+            dt_s: dt,
+            ..Default::default()
+        };
+        let cfg = ControllerConfig::named("paper").unwrap();
+        let r = run(&tg, &road, &VehicleParams::default(), &cfg, &sim).unwrap();
+        assert_eq!(r.status, RunStatus::Completed, "dt {dt}");
+        let (_, s, _) = judge(&tg, "paper", sim, &road);
         let (ll, lat) = (s.lead_lag.unwrap(), s.lateral.unwrap());
-        assert!(ll.max_abs < 0.6, "dt {dt}: max |Δp| {}", ll.max_abs);
         assert!(
-            lat.rms < 0.01 && lat.max_abs < 0.05,
-            "dt {dt}: lateral {lat:?}"
+            ll.max_abs < 0.5,
+            "dt {dt}: max |Δp| {} in eq. 7's band",
+            ll.max_abs
+        );
+        assert!(r.log.iter().all(|c| c.accel_compensation_mps2 == 0.0));
+        let dual = run(
+            &tg,
+            &road,
+            &VehicleParams::default(),
+            &ControllerConfig::named("dual-pid").unwrap(),
+            &sim,
+        )
+        .unwrap();
+        assert_eq!(
+            r.actual, dual.actual,
+            "dt {dt}: paper ≠ dual-pid inside the band"
+        );
+        regression(ll.max_abs, ll_max, 0.03, &format!("dt {dt} max |Δp|"));
+        regression(lat.rms, lat_rms, 0.03, &format!("dt {dt} lateral RMS"));
+        regression(
+            lat.max_abs,
+            lat_max,
+            0.03,
+            &format!("dt {dt} max |lateral|"),
         );
     }
 }
 
+/// Spectral radius of the discrete closed loop formed by the 4-state LQR gain K₄ (designed at
+/// speed `v` for period `h`, blind to the actuator) acting without delay prediction on the
+/// default car's real lateral dynamics: the 5-state error model with the 0.2 s steering lag
+/// (ZOH Φ₅, Γ₅, checked against scipy in lqr_reference.rs) fed through the 0.1 s steering
+/// delay, d = 0.1/h periods. State [x₅(k), u(k−1), …, u(k−d)]:
+/// x₅(k+1) = Φ₅x₅(k) + Γ₅u(k−d), u(k) = −K₄x₄(k).
+fn four_state_gain_on_real_plant_radius(v: f64, h: f64) -> f64 {
+    use sttrack::control::lqr::{LqrSettings, design4, design5};
+    let p = VehicleParams::default();
+    let k4 = design4(&p, v, h, &LqrSettings::default()).unwrap().k;
+    let plant = design5(&p, v, h, &LqrSettings::default()).unwrap().model;
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let d = (p.steer_delay_s / h).round() as usize;
+    let n = 5 + d;
+    let mut a = nalgebra::DMatrix::<f64>::zeros(n, n);
+    for i in 0..5 {
+        for j in 0..5 {
+            a[(i, j)] = plant.phi[(i, j)];
+        }
+        a[(i, n - 1)] = plant.gamma[i];
+    }
+    for j in 0..4 {
+        a[(5, j)] = -k4[j];
+    }
+    for i in 1..d {
+        a[(5 + i, 4 + i)] = 1.0;
+    }
+    a.complex_eigenvalues()
+        .iter()
+        .map(|z| z.norm())
+        .fold(0.0, f64::max)
+}
+
+/// The textbook design (4-state error model, no actuator lag, no delay prediction) diverges,
+/// and the eigenvalues say when. Independent analysis: the closed loop of K₄ with the real
+/// plant (steering lag + delay, [`four_state_gain_on_real_plant_radius`]) is stable at 5 m/s
+/// but unstable from 10 m/s up (spectral radius ≈ 1.03 at 10 m/s, ≈ 1.19 at 100 km/h, per
+/// 0.1 s period). On the road's first 300 m (a straight line) the car starts exactly on the
+/// path and only floating-point roundoff excites the unstable mode; it grows at the predicted
+/// rate (checked below) but is still below 1e-8 m when the target enters the clothoid, which
+/// excites the loop at the millimetre level. From there the error grows by ≥ ρ(v_c) per period
+/// (ρ rises with v, and the target does not slow down before the end); from any excitation of
+/// at least 1 µm it passes the 5 m divergence bound within ln(5/1e-6)/ln ρ(v_c) periods. So the
+/// run must stop after the curve entry and no later than that.
 #[test]
 fn four_state_model_that_ignores_the_actuator_diverges_at_100_kmh() {
-    // the textbook design: 4-state error model, no actuator lag, no delay prediction
     let road = road();
     let tg = target(&road, 0.0);
     let mut setup = RunSetup::default();
     setup.set("lqr.actuator_state", "false").unwrap();
     setup.set("lqr.delay_compensation", "false").unwrap();
     setup.sim.dt_s = 0.1;
+    assert!(four_state_gain_on_real_plant_radius(5.0, 0.1) < 1.0);
+    for v in [10.0, 20.0, 27.78, 40.0] {
+        assert!(
+            four_state_gain_on_real_plant_radius(v, 0.1) > 1.0,
+            "{v} m/s"
+        );
+    }
     let r = run(&tg, &road, &setup.vehicle, &setup.controller, &setup.sim).unwrap();
     let RunStatus::Diverged { t_s, .. } = r.status else {
         panic!("expected divergence, got {:?}", r.status);
     };
-    // it diverges once the car is at highway speed, and the run stops there with a status
-    assert!(t_s > 20.0 && t_s < 60.0, "{t_s}");
     assert!((r.actual.last().unwrap().t - t_s).abs() < 1e-9);
+    // when the target reaches the first clothoid (station 300 m)
+    let t_curve = tg
+        .samples()
+        .iter()
+        .find(|s| s.s.unwrap() >= 300.0)
+        .unwrap()
+        .t;
+    let rho = four_state_gain_on_real_plant_radius(tg.state_at(t_curve).unwrap().v, 0.1);
+    let t_grow = (5.0f64 / 1e-6).ln() / rho.ln() * 0.1;
+    let ev = evaluate(
+        &tg,
+        &r.trajectory(&tg).unwrap(),
+        &JudgementSettings::default(),
+    );
+    // on the straight, roundoff (1e-16 m) is all that excites the loop, and it grows at the
+    // rate the eigenvalues predict: compare the growth of the envelope of |lateral| (its
+    // largest value in the 2 s before) from 15 s to 25 s (≈ 12.3 → 20.6 m/s, still 20 m before
+    // the curve) with Σ ln ρ(v(t_k)) over the periods in between
+    let window_max = |tc: f64| {
+        ev.deviations
+            .iter()
+            .filter(|d| d.t > tc - 2.0 && d.t <= tc)
+            .map(|d| d.lateral.abs())
+            .fold(0.0, f64::max)
+    };
+    let measured_growth = (window_max(25.0) / window_max(15.0)).ln();
+    let predicted_growth: f64 = (150..250)
+        .map(|k| {
+            let v = tg.state_at(f64::from(k) * 0.1).unwrap().v;
+            four_state_gain_on_real_plant_radius(v, 0.1).ln()
+        })
+        .sum();
+    // 10 %: the window maximum sits up to half an oscillation of the unstable mode before the
+    // envelope's value at the window's end (measured 9.50 against 9.91 predicted)
+    assert!(
+        (measured_growth - predicted_growth).abs() < 0.1 * predicted_growth,
+        "ln growth 15→25 s: measured {measured_growth}, eigenvalues {predicted_growth}"
+    );
+    assert!(
+        t_s > t_curve && t_s < t_curve + t_grow,
+        "diverged at {t_s} s, curve entered at {t_curve} s, growth ≤ {t_grow} s"
+    );
+    // change detector: 32.3 s measured with this code (±3 %)
+    change(t_s, 32.3, 0.03, "divergence time");
 }
 
 #[test]
@@ -137,22 +285,37 @@ fn time_recovery_from_seven_mps_below_target() {
             .map(|(t, _)| *t)
             .fold(0.0, f64::max)
     };
+    // Change detectors (values measured with this code, ±3 %): the lag every controller builds
+    // up first (−11.51 m), when `paper` and `dual-pid` are back inside ±0.5 m for good (21.45 s
+    // and 15.52 s: eq. 7 on top of the station loop overshoots into a lead and brakes back,
+    // so it recovers later), and `speed-pid` / `speed-pid+comp` still 10.29 / 7.01 m behind 6 s
+    // before the end. Why `speed-pid+comp` keeps a lag: in a steady cruise (ε = 0) the speed
+    // integrator J carries the driving resistance a_r and balances eq. 7, J = a_r − a_c = a_r +
+    // (2/9)(Δp + 0.5); |J| ≤ 1.5 m/s² allows any lag up to 0.5 + (1.5 + a_r)·4.5 ≈ 8.7 m
+    // (a_r ≈ 0.32 m/s² at 100 km/h), so where it settles depends on the transient.
     let (st, s, dp) = judge(&tg, "paper", sim, &road);
     assert_eq!(st, RunStatus::Completed);
-    assert!(s.lead_lag.unwrap().min < -8.0, "starts metres behind");
-    let rec = last_outside(&dp);
-    assert!(
-        rec < 30.0,
-        "paper back inside ±0.5 m for good after {rec} s"
+    change(s.lead_lag.unwrap().min, -11.515, 0.03, "paper largest lag");
+    change(last_outside(&dp), 21.45, 0.03, "paper back inside ±0.5 m");
+    let (_, _, dp_dual) = judge(&tg, "dual-pid", sim, &road);
+    change(
+        last_outside(&dp_dual),
+        15.52,
+        0.03,
+        "dual-pid back inside ±0.5 m",
     );
-    let (_, _, dp_speed) = judge(&tg, "speed-pid", sim, &road);
-    // the speed-only controller never makes up the lost distance
-    let behind_at_end = dp_speed.iter().rev().nth(600).unwrap().1;
-    assert!(
-        behind_at_end < -5.0,
-        "speed-pid Δp 6 s before the end: {behind_at_end}"
-    );
-    assert!(last_outside(&dp_speed) > tg.duration() - 10.0);
+    for (name, behind) in [("speed-pid", -10.287), ("speed-pid+comp", -7.006)] {
+        let (_, _, dp_speed) = judge(&tg, name, sim, &road);
+        // the speed-only controllers never make up the lost distance
+        let behind_at_end = dp_speed.iter().rev().nth(600).unwrap().1;
+        change(
+            behind_at_end,
+            behind,
+            0.03,
+            &format!("{name} Δp 6 s before the end"),
+        );
+        assert!(last_outside(&dp_speed) >= tg.duration() - 0.011, "{name}");
+    }
 }
 
 #[test]
@@ -166,7 +329,10 @@ fn compensation_reduces_lag_of_a_speed_only_controller() {
         plain.lead_lag.unwrap().max_abs,
         comp.lead_lag.unwrap().max_abs,
     );
-    assert!(b < a - 0.1, "speed-pid {a} vs speed-pid+comp {b}");
+    assert!(b < a, "speed-pid {a} vs speed-pid+comp {b}");
+    // change detectors, measured with this code (±2 %): 1.113 m and 0.872 m
+    change(a, 1.1127, 0.02, "speed-pid max |Δp|");
+    change(b, 0.8721, 0.02, "speed-pid+comp max |Δp|");
 }
 
 #[test]
@@ -182,22 +348,37 @@ fn same_seed_same_bits_with_noise_on() {
     setup.set("seed", "8").unwrap();
     let c = go(&setup);
     assert_ne!(a.actual, c.actual);
-    // noise is realistic: still tracks well
+    // noise is realistic: still tracks well. Regression detectors (+5 %) over the values
+    // measured with this code and seed 7: lateral RMS 28.3 mm (the car follows the 2 cm,
+    // 0.5 s-correlated position noise it cannot tell from the truth), max 105.9 mm
     let act = a.trajectory(&tg).unwrap();
     let s =
         Summary::from_deviations(&evaluate(&tg, &act, &JudgementSettings::default()).deviations);
-    assert!(s.lateral.unwrap().rms < 0.1, "{:?}", s.lateral);
+    let lat = s.lateral.unwrap();
+    regression(lat.rms, 0.0283, 0.05, "lateral RMS with noise");
+    regression(lat.max_abs, 0.1059, 0.05, "max |lateral| with noise");
 }
 
 #[test]
 fn baselines_complete() {
     let road = road();
     let tg = target(&road, 0.0);
-    for name in ["stanley", "pure-pursuit", "dual-pid"] {
+    // regression detectors (+5 %) over max |lateral| measured with this code: Stanley 97.9 mm,
+    // pure pursuit 481 mm (it cuts the R = 800–1000 m arcs), dual-pid (the LQR) 8.39 mm; the
+    // LQR must beat both geometric baselines by an order of magnitude
+    let mut lat_max = Vec::new();
+    for (name, measured) in [
+        ("stanley", 0.0979),
+        ("pure-pursuit", 0.4812),
+        ("dual-pid", 0.00839),
+    ] {
         let (st, s, _) = judge(&tg, name, SimSettings::default(), &road);
         assert_eq!(st, RunStatus::Completed, "{name}");
-        assert!(s.lateral.unwrap().max_abs < 0.6, "{name}: {:?}", s.lateral);
+        let lat = s.lateral.unwrap().max_abs;
+        regression(lat, measured, 0.05, name);
+        lat_max.push(lat);
     }
+    assert!(lat_max[2] * 10.0 < lat_max[0] && lat_max[0] < lat_max[1]);
 }
 
 #[test]
@@ -242,4 +423,172 @@ fn bad_parameters_fail_before_running() {
     )
     .unwrap_err();
     assert!(e.to_string().contains("steer_delay_s"), "{e}");
+}
+
+/// Closed-form station error of the `paper` longitudinal loop on a straight road, constant
+/// target speed, ideal car; `k_c` = 2/T_ω² while eq. 7 acts (0 otherwise). State
+/// z = [e, u, J, a, 1] (see the test below); returns exp(M t)·z₀.
+fn station_closed_form(
+    k_c: f64,
+    z0: &nalgebra::SVector<f64, 5>,
+    t: f64,
+) -> nalgebra::SVector<f64, 5> {
+    // paper defaults: station k_s = 0.3 1/s, speed k_p = 1 1/s, k_i = 0.3 1/s²; ideal car τ = 10 ms
+    let (ks, kp, ki, tau) = (0.3, 1.0, 0.3, 0.01);
+    #[rustfmt::skip]
+    let m = nalgebra::SMatrix::<f64, 5, 5>::new(
+        0.0, 1.0, 0.0, 0.0, 0.0,
+        0.0, 0.0, 0.0, 1.0, 0.0,
+        -ki * ks, -ki, 0.0, 0.0, 0.0,
+        (-kp * ks - k_c) / tau, -kp / tau, 1.0 / tau, -1.0 / tau, 0.5 * k_c / tau,
+        0.0, 0.0, 0.0, 0.0, 0.0,
+    );
+    (m * t).exp() * z0
+}
+
+/// Eq. 7 firing inside the `paper` controller, its effect on Δp predicted in closed form.
+///
+/// Straight road along x, target at v₀ = 20 m/s (no acceleration, so no feedforward), the
+/// `ideal` car (no delays, acceleration lag τ = 10 ms, no drag or rolling resistance), perfect
+/// localisation, starting 3 m **ahead** of the target at the target's speed. Δp = e is then
+/// simply x − x_target (no lateral motion). With u = v − v₀ and the paper's longitudinal
+/// structure and default gains:
+///
+/// - station PID (P only): speed correction c = k_s·(−e), k_s = 0.3 1/s (|c| ≤ 0.9 m/s, inside
+///   its 3 m/s limit);
+/// - speed error ε = v₀ + c − v = −u − k_s e;
+/// - speed PID: k_p ε + J with J̇ = k_i ε, k_p = 1 1/s, k_i = 0.3 1/s² (|J| stays below its
+///   1.5 m/s² limit: asserted);
+/// - eq. 7 (T_ω = 3 s, threshold 0.5 m): a_c = −2(e − 0.5)/T_ω² = −k_c(e − 0.5), k_c = 2/9 s⁻²,
+///   while e > 0.5 m, else 0;
+/// - plant: ė = u, u̇ = a, ȧ = (a_cmd − a)/τ with a_cmd = k_p ε + J + a_c.
+///
+/// So ż = M z for z = [e, u, J, a, 1] with
+///
+/// ```text
+///     ⎡ 0          1       0    0     0       ⎤
+///     ⎢ 0          0       0    1     0       ⎥
+/// M = ⎢ −k_i k_s   −k_i    0    0     0       ⎥
+///     ⎢ −(k_p k_s + k_c)/τ  −k_p/τ  1/τ  −1/τ  0.5 k_c/τ ⎥
+///     ⎣ 0          0       0    0     0       ⎦
+/// ```
+///
+/// and z(t) = exp(M t) z(0), z(0) = [3, 0, 0, 0, 1], until e reaches 0.5 m at t*; from there
+/// on the same with k_c = 0 from z(t*). (For τ → 0 this is e‴ + k_p ë + (k_p k_s + k_i +
+/// k_c) ė + k_i k_s e = 0: poles −0.126, −0.438 ± 0.726i with eq. 7 against −0.206,
+/// −0.399 ± 0.531i without it, so eq. 7 speeds the entry into the band.)
+///
+/// Predictions:
+/// - first command: ε = −0.9 m/s, J after the first step's integration = 0.3·(−0.9)·0.01 =
+///   −0.0027 m/s², a_c = −(2/9)·2.5 = −0.5556 m/s²: a_cmd(0) = −0.9 − 0.0027 − 5/9 =
+///   −1.458256 m/s² for `paper`, −0.9027 m/s² for `dual-pid`;
+/// - e(t) follows the closed form. Tolerance 1 cm: the controller holds its command for one
+///   period, on average a delay of dt/2 = 5 ms, worth |u|·dt/2 ≤ 0.92·0.005 ≈ 5 mm of e;
+///   doubled for the rectangle rule of the integrator and RK4 (both O(dt), smaller);
+/// - the first instant inside the band, t*, to ±0.02 s (two periods), for both controllers.
+#[test]
+fn eq7_fires_in_paper_and_shortens_the_recovery_as_the_closed_form_predicts() {
+    use nalgebra::SVector;
+    use sttrack::trajectory::Sample;
+    let road =
+        Alignment::from_elements(0.0, 0.0, 0.0, 0.0, &[ElementSpec::Line { length: 1000.0 }])
+            .unwrap();
+    let v0 = 20.0;
+    let tg = Trajectory::new(
+        sttrack::Timestamp(0),
+        (0..=3000)
+            .map(|k| {
+                let t = f64::from(k) * 0.01;
+                Sample::new(t, v0 * t, 0.0, v0, 0.0)
+            })
+            .collect(),
+    )
+    .unwrap();
+    let sim = SimSettings {
+        initial: InitialOffset {
+            station_m: 3.0,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let z0 = SVector::<f64, 5>::new(3.0, 0.0, 0.0, 0.0, 1.0);
+    let k_c = 2.0 / 9.0;
+    // t*: first time the closed form reaches 0.5 m (bisection on a bracket found on a grid)
+    let entry = |k: f64| {
+        let mut hi = 0.0;
+        while station_closed_form(k, &z0, hi)[0] > 0.5 {
+            hi += 0.01;
+        }
+        let mut lo = hi - 0.01;
+        for _ in 0..50 {
+            let mid = 0.5 * (lo + hi);
+            if station_closed_form(k, &z0, mid)[0] > 0.5 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        hi
+    };
+    let (t_paper, t_dual) = (entry(k_c), entry(0.0));
+    let z_star = station_closed_form(k_c, &z0, t_paper);
+    let predicted = |name: &str, t: f64| -> f64 {
+        if name == "dual-pid" {
+            station_closed_form(0.0, &z0, t)[0]
+        } else if t <= t_paper {
+            station_closed_form(k_c, &z0, t)[0]
+        } else {
+            station_closed_form(0.0, &z_star, t - t_paper)[0]
+        }
+    };
+    for (name, a0, t_entry) in [
+        ("paper", -0.9 - 0.0027 - 5.0 / 9.0, t_paper),
+        ("dual-pid", -0.9027, t_dual),
+    ] {
+        let cfg = ControllerConfig::named(name).unwrap();
+        let r = run(&tg, &road, &VehicleParams::ideal(), &cfg, &sim).unwrap();
+        assert_eq!(r.status, RunStatus::Completed);
+        let first = r.log[0];
+        assert!(
+            (first.accel_cmd_mps2 - a0).abs() < 1e-9,
+            "{name}: first command {} vs {a0}",
+            first.accel_cmd_mps2
+        );
+        let ev = evaluate(
+            &tg,
+            &r.trajectory(&tg).unwrap(),
+            &JudgementSettings::default(),
+        );
+        let mut worst: f64 = 0.0;
+        for d in &ev.deviations {
+            worst = worst.max((d.lead_lag - predicted(name, d.t)).abs());
+        }
+        assert!(worst < 0.01, "{name}: Δp off the closed form by {worst} m");
+        let measured_entry = ev.deviations.iter().find(|d| d.lead_lag <= 0.5).unwrap().t;
+        assert!(
+            (measured_entry - t_entry).abs() <= 0.02,
+            "{name}: inside ±0.5 m at {measured_entry} s, closed form {t_entry} s"
+        );
+        // the linear model's premises: integral inside its limit, no band re-entry below −0.5 m
+        assert!(r.log.iter().all(|c| c.speed_i.abs() < 1.5));
+        assert!(ev.deviations.iter().all(|d| d.lead_lag > -0.5));
+        if name == "paper" {
+            // eq. 7 acts exactly while Δp > 0.5 m and with the predicted size at t = 1 s
+            let at1 = r.log.iter().find(|c| (c.t - 1.0).abs() < 1e-9).unwrap();
+            let expect = -k_c * (predicted(name, 1.0) - 0.5);
+            assert!(
+                (at1.accel_compensation_mps2 - expect).abs() < k_c * 0.01,
+                "{} vs {expect}",
+                at1.accel_compensation_mps2
+            );
+            assert!(
+                r.log
+                    .iter()
+                    .filter(|c| c.t > t_paper + 0.02)
+                    .all(|c| c.accel_compensation_mps2 == 0.0)
+            );
+        }
+    }
+    // eq. 7 brings the car into the band 0.94 s sooner (3.60 s against 4.54 s)
+    assert!((t_paper - 3.6006).abs() < 1e-3 && (t_dual - 4.54).abs() < 0.01);
 }

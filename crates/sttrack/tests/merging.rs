@@ -212,6 +212,145 @@ fn typed_errors_for_bad_merges() {
     );
 }
 
+/// A truck ahead, the ramp car, a faster car behind; different lengths, widths and envelopes on
+/// every vehicle; the RSS rule for connected vehicles (ρ 0.3 s, a_accel 1.5, b_min 4, b_max 8
+/// m/s²). Every number below is worked by hand from the model's definitions (gap = leader's
+/// rear − follower's front; required = lag(leader) + lead(follower) + spacing; worst case =
+/// leader late by its lag, follower early by its lead, planned speeds), not from the code.
+///
+/// Vehicles (front station s(t) = s₀ + v t, all in the lane centre, plans over 0..10 s):
+///
+/// | id | length | width | lead / lag / lateral | s₀ | v |
+/// |---|---|---|---|---|---|
+/// | m1 (truck) | 12 m | 2.5 m | 0.4 / 1.5 / 0.2 m | 399 m | 20 m/s |
+/// | r (ramp) | 4.5 m | 1.8 m | 0.8 / 0.6 / 0.1 m | 300 m | 25 m/s |
+/// | m2 | 4.8 m | 1.9 m | 1.2 / 0.3 / 0.15 m | 150 m | 28 m/s |
+///
+/// Merge station 400 m: r passes it at (400 − 300)/25 = 4 s, when m1 is at 399 + 80 = 479 m
+/// (ahead) and m2 at 150 + 112 = 262 m (behind).
+///
+/// **m1 → r** (r follows), at t = 4 s:
+/// - RSS(v_r = 25, v_f = 20) = 25·0.3 + ½·1.5·0.3² + (25 + 0.3·1.5)²/(2·4) − 20²/(2·8)
+///   = 7.5 + 0.0675 + 647.7025/8 − 25 = 7.5 + 0.0675 + 80.9628125 − 25 = 63.5303125 m;
+/// - required = 1.5 + 0.8 + 63.5303125 = 65.8303125 m = 65.8303125/25 = 2.6332125 s;
+/// - planned gap = 479 − 12 − 400 = 67 m, worst = 67 − 1.5 − 0.8 = 64.7 m, margin = 1.1696875 m;
+/// - closing 25 − 20 = 5 m/s: TTC 67/5 = 13.4 s, worst 64.7/5 = 12.94 s; DRAC 5²/(2·67)
+///   = 25/134, worst 25/129.4;
+/// - headway: m1's front passes 400 m at (400 − 399)/20 = 0.05 s → 4 − 0.05 = 3.95 s; worst:
+///   r early by its lead reaches 400 m when its plan is at 400 − 0.8 = 399.2 m, t = 99.2/25 =
+///   3.968 s; m1 late by its lag reaches 400 m when its plan is at 401.5 m, t = 2.5/20 =
+///   0.125 s → 3.843 s;
+/// - PET: m1's rear (s − 12) leaves 400 m at 13/20 = 0.65 s → 4 − 0.65 = 3.35 s; worst, m1's
+///   rear late by 1.5 m: 3.968 − (400 + 1.5 + 12 − 399)/20 = 3.968 − 0.725 = 3.243 s;
+/// - over the plans the gap is 399 + 20t − 12 − (300 + 25t) = 87 − 5t against a constant
+///   65.8303125 m (constant speeds): margin 21.1696875 − 5t < 0 for t > 4.2339375 s → the
+///   violation runs from the 4.3 s grid instant to the end, 10 s, where the margin is
+///   21.1696875 − 50 = −28.8303125 m and the gap 37 m. Safe at the merge point, unsafe 0.24 s
+///   later: the pair is unsafe;
+/// - capacity 3600·25/(12 + 65.8303125) veh/h, with perfect tracking 3600·25/(12 + 63.5303125).
+///
+/// **r → m2** (m2 follows): m2 passes 400 m at 250/28 = 8.928571… s, when r is at
+/// 300 + 25·250/28 = 523.2142857… m:
+/// - RSS(28, 25) = 8.4 + 0.0675 + 28.45²/8 − 25²/16 = 8.4 + 0.0675 + 101.1753125 − 39.0625
+///   = 70.5803125 m; required = 0.6 + 1.2 + 70.5803125 = 72.3803125 m;
+/// - planned gap = 523.2142857 − 4.5 − 400 = 118.7142857 m (= 250·25/28 − 104.5), worst
+///   − 1.8 m; margin 46.3339732 m; over the plans 145.5 − 3t, smallest at 10 s: 115.5 −
+///   72.3803125 = 43.1196875 m;
+/// - closing 3 m/s: TTC gap/3, DRAC 9/(2·gap);
+/// - headway 250/28 − 4; worst 248.8/28 − 100.6/25; PET 250/28 − 104.5/25; worst PET
+///   248.8/28 − 105.1/25.
+#[test]
+fn truck_ramp_car_under_rss_worked_by_hand() {
+    let spec = |length_m, width_m, lead, lag, lat| VehicleSpec {
+        length_m,
+        width_m,
+        envelope: Envelope {
+            max_lead_m: lead,
+            max_lag_m: lag,
+            max_lateral_m: lat,
+        },
+    };
+    let mk = |id: &str, s: VehicleSpec, s0: f64, v: f64| PlannedVehicle {
+        id: id.into(),
+        spec: s,
+        track: LaneTrack::constant_speed(id, 0.0, 10.0, 0.1, s0, v, 0.0).unwrap(),
+    };
+    let m1 = mk("m1", spec(12.0, 2.5, 0.4, 1.5, 0.2), 399.0, 20.0);
+    let r = mk("r", spec(4.5, 1.8, 0.8, 0.6, 0.1), 300.0, 25.0);
+    let m2 = mk("m2", spec(4.8, 1.9, 1.2, 0.3, 0.15), 150.0, 28.0);
+    let geo = MergeGeometry {
+        merge_station_m: 400.0,
+        road_start_m: 0.0,
+        road_end_m: 1000.0,
+    };
+    let rule = SpacingRule::Rss(RssParams::CONNECTED);
+    let a = analyze_merge(&r, &[m2, m1], &geo, &rule, 0.1).unwrap();
+    close(a.ramp_merge_time_s, 4.0);
+    assert_eq!(a.pairs.len(), 2);
+    assert!(!a.safe);
+
+    let p = &a.pairs[0];
+    assert_eq!(
+        (p.side, p.leader.as_str(), p.follower.as_str()),
+        (PairSide::Ahead, "m1", "r")
+    );
+    close(p.merge_time_s, 4.0);
+    close(p.spacing_m, 63.530_312_5);
+    close(p.required_gap_m, 65.830_312_5);
+    some_close(p.required_gap_s, 2.633_212_5);
+    close(p.planned_gap_m, 67.0);
+    close(p.worst_gap_m, 64.7);
+    close(p.margin_m, 1.169_687_5);
+    some_close(p.ttc_s, 13.4);
+    some_close(p.worst_ttc_s, 12.94);
+    some_close(p.drac_mps2, 25.0 / 134.0);
+    some_close(p.worst_drac_mps2, 25.0 / 129.4);
+    some_close(p.headway_s, 3.95);
+    some_close(p.worst_headway_s, 3.843);
+    some_close(p.pet_s, 3.35);
+    some_close(p.worst_pet_s, 3.243);
+    close(p.window_start_s, 0.0);
+    close(p.window_end_s, 10.0);
+    close(p.min_gap_m, 37.0);
+    close(p.min_worst_gap_m, 37.0 - 2.3);
+    close(p.min_margin_m, -28.830_312_5);
+    close(p.min_margin_time_s, 10.0);
+    assert!(!p.safe);
+    assert_eq!(p.violations_s.len(), 1);
+    close(p.violations_s[0][0], 4.3);
+    close(p.violations_s[0][1], 10.0);
+    close(p.capacity_veh_h, 90_000.0 / 77.830_312_5);
+    close(p.capacity_no_error_veh_h, 90_000.0 / 75.530_312_5);
+
+    let q = &a.pairs[1];
+    assert_eq!(
+        (q.side, q.leader.as_str(), q.follower.as_str()),
+        (PairSide::Behind, "r", "m2")
+    );
+    let t_mp = 250.0 / 28.0;
+    close(q.merge_time_s, t_mp);
+    close(q.spacing_m, 70.580_312_5);
+    close(q.required_gap_m, 72.380_312_5);
+    let gap = 250.0 * 25.0 / 28.0 - 104.5;
+    close(q.planned_gap_m, gap);
+    close(q.worst_gap_m, gap - 1.8);
+    close(q.margin_m, gap - 72.380_312_5);
+    some_close(q.ttc_s, gap / 3.0);
+    some_close(q.worst_ttc_s, (gap - 1.8) / 3.0);
+    some_close(q.drac_mps2, 9.0 / (2.0 * gap));
+    some_close(q.headway_s, t_mp - 4.0);
+    some_close(q.worst_headway_s, 248.8 / 28.0 - 100.6 / 25.0);
+    some_close(q.pet_s, t_mp - 104.5 / 25.0);
+    some_close(q.worst_pet_s, 248.8 / 28.0 - 105.1 / 25.0);
+    close(q.min_gap_m, 115.5);
+    close(q.min_margin_m, 43.119_687_5);
+    close(q.min_margin_time_s, 10.0);
+    assert!(q.safe && q.violations_s.is_empty());
+    close(q.capacity_veh_h, 3600.0 * 28.0 / (4.5 + 72.380_312_5));
+    // the merge's capacity is the smaller of the two pairs'
+    close(a.capacity_veh_h.unwrap(), 90_000.0 / 77.830_312_5);
+}
+
 fn slot_settings(priority: Priority) -> SlotSettings {
     SlotSettings {
         priority,
@@ -381,10 +520,12 @@ mod invariants {
 
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(48))]
-        /// For constant-speed pairs in one lane: worst = planned − lag − lead, margin = planned −
-        /// required, and enlarging an envelope never increases the margin.
+        /// For constant-speed pairs in one lane: the smallest margin over the window is never
+        /// above the margin at the merge point, and enlarging an envelope never increases the
+        /// smallest margin nor the capacity. (The gap and margin formulas themselves are checked
+        /// against hand-worked numbers above, not restated here.)
         #[test]
-        fn gap_bookkeeping(gap0 in 10.0..120.0f64, v in 5.0..35.0f64, dv in -3.0..3.0f64,
+        fn larger_envelopes_never_help(gap0 in 10.0..120.0f64, v in 5.0..35.0f64, dv in -3.0..3.0f64,
                            lead in 0.0..3.0f64, lag in 0.0..3.0f64, extra in 0.0..2.0f64) {
             let spec = |lead: f64, lag: f64| VehicleSpec { length_m: 5.0, width_m: 2.0,
                 envelope: Envelope { max_lead_m: lead, max_lag_m: lag, max_lateral_m: 0.1 } };
@@ -395,8 +536,6 @@ mod invariants {
             let geo = MergeGeometry { merge_station_m: 210.0, road_start_m: 0.0, road_end_m: 2000.0 };
             let a = analyze_merge(&ramp, std::slice::from_ref(&leader), &geo, &RULE, 0.5).unwrap();
             let p = &a.pairs[0];
-            prop_assert!((p.worst_gap_m - (p.planned_gap_m - lag - lead)).abs() < 1e-9);
-            prop_assert!((p.margin_m - (p.planned_gap_m - p.required_gap_m)).abs() < 1e-9);
             prop_assert!(p.min_margin_m <= p.margin_m + 1e-9);
             let mut bigger = leader.clone();
             bigger.spec.envelope.max_lag_m += extra;

@@ -6,7 +6,18 @@ stiffnesses, optionally augmented with the steering lag state delta (d/dt delta 
 Discretisation: exact zero-order hold via scipy.linalg.expm of the block matrix [[A, B], [0, 0]]*h
 (Van Loan). Riccati: scipy.linalg.solve_discrete_are. Gain K = (R + B'XB)^-1 B'XA.
 
-Run:  python3 lqr_gains.py > lqr_gains.json   (scipy >= 1.10)
+Two sets of cases:
+- "cases": 4- and 5-state gains for two vehicles, two periods, five speeds (q_steer = 0);
+- "actuator_cases": the 5-state (actuator-augmented) design the controller uses by default, for
+  all four sttrack presets, the four control periods of the README (0.01, 0.02, 0.05, 0.1 s),
+  six speeds 1..45 m/s and two steering-state weights q_steer (0 = sttrack's default, 1), each
+  with the discrete model (phi, gamma, row-major), the gain and the closed-loop spectral
+  radius of phi - gamma K.
+
+How the committed JSON was produced (scipy 1.17.1, numpy 2.4.6):
+    python3 -m venv .venv && .venv/bin/pip install scipy numpy
+    .venv/bin/python crates/sttrack/tests/reference/lqr_gains.py \
+        > crates/sttrack/tests/reference/lqr_gains.json
 """
 import json
 
@@ -21,11 +32,24 @@ VEHICLES = {
     "lincoln-mkz": dict(m=2080.0, iz=1.4224**2 * 2080.0, lf=1.4224, lr=1.4224,
                         cf=155494.663, cr=155494.663, tau=0.2),
 }
+# CommonRoad vehicle 2 (BMW 320i), `parameters_vehicle2`: axle cornering stiffness from the
+# normalised C_S = 20.89 1/rad, mu = 1.048 and the static axle loads; default car's actuators.
+_G = 9.80665
+_M2, _LF2, _LR2, _MU2, _CS2 = 1093.0, 1.156, 1.422, 1.048, 20.89
+VEHICLES["bmw320i"] = dict(m=_M2, iz=1791.0, lf=_LF2, lr=_LR2,
+                           cf=_MU2 * _CS2 * _M2 * _G * _LR2 / (_LF2 + _LR2),
+                           cr=_MU2 * _CS2 * _M2 * _G * _LF2 / (_LF2 + _LR2), tau=0.2)
+# the default car with a 10 ms steering lag (sttrack `ideal`)
+VEHICLES["ideal"] = dict(VEHICLES["default"], tau=0.01)
 Q = [1.0, 0.0, 1.0, 0.0]
 Q_STEER = 0.0
 R = 10.0
 SPEEDS = [1.0, 5.0, 10.0, 20.0, 30.0]
 PERIODS = [0.01, 0.1]
+ACT_VEHICLES = ["default", "bmw320i", "lincoln-mkz", "ideal"]
+ACT_SPEEDS = [1.0, 5.0, 10.0, 20.0, 30.0, 45.0]
+ACT_PERIODS = [0.01, 0.02, 0.05, 0.1]
+ACT_Q_STEER = [0.0, 1.0]
 
 
 def error_model(p, v):
@@ -61,9 +85,38 @@ def zoh(a, b, h):
     return e[:n, :n], e[:n, n:]
 
 
+def lqr(ad, bd, q, r):
+    x = solve_discrete_are(ad, bd, q, r)
+    k = np.linalg.solve(r + bd.T @ x @ bd, bd.T @ x @ ad)
+    radius = max(abs(np.linalg.eigvals(ad - bd @ k)))
+    return k, radius
+
+
+def actuator_cases():
+    cases = []
+    for name in ACT_VEHICLES:
+        p = VEHICLES[name]
+        for h in ACT_PERIODS:
+            for v in ACT_SPEEDS:
+                for qs in ACT_Q_STEER:
+                    a, b = augmented(p, v)
+                    ad, bd = zoh(a, b, h)
+                    k, radius = lqr(ad, bd, np.diag(Q + [qs]), np.array([[R]]))
+                    cases.append({
+                        "vehicle": name, "dt": h, "v": v, "q_steer": qs,
+                        "k": [float(z) for z in k.ravel()],
+                        "closed_loop_radius": float(radius),
+                        "phi": [float(z) for z in ad.ravel()],
+                        "gamma": [float(z) for z in bd.ravel()],
+                    })
+    return cases
+
+
 def main():
-    out = {"scipy": scipy.__version__, "q": Q, "q_steer": Q_STEER, "r": R, "cases": []}
-    for name, p in VEHICLES.items():
+    out = {"scipy": scipy.__version__, "numpy": np.__version__, "q": Q, "q_steer": Q_STEER,
+           "r": R, "cases": []}
+    for name in ["default", "lincoln-mkz"]:
+        p = VEHICLES[name]
         for h in PERIODS:
             for v in SPEEDS:
                 for aug in (False, True):
@@ -77,6 +130,7 @@ def main():
                         "vehicle": name, "dt": h, "v": v, "actuator_state": aug,
                         "k": [float(z) for z in k.ravel()],
                     })
+    out["actuator_cases"] = actuator_cases()
     print(json.dumps(out, indent=1))
 
 
