@@ -449,7 +449,11 @@ mod tests {
             None,
             &JudgementSettings::default(),
         );
-        assert!(d.lead_lag.is_finite() && d.lead_lag_time.is_none());
+        // actual 1 m east of a stopped target heading 0.5 rad: along its heading cos 0.5,
+        // to its right sin 0.5; no lead–lag time without target speed
+        assert_relative_eq!(d.lead_lag, 0.5f64.cos(), epsilon = 1e-12);
+        assert_relative_eq!(d.lateral, -(0.5f64.sin()), epsilon = 1e-12);
+        assert!(d.lead_lag_time.is_none());
     }
 
     #[test]

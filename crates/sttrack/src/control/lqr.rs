@@ -309,17 +309,14 @@ mod tests {
         let p = VehicleParams::default();
         for &h in &[0.01, 0.02, 0.05, 0.1] {
             for &v in &[1.0, 5.0, 10.0, 20.0, 30.0, 45.0] {
-                for aug in [false, true] {
-                    let s = LqrSettings {
-                        actuator_state: aug,
-                        ..Default::default()
-                    };
-                    let g = gain_point(&p, v, h, &s).unwrap();
-                    assert!(g.k.iter().all(|k| k.is_finite()));
-                }
+                // the gains themselves (4- and 5-state, every preset) are checked against
+                // scipy in tests/lqr_reference.rs; here: the doubling converges quickly
                 let d = design4(&p, v, h, &LqrSettings::default()).unwrap();
                 assert!(d.dare.residual < 1e-9, "{}", d.dare.residual);
                 assert!(d.dare.iterations <= 20, "{}", d.dare.iterations);
+                let d5 = design5(&p, v, h, &LqrSettings::default()).unwrap();
+                assert!(d5.dare.residual < 1e-9, "{}", d5.dare.residual);
+                assert!(d5.dare.iterations <= 20, "{}", d5.dare.iterations);
             }
         }
     }

@@ -717,15 +717,25 @@ mod tests {
     use proptest::prelude::*;
 
     proptest! {
+        /// Eq. 7's structure without restating its formula: zero inside the band, opposing the
+        /// error outside it, proportional to the excess beyond the band (doubling the excess
+        /// doubles it), inversely proportional to T_ω² (doubling T_ω quarters it), odd in Δp.
+        /// Together with one hand-worked value (the doc test: 1 m beyond the band at T_ω = 2 s
+        /// → −2·1/4 = −0.5 m/s²) these fix eq. 7 completely; the closed-loop effect is checked
+        /// against a hand-derived closed form in tests/closed_loop.rs.
         #[test]
-        fn compensation_opposes_the_error_and_is_continuous(dp in -20.0..20.0_f64, th in 0.0..2.0_f64, tw in 0.5..10.0_f64) {
+        fn compensation_opposes_the_error_and_scales_with_excess_and_t_omega(dp in -20.0..20.0_f64, th in 0.0..2.0_f64, tw in 0.5..10.0_f64) {
             let a = a_compensation(dp, th, tw);
             if dp.abs() <= th {
                 prop_assert_eq!(a, 0.0);
             } else {
                 prop_assert!(a * dp < 0.0);
-                // magnitude 2·excess/T², so it is continuous at the band's edge
-                prop_assert!((a.abs() - 2.0 * (dp.abs() - th) / (tw * tw)).abs() < 1e-12);
+                let excess = dp - th * dp.signum();
+                let a2 = a_compensation(dp + excess, th, tw);
+                prop_assert!((a2 - 2.0 * a).abs() <= 1e-12 * a.abs().max(1.0));
+                let a4 = a_compensation(dp, th, 2.0 * tw);
+                prop_assert!((4.0 * a4 - a).abs() <= 1e-12 * a.abs().max(1.0));
+                prop_assert_eq!(a_compensation(-dp, th, tw), -a);
             }
         }
 

@@ -156,17 +156,80 @@ mod tests {
         let mut l = Localisation::new(LocalisationSettings::default(), 0.01, 1);
         let m = l.measure(&truth);
         assert_eq!((m.x, m.y, m.yaw, m.vx), (1.0, 2.0, 0.3, 5.0));
-        let run = |seed| {
+        let run = |seed, n| {
             let mut l = Localisation::new(LocalisationSettings::real_vehicle(), 0.01, seed);
-            (0..2000)
-                .map(|_| l.measure(&truth).x - 1.0)
+            (0..n)
+                .map(|_| {
+                    let m = l.measure(&truth);
+                    [m.x - 1.0, m.y - 2.0, m.yaw - 0.3, m.vx - 5.0]
+                })
                 .collect::<Vec<_>>()
         };
-        assert_eq!(run(7), run(7));
-        assert_ne!(run(7), run(8));
-        let xs = run(7);
-        let sd = (xs.iter().map(|e| e * e).sum::<f64>() / 2000.0).sqrt();
-        assert!(sd > 0.008 && sd < 0.04, "{sd}");
+        assert_eq!(run(7, 2000), run(7, 2000));
+        assert_ne!(run(7, 2000), run(8, 2000));
+    }
+
+    /// The noise has the configured σ and correlation time, checked statistically.
+    ///
+    /// Each channel is a first-order Gauss–Markov (AR(1)) sequence with φ = exp(−dt/T_c) =
+    /// exp(−0.01/0.5) = 0.980 199 at dt = 0.01 s, started at 0. For N samples the variance
+    /// estimate s² = Σe²/N of an AR(1) process has Var(s²) ≈ 2σ⁴/N_eff with the effective
+    /// sample count N_eff = N(1 − φ²)/(1 + φ²) = 0.019 998·N; with N = 200 000, N_eff ≈ 4000,
+    /// so s/σ has standard deviation √(1/(2 N_eff)) = 1.12 %. The process starts at 0, so
+    /// E[s²] = σ²(1 − Σφ^{2k}/N) = σ²(1 − 1/(N(1 − φ²))) = σ²·(1 − 1.3e-4): negligible.
+    /// Bound: 4 standard deviations, |s/σ − 1| < 4.5 % (two-sided p ≈ 6e-5 per channel; the
+    /// seed is fixed, so the test is deterministic — this says the bound is not tuned to it).
+    ///
+    /// The lag-k autocorrelation at k = 50 (0.5 s = T_c) must be φ^k = e⁻¹ = 0.368: by
+    /// Bartlett's formula for AR(1) its estimate has variance ≈ (1/N)[(1 + φ²)(1 − φ^{2k})/(1 −
+    /// φ²) − 2kφ^{2k}] = 29.7/N, standard deviation 0.012 → bound ±0.049 (4σ). Channels are
+    /// independent: the x–y correlation coefficient of two independent AR(1) sequences has
+    /// variance ≈ (1/N)(1 + φ²)/(1 − φ²) = 50/N, standard deviation 0.016 → |ρ_xy| < 0.064.
+    #[test]
+    fn noise_sigma_and_correlation_time_within_their_confidence_intervals() {
+        let truth = VehicleState {
+            x: 1.0,
+            y: 2.0,
+            yaw: 0.3,
+            vx: 5.0,
+            ..Default::default()
+        };
+        let set = LocalisationSettings::real_vehicle();
+        let n = 200_000;
+        let mut l = Localisation::new(set, 0.01, 7);
+        let e: Vec<[f64; 4]> = (0..n)
+            .map(|_| {
+                let m = l.measure(&truth);
+                [m.x - 1.0, m.y - 2.0, m.yaw - 0.3, m.vx - 5.0]
+            })
+            .collect();
+        #[allow(clippy::cast_precision_loss)]
+        let nf = n as f64;
+        let sigmas = [
+            set.position_sigma_m,
+            set.position_sigma_m,
+            set.heading_sigma_rad,
+            set.speed_sigma_mps,
+        ];
+        for (c, sigma) in sigmas.into_iter().enumerate() {
+            let s = (e.iter().map(|v| v[c] * v[c]).sum::<f64>() / nf).sqrt();
+            assert!(
+                (s / sigma - 1.0).abs() < 0.045,
+                "channel {c}: s = {s}, σ = {sigma}"
+            );
+            let lag = 50;
+            let r50 = e.windows(lag + 1).map(|w| w[0][c] * w[lag][c]).sum::<f64>()
+                / (nf - 50.0)
+                / (s * s);
+            assert!(
+                (r50 - (-1.0f64).exp()).abs() < 0.049,
+                "channel {c}: lag-0.5 s autocorrelation {r50}"
+            );
+        }
+        let sx = (e.iter().map(|v| v[0] * v[0]).sum::<f64>() / nf).sqrt();
+        let sy = (e.iter().map(|v| v[1] * v[1]).sum::<f64>() / nf).sqrt();
+        let rxy = e.iter().map(|v| v[0] * v[1]).sum::<f64>() / nf / (sx * sy);
+        assert!(rxy.abs() < 0.064, "x–y correlation {rxy}");
     }
 
     #[test]
