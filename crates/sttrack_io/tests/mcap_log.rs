@@ -1,5 +1,7 @@
 //! Reading the real ROS 2 MCAP log of the comma2k19 drive.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use sttrack::judgement::{JudgementSettings, evaluate};
 use sttrack::metrics::Summary;
@@ -46,7 +48,16 @@ fn odometry_and_fixes_from_the_real_log() {
     let s = Summary::from_deviations(&ev.deviations);
     // the GNSS latency seen in the CSV export shows up here too: the fixes lag the fused pose
     let llt = s.lead_lag_time.unwrap();
-    // the same drive as the CSV export: the same ≈ 83 ms GNSS latency, ≈ 1.39 m of lag, ≈ 0.39 m left
+    // independent estimate: the time shift that overlays the fixes on /odom by position alone
+    // (see real_drives.rs for the 5 ms bound)
+    let tau = common::position_delay_s(&odom, &fix, 0.3);
+    assert!(
+        (tau - llt.mean).abs() < 0.005,
+        "position cross-correlation {tau} s vs judgement {} s",
+        llt.mean
+    );
+    // Change detectors (measured with this code on this file, not derived): the same drive as
+    // the CSV export, the same ≈ 83 ms GNSS latency, ≈ 1.39 m of lag, ≈ 0.39 m left
     assert!((llt.mean + 0.0833).abs() < 0.001, "{llt:?}");
     assert!((s.lead_lag.unwrap().mean + 1.3915).abs() < 0.001);
     assert!((s.lateral.unwrap().mean - 0.3944).abs() < 0.001);

@@ -1,5 +1,7 @@
 //! Reading the real recordings in `tests/fixtures/` and judging them.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use sttrack::Timestamp;
 use sttrack::judgement::{self, JudgementSettings};
@@ -128,8 +130,24 @@ fn comma2k19_gnss_lags_the_fused_pose() {
     let ev = judgement::evaluate(&pose, &gnss, &JudgementSettings::default());
     assert_eq!(ev.deviations.len(), 579);
     let s = Summary::from_deviations(&ev.deviations);
-    // u-blox fixes trail the fused pose by about 83 ms (≈ 1.4 m at 8–17 m/s) …
     let llt = s.lead_lag_time.unwrap();
+    // Independent estimate of the GNSS delay: the time shift that best overlays the fixes on the
+    // fused pose by position alone (no tangent, no projection, no division by speed; see
+    // `common::position_delay_s`). The judgement's mean lead–lag time must agree with it to
+    // 5 ms: the delay itself is only known to about that — estimated on each third of the drive
+    // separately it is −91, −81 and −73 ms (σ ≈ 9 ms per third → ≈ 5 ms for the whole drive).
+    // (The u-blox *speed* is no use for this: it trails the fused speed by ≈ 137 ms, some 55 ms
+    // more than its positions, as a Doppler speed filtered in the receiver would.)
+    let tau = common::position_delay_s(&pose, &gnss, 0.3);
+    assert!(
+        (tau - llt.mean).abs() < 0.005,
+        "position cross-correlation {tau} s vs judgement {} s",
+        llt.mean
+    );
+    assert!((-0.09..-0.075).contains(&tau), "{tau}");
+    // Change detectors (values measured with this code on this file, not derived): the mean
+    // lead–lag time −83.4 ms (≈ 1.39 m at 8–17 m/s), its extremes, the lateral lever arm.
+    // u-blox fixes trail the fused pose by about 83 ms …
     assert!((llt.mean + 0.0834).abs() < 0.001, "{llt:?}");
     let ll = s.lead_lag.unwrap();
     assert!((ll.mean + 1.394).abs() < 0.005, "{ll:?}");

@@ -233,6 +233,48 @@ fn snapshot_run_figure_svg_structure() {
     insta::assert_snapshot!("run_svg_structure", svg_structure(&svg));
 }
 
+/// A decoded RGB image: width, height, pixels row by row.
+fn decode_rgb(png_bytes: &[u8]) -> (usize, usize, Vec<[u8; 3]>) {
+    let mut reader = png::Decoder::new(std::io::Cursor::new(png_bytes))
+        .read_info()
+        .unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    assert_eq!(info.color_type, png::ColorType::Rgb);
+    assert_eq!(info.bit_depth, png::BitDepth::Eight);
+    let px = buf[..info.buffer_size()]
+        .chunks_exact(3)
+        .map(|c| [c[0], c[1], c[2]])
+        .collect();
+    (info.width as usize, info.height as usize, px)
+}
+
+/// How many pixels of exactly `colour` lie in each cell of a `rows × cols` grid over the image.
+fn colour_per_cell(
+    img: &(usize, usize, Vec<[u8; 3]>),
+    rows: usize,
+    cols: usize,
+    colour: [u8; 3],
+) -> Vec<usize> {
+    let (w, h, px) = img;
+    let mut n = vec![0; rows * cols];
+    for (i, p) in px.iter().enumerate() {
+        if *p == colour {
+            let (x, y) = (i % w, i / w);
+            n[(y * rows / h) * cols + x * cols / w] += 1;
+        }
+    }
+    n
+}
+
+/// The PNG hashes are change detectors only (values recorded from this code's output: any
+/// change of plotters, fonts or layout changes them; review the images in
+/// target/test-artefacts and re-record with `cargo insta review`). Next to them, checks of the
+/// same images that do not depend on the exact bytes: decoded, the run figure has the size its
+/// layout declares (1400 × 1450 px) and its series where the 3 × 2 layout puts them — the
+/// target's blue (31, 119, 180) in the path and speed panels (a, b: top row), the actual's red
+/// (214, 39, 40) there and in the heading and lateral panels (d, e); the spatiotemporal figure
+/// is 1400 × 1150 px and shows both colours too.
 #[test]
 fn snapshot_png_hashes() {
     let run = synthetic_run(300, "paper");
@@ -240,6 +282,28 @@ fn snapshot_png_hashes() {
     let b = run_figure(&run, Format::Png).unwrap();
     assert_eq!(a, b, "PNG output must be deterministic");
     let s = spatiotemporal_figure(&run, &default_windows(&run), Format::Png).unwrap();
+    let img = decode_rgb(&a);
+    assert_eq!((img.0, img.1), (1400, 1450));
+    let (blue, red) = ([31, 119, 180], [214, 39, 40]);
+    let blue_cells = colour_per_cell(&img, 3, 2, blue);
+    let red_cells = colour_per_cell(&img, 3, 2, red);
+    // cells: 0 = (a) path, 1 = (b) speed, 2 = (c) histogram, 3 = (d) heading, 4 = (e) lateral
+    for cell in [0, 1] {
+        assert!(
+            blue_cells[cell] > 200,
+            "target colour in panel {cell}: {blue_cells:?}"
+        );
+    }
+    for cell in [0, 1, 3, 4] {
+        assert!(
+            red_cells[cell] > 200,
+            "actual colour in panel {cell}: {red_cells:?}"
+        );
+    }
+    let st = decode_rgb(&s);
+    assert_eq!((st.0, st.1), (1400, 1150));
+    assert!(colour_per_cell(&st, 1, 1, blue)[0] > 200);
+    assert!(colour_per_cell(&st, 1, 1, red)[0] > 200);
     insta::assert_snapshot!(
         "png_hashes",
         format!("run.png {}\nspatiotemporal.png {}\n", fnv(&a), fnv(&s))
