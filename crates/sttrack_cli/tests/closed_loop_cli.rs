@@ -28,6 +28,16 @@ fn column(path: &Path, name: &str) -> Vec<f64> {
         .collect()
 }
 
+/// Regression detector: `value` may not exceed the value `measured` with this code (recorded
+/// in the call) by more than `rel`. Used where no independent bound exists.
+fn regression(value: f64, measured: f64, rel: f64, what: &str) {
+    assert!(
+        value <= measured * (1.0 + rel),
+        "{what}: {value} (recorded {measured}, allowed +{}%)",
+        rel * 100.0
+    );
+}
+
 #[test]
 fn highway100_paper_beats_the_papers_bounds_without_limit_chattering() {
     let tmp = tempfile::tempdir().unwrap();
@@ -58,23 +68,59 @@ fn highway100_paper_beats_the_papers_bounds_without_limit_chattering() {
     let s = summary(&out);
     let ll = s["lead_lag"]["max_abs"].as_f64().unwrap();
     let lat_rms = s["lateral"]["rms"].as_f64().unwrap();
-    assert!(ll < 0.6, "max |Δp| {ll} (paper: 1.21 m)");
-    assert!(lat_rms < 0.05, "lateral RMS {lat_rms}");
-    // never at the limits: default car ±0.55 rad, −6..3 m/s²
+    let lat_max = s["lateral"]["max_abs"].as_f64().unwrap();
+    // Dead-band argument: below eq. 7's 0.5 m threshold the compensation must be exactly 0 at
+    // every step (paper: 1.21 m)
+    assert!(ll < 0.5, "max |Δp| {ll}");
+    let comp = column(&out.join("control.csv"), "accel_compensation_mps2");
+    assert!(comp.iter().all(|a| *a == 0.0));
+    // Regression detectors, +3 % over the values measured with this code (no independent
+    // bound): max |Δp| 0.3039 m, lateral RMS 0.697 mm, max |lateral| 2.109 mm
+    regression(ll, 0.3039, 0.03, "max |Δp|");
+    regression(lat_rms, 0.697e-3, 0.03, "lateral RMS");
+    regression(lat_max, 2.109e-3, 0.03, "max |lateral|");
+    // Steering: holding the tightest curve at its speed needs the steady-turn angle
+    // δ_ss = (L + K_V v²)|κ| (Rajamani; default car L = 2.7 m, K_V = m l_r/(C_f L) − m l_f/(C_r L)
+    // = 2.4476e-3 rad/(m/s²)), evaluated on the target's own v and κ: 3.687 mrad. The command
+    // must reach it (the car does follow the curve) and, with feedback on top, stays within
+    // +10 % of it (measured 3.912 mrad, +6 %). Far below the ±0.55 rad limit.
     let steer = column(&out.join("control.csv"), "steer_cmd_rad");
+    let (v, kappa) = (
+        column(&out.join("target.csv"), "v"),
+        column(&out.join("target.csv"), "curvature"),
+    );
+    let k_v = 1500.0 * 1.5 / (110_000.0 * 2.7) - 1500.0 * 1.2 / (130_000.0 * 2.7);
+    let delta_ss = v
+        .iter()
+        .zip(&kappa)
+        .map(|(v, k)| (2.7 + k_v * v * v) * k.abs())
+        .fold(0.0, f64::max);
+    let steer_max = steer.iter().map(|d| d.abs()).fold(0.0, f64::max);
+    assert!(
+        steer_max >= 0.98 * delta_ss && steer_max <= 1.1 * delta_ss,
+        "max |steer| {steer_max} vs steady-turn {delta_ss}"
+    );
+    // acceleration commands: regression detectors over the measured range −0.759..1.133 m/s²
+    // (+3 %), far inside the −6..3 m/s² limits
     let accel = column(&out.join("control.csv"), "accel_cmd_mps2");
-    assert!(steer.iter().all(|d| d.abs() < 0.05));
-    assert!(accel.iter().all(|a| *a > -5.9 && *a < 2.9));
-    // and the commands do not oscillate: < 1 % of steps reverse the acceleration change
+    let (amin, amax) = accel
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(*x), b.max(*x))
+        });
+    regression(-amin, 0.7592, 0.03, "strongest braking command");
+    regression(amax, 1.1331, 0.03, "strongest acceleration command");
+    // and the commands do not oscillate: measured 1 reversal of the acceleration change in
+    // 9137 steps; allow 10 (0.1 %)
     let reversals = accel
         .windows(3)
         .filter(|w| (w[1] - w[0]) * (w[2] - w[1]) < -1e-6)
         .count();
-    assert!(reversals * 100 < accel.len(), "{reversals} reversals");
+    assert!(reversals <= 10, "{reversals} reversals");
 }
 
 #[test]
-fn highway100_at_a_tenth_of_a_second_keeps_lateral_under_5cm() {
+fn highway100_at_a_tenth_of_a_second_keeps_lateral_near_3mm() {
     let tmp = tempfile::tempdir().unwrap();
     sttrack(tmp.path())
         .args([
@@ -91,7 +137,8 @@ fn highway100_at_a_tenth_of_a_second_keeps_lateral_under_5cm() {
     let lat = summary(&tmp.path().join("o"))["lateral"]["max_abs"]
         .as_f64()
         .unwrap();
-    assert!(lat < 0.05, "{lat}");
+    // regression detector: 2.807 mm measured with this code (+3 %), against 2.109 mm at 0.01 s
+    regression(lat, 2.807e-3, 0.03, "max |lateral| at dt 0.1 s");
 }
 
 #[test]
@@ -147,24 +194,33 @@ fn same_scenario_and_seed_give_identical_files() {
 #[test]
 fn nine_test_field_scenarios_run() {
     let tmp = tempfile::tempdir().unwrap();
-    for sc in [
-        "straight_20",
-        "straight_25",
-        "straight_30",
-        "curve_10",
-        "curve_12",
-        "curve_15",
-        "mix2010",
-        "mix2512",
-        "mix3015",
+    // Regression detectors, +3 % over max |Δp| and max |lateral| measured with this code
+    // (lateral +3 % or 0.1 mm on the straights, where it is exactly 0). Dead band: every
+    // max |Δp| is below eq. 7's 0.5 m threshold, so eq. 7 never acts here.
+    for (sc, ll_max, lat_max) in [
+        ("straight_20", 0.3351, 0.0_f64),
+        ("straight_25", 0.3321, 0.0),
+        ("straight_30", 0.3379, 0.0),
+        ("curve_10", 0.3349, 9.970e-3),
+        ("curve_12", 0.3351, 7.798e-3),
+        ("curve_15", 0.3354, 8.918e-3),
+        ("mix2010", 0.3349, 9.860e-3),
+        ("mix2512", 0.3326, 7.390e-3),
+        ("mix3015", 0.3312, 8.996e-3),
     ] {
         sttrack(tmp.path())
             .args(["-q", "simulate", "--scenario", sc, "--out", sc])
             .assert()
             .success();
         let s = summary(&tmp.path().join(sc));
-        assert!(s["lead_lag"]["max_abs"].as_f64().unwrap() < 0.5, "{sc}");
-        assert!(s["lateral"]["max_abs"].as_f64().unwrap() < 0.05, "{sc}");
+        let ll = s["lead_lag"]["max_abs"].as_f64().unwrap();
+        let lat = s["lateral"]["max_abs"].as_f64().unwrap();
+        assert!(ll < 0.5, "{sc}: max |Δp| {ll}");
+        regression(ll, ll_max, 0.03, &format!("{sc} max |Δp|"));
+        assert!(
+            lat <= (lat_max * 1.03).max(1e-4),
+            "{sc}: max |lateral| {lat} (recorded {lat_max})"
+        );
     }
 }
 
