@@ -622,14 +622,27 @@ fn closed_loop_verification_on_a_straight_lane() {
     for r in &runs {
         let a = r.measured.as_ref().unwrap();
         let p = &a.pairs[0];
-        // planned gap 50 − 4.8 = 45.2 m; each vehicle starts up to 0.3 m off its plan and
-        // overshoots a little while it settles
-        assert!((p.min_gap_m - 45.2).abs() < 0.7, "{}", p.min_gap_m);
+        // planned gap 50 − 4.8 = 45.2 m. Envelope consistency (independent of the numbers):
+        // the measured gap can only shrink by the leader's measured lag plus the follower's
+        // measured lead, so min gap ≥ 45.2 − lag(m) − lead(r) (the tube model of the merge)
+        let env = |id: &str| r.envelopes.iter().find(|(v, _)| v == id).unwrap().1;
+        let (em, er) = (env("m"), env("r"));
+        assert!(
+            p.min_gap_m >= 45.2 - em.max_lag_m - er.max_lead_m - 1e-9,
+            "{} vs {em:?} {er:?}",
+            p.min_gap_m
+        );
+        // change detector: 45.016 / 45.019 m for seeds 0 / 1, measured with this code (±1 cm);
+        // regression detectors: largest lag 0.493 m and lead 0.290 m (+3 %; the ±0.3 m initial
+        // offsets plus the lag built while the speed integrator takes up the drag); no
+        // lateral error on a straight lane
+        assert!((p.min_gap_m - 45.017).abs() < 0.01, "{}", p.min_gap_m);
         for (_, e) in &r.envelopes {
             assert!(
-                e.max_lead_m <= 0.6 && e.max_lag_m <= 0.6 && e.max_lateral_m < 0.05,
+                e.max_lead_m <= 0.290 * 1.03 && e.max_lag_m <= 0.493 * 1.03,
                 "{e:?}"
             );
+            assert!(e.max_lateral_m < 1e-9, "{e:?}");
         }
         assert!(!r.violated());
     }
