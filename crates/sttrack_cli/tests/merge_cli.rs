@@ -165,8 +165,21 @@ fn simulate_measures_envelopes_that_check_accepts() {
     let runs = std::fs::read_to_string(sim.join("runs.csv")).unwrap();
     assert_eq!(runs.lines().count(), 3, "{runs}");
     let s = json(&sim.join("summary.json"));
-    let lag = s["envelope"]["max_lag_m"].as_f64().unwrap();
-    assert!(lag > 0.0 && lag < 3.0, "{lag}");
+    let e = &s["envelope"];
+    let (lead, lag, lat) = (
+        e["max_lead_m"].as_f64().unwrap(),
+        e["max_lag_m"].as_f64().unwrap(),
+        e["max_lateral_m"].as_f64().unwrap(),
+    );
+    // Independent lower bound on the lead: `merge simulate` uses the real-vehicle localisation
+    // (50 ms latency). The station loop drives the *measured* Δp to 0, so in steady cruise the
+    // true car leads by v·latency = 27.78 m/s · 0.05 s = 1.39 m on the mainline (allow 5 %).
+    assert!(lead >= 0.95 * 27.78 * 0.05, "max lead {lead}");
+    // regression detectors, +3 % over the values measured with this code (seed 0): lead
+    // 2.085 m, lag 0.362 m, lateral 0.113 m
+    assert!(lead <= 2.085 * 1.03, "max lead {lead}");
+    assert!(lag <= 0.362 * 1.03 && lag > 0.0, "max lag {lag}");
+    assert!(lat <= 0.113 * 1.03, "max lateral {lat}");
     // the measured envelopes feed straight into `merge check`
     sttrack()
         .args(["merge", "check", "--plans"])
