@@ -8,6 +8,7 @@
 //!   first fix; speed and heading derived from the positions. Fixes with status −1 (no fix) are skipped.
 
 use byteorder::{BigEndian, LittleEndian};
+use mcap::sans_io::LinearReaderOptions;
 use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -209,9 +210,16 @@ struct NavSatFix {
 type Scan = (Vec<(String, String)>, Vec<(String, i64, Vec<u8>)>);
 
 fn scan(bytes: &[u8], topic: Option<&str>) -> Result<Scan, String> {
+    let largest_chunk = check_chunk_sizes(bytes)?;
+    // No record can be longer than the file or the largest (already bounded) uncompressed chunk,
+    // so the reader never reserves more than that for a corrupt record length.
+    let limit = usize::try_from(largest_chunk)
+        .unwrap_or(usize::MAX)
+        .max(bytes.len());
+    let options = LinearReaderOptions::default().with_record_length_limit(limit);
     let mut topics: Vec<(String, String)> = Vec::new();
     let mut messages: Vec<(String, i64, Vec<u8>)> = Vec::new();
-    for m in mcap::MessageStream::new(bytes).map_err(|e| e.to_string())? {
+    for m in mcap::io::MessageReader::new_with_options(std::io::Cursor::new(bytes), options) {
         let m = m.map_err(|e| e.to_string())?;
         let schema = m
             .channel
@@ -237,27 +245,43 @@ fn scan(bytes: &[u8], topic: Option<&str>) -> Result<Scan, String> {
 /// Largest uncompressed chunk accepted, bytes.
 const MAX_CHUNK_BYTES: u64 = 1 << 30;
 
+/// Largest accepted ratio of a chunk's uncompressed to compressed size (chunks up to
+/// [`MIN_CHUNK_CAP_BYTES`] are accepted whatever their ratio).
+const MAX_CHUNK_RATIO: u64 = 1000;
+
+/// Chunks up to this uncompressed size are accepted whatever their compressed size, bytes.
+const MIN_CHUNK_CAP_BYTES: u64 = 1 << 20;
+
 /// Walks the top-level records and rejects chunks that claim an absurd uncompressed size
-/// (more than 1 GiB, or more than 1000 times their compressed size) before anything allocates
-/// for them. Structural errors are left to the MCAP reader, which names them.
-fn check_chunk_sizes(bytes: &[u8]) -> Result<(), String> {
+/// (more than [`MAX_CHUNK_BYTES`], or more than [`MAX_CHUNK_RATIO`] times the compressed bytes
+/// actually present) before anything allocates for them. Returns the largest uncompressed chunk
+/// size seen (0 without chunks). Structural errors are left to the MCAP reader, which names them.
+fn check_chunk_sizes(bytes: &[u8]) -> Result<u64, String> {
     let u64_at = |i: usize| -> Option<u64> {
         bytes
-            .get(i..i + 8)
+            .get(i..i.checked_add(8)?)
             .and_then(|b| b.try_into().ok())
             .map(u64::from_le_bytes)
     };
+    let mut largest = 0;
     let mut i = 8; // after the magic
     while let (Some(&op), Some(len)) = (bytes.get(i), u64_at(i + 1)) {
         let body = i + 9;
         if op == 0x06 {
             // chunk: start time, end time, uncompressed size, ...
-            if let Some(size) = u64_at(body + 16)
-                && (size > MAX_CHUNK_BYTES || size > len.saturating_mul(1000).max(1 << 20))
-            {
-                return Err(format!(
-                    "chunk at byte {i} claims {size} uncompressed bytes"
-                ));
+            let present = u64::try_from(bytes.len() - body).unwrap_or(u64::MAX);
+            let cap = len
+                .min(present)
+                .saturating_mul(MAX_CHUNK_RATIO)
+                .max(MIN_CHUNK_CAP_BYTES)
+                .min(MAX_CHUNK_BYTES);
+            if let Some(size) = u64_at(body + 16) {
+                if size > cap {
+                    return Err(format!(
+                        "chunk at byte {i} claims {size} uncompressed bytes (at most {cap} accepted)"
+                    ));
+                }
+                largest = largest.max(size);
             }
         }
         let Some(next) = usize::try_from(len).ok().and_then(|l| body.checked_add(l)) else {
@@ -268,7 +292,7 @@ fn check_chunk_sizes(bytes: &[u8]) -> Result<(), String> {
         }
         i = next;
     }
-    Ok(())
+    Ok(largest)
 }
 
 /// Decodes a CDR payload with its 4-byte encapsulation header (big- or little-endian plain CDR).
@@ -309,15 +333,8 @@ pub fn parse_mcap_trajectory(
     origin: Option<GeoOrigin>,
 ) -> Result<(Trajectory, McapInfo), McapError> {
     let p = || path.to_path_buf();
-    if let Err(message) = check_chunk_sizes(bytes) {
-        return Err(McapError::Container { path: p(), message });
-    }
-    // The mcap crate panics on some corrupt chunks (found by fuzzing: capacity overflow while
-    // decompressing); report those as a broken container too.
-    let scanned = std::panic::catch_unwind(|| scan(bytes, topic))
-        .unwrap_or_else(|_| Err("corrupt chunk (the MCAP reader gave up)".to_string()));
     let (topics, messages) =
-        scanned.map_err(|message| McapError::Container { path: p(), message })?;
+        scan(bytes, topic).map_err(|message| McapError::Container { path: p(), message })?;
     let kind_of = |schema: &str| match schema {
         "nav_msgs/msg/Odometry" | "nav_msgs/Odometry" => Some(TopicKind::Odometry),
         "sensor_msgs/msg/NavSatFix" | "sensor_msgs/NavSatFix" => Some(TopicKind::NavSatFix),
@@ -435,4 +452,122 @@ pub fn parse_mcap_trajectory(
             origin: used_origin,
         },
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MAGIC: &[u8] = b"\x89MCAP0\r\n";
+
+    fn record(op: u8, body: &[u8]) -> Vec<u8> {
+        let mut r = vec![op];
+        r.extend_from_slice(&(body.len() as u64).to_le_bytes());
+        r.extend_from_slice(body);
+        r
+    }
+
+    fn string(s: &str) -> Vec<u8> {
+        let mut r = (s.len() as u32).to_le_bytes().to_vec();
+        r.extend_from_slice(s.as_bytes());
+        r
+    }
+
+    /// A chunk record claiming `uncompressed_size`, holding `records` compressed with `compression`.
+    fn chunk(uncompressed_size: u64, compression: &str, records: &[u8]) -> Vec<u8> {
+        let mut b = Vec::new();
+        b.extend_from_slice(&0u64.to_le_bytes()); // message start time
+        b.extend_from_slice(&0u64.to_le_bytes()); // message end time
+        b.extend_from_slice(&uncompressed_size.to_le_bytes());
+        b.extend_from_slice(&0u32.to_le_bytes()); // uncompressed crc (0 = not checked)
+        b.extend_from_slice(&string(compression));
+        b.extend_from_slice(&(records.len() as u64).to_le_bytes());
+        b.extend_from_slice(records);
+        record(0x06, &b)
+    }
+
+    /// A whole file: magic, header, `chunk`, data end, footer, magic.
+    fn file(chunk: &[u8]) -> Vec<u8> {
+        let mut f = MAGIC.to_vec();
+        f.extend(record(
+            0x01,
+            &[string("ros2"), string("hand-made")].concat(),
+        ));
+        f.extend_from_slice(chunk);
+        f.extend(record(0x0f, &0u32.to_le_bytes()));
+        f.extend(record(0x02, &[0u8; 20]));
+        f.extend_from_slice(MAGIC);
+        f
+    }
+
+    /// One zstd frame holding `content` as a single raw (stored) block.
+    fn zstd_raw_frame(content: &[u8]) -> Vec<u8> {
+        assert!(content.len() < 256);
+        let mut f = 0xFD2F_B528u32.to_le_bytes().to_vec();
+        f.push(0x20); // single segment, 1-byte frame content size
+        f.push(content.len() as u8);
+        let block = 1 | ((content.len() as u32) << 3); // last block, raw
+        f.extend_from_slice(&block.to_le_bytes()[..3]);
+        f.extend_from_slice(content);
+        f
+    }
+
+    fn container_error(bytes: &[u8]) -> String {
+        match parse_mcap_trajectory(bytes, Path::new("hostile.mcap"), None, None) {
+            Err(e @ McapError::Container { .. }) => e.to_string(),
+            other => panic!("expected a container error, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn chunk_claiming_a_terabyte_is_rejected_before_decompressing() {
+        let inner = record(0x03, &[0u8; 4]);
+        let f = file(&chunk(1 << 40, "zstd", &zstd_raw_frame(&inner)));
+        let e = container_error(&f);
+        assert!(
+            e.starts_with("hostile.mcap: not a readable MCAP file: chunk at byte 8")
+                || e.contains("claims 1099511627776 uncompressed bytes"),
+            "{e}"
+        );
+        assert!(e.contains("claims 1099511627776 uncompressed bytes"), "{e}");
+        assert!(!e.contains('\n'), "{e}");
+    }
+
+    #[test]
+    fn chunk_beyond_the_compression_ratio_is_rejected() {
+        // 13 compressed bytes may expand to at most 1 MiB (the floor), so 2 MiB is refused.
+        let f = file(&chunk(2 << 20, "zstd", &zstd_raw_frame(&[0u8; 4])));
+        assert!(container_error(&f).contains("claims 2097152 uncompressed bytes"));
+    }
+
+    #[test]
+    fn record_inside_a_chunk_claiming_an_exabyte_is_an_error_not_an_abort() {
+        // The chunk's own size is modest (9 bytes), but the record inside claims 2^62 bytes:
+        // without a record length limit the reader would reserve that much before decompressing.
+        let mut inner = vec![0x03u8];
+        inner.extend_from_slice(&(1u64 << 62).to_le_bytes());
+        for compression in ["zstd", ""] {
+            let records = if compression.is_empty() {
+                inner.clone()
+            } else {
+                zstd_raw_frame(&inner)
+            };
+            let f = file(&chunk(inner.len() as u64, compression, &records));
+            let e = container_error(&f);
+            assert!(e.contains("4611686018427387904"), "{compression:?}: {e}");
+        }
+    }
+
+    #[test]
+    fn hand_made_frame_decodes_when_it_is_honest() {
+        // The same builders with a truthful chunk give the ordinary "no topic" answer, so the
+        // errors above come from the sizes and not from a malformed frame.
+        let inner = record(0x03, &[1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]);
+        let f = file(&chunk(inner.len() as u64, "zstd", &zstd_raw_frame(&inner)));
+        let e = parse_mcap_trajectory(&f, Path::new("ok.mcap"), None, None).unwrap_err();
+        assert!(
+            matches!(e, McapError::Topic { .. }),
+            "expected no usable topic, got {e}"
+        );
+    }
 }

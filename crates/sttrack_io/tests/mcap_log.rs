@@ -74,7 +74,7 @@ fn unknown_topic_lists_the_topics() {
 #[test]
 fn corrupt_chunk_found_by_fuzzing_is_an_error_not_a_panic() {
     let p = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/fixtures/comma2k19/fuzz-crash-05477f8f.mcap");
+        .join("tests/fuzz_regressions/mcap_log/fuzz-crash-05477f8f.mcap");
     let e = read_mcap_trajectory(&p, None, None).unwrap_err();
     assert!(e.to_string().contains("not a readable MCAP file"), "{e}");
 }

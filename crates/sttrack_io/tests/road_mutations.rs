@@ -96,8 +96,13 @@ fn mutated_road_files_never_panic() {
     for i in 0..40 {
         csv += &format!("{},{}\n", i as f64, (i as f64 * 0.1).sin());
     }
+    let a = parse_road(csv.as_bytes(), "m.csv", &RoadOptions::default()).unwrap();
+    assert!((a.length() - 39.0).abs() < 0.5, "{}", a.length());
     for _ in 0..100 {
         let m = mutate(csv.as_bytes(), &mut rng);
-        let _ = parse_road(&m, "m.csv", &RoadOptions::default());
+        if let Ok(a) = parse_road(&m, "m.csv", &RoadOptions::default()) {
+            let p = a.pose_at(a.start_station() + a.length() / 2.0);
+            assert!(p.heading.is_finite() && p.curvature.is_finite());
+        }
     }
 }

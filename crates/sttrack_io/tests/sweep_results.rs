@@ -171,26 +171,54 @@ fn parquet_reads_back_typed() {
     assert!(lag_max(2) > 1.9 && lag_max(2) < 2.6, "{}", lag_max(2));
     assert!(lag_max(1) < lag_max(2));
     assert_eq!(delay.values[0].failed, 1);
-    let _ = Grid::default();
+    // the grid read back from the results directory is the grid the sweep was given
+    assert_eq!(grid, Grid::parse(GRID, |_, _| Ok(())).unwrap());
+    assert_eq!(grid.len(), 36);
 }
 
-/// pandas/pyarrow read the Parquet file and agree with the CSV (needs `pip install pyarrow
-/// pandas`; reported and skipped where python3 lacks them).
+/// The Python the cross-checks run: `STTRACK_PYTHON`, else the workspace's `.venv` (made by
+/// `scripts/test`), else `python3` on PATH.
+fn python() -> std::path::PathBuf {
+    if let Some(p) = std::env::var_os("STTRACK_PYTHON") {
+        return p.into();
+    }
+    let venv = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../.venv/bin/python");
+    if venv.is_file() {
+        return venv;
+    }
+    "python3".into()
+}
+
+/// pandas/pyarrow read the Parquet file and agree with the CSV. Fails, naming the install
+/// step, where the Python in use lacks them.
 #[test]
 fn pandas_reads_parquet() {
-    let have = std::process::Command::new("python3")
+    let py = python();
+    let probe = std::process::Command::new(&py)
         .args(["-c", "import pyarrow, pandas"])
-        .status()
-        .is_ok_and(|s| s.success());
-    if !have {
-        eprintln!("pandas_reads_parquet: python3 with pyarrow and pandas not found, skipped");
-        return;
+        .output();
+    match probe {
+        Ok(o) if o.status.success() => {}
+        other => panic!(
+            "{} cannot import pyarrow and pandas ({}): run `scripts/test`, which installs \
+             scripts/requirements-test.txt into .venv, or `pip install -r \
+             scripts/requirements-test.txt` and set STTRACK_PYTHON to that python",
+            py.display(),
+            match other {
+                Ok(o) => String::from_utf8_lossy(&o.stderr)
+                    .lines()
+                    .last()
+                    .unwrap_or("no output")
+                    .to_string(),
+                Err(e) => e.to_string(),
+            }
+        ),
     }
     let t = tempfile::tempdir().unwrap();
     let d = t.path().join("a");
     sweep(&d, Shard::ALL, 2, None);
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/read_results.py");
-    let out = std::process::Command::new("python3")
+    let out = std::process::Command::new(&py)
         .arg(script)
         .arg(&d)
         .output()

@@ -64,18 +64,19 @@ fn run_chromium(browser: &Path, page: &Path, hash: &str, extra: &[String]) -> (S
 /// Loads `runs`' report (with the hover self-test when `hover`) and checks it.
 fn check_page(name: &str, runs: &[RunData], hover: bool) {
     let Some(browser) = chromium() else {
-        if std::env::var_os("STTRACK_SKIP_BROWSER").is_some() {
-            eprintln!("chromium not found; skipped (STTRACK_SKIP_BROWSER is set)");
-            return;
-        }
-        panic!("chromium not found: `apt-get install chromium` (or set STTRACK_SKIP_BROWSER=1)");
+        panic!(
+            "chromium not found on PATH (tried chromium, chromium-browser, google-chrome): \
+             run `scripts/test`, which installs it, or `apt-get install chromium`"
+        );
     };
     let dir = artefacts();
     let page = dir.join(format!("{name}.html"));
     write_report_html(&page, runs).unwrap();
     let page = page.canonicalize().unwrap();
     let shot = dir.join(format!("{name}-screenshot.png"));
-    let _ = std::fs::remove_file(&shot);
+    if shot.exists() {
+        std::fs::remove_file(&shot).unwrap();
+    }
     let (dom, stderr) = run_chromium(
         &browser,
         &page,

@@ -1,0 +1,114 @@
+//! Minimised crashers found by the fuzz targets of `fuzz/` (`fuzz/run.sh`), one folder per
+//! target under `tests/fuzz_regressions/<target>/`. Each input must now give `Ok` or a typed
+//! `Err` without panicking; the test fails if a folder names no known target.
+
+use std::path::{Path, PathBuf};
+use sttrack::road::ReferencePath;
+use sttrack_io::road::{RoadOptions, parse_road};
+
+/// Runs the reader of fuzz target `target` on `data` the way the target does; `None` for an
+/// unknown target.
+fn read(target: &str, data: &[u8]) -> Option<Result<(), String>> {
+    let text = || String::from_utf8_lossy(data).into_owned();
+    let road = |name: &str| {
+        parse_road(data, name, &RoadOptions::default()).map(|a| {
+            let p = a.pose_at(a.start_station() + a.length() / 2.0);
+            assert!(p.heading.is_finite() && p.curvature.is_finite());
+        })
+    };
+    let r = match target {
+        "jd" => road("fuzz.JD").map_err(|e| e.to_string()),
+        "icd" => road("fuzz.ICD").map_err(|e| e.to_string()),
+        "xodr" => road("fuzz.xodr").map_err(|e| e.to_string()),
+        "landxml" => road("fuzz.xml").map_err(|e| e.to_string()),
+        "csv_path" => road("fuzz.csv").map_err(|e| e.to_string()),
+        "mcap_log" => {
+            sttrack_io::mcap_log::parse_mcap_trajectory(data, Path::new("fuzz.mcap"), None, None)
+                .map(|_| ())
+                .map_err(|e| e.to_string())
+        }
+        "trajectory_csv" => {
+            let opts = sttrack_io::trajectory_csv::CsvOptions {
+                time_from_speed_min_mps: Some(0.5),
+                ..Default::default()
+            };
+            sttrack_io::trajectory_csv::parse_trajectory(data, Path::new("fuzz.csv"), &opts)
+                .map(|_| ())
+                .map_err(|e| e.to_string())
+        }
+        "merge_scenario" => merge_scenario(data),
+        "sweep_grid" => sttrack::sweep::Grid::parse(&text(), |_, _| Ok(()))
+            .map(|g| assert!(g.case(g.len() - 1).is_some()))
+            .map_err(|e| e.to_string()),
+        "merge_envelopes" => {
+            sttrack_io::merging::parse_envelopes(&text(), Path::new("/nonexistent/env.toml"))
+                .map(|_| ())
+                .map_err(|e| e.to_string())
+        }
+        "merge_track_csv" => {
+            sttrack_io::merging::parse_track_csv(&text(), Path::new("fuzz.csv"), "v1")
+                .map(|_| ())
+                .map_err(|e| e.to_string())
+        }
+        "scenario" => scenario(&text()),
+        _ => return None,
+    };
+    Some(r)
+}
+
+/// Writes `data` as `merge.toml` beside the bundled scenario's road, as the fuzz target does.
+fn merge_scenario(data: &[u8]) -> Result<(), String> {
+    let dir = tempfile::tempdir().unwrap();
+    let xodr = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenarios/merge/highway_merge_100/highway_merge.xodr");
+    std::fs::copy(xodr, dir.path().join("highway_merge.xodr")).unwrap();
+    let path = dir.path().join("merge.toml");
+    std::fs::write(&path, data).unwrap();
+    sttrack_io::merging::read_scenario(&path)
+        .map(|_| ())
+        .map_err(|e| e.to_string())
+}
+
+fn scenario(text: &str) -> Result<(), String> {
+    use sttrack_io::scenario::{Origin, ScenarioSource};
+    let (toml, sets) = text.split_once("\n%%\n").unwrap_or((text, ""));
+    let sets: Vec<&str> = sets.lines().filter(|l| !l.is_empty()).collect();
+    let mut s = ScenarioSource::from_text(toml, "fuzz.toml", Origin::CommandLine)
+        .map_err(|e| e.to_string())?;
+    s.set_all(&sets).map_err(|e| e.to_string())?;
+    let sc = s.parse().map_err(|e| e.to_string())?;
+    sc.run_setup().map(|_| ()).map_err(|e| e.to_string())
+}
+
+#[test]
+fn every_minimised_crasher_is_ok_or_a_one_line_error() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fuzz_regressions");
+    let mut seen = 0;
+    let mut dirs: Vec<_> = std::fs::read_dir(&root)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    dirs.sort();
+    for dir in dirs.iter().filter(|d| d.is_dir()) {
+        let target = dir.file_name().unwrap().to_string_lossy().into_owned();
+        let mut files: Vec<_> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .collect();
+        files.sort();
+        for f in files {
+            let data = std::fs::read(&f).unwrap();
+            let r = read(&target, &data)
+                .unwrap_or_else(|| panic!("{}: no fuzz target {target}", dir.display()));
+            if let Err(e) = r {
+                assert!(
+                    !e.contains('\n'),
+                    "{}: message spans lines: {e}",
+                    f.display()
+                );
+            }
+            seen += 1;
+        }
+    }
+    assert!(seen > 0, "no regression inputs under {}", root.display());
+}
