@@ -1,37 +1,131 @@
 #!/usr/bin/env bash
-# Runs every road-parser fuzz target for a bounded time (default 30 s each), seeded with the
-# real files of crates/sttrack_io/tests/fixtures. Needs nightly and cargo-fuzz:
+# Fuzzes every reader of sttrack (cargo-fuzz / libFuzzer) with a budget, seeded with the real
+# fixtures of the repository, and prints per target: executions, seconds, exec/s, crashes.
+#
+# Needs the nightly toolchain and cargo-fuzz:
 #   rustup toolchain install nightly && cargo install cargo-fuzz
-# Usage: fuzz/run.sh [seconds-per-target]
+#
+# Usage: fuzz/run.sh [--runs N | --seconds S] [targets...]
+#   --runs N       executions per target (libFuzzer -runs=N)
+#   --seconds S    seconds per target (libFuzzer -max_total_time=S); the default is 30 s
+#   targets        default: every target listed below
+# Environment: FUZZ_SANITIZER (default `none`: no sanitizer, release build with debug
+#   assertions, several times faster than `address` for these safe-Rust readers; set
+#   FUZZ_SANITIZER=address for ASan).
+# A crash stops that target (libFuzzer writes fuzz/artifacts/<target>/crash-*), the other targets
+# still run, and the script exits 1. Minimise a crasher with
+#   cargo +nightly fuzz tmin -s none -a <target> fuzz/artifacts/<target>/crash-...
+# and keep it in crates/sttrack_io/tests/fuzz_regressions/<target>/.
 set -euo pipefail
-secs="${1:-30}"
 here="$(cd "$(dirname "$0")" && pwd)"
-fix="$here/../crates/sttrack_io/tests/fixtures"
+root="$here/.."
+fix="$root/crates/sttrack_io/tests/fixtures"
 cd "$here"
-seed() { # target, glob...
+
+all=(jd icd xodr landxml csv_path trajectory_csv mcap_log scenario merge_scenario merge_envelopes
+    merge_track_csv sweep_grid)
+budget=(-max_total_time=30)
+budget_text="30 s"
+targets=()
+while [ $# -gt 0 ]; do
+    case "$1" in
+    --runs) budget=(-runs="$2"); budget_text="$2 runs"; shift 2 ;;
+    --seconds) budget=(-max_total_time="$2"); budget_text="$2 s"; shift 2 ;;
+    -h | --help) sed -n '2,21p' "$0"; exit 0 ;;
+    -*) echo "unknown option $1 (see fuzz/run.sh --help)" >&2; exit 2 ;;
+    *) targets+=("$1"); shift ;;
+    esac
+done
+[ ${#targets[@]} -gt 0 ] || targets=("${all[@]}")
+san="${FUZZ_SANITIZER:-none}"
+
+seed() { # target, files...
     local t="$1"; shift
     mkdir -p "corpus/$t"
-    for f in "$@"; do [ -f "$f" ] && cp -n "$f" "corpus/$t/" || true; done
+    for f in "$@"; do
+        if [ -f "$f" ]; then cp -n "$f" "corpus/$t/"; fi
+    done
+}
+seed_text() { # target, name, text
+    mkdir -p "corpus/$1"
+    printf '%s' "$3" >"corpus/$1/$2"
+}
+regressions() { # target: keep the minimised crashers in the corpus too
+    local d="$root/crates/sttrack_io/tests/fuzz_regressions/$1"
+    if [ -d "$d" ]; then seed "$1" "$d"/*; fi
 }
 seed jd "$fix"/cn_alignment_srbpy/*.JD
 seed icd "$fix"/cn_alignment_srbpy/*.ICD
-seed xodr "$fix"/esmini/highway_merge.xodr "$fix"/esmini/curves.xodr "$fix"/esmini/lane_width_and_offset.xodr "$fix"/asam_qc_opendrive/*.xodr
+seed xodr "$fix"/esmini/*.xodr "$fix"/asam_qc_opendrive/*.xodr
 seed csv_path "$fix"/autoware_mini_tartu/*.csv
-seed trajectory_csv "$fix"/autoware_mini_tartu/*.csv "$fix"/comma2k19/gnss_ublox.csv
+seed trajectory_csv "$fix"/autoware_mini_tartu/*.csv "$fix"/comma2k19/*.csv
 seed mcap_log "$fix"/comma2k19/*.mcap
-mkdir -p corpus/landxml
-cat > corpus/landxml/small.xml <<'XML'
-<LandXML><Alignments><Alignment name="A" staStart="100"><CoordGeom>
+seed_text landxml small.xml '<LandXML><Alignments><Alignment name="A" staStart="100"><CoordGeom>
 <Line><Start>0 0</Start><End>100 0</End></Line>
 <Spiral rot="ccw" spiType="clothoid" length="50" radiusStart="INF" radiusEnd="200"><Start>100 0</Start><PI>125 0</PI><End>149.9 2.08</End></Spiral>
 <Curve rot="ccw" radius="200" length="60"><Start>149.9 2.08</Start><Center>140 200</Center><End>200 20</End></Curve>
-</CoordGeom></Alignment></Alignments></LandXML>
-XML
-# mcap_log is left out of the default run: mutated zstd chunks make the mcap crate (0.26) reserve
-# absurd buffers inside its decompressor, which aborts the process; run it by name
-# (`fuzz/run.sh` then `cargo +nightly fuzz run mcap_log corpus/mcap_log`) to reproduce.
-for t in jd icd xodr landxml csv_path trajectory_csv; do
-    echo "== fuzzing $t for ${secs}s"
-    cargo +nightly fuzz run "$t" "corpus/$t" -- -max_total_time="$secs" -max_len=65536 -timeout=10
+</CoordGeom></Alignment></Alignments></LandXML>'
+seed scenario "$root"/scenarios/paper/*.toml
+for f in "$root"/scenarios/paper/curve_10.toml "$root"/scenarios/paper/highway100.toml; do
+    seed_text scenario "set-$(basename "$f")" "$(cat "$f")
+%%
+profile.desired_speed=20km/h
+vehicle.preset=sedan
+controller.name=paper
+simulation.dt=0.02s
+sampling.spacing=2m"
 done
-echo "all fuzz targets ran ${secs}s without a crash"
+seed merge_scenario "$root"/scenarios/merge/highway_merge_100/merge.toml
+seed_text merge_envelopes env.toml '[default]
+max_lead_m = 0.5
+max_lag_m = 1.0
+max_lateral_m = 0.1
+[vehicles.r1]
+max_lead_m = 3.0
+max_lag_m = 3.0
+max_lateral_m = 0.3
+[vehicles.m2]
+summary = "m2/summary.json"
+[vehicles.m3]
+sweep = "sweep"
+quantile = 0.99
+filter = { speed_mps = 20 }
+'
+seed_text merge_track_csv r1.track.csv 't,s,n,v
+0,100,-3.5,13.888
+0.05,100.69,-3.5,13.9
+0.1,101.39,-3.49,13.95
+0.15,102.09,-3.4,14
+'
+seed_text sweep_grid grid.txt 'noise_m=0,0.1; delay_s=0:0.05:0.1; speed_mps=5,20; seed=1..3; duration_s=2'
+seed_text sweep_grid grid2.txt 'controller="paper","speed-pid"; comp.enabled=true,false; speed=10km/h,1e1; x=-1_000..1_000'
+for t in "${targets[@]}"; do regressions "$t"; done
+
+summary=()
+failed=0
+for t in "${targets[@]}"; do
+    echo "== fuzzing $t ($budget_text, sanitizer $san)"
+    mkdir -p "artifacts/$t"
+    before=$(find "artifacts/$t" -type f | wc -l)
+    log="$(mktemp)"
+    start=$(date +%s.%N)
+    set +e
+    nice -n 19 cargo +nightly fuzz run -s "$san" -a "$t" "corpus/$t" -- \
+        "${budget[@]}" -max_len=65536 -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+        2>&1 | tee "$log" | grep -E '^(#[0-9]+ +(INITED|DONE)|==[0-9]+== ERROR|SUMMARY|stat::|artifact_prefix|Test unit written)' || true
+    set -e
+    end=$(date +%s.%N)
+    after=$(find "artifacts/$t" -type f | wc -l)
+    crashes=$((after - before))
+    execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
+    execs="${execs:-0}"
+    secs=$(echo "$end - $start" | bc -l)
+    rate=$(echo "if ($secs > 0) $execs / $secs else 0" | bc -l)
+    summary+=("$(printf '%-16s %12s %9.0f %9.0f %8s' "$t" "$execs" "$secs" "$rate" "$crashes")")
+    [ "$crashes" = 0 ] || failed=1
+    rm -f "$log"
+done
+echo
+printf '%-16s %12s %9s %9s %8s\n' target executions seconds "exec/s" crashes
+printf '%s\n' "${summary[@]}"
+exit "$failed"

@@ -13,7 +13,9 @@ fuzz_target!(|data: &[u8]| {
             let p = a.pose_at(s0 + l * f64::from(i) / 8.0);
             assert!(p.heading.is_finite() && p.curvature.is_finite());
             if p.x.is_finite() && p.y.is_finite() {
-                let _ = a.project(p.x + 1.0, p.y - 1.0, Some(p.s));
+                if let Some(q) = a.project(p.x + 1.0, p.y - 1.0, Some(p.s)) {
+                    assert!(q.offset.is_finite() && q.pose.s.is_finite());
+                }
             }
         }
     }

@@ -8,7 +8,10 @@ use sttrack::judgement::{JudgementSettings, evaluate};
 use sttrack_io::trajectory_csv::{CsvOptions, parse_trajectory};
 
 fuzz_target!(|data: &[u8]| {
-    let opts = CsvOptions { time_from_speed_min_mps: Some(0.5), ..CsvOptions::default() };
+    let opts = CsvOptions {
+        time_from_speed_min_mps: Some(0.5),
+        ..CsvOptions::default()
+    };
     if let Ok((t, _)) = parse_trajectory(data, Path::new("fuzz.csv"), &opts) {
         let ev = evaluate(&t, &t, &JudgementSettings::default());
         for d in ev.deviations.iter().take(64) {
