@@ -43,7 +43,7 @@ seed() { # target, files...
     local t="$1"; shift
     mkdir -p "corpus/$t"
     for f in "$@"; do
-        if [ -f "$f" ]; then cp -n "$f" "corpus/$t/"; fi
+        if [ -f "$f" ] && ! [ -e "corpus/$t/$(basename "$f")" ]; then cp "$f" "corpus/$t/"; fi
     done
 }
 seed_text() { # target, name, text
@@ -108,19 +108,20 @@ for t in "${targets[@]}"; do
     mkdir -p "artifacts/$t"
     before=$(find "artifacts/$t" -type f | wc -l)
     log="$(mktemp)"
-    start=$(date +%s.%N)
     set +e
     nice -n 19 cargo +nightly fuzz run -s "$san" -a "$t" "corpus/$t" -- \
         "${budget[@]}" -max_len=65536 -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
-        2>&1 | tee "$log" | grep -E '^(#[0-9]+ +(INITED|DONE)|==[0-9]+== ERROR|SUMMARY|stat::|artifact_prefix|Test unit written)' || true
+        2>&1 | tee "$log" | grep -E '^(#[0-9]+ +(INITED|DONE)|Done [0-9]+ runs|==[0-9]+== ERROR|SUMMARY|stat::|artifact_prefix|Test unit written)' || true
     set -e
-    end=$(date +%s.%N)
     after=$(find "artifacts/$t" -type f | wc -l)
     crashes=$((after - before))
     execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
     execs="${execs:-0}"
-    secs=$(echo "$end - $start" | bc -l)
-    rate=$(echo "if ($secs > 0) $execs / $secs else 0" | bc -l)
+    # seconds of fuzzing as libFuzzer counts them (not the build); after a crash, from its rate
+    secs=$(sed -n 's/^Done [0-9]* runs in \([0-9]*\) second.*/\1/p' "$log" | tail -1)
+    avg=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)
+    if [ -z "$secs" ]; then secs=$(echo "if (${avg:-0} > 0) $execs / ${avg:-0} else 0" | bc -l); fi
+    rate=$(echo "if ($secs > 0) $execs / $secs else ${avg:-0}" | bc -l)
     summary+=("$(printf '%-16s %12s %9.0f %9.0f %8s' "$t" "$execs" "$secs" "$rate" "$crashes")")
     [ "$crashes" = 0 ] || failed=1
     rm -f "$log"

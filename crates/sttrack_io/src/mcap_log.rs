@@ -252,37 +252,30 @@ const MAX_CHUNK_RATIO: u64 = 1000;
 /// Chunks up to this uncompressed size are accepted whatever their compressed size, bytes.
 const MIN_CHUNK_CAP_BYTES: u64 = 1 << 20;
 
-/// Walks the top-level records and rejects chunks that claim an absurd uncompressed size
-/// (more than [`MAX_CHUNK_BYTES`], or more than [`MAX_CHUNK_RATIO`] times the compressed bytes
-/// actually present) before anything allocates for them. Returns the largest uncompressed chunk
-/// size seen (0 without chunks). Structural errors are left to the MCAP reader, which names them.
+fn u64_at(bytes: &[u8], i: usize) -> Option<u64> {
+    bytes
+        .get(i..i.checked_add(8)?)
+        .and_then(|b| b.try_into().ok())
+        .map(u64::from_le_bytes)
+}
+
+fn u32_at(bytes: &[u8], i: usize) -> Option<u32> {
+    bytes
+        .get(i..i.checked_add(4)?)
+        .and_then(|b| b.try_into().ok())
+        .map(u32::from_le_bytes)
+}
+
+/// Walks the top-level records and checks every chunk with [`check_chunk`] before anything
+/// allocates for it. Returns the largest uncompressed chunk size seen (0 without chunks).
+/// Structural errors are left to the MCAP reader, which names them.
 fn check_chunk_sizes(bytes: &[u8]) -> Result<u64, String> {
-    let u64_at = |i: usize| -> Option<u64> {
-        bytes
-            .get(i..i.checked_add(8)?)
-            .and_then(|b| b.try_into().ok())
-            .map(u64::from_le_bytes)
-    };
     let mut largest = 0;
     let mut i = 8; // after the magic
-    while let (Some(&op), Some(len)) = (bytes.get(i), u64_at(i + 1)) {
+    while let (Some(&op), Some(len)) = (bytes.get(i), u64_at(bytes, i + 1)) {
         let body = i + 9;
         if op == 0x06 {
-            // chunk: start time, end time, uncompressed size, ...
-            let present = u64::try_from(bytes.len() - body).unwrap_or(u64::MAX);
-            let cap = len
-                .min(present)
-                .saturating_mul(MAX_CHUNK_RATIO)
-                .max(MIN_CHUNK_CAP_BYTES)
-                .min(MAX_CHUNK_BYTES);
-            if let Some(size) = u64_at(body + 16) {
-                if size > cap {
-                    return Err(format!(
-                        "chunk at byte {i} claims {size} uncompressed bytes (at most {cap} accepted)"
-                    ));
-                }
-                largest = largest.max(size);
-            }
+            largest = largest.max(check_chunk(bytes, i, len)?);
         }
         let Some(next) = usize::try_from(len).ok().and_then(|l| body.checked_add(l)) else {
             break;
@@ -293,6 +286,64 @@ fn check_chunk_sizes(bytes: &[u8]) -> Result<u64, String> {
         i = next;
     }
     Ok(largest)
+}
+
+/// Checks the chunk record at byte `i` (body `len` bytes) and returns its uncompressed size (0
+/// where the file ends before it): it may claim at most [`MAX_CHUNK_BYTES`], or
+/// [`MAX_CHUNK_RATIO`] times the compressed bytes actually present, and the records of an
+/// uncompressed chunk must fit in it (see [`check_stored_records`]).
+fn check_chunk(bytes: &[u8], i: usize, len: u64) -> Result<u64, String> {
+    // body: start time, end time, uncompressed size, crc, compression, records length, records
+    let body = i + 9;
+    let present = u64::try_from(bytes.len().saturating_sub(body)).unwrap_or(u64::MAX);
+    let cap = len
+        .min(present)
+        .saturating_mul(MAX_CHUNK_RATIO)
+        .max(MIN_CHUNK_CAP_BYTES)
+        .min(MAX_CHUNK_BYTES);
+    let Some(size) = u64_at(bytes, body + 16) else {
+        return Ok(0);
+    };
+    if size > cap {
+        return Err(format!(
+            "chunk at byte {i} claims {size} uncompressed bytes (at most {cap} accepted)"
+        ));
+    }
+    if u32_at(bytes, body + 28) == Some(0) {
+        if let Some(records_len) = u64_at(bytes, body + 32) {
+            check_stored_records(bytes, i, body + 40, records_len)?;
+        }
+    }
+    Ok(size)
+}
+
+/// The records of an uncompressed chunk (starting at byte `start`, `records_len` bytes) must
+/// each end inside the chunk: the mcap crate (0.26) subtracts a record's length from what is
+/// left of the chunk without checking, which overflows on a record that runs past it.
+fn check_stored_records(
+    bytes: &[u8],
+    chunk_at: usize,
+    start: usize,
+    records_len: u64,
+) -> Result<(), String> {
+    let (mut j, mut left) = (start, records_len);
+    while left > 0 {
+        // a record the file ends inside is reported by the reader
+        let Some(len) = u64_at(bytes, j.saturating_add(1)) else {
+            return Ok(());
+        };
+        let need = len.checked_add(9).filter(|&n| n <= left).ok_or_else(|| {
+            format!(
+                "chunk at byte {chunk_at}: the record at byte {j} runs past the end of the chunk"
+            )
+        })?;
+        left -= need;
+        let Some(next) = usize::try_from(need).ok().and_then(|n| j.checked_add(n)) else {
+            return Ok(());
+        };
+        j = next;
+    }
+    Ok(())
 }
 
 /// Decodes a CDR payload with its 4-byte encapsulation header (big- or little-endian plain CDR).
@@ -475,13 +526,28 @@ mod tests {
 
     /// A chunk record claiming `uncompressed_size`, holding `records` compressed with `compression`.
     fn chunk(uncompressed_size: u64, compression: &str, records: &[u8]) -> Vec<u8> {
+        chunk_claiming(
+            uncompressed_size,
+            compression,
+            records,
+            records.len() as u64,
+        )
+    }
+
+    /// As [`chunk`], with the records' length field set to `records_len`.
+    fn chunk_claiming(
+        uncompressed_size: u64,
+        compression: &str,
+        records: &[u8],
+        records_len: u64,
+    ) -> Vec<u8> {
         let mut b = Vec::new();
         b.extend_from_slice(&0u64.to_le_bytes()); // message start time
         b.extend_from_slice(&0u64.to_le_bytes()); // message end time
         b.extend_from_slice(&uncompressed_size.to_le_bytes());
         b.extend_from_slice(&0u32.to_le_bytes()); // uncompressed crc (0 = not checked)
         b.extend_from_slice(&string(compression));
-        b.extend_from_slice(&(records.len() as u64).to_le_bytes());
+        b.extend_from_slice(&records_len.to_le_bytes());
         b.extend_from_slice(records);
         record(0x06, &b)
     }
@@ -556,6 +622,23 @@ mod tests {
             let e = container_error(&f);
             assert!(e.contains("4611686018427387904"), "{compression:?}: {e}");
         }
+    }
+
+    #[test]
+    fn record_running_past_an_uncompressed_chunk_is_an_error_not_an_overflow() {
+        // found by fuzzing: a 14-byte schema record in a chunk whose records are said to be 9
+        // bytes made the reader subtract 14 from 9
+        let inner = record(0x03, &[0u8; 5]);
+        let mut f = file(&chunk_claiming(14, "", &inner, 9));
+        assert!(
+            container_error(&f)
+                .contains("chunk at byte 38: the record at byte 87 runs past the end of the chunk"),
+            "{}",
+            container_error(&f)
+        );
+        // 0 < records left < 9: not even the record header fits
+        f = file(&chunk_claiming(14, "", &inner, 3));
+        assert!(container_error(&f).contains("runs past the end of the chunk"));
     }
 
     #[test]
