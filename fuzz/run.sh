@@ -11,7 +11,8 @@
 #   targets        default: every target listed below
 # Environment: FUZZ_SANITIZER (default `none`: no sanitizer, release build with debug
 #   assertions, several times faster than `address` for these safe-Rust readers; set
-#   FUZZ_SANITIZER=address for ASan).
+#   FUZZ_SANITIZER=address for ASan); FUZZ_PREBUILT=1 runs the binaries already built under
+#   fuzz/target (`cargo +nightly fuzz build -s none -a`) without letting cargo rebuild them.
 # A crash stops that target (libFuzzer writes fuzz/artifacts/<target>/crash-*), the other targets
 # still run, and the script exits 1. Minimise a crasher with
 #   cargo +nightly fuzz tmin -s none -a <target> fuzz/artifacts/<target>/crash-...
@@ -109,9 +110,15 @@ for t in "${targets[@]}"; do
     before=$(find "artifacts/$t" -type f | wc -l)
     log="$(mktemp)"
     set +e
-    nice -n 19 cargo +nightly fuzz run -s "$san" -a "$t" "corpus/$t" -- \
-        "${budget[@]}" -max_len=65536 -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
-        2>&1 | tee "$log" | grep -E '^(#[0-9]+ +(INITED|DONE)|Done [0-9]+ runs|==[0-9]+== ERROR|SUMMARY|stat::|artifact_prefix|Test unit written)' || true
+    flags=("${budget[@]}" -max_len=65536 -timeout=10 -rss_limit_mb=2048 -print_final_stats=1)
+    if [ "${FUZZ_PREBUILT:-0}" = 1 ]; then
+        run=("target/x86_64-unknown-linux-gnu/release/$t" -artifact_prefix="artifacts/$t/"
+            "${flags[@]}" "corpus/$t")
+    else
+        run=(cargo +nightly fuzz run -s "$san" -a "$t" "corpus/$t" -- "${flags[@]}")
+    fi
+    nice -n 19 "${run[@]}" \
+        2>&1 | tee "$log" | grep -E '^(#[0-9]+[[:space:]]+(INITED|DONE)|Done [0-9]+ runs|==[0-9]+== ERROR|SUMMARY|stat::|artifact_prefix|Test unit written)' || true
     set -e
     after=$(find "artifacts/$t" -type f | wc -l)
     crashes=$((after - before))
