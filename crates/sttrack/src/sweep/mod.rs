@@ -275,14 +275,18 @@ impl Grid {
                 });
             }
             let values = parse_spec(axis_no, key, spec)?;
-            for (j, v) in values.iter().enumerate() {
-                if values[..j].iter().any(|w| w.canonical() == v.canonical()) {
+            // a set, not a pairwise scan: an axis may hold MAX_AXIS_VALUES values
+            let mut seen = std::collections::HashSet::with_capacity(values.len());
+            for v in &values {
+                let c = v.canonical();
+                if seen.contains(&c) {
                     return Err(GridError::DuplicateValue {
                         axis: axis_no,
                         key: key.to_string(),
-                        value: v.canonical(),
+                        value: c,
                     });
                 }
+                seen.insert(c);
             }
             for v in &values {
                 check(key, v).map_err(|message| GridError::Rejected {
