@@ -299,8 +299,7 @@ fn check_chunk(bytes: &[u8], i: usize, len: u64) -> Result<u64, String> {
     let cap = len
         .min(present)
         .saturating_mul(MAX_CHUNK_RATIO)
-        .max(MIN_CHUNK_CAP_BYTES)
-        .min(MAX_CHUNK_BYTES);
+        .clamp(MIN_CHUNK_CAP_BYTES, MAX_CHUNK_BYTES);
     let Some(size) = u64_at(bytes, body + 16) else {
         return Ok(0);
     };
@@ -309,10 +308,10 @@ fn check_chunk(bytes: &[u8], i: usize, len: u64) -> Result<u64, String> {
             "chunk at byte {i} claims {size} uncompressed bytes (at most {cap} accepted)"
         ));
     }
-    if u32_at(bytes, body + 28) == Some(0) {
-        if let Some(records_len) = u64_at(bytes, body + 32) {
-            check_stored_records(bytes, i, body + 40, records_len)?;
-        }
+    if u32_at(bytes, body + 28) == Some(0)
+        && let Some(records_len) = u64_at(bytes, body + 32)
+    {
+        check_stored_records(bytes, i, body + 40, records_len)?;
     }
     Ok(size)
 }
