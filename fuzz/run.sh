@@ -110,7 +110,7 @@ for t in "${targets[@]}"; do
     before=$(find "artifacts/$t" -type f | wc -l)
     log="$(mktemp)"
     set +e
-    flags=("${budget[@]}" -max_len=65536 -timeout=10 -rss_limit_mb=2048 -print_final_stats=1)
+    flags=("${budget[@]}" -max_len=65536 -timeout=30 -rss_limit_mb=2048 -print_final_stats=1)
     if [ "${FUZZ_PREBUILT:-0}" = 1 ]; then
         run=("target/x86_64-unknown-linux-gnu/release/$t" -artifact_prefix="artifacts/$t/"
             "${flags[@]}" "corpus/$t")

@@ -8,7 +8,8 @@
 //!   first fix; speed and heading derived from the positions. Fixes with status −1 (no fix) are skipped.
 
 use byteorder::{BigEndian, LittleEndian};
-use mcap::sans_io::LinearReaderOptions;
+use mcap::records::{Record, op};
+use mcap::sans_io::{LinearReadEvent, LinearReaderOptions};
 use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -217,26 +218,59 @@ fn scan(bytes: &[u8], topic: Option<&str>) -> Result<Scan, String> {
         .unwrap_or(usize::MAX)
         .max(bytes.len());
     let options = LinearReaderOptions::default().with_record_length_limit(limit);
+    let mut reader = mcap::sans_io::LinearReader::new_with_options(options);
+    let mut channels = mcap::read::ChannelAccumulator::default();
     let mut topics: Vec<(String, String)> = Vec::new();
     let mut messages: Vec<(String, i64, Vec<u8>)> = Vec::new();
-    for m in mcap::io::MessageReader::new_with_options(std::io::Cursor::new(bytes), options) {
-        let m = m.map_err(|e| e.to_string())?;
-        let schema = m
-            .channel
-            .schema
-            .as_ref()
-            .map(|s| s.name.clone())
-            .unwrap_or_default();
-        if !topics.iter().any(|(t, _)| *t == m.channel.topic) {
-            topics.push((m.channel.topic.clone(), schema));
+    let mut rest = bytes;
+    while let Some(event) = reader.next_event() {
+        let (opcode, data) = match event.map_err(|e| e.to_string())? {
+            LinearReadEvent::ReadRequest(need) => {
+                let (now, later) = rest.split_at(need.min(rest.len()));
+                reader.insert(now.len()).copy_from_slice(now);
+                reader.notify_read(now.len());
+                rest = later;
+                continue;
+            }
+            LinearReadEvent::Record { opcode, data } => (opcode, data),
+        };
+        // Only schemas, channels and messages are parsed: mcap 0.26's `parse_record` slices a
+        // short attachment body without checking (a panic found by fuzzing), and attachments,
+        // metadata and indexes are not needed here.
+        if !matches!(opcode, op::SCHEMA | op::CHANNEL | op::MESSAGE) {
+            continue;
         }
-        if topic.is_none_or(|t| t == m.channel.topic) {
-            #[allow(clippy::cast_possible_wrap)]
-            messages.push((
-                m.channel.topic.clone(),
-                m.log_time as i64,
-                m.data.into_owned(),
-            ));
+        let e = |e: mcap::McapError| e.to_string();
+        match mcap::parse_record(opcode, data).map_err(e)? {
+            Record::Schema { header, data } => channels
+                .add_schema(header, std::borrow::Cow::Owned(data.into_owned()))
+                .map_err(e)?,
+            Record::Channel(c) => channels.add_channel(c).map_err(e)?,
+            Record::Message { header, data } => {
+                let channel = channels.get(header.channel_id).ok_or_else(|| {
+                    format!(
+                        "message {} on unknown channel {}",
+                        header.sequence, header.channel_id
+                    )
+                })?;
+                let schema = channel
+                    .schema
+                    .as_ref()
+                    .map(|s| s.name.clone())
+                    .unwrap_or_default();
+                if !topics.iter().any(|(t, _)| *t == channel.topic) {
+                    topics.push((channel.topic.clone(), schema));
+                }
+                if topic.is_none_or(|t| t == channel.topic) {
+                    #[allow(clippy::cast_possible_wrap)]
+                    messages.push((
+                        channel.topic.clone(),
+                        header.log_time as i64,
+                        data.into_owned(),
+                    ));
+                }
+            }
+            _ => {}
         }
     }
     Ok((topics, messages))
@@ -299,8 +333,7 @@ fn check_chunk(bytes: &[u8], i: usize, len: u64) -> Result<u64, String> {
     let cap = len
         .min(present)
         .saturating_mul(MAX_CHUNK_RATIO)
-        .max(MIN_CHUNK_CAP_BYTES)
-        .min(MAX_CHUNK_BYTES);
+        .clamp(MIN_CHUNK_CAP_BYTES, MAX_CHUNK_BYTES);
     let Some(size) = u64_at(bytes, body + 16) else {
         return Ok(0);
     };
@@ -309,10 +342,10 @@ fn check_chunk(bytes: &[u8], i: usize, len: u64) -> Result<u64, String> {
             "chunk at byte {i} claims {size} uncompressed bytes (at most {cap} accepted)"
         ));
     }
-    if u32_at(bytes, body + 28) == Some(0) {
-        if let Some(records_len) = u64_at(bytes, body + 32) {
-            check_stored_records(bytes, i, body + 40, records_len)?;
-        }
+    if u32_at(bytes, body + 28) == Some(0)
+        && let Some(records_len) = u64_at(bytes, body + 32)
+    {
+        check_stored_records(bytes, i, body + 40, records_len)?;
     }
     Ok(size)
 }
