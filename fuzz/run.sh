@@ -107,7 +107,7 @@ failed=0
 for t in "${targets[@]}"; do
     echo "== fuzzing $t ($budget_text, sanitizer $san)"
     mkdir -p "artifacts/$t"
-    before=$(find "artifacts/$t" -type f | wc -l)
+    before=$(find "artifacts/$t" -type f \( -name "crash-*" -o -name "timeout-*" -o -name "oom-*" -o -name "leak-*" \) | wc -l)
     log="$(mktemp)"
     set +e
     flags=("${budget[@]}" -max_len=65536 -timeout=30 -rss_limit_mb=2048 -print_final_stats=1)
@@ -120,7 +120,7 @@ for t in "${targets[@]}"; do
     nice -n 19 "${run[@]}" \
         2>&1 | tee "$log" | grep -E '^(#[0-9]+[[:space:]]+(INITED|DONE)|Done [0-9]+ runs|==[0-9]+== ERROR|SUMMARY|stat::|artifact_prefix|Test unit written)' || true
     set -e
-    after=$(find "artifacts/$t" -type f | wc -l)
+    after=$(find "artifacts/$t" -type f \( -name "crash-*" -o -name "timeout-*" -o -name "oom-*" -o -name "leak-*" \) | wc -l)
     crashes=$((after - before))
     execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
     execs="${execs:-0}"
