@@ -653,7 +653,13 @@ mod tests {
             };
             let f = file(&chunk(inner.len() as u64, compression, &records));
             let e = container_error(&f);
-            assert!(e.contains("4611686018427387904"), "{compression:?}: {e}");
+            // stored: caught by the walk over the chunk's records; zstd: by the reader's limit
+            let expected = if compression.is_empty() {
+                "runs past the end of the chunk"
+            } else {
+                "4611686018427387904"
+            };
+            assert!(e.contains(expected), "{compression:?}: {e}");
         }
     }
 
