@@ -311,7 +311,7 @@ fn scenario_file_sections() {
         .assert()
         .failure()
         .stderr(contains(
-            "bad: setting `dt`: expected a finite number, got `fast`",
+            "bad: setting `simulation.dt_s` = fast: expected a duration (a number, with an optional unit: s, ms, min)",
         ));
 }
 

@@ -231,7 +231,17 @@ fn coerce(key: &str, old: &Value, v: &Value) -> Result<Value, SettingsError> {
         (Value::Float(_), Value::Integer(i)) => Ok(Value::Float(*i as f64)),
         (Value::Float(_), Value::String(s)) => {
             let parsed = match units_of(key) {
-                Some((units, what)) => parse_quantity(s, units, what),
+                Some((units, what)) => parse_quantity(s, units, what).map_err(|_| {
+                    let names: Vec<&str> = units
+                        .iter()
+                        .map(|(u, _)| *u)
+                        .filter(|u| !u.is_empty())
+                        .collect();
+                    format!(
+                        "a {what} (a number, with an optional unit: {})",
+                        names.join(", ")
+                    )
+                }),
                 None => s.trim().parse::<f64>().map_err(|_| "a number".to_string()),
             };
             parsed.map(Value::Float).map_err(|e| bad(key, v, &e))
