@@ -1,9 +1,7 @@
 //! Evaluation outputs: `errors.csv` (one row per judged sample) and `summary.json`.
 
-use crate::mcap_log::{McapError, read_mcap_trajectory};
-use crate::trajectory_csv::{
-    self, CsvError, CsvOptions, GeoOrigin, PositionSource, push_f64, push_opt,
-};
+use crate::trajectory_csv::{self, CsvOptions, PositionSource, push_f64, push_opt};
+use crate::trajectory_file::{Source, is_mcap, is_xml, read_trajectory_file};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use sttrack::Trajectory;
@@ -250,21 +248,7 @@ pub fn read_summary_json(path: &Path) -> Result<EvaluationReport, EvaluationFile
     Ok(r)
 }
 
-/// Why one input trajectory could not be read.
-#[derive(Debug, Error)]
-pub enum InputError {
-    /// A CSV file.
-    #[error(transparent)]
-    Csv(#[from] CsvError),
-    /// An MCAP log.
-    #[error(transparent)]
-    Mcap(#[from] McapError),
-    /// Latitude/longitude input that cannot be placed in the other file's ENU frame.
-    #[error(
-        "{0}: latitude/longitude positions need the ENU origin of the target's x/y frame: give --origin LAT,LON[,H]"
-    )]
-    NeedsOrigin(String),
-}
+pub use crate::trajectory_file::InputError;
 
 /// Why two trajectory files could not be judged.
 #[derive(Debug, Error)]
@@ -307,31 +291,35 @@ pub struct FileEvaluation {
 /// How to read the two inputs of an evaluation.
 #[derive(Debug, Clone, Default)]
 pub struct InputOptions {
-    /// Options for CSV files.
+    /// Options for CSV files: the target's, and the actual's unless `actual_csv` is given.
     pub csv: CsvOptions,
+    /// Options for an actual CSV file when its units or conventions differ from the target's
+    /// (positions and origin are always the target's).
+    pub actual_csv: Option<CsvOptions>,
     /// Topic of an MCAP target (default: the first Odometry topic, else the first NavSatFix topic).
     pub target_topic: Option<String>,
     /// Topic of an MCAP actual trajectory.
     pub actual_topic: Option<String>,
+    /// Obstacle id when the target is a CommonRoad scenario.
+    pub target_obstacle: Option<String>,
+    /// Obstacle id when the actual trajectory is a CommonRoad scenario.
+    pub actual_obstacle: Option<String>,
 }
 
-fn is_mcap(path: &Path) -> bool {
-    path.extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("mcap"))
-}
-
-/// Reads one input: (trajectory, the ENU origin used if positions were geodetic).
-fn read_input(
-    path: &Path,
-    topic: Option<&str>,
-    csv: &CsvOptions,
-) -> Result<(Trajectory, Option<GeoOrigin>), InputError> {
-    if is_mcap(path) {
-        let (t, info) = read_mcap_trajectory(path, topic, csv.origin)?;
-        Ok((t, info.origin))
-    } else {
-        let (t, info) = trajectory_csv::read_trajectory(path, csv)?;
-        Ok((t, info.origin))
+impl InputOptions {
+    fn target_source(&self) -> Source<'_> {
+        Source {
+            topic: self.target_topic.as_deref(),
+            obstacle: self.target_obstacle.as_deref(),
+            obstacle_option: "--target-obstacle",
+        }
+    }
+    fn actual_source(&self) -> Source<'_> {
+        Source {
+            topic: self.actual_topic.as_deref(),
+            obstacle: self.actual_obstacle.as_deref(),
+            obstacle_option: "--actual-obstacle",
+        }
     }
 }
 
@@ -349,8 +337,52 @@ pub fn evaluate_files(
     evaluate_inputs(target_path, actual_path, &opts, settings)
 }
 
-/// Reads a target and an actual trajectory (CSV files, or ROS 2 MCAP logs by their `.mcap`
-/// extension) and judges them.
+/// Reads the target and the actual trajectory, both in one ENU frame (see [`evaluate_inputs`]).
+pub fn read_pair(
+    target_path: &Path,
+    actual_path: &Path,
+    opts: &InputOptions,
+) -> Result<(Trajectory, Trajectory), EvaluateError> {
+    let mut tcsv = opts.csv.clone();
+    let mut acsv = opts.actual_csv.clone().unwrap_or_else(|| opts.csv.clone());
+    acsv.positions = tcsv.positions;
+    acsv.origin = tcsv.origin;
+    let csv_file = |p: &Path| !is_mcap(p) && !is_xml(p);
+    if tcsv.positions == PositionSource::Auto && csv_file(target_path) && csv_file(actual_path) {
+        let th = trajectory_csv::read_headers(target_path)
+            .map_err(|e| EvaluateError::Target(e.into()))?;
+        let ah = trajectory_csv::read_headers(actual_path)
+            .map_err(|e| EvaluateError::Actual(e.into()))?;
+        if trajectory_csv::has_geodetic(&th) && trajectory_csv::has_geodetic(&ah) {
+            tcsv.positions = PositionSource::Geodetic;
+            acsv.positions = PositionSource::Geodetic;
+        }
+    }
+    let given_origin = tcsv.origin;
+    // Read both files at once; an actual file in latitude/longitude read about its own first
+    // row is read again about the target's origin (only then does it depend on the target).
+    let (tr, ar) = rayon::join(
+        || read_trajectory_file(target_path, &opts.target_source(), &tcsv),
+        || read_trajectory_file(actual_path, &opts.actual_source(), &acsv),
+    );
+    let (target, target_origin) = tr.map_err(EvaluateError::Target)?;
+    let (mut actual, actual_origin) = ar.map_err(EvaluateError::Actual)?;
+    if given_origin.is_none() && target_origin.is_some() && actual_origin.is_some() {
+        acsv.origin = target_origin;
+        actual = read_trajectory_file(actual_path, &opts.actual_source(), &acsv)
+            .map_err(EvaluateError::Actual)?
+            .0;
+    }
+    if actual_origin.is_some() && target_origin.is_none() && given_origin.is_none() {
+        return Err(EvaluateError::Actual(InputError::NeedsOrigin(
+            actual_path.display().to_string(),
+        )));
+    }
+    Ok((target, actual))
+}
+
+/// Reads a target and an actual trajectory (CSV files, ROS 2 MCAP logs by their `.mcap`
+/// extension, or an obstacle of a CommonRoad scenario) and judges them.
 ///
 /// With [`PositionSource::Auto`], two CSV files that both carry latitude/longitude are read from
 /// those, about one origin (the given one or the target's first row), whatever else they carry.
@@ -362,36 +394,7 @@ pub fn evaluate_inputs(
     opts: &InputOptions,
     settings: &JudgementSettings,
 ) -> Result<FileEvaluation, EvaluateError> {
-    let mut csv = opts.csv.clone();
-    if csv.positions == PositionSource::Auto && !is_mcap(target_path) && !is_mcap(actual_path) {
-        let th = trajectory_csv::read_headers(target_path)
-            .map_err(|e| EvaluateError::Target(e.into()))?;
-        let ah = trajectory_csv::read_headers(actual_path)
-            .map_err(|e| EvaluateError::Actual(e.into()))?;
-        if trajectory_csv::has_geodetic(&th) && trajectory_csv::has_geodetic(&ah) {
-            csv.positions = PositionSource::Geodetic;
-        }
-    }
-    let given_origin = csv.origin;
-    // Read both files at once; an actual file in latitude/longitude read about its own first
-    // row is read again about the target's origin (only then does it depend on the target).
-    let (tr, ar) = rayon::join(
-        || read_input(target_path, opts.target_topic.as_deref(), &csv),
-        || read_input(actual_path, opts.actual_topic.as_deref(), &csv),
-    );
-    let (target, target_origin) = tr.map_err(EvaluateError::Target)?;
-    let (mut actual, actual_origin) = ar.map_err(EvaluateError::Actual)?;
-    if given_origin.is_none() && target_origin.is_some() && actual_origin.is_some() {
-        csv.origin = target_origin;
-        actual = read_input(actual_path, opts.actual_topic.as_deref(), &csv)
-            .map_err(EvaluateError::Actual)?
-            .0;
-    }
-    if actual_origin.is_some() && target_origin.is_none() && given_origin.is_none() {
-        return Err(EvaluateError::Actual(InputError::NeedsOrigin(
-            actual_path.display().to_string(),
-        )));
-    }
+    let (target, actual) = read_pair(target_path, actual_path, opts)?;
     let evaluation = sttrack::judgement::evaluate(&target, &actual, settings);
     if evaluation.deviations.is_empty() {
         let span = |t: &Trajectory| {

@@ -2,6 +2,7 @@
 //! Parquet and MCAP. Every error names the file and the row, line or element.
 #![warn(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
+pub mod commonroad;
 pub mod evaluation;
 pub mod mcap_log;
 pub mod merging;
@@ -10,3 +11,5 @@ pub mod results;
 pub mod road;
 pub mod scenario;
 pub mod trajectory_csv;
+pub mod trajectory_file;
+pub mod units;

@@ -685,6 +685,13 @@ impl Alignment {
         Ok(Self::from_pieces(start_station, pieces))
     }
 
+    /// `n` laps of a closed track (one alignment driven `n` times, stations continuing from
+    /// this one's start). Errors for `n = 0`.
+    pub fn laps(&self, n: usize) -> Result<Alignment, AlignmentError> {
+        let parts = vec![self.clone(); n];
+        Self::concat(&parts, self.start_station)
+    }
+
     /// The stretch from station `from` to `to` (absolute, m), keeping absolute stations.
     pub fn sub(&self, from: f64, to: f64) -> Result<Alignment, AlignmentError> {
         let (s0, s1) = (self.start_station, self.end_station());
@@ -994,7 +1001,7 @@ impl Alignment {
         let (dx, dy) = (x - px, y - py);
         let along = dx * c + dy * s;
         let dist = dx.hypot(dy);
-        let tol = 1e-6 * (1.0 + dist);
+        let tol = END_TOLERANCE_M.max(1e-6 * (1.0 + dist));
         let valid = !((r <= 0.0 || r >= self.length) && along.abs() > tol);
         let q = Projection {
             pose: PathPose {
@@ -1044,6 +1051,11 @@ impl Alignment {
         best.filter(|b| b.2).map(|b| b.0)
     }
 }
+
+/// How far beyond either end a point may lie and still project onto that end, m: a rounding
+/// error (a recorded first sample 36 µm before the start of the path fitted through it), not a
+/// real overshoot.
+pub const END_TOLERANCE_M: f64 = 1e-3;
 
 impl ReferencePath for Alignment {
     fn start_station(&self) -> f64 {

@@ -9,6 +9,7 @@
 
 mod alignment;
 mod element;
+mod fit;
 mod offset;
 mod path;
 
@@ -17,5 +18,8 @@ pub use alignment::{
     MAX_TURNING,
 };
 pub use element::{Element, ElementPose, Geometry, PRange, ParamCurve, clothoid_delta};
+pub use fit::{
+    FIT_WARN_DEVIATION_M, FitError, FitOptions, FitReport, fit_points, fit_report, reversals,
+};
 pub use offset::{CubicProfile, CubicRecord, LateralOffset};
 pub use path::{PathPose, Projection, ReferencePath};

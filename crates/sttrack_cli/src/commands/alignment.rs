@@ -5,11 +5,14 @@ use crate::Global;
 use anyhow::{Context, bail};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use sttrack::road::FitOptions;
 use sttrack::road::{Alignment, ReferencePath};
+use sttrack_io::commonroad::{CommonRoad, is_commonroad, lanelet::centre_line};
 use sttrack_io::road::{
-    OpenDrive, RoadFormat, RoadOptions, decode_text, format_station, load_road, parse_jd_table,
-    parse_station, stakeout_csv, stakeout_stations,
+    CsvPathOptions, OpenDrive, RoadFormat, RoadOptions, decode_text, format_station, load_road,
+    load_road_with, parse_jd_table, parse_station, stakeout_csv, stakeout_stations,
 };
+use sttrack_io::units::LengthUnit;
 
 /// Arguments of `sttrack alignment`.
 #[derive(Debug, clap::Args)]
@@ -39,11 +42,15 @@ struct Select {
     /// OpenDRIVE road id or LandXML alignment name (default: the first).
     #[arg(long)]
     road: Option<String>,
+    /// CommonRoad lanelet id: the centre line of that one lanelet.
+    #[arg(long, conflicts_with_all = ["road", "route"])]
+    lanelet: Option<String>,
     /// OpenDRIVE lane id (negative right, positive left) whose centre line to follow.
     #[arg(long, allow_hyphen_values = true)]
     lane: Option<i32>,
     /// OpenDRIVE route: road ids in travel order, comma separated (`1,4,2`); one id follows
-    /// the links from that road (with --lane) to the end.
+    /// the links from that road (with --lane) to the end. CommonRoad: lanelet ids, each a
+    /// successor of the one before; one id follows the unique successors.
     #[arg(long, value_delimiter = ',')]
     route: Option<Vec<String>>,
     /// First station (`K5+000`, `5000`, `5km`).
@@ -52,6 +59,40 @@ struct Select {
     /// Last station.
     #[arg(long = "to", value_parser = parse_station_arg, allow_hyphen_values = true)]
     to: Option<f64>,
+    #[command(flatten)]
+    path: PathFitArgs,
+}
+
+/// How path CSV files (and CommonRoad lanelet centre lines) are read and fitted.
+#[derive(Debug, Clone, clap::Args)]
+pub struct PathFitArgs {
+    /// Unit of the x/y columns of a path CSV: m, ft (0.3048 m) or us-ft (1200/3937 m).
+    #[arg(long, value_parser = crate::units::length_unit, default_value = "m")]
+    pub length_unit: LengthUnit,
+    /// Knot spacing of the path fit (default 2 m); smaller follows the points more closely.
+    #[arg(long, value_parser = crate::units::length)]
+    pub knot_spacing: Option<f64>,
+    /// Smoothing weight of the path fit (default 1); 0 is a least-squares spline.
+    #[arg(long)]
+    pub smoothing: Option<f64>,
+    /// The path is a closed track: a periodic fit, continuous across the start line.
+    #[arg(long)]
+    pub closed: bool,
+}
+
+impl PathFitArgs {
+    /// The path-CSV options.
+    pub fn options(&self) -> CsvPathOptions {
+        let d = FitOptions::default();
+        CsvPathOptions {
+            fit: FitOptions {
+                knot_spacing_m: self.knot_spacing.unwrap_or(d.knot_spacing_m),
+                smoothing: self.smoothing.unwrap_or(d.smoothing),
+                closed: self.closed,
+            },
+            length_unit: self.length_unit,
+        }
+    }
 }
 
 #[derive(Debug, clap::Args)]
@@ -94,15 +135,22 @@ impl Select {
     fn options(&self) -> RoadOptions {
         RoadOptions {
             format: self.format,
-            road: self.road.clone(),
+            road: self.road.clone().or_else(|| self.lanelet.clone()),
             lane: self.lane,
             route: self.route.clone(),
             from_station: self.from,
             to_station: self.to,
         }
     }
-    fn load(&self) -> anyhow::Result<Alignment> {
-        Ok(load_road(&self.input, &self.options())?)
+    /// Loads the road and prints its notes (route taken, fit warnings) to stderr.
+    fn load(&self, global: Global) -> anyhow::Result<Alignment> {
+        let r = load_road_with(&self.input, &self.options(), &self.path.options())?;
+        if !global.quiet {
+            for n in &r.notes {
+                eprint!("{n}{}", if n.ends_with('\n') { "" } else { "\n" });
+            }
+        }
+        Ok(r.alignment)
     }
     fn format(&self) -> Option<RoadFormat> {
         self.format
@@ -115,7 +163,7 @@ pub fn run(args: Args, global: Global) -> anyhow::Result<()> {
     match args.command {
         Sub::Stakeout(a) => stakeout(a, global),
         Sub::Table(s) => {
-            print!("{}", table(&s)?);
+            print!("{}", table(&s, global)?);
             Ok(())
         }
         Sub::Info(a) => {
@@ -129,7 +177,7 @@ fn stakeout(a: StakeoutArgs, global: Global) -> anyhow::Result<()> {
     if a.step.is_nan() || a.step <= 0.0 {
         bail!("--step must be positive, got {}", a.step);
     }
-    let road = a.select.load()?;
+    let road = a.select.load(global)?;
     let n_est = (road.length() / a.step) as usize;
     if n_est > 50_000_000 {
         bail!(
@@ -181,7 +229,7 @@ fn dms(deg: f64) -> String {
     format!("{d}°{m:02}′{:02}.{}″", s10 / 10, s10 % 10)
 }
 
-fn table(sel: &Select) -> anyhow::Result<String> {
+fn table(sel: &Select, global: Global) -> anyhow::Result<String> {
     let mut out = String::new();
     if sel.format() == Some(RoadFormat::Jd) && sel.from.is_none() && sel.to.is_none() {
         let bytes = std::fs::read(&sel.input).with_context(|| sel.input.display().to_string())?;
@@ -270,7 +318,7 @@ fn table(sel: &Select) -> anyhow::Result<String> {
         );
         return Ok(out);
     }
-    let a = sel.load()?;
+    let a = sel.load(global)?;
     let _ = writeln!(out, "element list: {}", sel.input.display());
     let _ = writeln!(
         out,
@@ -298,6 +346,13 @@ fn info(a: &InfoArgs) -> anyhow::Result<String> {
     let name = a.input.display().to_string();
     let format = a.format.or_else(|| RoadFormat::from_name(&name));
     let mut out = String::new();
+    if matches!(format, Some(RoadFormat::LandXml | RoadFormat::CommonRoad)) {
+        let bytes = std::fs::read(&a.input).with_context(|| name.clone())?;
+        let text = decode_text(&bytes);
+        if format == Some(RoadFormat::CommonRoad) || is_commonroad(&text) {
+            return Ok(commonroad_info(&CommonRoad::parse(&text, &name)?));
+        }
+    }
     if format == Some(RoadFormat::Xodr) {
         let bytes = std::fs::read(&a.input).with_context(|| name.clone())?;
         let od = OpenDrive::parse(&decode_text(&bytes), &name)?;
@@ -350,6 +405,77 @@ fn info(a: &InfoArgs) -> anyhow::Result<String> {
         road.length()
     );
     Ok(out)
+}
+
+/// `step × step_ns` nanoseconds as exact decimal seconds without trailing zeros.
+fn exact_secs(step: i64, step_ns: i64) -> String {
+    let t = sttrack::Timestamp(step.saturating_mul(step_ns)).to_string();
+    t.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
+/// `alignment info` of a CommonRoad scenario: lanelets and obstacles.
+fn commonroad_info(cr: &CommonRoad) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "{}: CommonRoad {} {}, time step {} s, {} lanelets, {} obstacles",
+        cr.file,
+        cr.version,
+        cr.benchmark_id,
+        exact_secs(1, cr.time_step_ns),
+        cr.lanelets.len(),
+        cr.obstacles.len()
+    );
+    let list = |v: &[String]| {
+        if v.is_empty() {
+            "-".to_string()
+        } else {
+            v.join(",")
+        }
+    };
+    let adj = |a: &Option<(String, bool)>| match a {
+        Some((id, true)) => id.clone(),
+        Some((id, false)) => format!("{id}(opposite)"),
+        None => "-".into(),
+    };
+    for l in &cr.lanelets {
+        let c = centre_line(l);
+        let len: f64 = c
+            .windows(2)
+            .map(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1))
+            .sum();
+        let types = if l.types.is_empty() {
+            String::new()
+        } else {
+            format!(", type {}", l.types.join(","))
+        };
+        let _ = writeln!(
+            out,
+            "lanelet {}: length {len:.3} m, predecessors {}, successors {}, left {}, right {}{types}",
+            l.id,
+            list(&l.predecessors),
+            list(&l.successors),
+            adj(&l.adjacent_left),
+            adj(&l.adjacent_right),
+        );
+    }
+    for o in &cr.obstacles {
+        let span = match (o.states.first(), o.states.last()) {
+            _ if o.uncertain.is_some() => format!(
+                "uncertain state, no trajectory ({})",
+                o.uncertain.as_ref().map_or("", |u| u.message.as_str())
+            ),
+            (Some(a), Some(b)) if o.states.len() >= 2 => format!(
+                "t {}..{} s, {} samples",
+                exact_secs(a.time_step, cr.time_step_ns),
+                exact_secs(b.time_step, cr.time_step_ns),
+                o.states.len()
+            ),
+            _ => format!("{} state(s), no trajectory", o.states.len()),
+        };
+        let _ = writeln!(out, "obstacle {} {} {}: {span}", o.id, o.role, o.kind);
+    }
+    out
 }
 
 #[cfg(test)]

@@ -8,12 +8,12 @@ use sttrack::judgement::JudgementSettings;
 use sttrack_io::evaluation::{self, FileEvaluation, InputOptions};
 use sttrack_io::output::StagedDir;
 use sttrack_io::trajectory_csv::{
-    AngleUnit, CsvOptions, GeoOrigin, HeadingFrom, PositionSource, SpeedUnit,
+    AngleUnit, CsvOptions, GeoOrigin, HeadingFrom, LengthUnit, PositionSource, SpeedUnit,
 };
 use sttrack_plot::{RunData, RunMeta};
 
 /// Heading unit on the command line.
-#[derive(Debug, Clone, Copy, ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum HeadingUnitArg {
     /// Radians.
     Rad,
@@ -55,25 +55,60 @@ pub enum PositionsArg {
 /// Arguments of `sttrack evaluate`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Target trajectory: CSV, or a ROS 2 MCAP log (`.mcap`, nav_msgs/Odometry or sensor_msgs/NavSatFix).
+    /// Target trajectory: CSV, a ROS 2 MCAP log (`.mcap`, nav_msgs/Odometry or
+    /// sensor_msgs/NavSatFix), or a CommonRoad scenario `.xml` (with --target-obstacle).
     #[arg(long)]
     pub target: PathBuf,
-    /// Actual trajectory (the recorded or simulated drive): CSV or ROS 2 MCAP.
+    /// Actual trajectory (the recorded or simulated drive): CSV, ROS 2 MCAP or CommonRoad.
     #[arg(long)]
     pub actual: PathBuf,
+    /// Obstacle id of a CommonRoad target (`sttrack alignment info FILE.xml` lists them).
+    #[arg(long)]
+    pub target_obstacle: Option<String>,
+    /// Obstacle id of a CommonRoad actual trajectory.
+    #[arg(long)]
+    pub actual_obstacle: Option<String>,
     /// Output directory for errors.csv and summary.json.
     #[arg(long)]
     pub out: PathBuf,
-    /// Unit of the heading columns (default: radians, or degrees for `*_deg`, `bearing`, `course` headers).
+    /// Unit of the heading columns of both files (default: radians, or degrees for `*_deg`,
+    /// `bearing`, `course` headers); `--target-heading-unit` / `--actual-heading-unit` set one file.
     #[arg(long, value_enum)]
     pub heading_unit: Option<HeadingUnitArg>,
-    /// Convention of the heading columns (default: counter-clockwise from east, or clockwise from
-    /// north for `bearing`, `course`, `*from_north` headers).
+    /// Heading unit of the target file only (overrides --heading-unit).
+    #[arg(long, value_enum)]
+    pub target_heading_unit: Option<HeadingUnitArg>,
+    /// Heading unit of the actual file only (overrides --heading-unit).
+    #[arg(long, value_enum)]
+    pub actual_heading_unit: Option<HeadingUnitArg>,
+    /// Convention of the heading columns of both files (default: counter-clockwise from east,
+    /// or clockwise from north for `bearing`, `course`, `*from_north` headers).
     #[arg(long, value_enum)]
     pub heading_from: Option<HeadingFromArg>,
-    /// Unit of the speed columns.
-    #[arg(long, value_enum, default_value = "m/s")]
-    pub speed_unit: SpeedUnitArg,
+    /// Heading convention of the target file only.
+    #[arg(long, value_enum)]
+    pub target_heading_from: Option<HeadingFromArg>,
+    /// Heading convention of the actual file only.
+    #[arg(long, value_enum)]
+    pub actual_heading_from: Option<HeadingFromArg>,
+    /// Unit of the speed columns of both files (default m/s).
+    #[arg(long, value_enum)]
+    pub speed_unit: Option<SpeedUnitArg>,
+    /// Speed unit of the target file only.
+    #[arg(long, value_enum)]
+    pub target_speed_unit: Option<SpeedUnitArg>,
+    /// Speed unit of the actual file only.
+    #[arg(long, value_enum)]
+    pub actual_speed_unit: Option<SpeedUnitArg>,
+    /// Unit of the x/y and station columns of both files: m, ft, us-ft (1200/3937 m).
+    #[arg(long, value_parser = crate::units::length_unit)]
+    pub length_unit: Option<LengthUnit>,
+    /// Length unit of the target file only.
+    #[arg(long, value_parser = crate::units::length_unit)]
+    pub target_length_unit: Option<LengthUnit>,
+    /// Length unit of the actual file only.
+    #[arg(long, value_parser = crate::units::length_unit)]
+    pub actual_length_unit: Option<LengthUnit>,
     /// Which columns give positions.
     #[arg(long, value_enum, default_value = "auto")]
     pub positions: PositionsArg,
@@ -119,21 +154,30 @@ fn parse_origin(text: &str) -> Result<GeoOrigin, String> {
     }
 }
 
+/// Per-file units and conventions (the file's own option, else the shared one).
+struct FileUnits {
+    heading_unit: Option<HeadingUnitArg>,
+    heading_from: Option<HeadingFromArg>,
+    speed_unit: Option<SpeedUnitArg>,
+    length_unit: Option<LengthUnit>,
+}
+
 impl Args {
-    fn csv_options(&self) -> CsvOptions {
+    fn csv_options(&self, u: &FileUnits) -> CsvOptions {
         CsvOptions {
-            heading_unit: self.heading_unit.map(|u| match u {
+            heading_unit: u.heading_unit.map(|u| match u {
                 HeadingUnitArg::Rad => AngleUnit::Rad,
                 HeadingUnitArg::Deg => AngleUnit::Deg,
             }),
-            heading_from: self.heading_from.map(|h| match h {
+            heading_from: u.heading_from.map(|h| match h {
                 HeadingFromArg::EastCcw => HeadingFrom::EastCcw,
                 HeadingFromArg::NorthCw => HeadingFrom::NorthCw,
             }),
-            speed_unit: Some(match self.speed_unit {
-                SpeedUnitArg::Mps => SpeedUnit::Mps,
-                SpeedUnitArg::Kmh => SpeedUnit::Kmh,
+            speed_unit: Some(match u.speed_unit {
+                Some(SpeedUnitArg::Kmh) => SpeedUnit::Kmh,
+                Some(SpeedUnitArg::Mps) | None => SpeedUnit::Mps,
             }),
+            length_unit: u.length_unit.unwrap_or_default(),
             positions: match self.positions {
                 PositionsArg::Auto => PositionSource::Auto,
                 PositionsArg::Enu => PositionSource::Enu,
@@ -141,6 +185,24 @@ impl Args {
             },
             origin: self.origin,
             time_from_speed_min_mps: self.time_from_speed,
+        }
+    }
+
+    fn target_units(&self) -> FileUnits {
+        FileUnits {
+            heading_unit: self.target_heading_unit.or(self.heading_unit),
+            heading_from: self.target_heading_from.or(self.heading_from),
+            speed_unit: self.target_speed_unit.or(self.speed_unit),
+            length_unit: self.target_length_unit.or(self.length_unit),
+        }
+    }
+
+    fn actual_units(&self) -> FileUnits {
+        FileUnits {
+            heading_unit: self.actual_heading_unit.or(self.heading_unit),
+            heading_from: self.actual_heading_from.or(self.heading_from),
+            speed_unit: self.actual_speed_unit.or(self.speed_unit),
+            length_unit: self.actual_length_unit.or(self.length_unit),
         }
     }
 }
@@ -154,9 +216,12 @@ pub fn run(args: Args, global: Global) -> Result<()> {
         );
     }
     let opts = InputOptions {
-        csv: args.csv_options(),
+        csv: args.csv_options(&args.target_units()),
+        actual_csv: Some(args.csv_options(&args.actual_units())),
         target_topic: args.target_topic.clone(),
         actual_topic: args.actual_topic.clone(),
+        target_obstacle: args.target_obstacle.clone(),
+        actual_obstacle: args.actual_obstacle.clone(),
     };
     let settings = JudgementSettings {
         threshold_m: args.threshold,

@@ -1,46 +1,43 @@
 //! Recorded path CSV → smooth alignment.
 //!
-//! The points (columns `x, y`, or `lat|latitude, lon|lng|longitude` in degrees, converted to a
-//! local ENU frame at the first point with `map_3d`) are fitted by a cubic smoothing P-spline
-//! in chord length (uniform knots, second-difference penalty, banded Cholesky solve). The
-//! spline is C², so heading and curvature are continuous; the penalty keeps GNSS noise from
-//! turning into curvature spikes. Each knot interval becomes one `paramPoly3` element stationed
-//! by its exact arc length.
+//! The points (columns `x, y` — also `x_m, y_m`, `east, north`, `easting, northing` — in
+//! [`CsvPathOptions::length_unit`], or `lat|latitude, lon|lng|longitude` in degrees,
+//! converted to a local ENU frame at the first point with `map_3d`) are fitted by
+//! [`sttrack::road::fit_points`]: a cubic smoothing P-spline in chord length, C², one
+//! `paramPoly3` per knot interval. A header line may start with `#` (the race-track database
+//! format `# x_m,y_m,w_tr_right_m,w_tr_left_m`); later `#` lines are comments.
 
-use super::{RoadError, geometry_err};
-use sttrack::road::{Alignment, Element, Geometry, ParamCurve};
+use super::RoadError;
+use crate::units::{LengthUnit, hash_header};
+use sttrack::road::{Alignment, FitError, FitOptions, FitReport, fit_points, fit_report};
 
-/// Fitting options.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// How to read and fit a path CSV.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct CsvPathOptions {
-    /// Knot spacing, m (default 2). Smaller follows the data more closely.
-    pub knot_spacing_m: f64,
-    /// Weight of the second-difference penalty relative to the data (default 1). Larger is
-    /// smoother (and cuts corners); 0 is a least-squares spline. On the 1 m Tartu recording the
-    /// defaults fit the points to 2 cm RMS, and 5 cm of added noise changes the curvature by at
-    /// most 0.01 1/m.
-    pub smoothing: f64,
+    /// The spline fit (knot spacing, smoothing).
+    pub fit: FitOptions,
+    /// Unit of the `x, y` columns (default metres; latitude/longitude are always degrees).
+    pub length_unit: LengthUnit,
 }
 
-impl Default for CsvPathOptions {
-    fn default() -> Self {
-        CsvPathOptions {
-            knot_spacing_m: 2.0,
-            smoothing: 1.0,
-        }
-    }
-}
+const X_NAMES: &[&str] = &["x", "x_m", "east", "easting", "east_m"];
+const Y_NAMES: &[&str] = &["y", "y_m", "north", "northing", "north_m"];
 
-fn read_points(text: &str, name: &str) -> Result<Vec<(f64, f64)>, RoadError> {
+pub(crate) fn read_points(
+    text: &str,
+    name: &str,
+    unit: LengthUnit,
+) -> Result<Vec<(f64, f64)>, RoadError> {
     let err = |line: usize, message: String| RoadError::Line {
         file: name.to_string(),
         line,
         message,
     };
+    let text = hash_header(text.as_bytes());
     let mut rdr = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
         .comment(Some(b'#'))
-        .from_reader(text.as_bytes());
+        .from_reader(&*text);
     let headers = rdr
         .headers()
         .map_err(|e| err(1, format!("unreadable header: {e}")))?
@@ -50,21 +47,25 @@ fn read_points(text: &str, name: &str) -> Result<Vec<(f64, f64)>, RoadError> {
             .iter()
             .position(|h| names.iter().any(|n| h.eq_ignore_ascii_case(n)))
     };
-    let (ix, iy, geo) = match (
-        col(&["x", "east", "easting"]),
-        col(&["y", "north", "northing"]),
-    ) {
+    let (ix, iy, geo) = match (col(X_NAMES), col(Y_NAMES)) {
         (Some(x), Some(y)) => (x, y, false),
         _ => match (col(&["lat", "latitude"]), col(&["lon", "lng", "longitude"])) {
             (Some(la), Some(lo)) => (lo, la, true),
             _ => {
+                let found: Vec<&str> = headers.iter().collect();
                 return Err(err(
                     1,
-                    "expected columns `x, y` or `latitude, longitude`".into(),
+                    format!(
+                        "expected columns `x, y` ({} / {}) or `latitude, longitude`; found `{}`",
+                        X_NAMES.join(", "),
+                        Y_NAMES.join(", "),
+                        found.join(",")
+                    ),
                 ));
             }
         },
     };
+    let scale = unit.metres();
     let mut pts = Vec::new();
     let mut origin = None;
     for (k, rec) in rdr.records().enumerate() {
@@ -102,65 +103,25 @@ fn read_points(text: &str, name: &str) -> Result<Vec<(f64, f64)>, RoadError> {
             );
             pts.push((e, n));
         } else {
-            pts.push((a, b));
+            pts.push((a * scale, b * scale));
         }
     }
     Ok(pts)
 }
 
-/// Banded symmetric positive definite solve (half-bandwidth `w`), in place on `rhs` columns.
-fn banded_cholesky_solve(a: &mut [Vec<f64>], w: usize, rhs: &mut [Vec<f64>]) -> bool {
-    // a[i][k] holds A[i][i - w + k] for k in 0..=w (lower band)
-    let n = a.len();
-    for i in 0..n {
-        for k in 0..=w {
-            let j = i + k;
-            if j < w {
-                continue;
-            }
-            let j = j - w; // column index
-            if j > i {
-                continue;
-            }
-            let mut sum = a[i][k];
-            let lo = i.saturating_sub(w).max(j.saturating_sub(w));
-            for m in lo..j {
-                let lim = a[i][m + w - i];
-                let ljm = a[j][m + w - j];
-                sum -= lim * ljm;
-            }
-            if j == i {
-                if sum <= 0.0 {
-                    return false;
-                }
-                a[i][w] = sum.sqrt();
-            } else {
-                a[i][k] = sum / a[j][w];
-            }
-        }
+/// The error of a fit of the points of file `name`.
+pub(crate) fn fit_err(name: &str) -> impl FnOnce(FitError) -> RoadError + '_ {
+    move |e| match e {
+        FitError::Geometry(cause) => RoadError::Geometry {
+            file: name.to_string(),
+            cause,
+        },
+        other => RoadError::Line {
+            file: name.to_string(),
+            line: 1,
+            message: other.to_string(),
+        },
     }
-    for b in rhs.iter_mut() {
-        for i in 0..n {
-            let mut s = b[i];
-            for m in i.saturating_sub(w)..i {
-                s -= a[i][m + w - i] * b[m];
-            }
-            b[i] = s / a[i][w];
-        }
-        for i in (0..n).rev() {
-            let mut s = b[i];
-            for m in i + 1..(i + w + 1).min(n) {
-                s -= a[m][i + w - m] * b[m];
-            }
-            b[i] = s / a[i][w];
-        }
-    }
-    true
-}
-
-/// Fits a recorded path CSV (see the module docs) with default options.
-pub(crate) fn fit_path_default(text: &str, name: &str) -> Result<Alignment, RoadError> {
-    fit_path(text, name, &CsvPathOptions::default())
 }
 
 /// Fits the path of a CSV text `text` named `name` into an alignment starting at station 0.
@@ -181,119 +142,17 @@ pub(crate) fn fit_path_default(text: &str, name: &str) -> Result<Alignment, Road
 /// assert!((k - 0.02).abs() < 0.001, "{k}");
 /// ```
 pub fn fit_path(text: &str, name: &str, opts: &CsvPathOptions) -> Result<Alignment, RoadError> {
-    let raw = read_points(text, name)?;
-    let mut pts: Vec<(f64, f64)> = Vec::with_capacity(raw.len());
-    for p in raw {
-        if pts
-            .last()
-            .is_none_or(|q: &(f64, f64)| (q.0 - p.0).hypot(q.1 - p.1) > 1e-6)
-        {
-            pts.push(p);
-        }
-    }
-    let err = |message: String| RoadError::Line {
-        file: name.to_string(),
-        line: 1,
-        message,
-    };
-    if pts.len() < 4 {
-        return Err(err(format!(
-            "a path needs at least 4 distinct points, got {}",
-            pts.len()
-        )));
-    }
-    let mut t = vec![0.0];
-    for w in pts.windows(2) {
-        let d = (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1);
-        t.push(t.last().copied().unwrap_or(0.0) + d);
-    }
-    let total = t.last().copied().unwrap_or(0.0);
-    if opts.knot_spacing_m.is_nan()
-        || opts.knot_spacing_m <= 0.0
-        || opts.smoothing.is_nan()
-        || opts.smoothing < 0.0
-    {
-        return Err(err(
-            "knot spacing must be positive and smoothing non-negative".into(),
-        ));
-    }
-    let knots = (total / opts.knot_spacing_m).ceil();
-    if !knots.is_finite() || knots > 1e6 {
-        return Err(err(format!(
-            "path of {total:.3e} m needs more than 10^6 knots at {} m spacing",
-            opts.knot_spacing_m
-        )));
-    }
-    let m = (knots as usize).max(1);
-    let h = total / m as f64;
-    let n = m + 3;
-    let w = 3;
-    let mut a = vec![vec![0.0; w + 1]; n];
-    let mut bx = vec![0.0; n];
-    let mut by = vec![0.0; n];
-    let basis = |tau: f64| {
-        let u = 1.0 - tau;
-        [
-            u * u * u / 6.0,
-            (3.0 * tau * tau * tau - 6.0 * tau * tau + 4.0) / 6.0,
-            (-3.0 * tau * tau * tau + 3.0 * tau * tau + 3.0 * tau + 1.0) / 6.0,
-            tau * tau * tau / 6.0,
-        ]
-    };
-    for (j, &tj) in t.iter().enumerate() {
-        let i = ((tj / h).floor() as usize).min(m - 1);
-        let tau = tj / h - i as f64;
-        let b = basis(tau);
-        for p in 0..4 {
-            for q in 0..=p {
-                a[i + p][w - (p - q)] += b[p] * b[q];
-            }
-            bx[i + p] += b[p] * pts[j].0;
-            by[i + p] += b[p] * pts[j].1;
-        }
-    }
-    let lambda = opts.smoothing * (pts.len() as f64 / m as f64);
-    for i in 0..n.saturating_sub(2) {
-        let d = [1.0, -2.0, 1.0];
-        for p in 0..3 {
-            for q in 0..=p {
-                a[i + p][w - (p - q)] += lambda * d[p] * d[q];
-            }
-        }
-    }
-    let mut rhs = vec![bx, by];
-    if !banded_cholesky_solve(&mut a, w, &mut rhs) {
-        return Err(err(
-            "path fit is singular (points too few for the knot spacing)".into(),
-        ));
-    }
-    let (cx, cy) = (&rhs[0], &rhs[1]);
-    let mono = |c: &[f64]| {
-        [
-            (c[0] + 4.0 * c[1] + c[2]) / 6.0,
-            (-3.0 * c[0] + 3.0 * c[2]) / 6.0,
-            (3.0 * c[0] - 6.0 * c[1] + 3.0 * c[2]) / 6.0,
-            (-c[0] + 3.0 * c[1] - 3.0 * c[2] + c[3]) / 6.0,
-        ]
-    };
-    let mut elements = Vec::with_capacity(m);
-    for i in 0..m {
-        let mut u = mono(&cx[i..i + 4]);
-        let mut v = mono(&cy[i..i + 4]);
-        let (x0, y0) = (u[0], v[0]);
-        u[0] = 0.0;
-        v[0] = 0.0;
-        let (curve, len) = ParamCurve::cubic_segment(u, v, 1.0);
-        if len.is_nan() || len <= 0.0 {
-            return Err(err(format!("degenerate fitted segment {i}")));
-        }
-        elements.push(Element {
-            x: x0,
-            y: y0,
-            heading: 0.0,
-            length: len,
-            geometry: Geometry::ParamPoly3(curve),
-        });
-    }
-    Alignment::from_placed(0.0, elements).map_err(geometry_err(name))
+    Ok(fit_path_report(text, name, opts)?.0)
+}
+
+/// [`fit_path`], with how well the fit follows the points ([`FitReport::warnings`]).
+pub fn fit_path_report(
+    text: &str,
+    name: &str,
+    opts: &CsvPathOptions,
+) -> Result<(Alignment, FitReport), RoadError> {
+    let pts = read_points(text, name, opts.length_unit)?;
+    let a = fit_points(&pts, &opts.fit).map_err(fit_err(name))?;
+    let report = fit_report(&a, &pts);
+    Ok((a, report))
 }

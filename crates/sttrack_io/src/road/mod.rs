@@ -15,16 +15,16 @@
 //! assert!(p.curvature < 0.0); // a right turn
 //! ```
 
-mod csv_path;
+pub(crate) mod csv_path;
 mod icd;
 mod jd;
 mod landxml;
 mod stakeout;
 mod text;
-mod xml;
+pub(crate) mod xml;
 mod xodr;
 
-pub use csv_path::{CsvPathOptions, fit_path};
+pub use csv_path::{CsvPathOptions, fit_path, fit_path_report};
 pub use jd::{CurveRow, PiTable, parse_jd_table};
 pub use stakeout::{stakeout_csv, stakeout_stations};
 pub use text::{decode_text, format_station, parse_station};
@@ -48,6 +48,10 @@ pub enum RoadFormat {
     Xodr,
     /// Recorded path CSV (`x, y` or `latitude, longitude` columns).
     Csv,
+    /// CommonRoad scenario (`.xml` whose root is `<commonRoad>`): a lanelet or a route of
+    /// lanelets (see [`crate::commonroad`]).
+    #[serde(rename = "commonroad")]
+    CommonRoad,
 }
 
 impl RoadFormat {
@@ -64,7 +68,7 @@ impl RoadFormat {
         }
     }
 
-    /// Parses `jd`, `icd`, `landxml`, `xodr` or `csv`.
+    /// Parses `jd`, `icd`, `landxml`, `xodr`, `csv` or `commonroad`.
     pub fn parse(s: &str) -> Option<RoadFormat> {
         match s.to_ascii_lowercase().as_str() {
             "jd" => Some(RoadFormat::Jd),
@@ -72,6 +76,7 @@ impl RoadFormat {
             "landxml" | "xml" => Some(RoadFormat::LandXml),
             "xodr" | "opendrive" => Some(RoadFormat::Xodr),
             "csv" => Some(RoadFormat::Csv),
+            "commonroad" => Some(RoadFormat::CommonRoad),
             _ => None,
         }
     }
@@ -82,12 +87,15 @@ impl RoadFormat {
 pub struct RoadOptions {
     /// Format; guessed from the file extension when `None`.
     pub format: Option<RoadFormat>,
-    /// OpenDRIVE road id or LandXML alignment name (default: the first one).
+    /// OpenDRIVE road id, LandXML alignment name (default: the first one) or CommonRoad
+    /// lanelet id (that one lanelet).
     pub road: Option<String>,
     /// OpenDRIVE lane id (positive left, negative right) whose centre line to follow; `None`
     /// is the reference line.
     pub lane: Option<i32>,
-    /// OpenDRIVE route: road ids in travel order (with `lane` the lane on the first road).
+    /// OpenDRIVE route: road ids in travel order (with `lane` the lane on the first road);
+    /// CommonRoad route: lanelet ids, each a successor of the one before (one id follows the
+    /// unique successors).
     pub route: Option<Vec<String>>,
     /// Keep only the stretch from this station, m.
     pub from_station: Option<f64>,
@@ -107,7 +115,7 @@ pub enum RoadError {
         cause: std::io::Error,
     },
     /// The format is neither given nor recognisable from the extension.
-    #[error("{file}: unknown road format (use --format jd|icd|landxml|xodr|csv)")]
+    #[error("{file}: unknown road format (use --format jd|icd|landxml|xodr|csv|commonroad)")]
     UnknownFormat {
         /// The file.
         file: String,
@@ -162,12 +170,31 @@ pub enum RoadError {
 
 /// Reads a road file (see [`parse_road`]).
 pub fn load_road(path: &Path, opts: &RoadOptions) -> Result<Alignment, RoadError> {
+    Ok(load_road_with(path, opts, &CsvPathOptions::default())?.alignment)
+}
+
+/// A road as read, with what was noticed on the way.
+#[derive(Debug, Clone)]
+pub struct LoadedRoad {
+    /// The road.
+    pub alignment: Alignment,
+    /// Lines worth showing the user: the route a followed route took, fit warnings of a
+    /// path CSV (a fit straying more than 0.5 m, points reversing).
+    pub notes: Vec<String>,
+}
+
+/// Reads a road file with path-CSV options (see [`parse_road_with`]).
+pub fn load_road_with(
+    path: &Path,
+    opts: &RoadOptions,
+    path_opts: &CsvPathOptions,
+) -> Result<LoadedRoad, RoadError> {
     let name = path.display().to_string();
     let bytes = std::fs::read(path).map_err(|cause| RoadError::Io {
         file: name.clone(),
         cause,
     })?;
-    parse_road(&bytes, &name, opts)
+    parse_road_with(&bytes, &name, opts, path_opts)
 }
 
 /// Parses road data `text_bytes` (UTF-8 or GBK) named `name` (used for error messages and, when
@@ -178,13 +205,36 @@ pub fn parse_road(
     name: &str,
     opts: &RoadOptions,
 ) -> Result<Alignment, RoadError> {
-    let format = opts
-        .format
-        .or_else(|| RoadFormat::from_name(name))
-        .ok_or_else(|| RoadError::UnknownFormat {
+    Ok(parse_road_with(text_bytes, name, opts, &CsvPathOptions::default())?.alignment)
+}
+
+/// The format of a file: `opts.format`, else from the name; an `.xml` whose root is
+/// `<commonRoad>` is CommonRoad, not LandXML.
+fn detect_format(text: &str, name: &str, opts: &RoadOptions) -> Result<RoadFormat, RoadError> {
+    if let Some(f) = opts.format {
+        return Ok(f);
+    }
+    match RoadFormat::from_name(name) {
+        Some(RoadFormat::LandXml) if crate::commonroad::is_commonroad(text) => {
+            Ok(RoadFormat::CommonRoad)
+        }
+        Some(f) => Ok(f),
+        None => Err(RoadError::UnknownFormat {
             file: name.to_string(),
-        })?;
+        }),
+    }
+}
+
+/// [`parse_road`] with path-CSV options (length unit, fit), reporting notes.
+pub fn parse_road_with(
+    text_bytes: &[u8],
+    name: &str,
+    opts: &RoadOptions,
+    path_opts: &CsvPathOptions,
+) -> Result<LoadedRoad, RoadError> {
     let text = decode_text(text_bytes);
+    let format = detect_format(&text, name, opts)?;
+    let mut notes = Vec::new();
     let a = match format {
         RoadFormat::Jd => jd::parse_jd_table(&text, name)?.alignment(name)?,
         RoadFormat::Icd => icd::parse_icd(&text, name)?,
@@ -193,9 +243,52 @@ pub fn parse_road(
             let od = OpenDrive::parse(&text, name)?;
             od.alignment(opts)?
         }
-        RoadFormat::Csv => csv_path::fit_path_default(&text, name)?,
+        RoadFormat::Csv => {
+            let (a, report) = csv_path::fit_path_report(&text, name, path_opts)?;
+            notes.extend(
+                report
+                    .warnings()
+                    .into_iter()
+                    .map(|w| format!("{name}: {w}")),
+            );
+            a
+        }
+        RoadFormat::CommonRoad => {
+            let (a, route) = commonroad_road(&text, name, opts, path_opts)?;
+            notes.extend(route);
+            a
+        }
     };
-    cut(a, name, opts)
+    Ok(LoadedRoad {
+        alignment: cut(a, name, opts)?,
+        notes,
+    })
+}
+
+/// The lanelet (`opts.road`) or lanelet route (`opts.route`) of a CommonRoad scenario.
+fn commonroad_road(
+    text: &str,
+    name: &str,
+    opts: &RoadOptions,
+    path_opts: &CsvPathOptions,
+) -> Result<(Alignment, Option<String>), RoadError> {
+    let cr = crate::commonroad::CommonRoad::parse(text, name)?;
+    let (ids, follow) = match (&opts.road, &opts.route) {
+        (Some(id), None) => (vec![id.clone()], false),
+        (None, Some(route)) => (route.clone(), true),
+        _ => {
+            let ids: Vec<&str> = cr.lanelets.iter().map(|l| l.id.as_str()).collect();
+            return Err(RoadError::NotFound {
+                file: name.to_string(),
+                message: format!(
+                    "a CommonRoad scenario needs one lanelet (--lanelet ID) or a route (--route ID,ID,...); lanelets: {}",
+                    ids.join(", ")
+                ),
+            });
+        }
+    };
+    let (a, route) = cr.route_alignment(&ids, follow, &path_opts.fit)?;
+    Ok((a, follow.then(|| route.describe())))
 }
 
 fn cut(a: Alignment, name: &str, opts: &RoadOptions) -> Result<Alignment, RoadError> {

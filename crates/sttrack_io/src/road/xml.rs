@@ -5,14 +5,14 @@ use super::RoadError;
 use roxmltree::Node;
 
 /// The file being read, for messages.
-pub(super) struct Ctx<'a> {
+pub(crate) struct Ctx<'a> {
     /// File name as shown in messages.
-    pub(super) file: &'a str,
+    pub(crate) file: &'a str,
 }
 
 impl Ctx<'_> {
     /// An error at XML path `path`.
-    pub(super) fn err(&self, path: &str, message: String) -> RoadError {
+    pub(crate) fn err(&self, path: &str, message: String) -> RoadError {
         RoadError::Xml {
             file: self.file.to_string(),
             path: path.to_string(),
@@ -21,7 +21,7 @@ impl Ctx<'_> {
     }
 
     /// The finite number in attribute `attr` of `n`.
-    pub(super) fn num(&self, n: Node, path: &str, attr: &str) -> Result<f64, RoadError> {
+    pub(crate) fn num(&self, n: Node, path: &str, attr: &str) -> Result<f64, RoadError> {
         let v = n
             .attribute(attr)
             .ok_or_else(|| self.err(path, format!("missing attribute `{attr}`")))?;

@@ -1,0 +1,488 @@
+//! Smooth alignments fitted to points: a cubic smoothing P-spline in chord length.
+//!
+//! The points are parameterised by their cumulative chord length and fitted by a uniform cubic
+//! B-spline (knots [`FitOptions::knot_spacing_m`] apart) with a second-difference penalty
+//! weighted by [`FitOptions::smoothing`], solved by a banded Cholesky factorisation. The spline
+//! is C², so heading and curvature are continuous; the penalty keeps measurement noise from
+//! turning into curvature spikes. Each knot interval becomes one `paramPoly3` element stationed
+//! by its exact arc length; the alignment starts at station 0.
+
+use super::{Alignment, AlignmentError, Element, Geometry, ParamCurve};
+use thiserror::Error;
+
+/// Options of [`fit_points`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FitOptions {
+    /// Knot spacing, m (default 2). Smaller follows the data more closely (and its noise).
+    pub knot_spacing_m: f64,
+    /// Weight of the second-difference penalty relative to the data (default 1). Larger is
+    /// smoother (and cuts corners); 0 is a least-squares spline. On the 1 m Tartu recording the
+    /// defaults fit the points to 2 cm RMS, and 5 cm of added noise changes the curvature by at
+    /// most 0.015 1/m.
+    pub smoothing: f64,
+    /// A closed track (default false): the points are a loop (the last joins the first, a
+    /// repeated first point is dropped) and the fit is a periodic spline, so position, heading
+    /// and curvature are continuous across the start line.
+    pub closed: bool,
+}
+
+impl Default for FitOptions {
+    fn default() -> Self {
+        FitOptions {
+            knot_spacing_m: 2.0,
+            smoothing: 1.0,
+            closed: false,
+        }
+    }
+}
+
+/// Why points could not be fitted.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum FitError {
+    /// Fewer distinct points (more than 1 µm apart) than the fit needs.
+    #[error("a path needs at least {needed} distinct points, got {got}")]
+    TooFewPoints {
+        /// Points needed.
+        needed: usize,
+        /// Distinct points given.
+        got: usize,
+    },
+    /// A point is NaN or infinite.
+    #[error("point {index} is not finite")]
+    NotFinite {
+        /// 0-based index of the point.
+        index: usize,
+    },
+    /// Knot spacing not positive or smoothing negative.
+    #[error(
+        "knot spacing must be positive and smoothing non-negative (got {knot_spacing_m} m, {smoothing})"
+    )]
+    BadOptions {
+        /// The knot spacing given, m.
+        knot_spacing_m: f64,
+        /// The smoothing given.
+        smoothing: f64,
+    },
+    /// The path is too long for the knot spacing.
+    #[error("path of {length_m:.3e} m needs more than 10^6 knots at {knot_spacing_m} m spacing")]
+    TooManyKnots {
+        /// Chord length of the points, m.
+        length_m: f64,
+        /// The knot spacing, m.
+        knot_spacing_m: f64,
+    },
+    /// The normal equations are not positive definite.
+    #[error("path fit is singular (points too few for the knot spacing)")]
+    Singular,
+    /// A fitted segment has no length.
+    #[error("degenerate fitted segment {0}")]
+    Degenerate(usize),
+    /// The fitted elements do not form an alignment.
+    #[error(transparent)]
+    Geometry(#[from] AlignmentError),
+}
+
+/// Points with consecutive duplicates (closer than 1 µm) removed.
+fn distinct(points: &[(f64, f64)]) -> Result<Vec<(f64, f64)>, FitError> {
+    let mut pts: Vec<(f64, f64)> = Vec::with_capacity(points.len());
+    for (index, &p) in points.iter().enumerate() {
+        if !(p.0.is_finite() && p.1.is_finite()) {
+            return Err(FitError::NotFinite { index });
+        }
+        if pts
+            .last()
+            .is_none_or(|q: &(f64, f64)| (q.0 - p.0).hypot(q.1 - p.1) > 1e-6)
+        {
+            pts.push(p);
+        }
+    }
+    Ok(pts)
+}
+
+/// Cumulative chord length of the points.
+fn chord_lengths(pts: &[(f64, f64)]) -> Vec<f64> {
+    let mut t = Vec::with_capacity(pts.len());
+    t.push(0.0);
+    for w in pts.windows(2) {
+        let d = (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1);
+        t.push(t.last().copied().unwrap_or(0.0) + d);
+    }
+    t
+}
+
+/// Uniform cubic B-spline basis values at local parameter `tau` in [0, 1].
+fn basis(tau: f64) -> [f64; 4] {
+    let u = 1.0 - tau;
+    [
+        u * u * u / 6.0,
+        (3.0 * tau * tau * tau - 6.0 * tau * tau + 4.0) / 6.0,
+        (-3.0 * tau * tau * tau + 3.0 * tau * tau + 3.0 * tau + 1.0) / 6.0,
+        tau * tau * tau / 6.0,
+    ]
+}
+
+/// Banded symmetric positive definite solve (half-bandwidth `w`), in place on `rhs` columns.
+fn banded_cholesky_solve(a: &mut [Vec<f64>], w: usize, rhs: &mut [Vec<f64>]) -> bool {
+    // a[i][k] holds A[i][i - w + k] for k in 0..=w (lower band)
+    let n = a.len();
+    for i in 0..n {
+        for k in 0..=w {
+            let j = i + k;
+            if j < w {
+                continue;
+            }
+            let j = j - w; // column index
+            if j > i {
+                continue;
+            }
+            let mut sum = a[i][k];
+            let lo = i.saturating_sub(w).max(j.saturating_sub(w));
+            for m in lo..j {
+                sum -= a[i][m + w - i] * a[j][m + w - j];
+            }
+            if j == i {
+                if sum <= 0.0 {
+                    return false;
+                }
+                a[i][w] = sum.sqrt();
+            } else {
+                a[i][k] = sum / a[j][w];
+            }
+        }
+    }
+    for b in rhs.iter_mut() {
+        for i in 0..n {
+            let mut s = b[i];
+            for m in i.saturating_sub(w)..i {
+                s -= a[i][m + w - i] * b[m];
+            }
+            b[i] = s / a[i][w];
+        }
+        for i in (0..n).rev() {
+            let mut s = b[i];
+            for m in i + 1..(i + w + 1).min(n) {
+                s -= a[m][i + w - m] * b[m];
+            }
+            b[i] = s / a[i][w];
+        }
+    }
+    true
+}
+
+/// Solves the penalised least-squares problem: B-spline control points (x, y) of `m` knot
+/// intervals of width `h` for points `pts` at chord parameters `t`.
+fn solve_control_points(
+    pts: &[(f64, f64)],
+    t: &[f64],
+    m: usize,
+    h: f64,
+    smoothing: f64,
+) -> Result<(Vec<f64>, Vec<f64>), FitError> {
+    let n = m + 3;
+    let w = 3;
+    let mut a = vec![vec![0.0; w + 1]; n];
+    let mut bx = vec![0.0; n];
+    let mut by = vec![0.0; n];
+    for (&(px, py), &tj) in pts.iter().zip(t) {
+        let i = ((tj / h).floor() as usize).min(m - 1);
+        let tau = tj / h - i as f64;
+        let b = basis(tau);
+        for p in 0..4 {
+            for q in 0..=p {
+                a[i + p][w - (p - q)] += b[p] * b[q];
+            }
+            bx[i + p] += b[p] * px;
+            by[i + p] += b[p] * py;
+        }
+    }
+    let lambda = smoothing * (pts.len() as f64 / m as f64);
+    let d = [1.0, -2.0, 1.0];
+    for i in 0..n.saturating_sub(2) {
+        for p in 0..3 {
+            for q in 0..=p {
+                a[i + p][w - (p - q)] += lambda * d[p] * d[q];
+            }
+        }
+    }
+    let mut rhs = vec![bx, by];
+    if !banded_cholesky_solve(&mut a, w, &mut rhs) {
+        return Err(FitError::Singular);
+    }
+    let by = rhs.pop().unwrap_or_default();
+    let bx = rhs.pop().unwrap_or_default();
+    Ok((bx, by))
+}
+
+/// Monomial coefficients of one uniform cubic B-spline segment from its 4 control values.
+fn monomial(c: &[f64]) -> [f64; 4] {
+    [
+        (c[0] + 4.0 * c[1] + c[2]) / 6.0,
+        (-3.0 * c[0] + 3.0 * c[2]) / 6.0,
+        (3.0 * c[0] - 6.0 * c[1] + 3.0 * c[2]) / 6.0,
+        (-c[0] + 3.0 * c[1] - 3.0 * c[2] + c[3]) / 6.0,
+    ]
+}
+
+/// Position of cyclic index `k` (0..m) in the interleaved order 0, m−1, 1, m−2, …, which
+/// turns a cyclic band of half-width 3 into an ordinary band of half-width 7.
+fn interleave(k: usize, m: usize) -> usize {
+    if 2 * k < m {
+        2 * k
+    } else {
+        2 * (m - 1 - k) + 1
+    }
+}
+
+/// Periodic penalised least squares: `m` cyclic control points (x, y) for points `pts` at
+/// chord parameters `t` over a loop of `m` intervals of width `h`.
+fn solve_cyclic(
+    pts: &[(f64, f64)],
+    t: &[f64],
+    m: usize,
+    h: f64,
+    smoothing: f64,
+) -> Result<(Vec<f64>, Vec<f64>), FitError> {
+    const W: usize = 7;
+    let mut a = vec![vec![0.0; W + 1]; m];
+    let mut bx = vec![0.0; m];
+    let mut by = vec![0.0; m];
+    let mut add = |i: usize, j: usize, v: f64| {
+        let (pi, pj) = (interleave(i % m, m), interleave(j % m, m));
+        let (r, c) = if pi >= pj { (pi, pj) } else { (pj, pi) };
+        a[r][W - (r - c)] += v;
+    };
+    for (&(px, py), &tj) in pts.iter().zip(t) {
+        let i = ((tj / h).floor() as usize).min(m - 1);
+        let b = basis(tj / h - i as f64);
+        for p in 0..4 {
+            for q in 0..=p {
+                // diagonal once, off-diagonal pairs once into the lower band
+                let v = b[p] * b[q];
+                if (i + p) % m == (i + q) % m && p != q {
+                    add(i + p, i + q, 2.0 * v);
+                } else {
+                    add(i + p, i + q, v);
+                }
+            }
+            bx[interleave((i + p) % m, m)] += b[p] * px;
+            by[interleave((i + p) % m, m)] += b[p] * py;
+        }
+    }
+    let lambda = smoothing * (pts.len() as f64 / m as f64);
+    let d = [1.0, -2.0, 1.0];
+    for i in 0..m {
+        for p in 0..3 {
+            for q in 0..=p {
+                add(i + p, i + q, lambda * d[p] * d[q]);
+            }
+        }
+    }
+    let mut rhs = vec![bx, by];
+    if !banded_cholesky_solve(&mut a, W, &mut rhs) {
+        return Err(FitError::Singular);
+    }
+    let un = |v: &[f64]| (0..m).map(|k| v[interleave(k, m)]).collect::<Vec<f64>>();
+    Ok((un(&rhs[0]), un(&rhs[1])))
+}
+
+/// The elements of a spline from its control points: interval `i` uses `c[i..i+4]`
+/// (indices modulo the length for a closed spline).
+fn spline_elements(cx: &[f64], cy: &[f64], m: usize) -> Result<Vec<Element>, FitError> {
+    let n = cx.len();
+    let mut elements = Vec::with_capacity(m);
+    for i in 0..m {
+        let pick = |c: &[f64]| [c[i % n], c[(i + 1) % n], c[(i + 2) % n], c[(i + 3) % n]];
+        let (mut u, mut v) = (monomial(&pick(cx)), monomial(&pick(cy)));
+        let (x0, y0) = (u[0], v[0]);
+        u[0] = 0.0;
+        v[0] = 0.0;
+        let (curve, len) = ParamCurve::cubic_segment(u, v, 1.0);
+        if len.is_nan() || len <= 0.0 {
+            return Err(FitError::Degenerate(i));
+        }
+        elements.push(Element {
+            x: x0,
+            y: y0,
+            heading: 0.0,
+            length: len,
+            geometry: Geometry::ParamPoly3(curve),
+        });
+    }
+    Ok(elements)
+}
+
+/// Fits an alignment (station 0 at the first point) to planar points in travel order, ENU m.
+///
+/// Needs at least 4 distinct points. See the module docs for the method; [`FitOptions`] for
+/// the knobs.
+///
+/// ```
+/// use sttrack::road::{fit_points, FitOptions, ReferencePath};
+/// // a quarter circle of radius 50 m, one point per metre, with ±1 cm zig-zag noise
+/// let pts: Vec<(f64, f64)> = (0..=78)
+///     .map(|i| {
+///         let t = i as f64 / 50.0;
+///         let r = 50.0 + if i % 2 == 0 { 0.01 } else { -0.01 };
+///         (r * t.sin(), 50.0 - r * t.cos())
+///     })
+///     .collect();
+/// let a = fit_points(&pts, &FitOptions::default()).unwrap();
+/// assert!((a.length() - 78.0).abs() < 0.1);
+/// assert!((a.pose_at(39.0).curvature - 0.02).abs() < 0.001);
+/// ```
+pub fn fit_points(points: &[(f64, f64)], opts: &FitOptions) -> Result<Alignment, FitError> {
+    let mut pts = distinct(points)?;
+    if opts.closed && pts.len() > 1 {
+        if let (Some(f), Some(l)) = (pts.first().copied(), pts.last().copied()) {
+            if (f.0 - l.0).hypot(f.1 - l.1) <= 1e-6 {
+                pts.pop();
+            }
+        }
+    }
+    if pts.len() < 4 {
+        return Err(FitError::TooFewPoints {
+            needed: 4,
+            got: pts.len(),
+        });
+    }
+    if opts.knot_spacing_m.is_nan()
+        || opts.knot_spacing_m <= 0.0
+        || opts.smoothing.is_nan()
+        || opts.smoothing < 0.0
+    {
+        return Err(FitError::BadOptions {
+            knot_spacing_m: opts.knot_spacing_m,
+            smoothing: opts.smoothing,
+        });
+    }
+    let t = chord_lengths(&pts);
+    let closing = match (pts.first(), pts.last()) {
+        (Some(f), Some(l)) if opts.closed => (f.0 - l.0).hypot(f.1 - l.1),
+        _ => 0.0,
+    };
+    let total = t.last().copied().unwrap_or(0.0) + closing;
+    let knots = (total / opts.knot_spacing_m).ceil();
+    if !knots.is_finite() || knots > 1e6 {
+        return Err(FitError::TooManyKnots {
+            length_m: total,
+            knot_spacing_m: opts.knot_spacing_m,
+        });
+    }
+    // a closed loop needs at least 8 intervals so that the 4 control points of each are distinct
+    let m = (knots as usize).max(if opts.closed { 8 } else { 1 });
+    let h = total / m as f64;
+    let (cx, cy) = if opts.closed {
+        solve_cyclic(&pts, &t, m, h, opts.smoothing)?
+    } else {
+        solve_control_points(&pts, &t, m, h, opts.smoothing)?
+    };
+    Ok(Alignment::from_placed(0.0, spline_elements(&cx, &cy, m)?)?)
+}
+
+/// How well a fit follows its points ([`fit_report`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FitReport {
+    /// Largest distance from the fitted alignment of the input polyline (its points, and
+    /// points on each chord at most 1 m apart), m; beyond an end: the distance to that end.
+    pub max_deviation_m: f64,
+    /// 0-based index of the input point at (or just before) that place.
+    pub max_deviation_index: usize,
+    /// 0-based indices of points where the path reverses (the chords before and after turn by
+    /// more than 90°).
+    pub reversals: Vec<usize>,
+}
+
+/// Largest deviation worth a warning, m ([`FitReport::warnings`]).
+pub const FIT_WARN_DEVIATION_M: f64 = 0.5;
+
+impl FitReport {
+    /// Warning texts: a deviation above [`FIT_WARN_DEVIATION_M`], and each reversal (at most
+    /// five listed). Point numbers are 1-based.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut w = Vec::new();
+        if self.max_deviation_m > FIT_WARN_DEVIATION_M {
+            w.push(format!(
+                "the fitted path strays {:.3} m from point {} (more than {FIT_WARN_DEVIATION_M} m): use a smaller knot spacing or smoothing",
+                self.max_deviation_m,
+                self.max_deviation_index + 1
+            ));
+        }
+        if !self.reversals.is_empty() {
+            let list: Vec<String> = self
+                .reversals
+                .iter()
+                .take(5)
+                .map(|i| (i + 1).to_string())
+                .collect();
+            w.push(format!(
+                "the points reverse direction at point {}{} ({} reversal(s)): a path must run one way",
+                list.join(", "),
+                if self.reversals.len() > 5 { ", …" } else { "" },
+                self.reversals.len()
+            ));
+        }
+        w
+    }
+}
+
+/// Points where the polyline through `points` turns by more than 90° (0-based, duplicates
+/// closer than 1 µm skipped).
+pub fn reversals(points: &[(f64, f64)]) -> Vec<usize> {
+    let mut out = Vec::new();
+    let mut prev: Option<(usize, (f64, f64))> = None; // (index, chord into it)
+    let mut last: Option<(usize, (f64, f64))> = None; // last distinct point
+    for (i, &p) in points.iter().enumerate() {
+        let Some((j, q)) = last else {
+            last = Some((i, p));
+            continue;
+        };
+        let d = (p.0 - q.0, p.1 - q.1);
+        if d.0.hypot(d.1) <= 1e-6 {
+            continue;
+        }
+        if let Some((_, din)) = prev {
+            if din.0 * d.0 + din.1 * d.1 < 0.0 {
+                out.push(j);
+            }
+        }
+        prev = Some((i, d));
+        last = Some((i, p));
+    }
+    out
+}
+
+/// Measures a fit against its points: the largest deviation and the reversals.
+pub fn fit_report(a: &Alignment, points: &[(f64, f64)]) -> FitReport {
+    use super::ReferencePath;
+    let (s0, s1) = (a.start_station(), a.end_station());
+    let (p0, p1) = (a.pose_at(s0), a.pose_at(s1));
+    let mut hint = None;
+    let mut worst = (0.0_f64, 0);
+    let mut check = |i: usize, x: f64, y: f64| {
+        let d = match a.project(x, y, hint) {
+            Some(q) => {
+                hint = Some(q.pose.s);
+                q.offset.abs()
+            }
+            None => (x - p0.x).hypot(y - p0.y).min((x - p1.x).hypot(y - p1.y)),
+        };
+        if d > worst.0 || d.is_nan() {
+            worst = (d, i);
+        }
+    };
+    for (i, &(x, y)) in points.iter().enumerate() {
+        check(i, x, y);
+        if let Some(&(nx, ny)) = points.get(i + 1) {
+            let n = ((nx - x).hypot(ny - y).ceil() as usize).min(10_000);
+            for k in 1..n {
+                let u = k as f64 / n as f64;
+                check(i, x + u * (nx - x), y + u * (ny - y));
+            }
+        }
+    }
+    FitReport {
+        max_deviation_m: worst.0,
+        max_deviation_index: worst.1,
+        reversals: reversals(points),
+    }
+}

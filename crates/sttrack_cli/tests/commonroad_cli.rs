@@ -1,0 +1,171 @@
+//! CommonRoad scenarios through the CLI: `evaluate` on obstacles, `alignment info`,
+//! `alignment stakeout --lanelet / --route`. Expected values computed by hand from the XML
+//! (see crates/sttrack_io/tests/commonroad_real.rs).
+
+use assert_cmd::Command;
+use std::path::PathBuf;
+
+fn fx(p: &str) -> String {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../sttrack_io/tests/fixtures/commonroad")
+        .join(p)
+        .display()
+        .to_string()
+}
+
+fn sttrack() -> Command {
+    Command::cargo_bin("sttrack").unwrap()
+}
+
+const US101: &str = "USA_US101-3_3_T-1.xml";
+const PEACH: &str = "USA_Peach-4_8_T-1.xml";
+
+#[test]
+fn evaluate_one_obstacle_against_another() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    sttrack()
+        .args(["-q", "evaluate", "--no-plots", "--target", &fx(US101)])
+        .args(["--target-obstacle", "363", "--actual", &fx(US101)])
+        .args(["--actual-obstacle", "376", "--out"])
+        .arg(&out)
+        .assert()
+        .success();
+    let errors = std::fs::read_to_string(out.join("errors.csv")).unwrap();
+    let rows: Vec<&str> = errors.lines().skip(1).collect();
+    assert_eq!(rows.len(), 32);
+    let first: Vec<f64> = rows[0]
+        .split(',')
+        .take(9)
+        .map(|c| c.parse().unwrap())
+        .collect();
+    // t=0: 376 at (9.4490, -7.8129) behind 363 at (20.3796, -18.5216) heading -0.7727:
+    // (dx, dy)·(cos ψ, sin ψ) = -15.30205, (dx, dy)·(-sin ψ, cos ψ) = 0.03740
+    assert_eq!(first[0], 0.0);
+    assert!((first[5] + 15.302_054_5).abs() < 1e-6, "{}", rows[0]);
+    assert!((first[6] - 0.037_398_8).abs() < 1e-6, "{}", rows[0]);
+    assert!((first[7] + 1.3801).abs() < 1e-9, "{}", rows[0]);
+    assert!((first[8] - 0.0582).abs() < 1e-9, "{}", rows[0]);
+}
+
+#[test]
+fn evaluate_needs_an_obstacle_and_names_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let a = sttrack()
+        .args([
+            "evaluate",
+            "--target",
+            &fx(PEACH),
+            "--actual",
+            &fx(PEACH),
+            "--out",
+        ])
+        .arg(&out)
+        .assert()
+        .failure();
+    let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    assert!(
+        err.contains("a CommonRoad scenario: choose an obstacle with --target-obstacle ID (dynamic obstacles: 507, 512, 520, 560, 564, 566, 569, 601, 605)"),
+        "{err}"
+    );
+    assert!(!out.exists());
+}
+
+#[test]
+fn info_lists_lanelets_and_obstacles() {
+    let a = sttrack()
+        .args(["alignment", "info", &fx(US101)])
+        .assert()
+        .success();
+    let out = String::from_utf8(a.get_output().stdout.clone()).unwrap();
+    assert!(
+        out.contains(
+            "CommonRoad 2018b USA_US101-3_3_T-1, time step 0.1 s, 12 lanelets, 12 obstacles"
+        ),
+        "{out}"
+    );
+    assert!(
+        out.contains(
+            "lanelet 31: length 175.360 m, predecessors -, successors 29, left -, right 33\n"
+        ),
+        "{out}"
+    );
+    assert!(
+        out.contains("obstacle 363 dynamic car: t 0..3.1 s, 32 samples\n"),
+        "{out}"
+    );
+    let a = sttrack()
+        .args(["alignment", "info", &fx(PEACH)])
+        .assert()
+        .success();
+    let out = String::from_utf8(a.get_output().stdout.clone()).unwrap();
+    assert!(
+        out.contains("lanelet 43349: length 54.973 m, predecessors -, successors 43590, left 43341(opposite), right 43208, type urban\n"),
+        "{out}"
+    );
+    assert!(
+        out.contains("obstacle 507 dynamic car: t 0..0.2 s, 3 samples\n"),
+        "{out}"
+    );
+}
+
+#[test]
+fn stakeout_lanelet_and_route() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("l.csv");
+    sttrack()
+        .args([
+            "-q",
+            "alignment",
+            "stakeout",
+            &fx(US101),
+            "--lanelet",
+            "29",
+            "--step",
+            "5m",
+            "--out",
+        ])
+        .arg(&out)
+        .assert()
+        .success();
+    let text = std::fs::read_to_string(&out).unwrap();
+    let first: Vec<f64> = text
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|c| c.parse().unwrap())
+        .collect();
+    // lanelet 29 starts where 31 ends: centre (85.85935, -74.93515)
+    assert_eq!(first[0], 0.0);
+    assert!(
+        (first[1] - 85.85935).abs() < 0.02 && (first[2] + 74.93515).abs() < 0.02,
+        "{first:?}"
+    );
+    let a = sttrack()
+        .args([
+            "alignment",
+            "stakeout",
+            &fx(PEACH),
+            "--route",
+            "43349",
+            "--step",
+            "10m",
+            "--out",
+        ])
+        .arg(&out)
+        .assert()
+        .success();
+    let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    assert!(
+        err.starts_with(
+            "lanelet 43349: 54.973 m\n  -> 43590 (gap 0.0000 m)\nlanelet 43590: 10.990 m\n"
+        ),
+        "{err}"
+    );
+    assert!(
+        err.contains("route ends: lanelet 43486 has no successor\n"),
+        "{err}"
+    );
+}

@@ -1,0 +1,53 @@
+//! Writing trajectory CSV: deterministic shortest round-trip floats.
+
+use std::fmt::Write as _;
+use sttrack::trajectory::Trajectory;
+
+/// Appends a float to `out` in the shortest representation that round-trips (deterministic).
+#[inline]
+pub fn push_f64(out: &mut String, v: f64) {
+    if v.is_finite() {
+        let mut b = ryu::Buffer::new();
+        let s = b.format_finite(v);
+        out.push_str(s.strip_suffix(".0").unwrap_or(s));
+    } else {
+        let _ = write!(out, "{v}");
+    }
+}
+
+/// Appends an optional float (empty cell for `None`).
+#[inline]
+pub fn push_opt(out: &mut String, v: Option<f64>) {
+    if let Some(v) = v {
+        push_f64(out, v);
+    }
+}
+
+/// Writes a trajectory as CSV with header `t,x,y,v,heading,acceleration,curvature,s`
+/// (t in seconds since the trajectory epoch; empty cells for absent optional fields).
+pub fn trajectory_to_csv(traj: &Trajectory) -> String {
+    let mut out = String::with_capacity(traj.len() * 96 + 64);
+    out.push_str("t,x,y,v,heading,acceleration,curvature,s\n");
+    for s in traj.samples() {
+        for (i, v) in [
+            Some(s.t),
+            Some(s.x),
+            Some(s.y),
+            Some(s.v),
+            Some(s.heading),
+            s.accel,
+            s.curvature,
+            s.s,
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            if i > 0 {
+                out.push(',');
+            }
+            push_opt(&mut out, v);
+        }
+        out.push('\n');
+    }
+    out
+}

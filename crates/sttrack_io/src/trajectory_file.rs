@@ -1,0 +1,111 @@
+//! One entry point for every trajectory file sttrack reads: trajectory CSV, ROS 2 MCAP logs
+//! (`.mcap`) and CommonRoad scenarios (`.xml` whose root is `<commonRoad>`, one obstacle).
+
+use crate::commonroad::{CommonRoad, is_commonroad};
+use crate::mcap_log::{McapError, read_mcap_trajectory};
+use crate::road::RoadError;
+use crate::trajectory_csv::{self, CsvError, CsvOptions, GeoOrigin};
+use std::path::Path;
+use sttrack::Trajectory;
+use thiserror::Error;
+
+/// Why one input trajectory could not be read.
+#[derive(Debug, Error)]
+pub enum InputError {
+    /// A CSV file.
+    #[error(transparent)]
+    Csv(#[from] CsvError),
+    /// An MCAP log.
+    #[error(transparent)]
+    Mcap(#[from] McapError),
+    /// A CommonRoad scenario (malformed, or no such obstacle, or an uncertain one).
+    #[error(transparent)]
+    CommonRoad(#[from] RoadError),
+    /// A CommonRoad scenario without an obstacle chosen.
+    #[error(
+        "{file}: a CommonRoad scenario: choose an obstacle with {option} ID (dynamic obstacles: {ids})"
+    )]
+    NeedsObstacle {
+        /// File.
+        file: String,
+        /// The command-line option that chooses it.
+        option: &'static str,
+        /// The obstacles with a trajectory.
+        ids: String,
+    },
+    /// An obstacle chosen for a file that is not a CommonRoad scenario.
+    #[error("{file}: {option} is only for CommonRoad scenarios (.xml with a <commonRoad> root)")]
+    NotCommonRoad {
+        /// File.
+        file: String,
+        /// The option given.
+        option: &'static str,
+    },
+    /// Latitude/longitude input that cannot be placed in the other file's ENU frame.
+    #[error(
+        "{0}: latitude/longitude positions need the ENU origin of the target's x/y frame: give --origin LAT,LON[,H]"
+    )]
+    NeedsOrigin(String),
+}
+
+/// Which trajectory of a file to read, beyond the CSV options.
+#[derive(Debug, Clone, Default)]
+pub struct Source<'a> {
+    /// MCAP topic (default: the first Odometry topic, else the first NavSatFix topic).
+    pub topic: Option<&'a str>,
+    /// CommonRoad obstacle id (required for a CommonRoad file).
+    pub obstacle: Option<&'a str>,
+    /// Name of the option that chooses the obstacle, for messages (`--obstacle`).
+    pub obstacle_option: &'static str,
+}
+
+/// Whether a path names a ROS 2 MCAP log (by its extension).
+pub fn is_mcap(path: &Path) -> bool {
+    path.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("mcap"))
+}
+
+/// Whether a path is an `.xml` file (a CommonRoad candidate).
+pub fn is_xml(path: &Path) -> bool {
+    path.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("xml"))
+}
+
+/// Reads one trajectory: (trajectory, the ENU origin used if positions were geodetic).
+pub fn read_trajectory_file(
+    path: &Path,
+    src: &Source,
+    csv: &CsvOptions,
+) -> Result<(Trajectory, Option<GeoOrigin>), InputError> {
+    let file = path.display().to_string();
+    if is_mcap(path) {
+        let (t, info) = read_mcap_trajectory(path, src.topic, csv.origin)?;
+        return Ok((t, info.origin));
+    }
+    if is_xml(path) {
+        let bytes = std::fs::read(path).map_err(|cause| RoadError::Io {
+            file: file.clone(),
+            cause,
+        })?;
+        let text = crate::road::decode_text(&bytes);
+        if is_commonroad(&text) {
+            let cr = CommonRoad::parse(&text, &file)?;
+            let Some(id) = src.obstacle else {
+                return Err(InputError::NeedsObstacle {
+                    file,
+                    option: src.obstacle_option,
+                    ids: cr.dynamic_ids(),
+                });
+            };
+            return Ok((cr.obstacle_trajectory(id)?, None));
+        }
+    }
+    if src.obstacle.is_some() {
+        return Err(InputError::NotCommonRoad {
+            file,
+            option: src.obstacle_option,
+        });
+    }
+    let (t, info) = trajectory_csv::read_trajectory(path, csv)?;
+    Ok((t, info.origin))
+}

@@ -1,0 +1,159 @@
+//! Path and trajectory CSV files: `#` headers, length units, fit controls and warnings, closed
+//! tracks — on real files (TUMFTM Norisring centre line, Tartu waypoints, Apollo RTK drive).
+
+use std::path::{Path, PathBuf};
+use sttrack::road::{FitOptions, ReferencePath, fit_points, fit_report};
+use sttrack_io::road::{CsvPathOptions, RoadOptions, load_road_with};
+use sttrack_io::trajectory_csv::{CsvOptions, read_trajectory};
+use sttrack_io::units::LengthUnit;
+
+fn fx(p: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures")
+        .join(p)
+}
+
+fn norisring(closed: bool) -> sttrack_io::road::LoadedRoad {
+    let opts = CsvPathOptions {
+        fit: FitOptions {
+            closed,
+            ..FitOptions::default()
+        },
+        ..CsvPathOptions::default()
+    };
+    load_road_with(
+        &fx("tumftm_racetrack/Norisring.csv"),
+        &RoadOptions::default(),
+        &opts,
+    )
+    .unwrap()
+}
+
+#[test]
+fn racetrack_hash_header_and_closed_fit() {
+    // `# x_m,y_m,w_tr_right_m,w_tr_left_m`, 460 points; polyline 2290.752 m open,
+    // 2295.750 m with the closing chord (computed from the raw points by a separate script)
+    let open = norisring(false);
+    assert!(open.notes.is_empty(), "{:?}", open.notes);
+    let l = open.alignment.length();
+    assert!((l - 2290.752).abs() < 1.0, "{l}");
+    let closed = norisring(true);
+    assert!(closed.notes.is_empty(), "{:?}", closed.notes);
+    let a = closed.alignment;
+    assert!((a.length() - 2295.750).abs() < 1.0, "{}", a.length());
+    // periodic: the end is the start, with the same heading and curvature
+    let (p0, p1) = (a.pose_at(0.0), a.pose_at(a.length()));
+    assert!((p0.x - p1.x).hypot(p0.y - p1.y) < 1e-6, "{p0:?} {p1:?}");
+    let dh = sttrack::angle::wrap_pi(p1.heading - p0.heading);
+    assert!(dh.abs() < 1e-9, "{dh}");
+    assert!((p0.curvature - p1.curvature).abs() < 1e-6, "{p0:?} {p1:?}");
+    // the first point (-1.196326, -0.660119) is on the fit
+    assert!((p0.x + 1.196326).hypot(p0.y + 0.660119) < 0.2, "{p0:?}");
+    // two laps
+    let two = a.laps(2).unwrap();
+    assert!((two.length() - 2.0 * a.length()).abs() < 1e-6);
+}
+
+#[test]
+fn unreadable_header_names_what_it_found() {
+    let e = sttrack_io::road::parse_road(b"# a,b\n1,2\n", "t.csv", &RoadOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(e.starts_with("t.csv:1: expected columns `x, y`"), "{e}");
+    assert!(e.ends_with("found `a,b`"), "{e}");
+}
+
+#[test]
+fn length_units_scale_positions_exactly() {
+    let f = fx("apollo_garage_rtk/garage_offset.csv");
+    let (m, _) = read_trajectory(&f, &CsvOptions::default()).unwrap();
+    let (ft, _) = read_trajectory(
+        &f,
+        &CsvOptions {
+            length_unit: LengthUnit::UsFt,
+            ..CsvOptions::default()
+        },
+    )
+    .unwrap();
+    let k = 1200.0 / 3937.0;
+    for (a, b) in m.samples().iter().zip(ft.samples()).step_by(97) {
+        assert_eq!(b.x, a.x * k);
+        assert_eq!(b.y, a.y * k);
+    }
+    // the Tartu loop read as international feet is the fit of the points times 0.3048
+    let tartu = fx("autoware_mini_tartu/waypoints_erm_utm_1m.csv");
+    let pts: Vec<(f64, f64)> = std::fs::read_to_string(&tartu)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let mut c = l.split(',').map(|v| v.parse::<f64>().unwrap());
+            (c.next().unwrap() * 0.3048, c.next().unwrap() * 0.3048)
+        })
+        .collect();
+    let o = CsvPathOptions {
+        length_unit: LengthUnit::Ft,
+        ..Default::default()
+    };
+    let read = load_road_with(&tartu, &RoadOptions::default(), &o)
+        .unwrap()
+        .alignment;
+    let direct = fit_points(&pts, &FitOptions::default()).unwrap();
+    assert_eq!(read.length(), direct.length());
+    assert!((read.length() - 231.033).abs() < 1e-3, "{}", read.length());
+}
+
+#[test]
+fn fit_warnings() {
+    // the real Tartu recording fits within 0.5 m: no warning
+    let tartu = fx("autoware_mini_tartu/waypoints_erm_utm_1m.csv");
+    let r = load_road_with(&tartu, &RoadOptions::default(), &CsvPathOptions::default()).unwrap();
+    assert!(r.notes.is_empty(), "{:?}", r.notes);
+    // x = 0, 1, 2, 1, 0 runs back on itself
+    let back = [(0.0, 0.0), (1.0, 0.0), (2.0, 0.0), (1.0, 0.0), (0.0, 0.0)];
+    let a = fit_points(&back, &FitOptions::default()).unwrap();
+    let w = fit_report(&a, &back).warnings();
+    assert!(
+        w.iter()
+            .any(|w| w.starts_with("the points reverse direction at point 3 (1 reversal(s))")),
+        "{w:?}"
+    );
+    // the corners of a 100 m square: the spline cuts them by metres
+    let square = [
+        (0.0, 0.0),
+        (100.0, 0.0),
+        (100.0, 100.0),
+        (0.0, 100.0),
+        (0.0, 0.0),
+    ];
+    let a = fit_points(&square, &FitOptions::default()).unwrap();
+    let rep = fit_report(&a, &square);
+    assert!(rep.max_deviation_m > 10.0, "{rep:?}");
+    assert!(
+        rep.warnings()[0].starts_with("the fitted path strays"),
+        "{rep:?}"
+    );
+    // a smaller knot spacing and no smoothing follow the square's corners more closely
+    let tight = FitOptions {
+        knot_spacing_m: 1.0,
+        smoothing: 0.01,
+        closed: false,
+    };
+    let dense: Vec<(f64, f64)> = (0..400)
+        .map(|i| {
+            let s = f64::from(i);
+            match i / 100 {
+                0 => (s, 0.0),
+                1 => (100.0, s - 100.0),
+                2 => (300.0 - s, 100.0),
+                _ => (0.0, 400.0 - s),
+            }
+        })
+        .collect();
+    let loose = fit_report(&fit_points(&dense, &FitOptions::default()).unwrap(), &dense);
+    let close = fit_report(&fit_points(&dense, &tight).unwrap(), &dense);
+    assert!(
+        close.max_deviation_m < loose.max_deviation_m,
+        "{loose:?} {close:?}"
+    );
+}
