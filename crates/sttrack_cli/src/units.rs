@@ -25,6 +25,12 @@ pub fn acceleration(text: &str) -> Result<f64, String> {
     parse_quantity(text, ACCEL_UNITS, "acceleration")
 }
 
+/// A length unit of input files: `m`, `ft` or `us-ft` (US survey foot, 1200/3937 m).
+pub fn length_unit(s: &str) -> Result<sttrack_io::units::LengthUnit, String> {
+    sttrack_io::units::LengthUnit::parse(s)
+        .ok_or_else(|| format!("unknown length unit `{s}` (expected m, ft or us-ft)"))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -45,10 +51,4 @@ mod tests {
         assert_eq!(duration("10ms").unwrap(), 0.01);
         assert!((acceleration("1g").unwrap() - 9.80665).abs() < 1e-12);
     }
-}
-
-/// A length unit of input files: `m`, `ft` or `us-ft` (US survey foot, 1200/3937 m).
-pub fn length_unit(s: &str) -> Result<sttrack_io::units::LengthUnit, String> {
-    sttrack_io::units::LengthUnit::parse(s)
-        .ok_or_else(|| format!("unknown length unit `{s}` (expected m, ft or us-ft)"))
 }

@@ -332,12 +332,12 @@ fn spline_elements(cx: &[f64], cy: &[f64], m: usize) -> Result<Vec<Element>, Fit
 /// ```
 pub fn fit_points(points: &[(f64, f64)], opts: &FitOptions) -> Result<Alignment, FitError> {
     let mut pts = distinct(points)?;
-    if opts.closed && pts.len() > 1 {
-        if let (Some(f), Some(l)) = (pts.first().copied(), pts.last().copied()) {
-            if (f.0 - l.0).hypot(f.1 - l.1) <= 1e-6 {
-                pts.pop();
-            }
-        }
+    if opts.closed
+        && pts.len() > 1
+        && let (Some(f), Some(l)) = (pts.first().copied(), pts.last().copied())
+        && (f.0 - l.0).hypot(f.1 - l.1) <= 1e-6
+    {
+        pts.pop();
     }
     if pts.len() < 4 {
         return Err(FitError::TooFewPoints {
@@ -440,10 +440,10 @@ pub fn reversals(points: &[(f64, f64)]) -> Vec<usize> {
         if d.0.hypot(d.1) <= 1e-6 {
             continue;
         }
-        if let Some((_, din)) = prev {
-            if din.0 * d.0 + din.1 * d.1 < 0.0 {
-                out.push(j);
-            }
+        if let Some((_, din)) = prev
+            && din.0 * d.0 + din.1 * d.1 < 0.0
+        {
+            out.push(j);
         }
         prev = Some((i, d));
         last = Some((i, p));

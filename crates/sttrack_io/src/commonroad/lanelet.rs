@@ -233,7 +233,7 @@ impl CommonRoad {
         let route = self.route(ids, follow)?;
         let poly = self.route_polyline(&route)?;
         let total = polyline_length(&poly);
-        if !(total <= MAX_ROUTE_M) {
+        if total.is_nan() || total > MAX_ROUTE_M {
             return Err(self.not_found(format!(
                 "route {} is {total:.3e} m long (at most {MAX_ROUTE_M} m)",
                 route.ids.join(",")
