@@ -2,6 +2,7 @@
 //! Parquet and MCAP. Every error names the file and the row, line or element.
 #![warn(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
+pub mod commonroad;
 pub mod evaluation;
 pub mod executor;
 pub mod mcap_log;
@@ -14,3 +15,5 @@ pub mod run_dir;
 pub mod scenario;
 pub mod settings;
 pub mod trajectory_csv;
+pub mod trajectory_file;
+pub mod units;
