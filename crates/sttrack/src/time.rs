@@ -144,8 +144,8 @@ impl std::fmt::Display for Timestamp {
 /// s.push(',');
 /// push_secs(&mut s, -1.5);
 /// s.push(',');
-/// push_secs(&mut s, 1496957374.6146);
-/// assert_eq!(s, "34.98,0,-1.5,1496957374.614599943");
+/// push_secs(&mut s, 12.000000001);
+/// assert_eq!(s, "34.98,0,-1.5,12.000000001");
 /// ```
 pub fn push_secs(out: &mut String, secs: f64) {
     use std::fmt::Write as _;

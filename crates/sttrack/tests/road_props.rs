@@ -41,7 +41,17 @@ proptest! {
         let (x, y) = (p.x - off * sn, p.y + off * cs);
         // exclude points beyond the ends (no foot point) and near a centre of curvature
         prop_assume!(u * a.length() > 1e-3 && (1.0 - u) * a.length() > 1e-3);
-        let q = a.project(x, y, None).unwrap();
+        // by design an end the point lies beyond, when it is the nearest candidate, means
+        // "no foot point" (a farther foot is not substituted): only then may it be None
+        let Some(q) = a.project(x, y, None) else {
+            let end = |st: f64| {
+                let e = a.pose_at(st);
+                (e.x - x).hypot(e.y - y)
+            };
+            let nearest_end = end(a.start_station()).min(end(a.start_station() + a.length()));
+            prop_assert!(nearest_end < off.abs() + 1e-6, "no foot for an interior point: off {}, nearest end {}", off, nearest_end);
+            return Ok(());
+        };
         // the foot may legitimately be elsewhere if another part of the road is nearer
         if q.offset.abs() >= off.abs() - 1e-9 {
             prop_assert!((q.pose.s - s).abs() < 1e-6, "s {} -> {}", s, q.pose.s);
