@@ -15,8 +15,10 @@
 //! typed [`RunStatus`], and everything up to it is returned.
 
 mod setup;
+mod stepper;
 
 pub use setup::{RunSetup, SetError};
+pub use stepper::{Stepper, StepperSettings};
 
 use crate::angle::wrap_pi;
 use crate::control::{ControlError, ControlInput, ControlTerms, Controller, ControllerConfig};

@@ -24,7 +24,9 @@
 //! the ramp vehicle and the one behind it ([`PairAnalysis`]).
 
 mod analysis;
+mod coordinator;
 mod error;
+mod lane_path;
 mod profile;
 mod simulate;
 mod slot;
@@ -36,7 +38,11 @@ pub use analysis::{
     MergeAnalysis, MergeGeometry, PairAnalysis, PairSide, PlannedVehicle, analyze_merge,
     lane_capacity_veh_h,
 };
+pub use coordinator::{
+    Coordinator, CoordinatorSettings, MergeLane, Observation, Slot, SlotStatus, SlotTarget,
+};
 pub use error::MergeError;
+pub use lane_path::TaperedLane;
 pub use profile::{JerkProfile, JerkSegment, ProfileState, SpeedChange};
 pub use simulate::{MergeSimSettings, SeedRun, SimVehicle, max_envelope, simulate_merge};
 pub use slot::{

@@ -41,6 +41,10 @@ enum MergeCommand {
     /// measured gaps and PET with the planned worst case (runs.csv, envelopes.toml,
     /// summary.json).
     Simulate(SimulateArgs),
+    /// Co-simulate the merge at traffic scale with SUMO: connected vehicles driven by sttrack
+    /// on coordinator slots, human drivers by SUMO (summary.json, vehicles.csv, merges.csv,
+    /// SUMO's FCD and SSM files).
+    Cosim(super::cosim::CosimArgs),
 }
 
 #[derive(Debug, clap::Args)]
@@ -167,6 +171,7 @@ pub fn run(args: Args, global: Global) -> Result<()> {
         MergeCommand::Plan(a) => plan(a, global),
         MergeCommand::Check(a) => check(a, global),
         MergeCommand::Simulate(a) => simulate(a, global),
+        MergeCommand::Cosim(a) => super::cosim::run(a, global),
     }
 }
 

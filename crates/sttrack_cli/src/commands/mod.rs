@@ -1,6 +1,7 @@
 //! One module per subcommand: each has an `Args` (clap derive) and a `run`.
 
 pub mod alignment;
+pub mod cosim;
 pub mod demo;
 pub mod evaluate;
 pub mod gains;

@@ -1,0 +1,165 @@
+//! `sttrack merge cosim` end to end with SUMO. Needs SUMO in the workspace `.venv` (or
+//! `SUMO_HOME` / `PATH`): `python3 -m venv .venv && .venv/bin/pip install -r
+//! scripts/requirements-sumo.txt`; without it the runs fail with that instruction.
+
+use assert_cmd::Command;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn scenario() -> PathBuf {
+    root().join("scenarios/merge/highway_merge_100/merge.toml")
+}
+
+/// `--sumo` pointing at the workspace venv when it has SUMO (else SUMO_HOME / PATH decide).
+fn sumo_args() -> Vec<String> {
+    let v = root().join(".venv/bin/sumo");
+    if v.is_file() {
+        vec!["--sumo".into(), v.display().to_string()]
+    } else {
+        Vec::new()
+    }
+}
+
+fn cosim(out: &Path, cache: &Path, duration: &str, seed: &str) -> std::process::Output {
+    Command::cargo_bin("sttrack")
+        .unwrap()
+        .args(["merge", "cosim", "--scenario"])
+        .arg(scenario())
+        .args(["--duration", duration, "--demand", "mainline=1500/h,ramp=400/h"])
+        .args(["--seed", seed, "--step", "0.05s", "--out"])
+        .arg(out)
+        .arg("--cache")
+        .arg(cache)
+        .args(sumo_args())
+        .output()
+        .unwrap()
+}
+
+fn json(p: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+}
+
+#[test]
+fn three_minutes_at_1500_plus_400_merge_without_collision_and_repeat_exactly() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cache = tmp.path().join("cache");
+    let a = tmp.path().join("a");
+    let o = cosim(&a, &cache, "180s", "7");
+    assert!(
+        o.status.success(),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let s = json(&a.join("summary.json"));
+    assert_eq!(s["collisions"], 0, "{s}");
+    assert_eq!(s["gaps_below_required"], 0, "{s}");
+    assert!(s["merges"].as_u64().unwrap() >= 1, "{s}");
+    assert!(s["coordinated_merges"].as_u64().unwrap() >= 1, "{s}");
+    assert_eq!(s["diverged"], 0, "{s}");
+    for f in ["sumo-fcd.xml", "sumo-ssm.xml", "vehicles.csv", "merges.csv"] {
+        assert!(a.join(f).is_file(), "{f} missing");
+    }
+    // every coordinated merge pair: the measured gap is at least the spacing rule's gap and
+    // the planned gap at least the safe distance
+    let merges = std::fs::read_to_string(a.join("merges.csv")).unwrap();
+    let mut rows = 0;
+    for line in merges.lines().skip(1) {
+        let c: Vec<&str> = line.split(',').collect();
+        if c[2] != "true" || c[5].is_empty() {
+            continue;
+        }
+        rows += 1;
+        let required: f64 = c[8].parse().unwrap();
+        let spacing: f64 = c[9].parse().unwrap();
+        let planned: f64 = c[10].parse().unwrap();
+        let min_gap: f64 = c[12].parse().unwrap();
+        assert!(planned >= required - 1e-3, "{line}");
+        assert!(min_gap >= spacing, "{line}");
+    }
+    assert!(rows >= 1);
+    // same seed: byte-identical summary
+    let b = tmp.path().join("b");
+    let o = cosim(&b, &cache, "180s", "7");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        std::fs::read(a.join("summary.json")).unwrap(),
+        std::fs::read(b.join("summary.json")).unwrap()
+    );
+}
+
+#[test]
+fn missing_sumo_is_a_one_line_error_naming_the_install_step() {
+    let tmp = tempfile::tempdir().unwrap();
+    let o = Command::cargo_bin("sttrack")
+        .unwrap()
+        .args(["merge", "cosim", "--scenario"])
+        .arg(scenario())
+        .args(["--duration", "10s", "--sumo", "/nonexistent/sumo", "--out"])
+        .arg(tmp.path().join("out"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(err.contains("SUMO not found"), "{err}");
+    assert!(
+        err.contains("pip install -r scripts/requirements-sumo.txt"),
+        "{err}"
+    );
+    assert!(!tmp.path().join("out").exists());
+}
+
+/// Children of a process (Linux `/proc`).
+fn children(pid: u32) -> Vec<u32> {
+    std::fs::read_to_string(format!("/proc/{pid}/task/{pid}/children"))
+        .unwrap_or_default()
+        .split_whitespace()
+        .filter_map(|p| p.parse().ok())
+        .collect()
+}
+
+#[test]
+fn sumo_dying_mid_run_is_a_one_line_error_and_the_output_is_marked_incomplete() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let bin = assert_cmd::cargo::cargo_bin("sttrack");
+    let mut child = std::process::Command::new(bin)
+        .args(["merge", "cosim", "--scenario"])
+        .arg(scenario())
+        .args(["--duration", "60min", "--out"])
+        .arg(&out)
+        .arg("--cache")
+        .arg(tmp.path().join("cache"))
+        .args(sumo_args())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // wait for SUMO to start, let it run, kill it (by its pid)
+    let start = Instant::now();
+    let sumo = loop {
+        if let Some(&p) = children(child.id()).first() {
+            break p;
+        }
+        assert!(start.elapsed() < Duration::from_secs(120), "SUMO never started");
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    std::thread::sleep(Duration::from_secs(2));
+    let st = std::process::Command::new("kill")
+        .args(["-9", &sumo.to_string()])
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let o = child.wait_with_output().unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(err.contains("SUMO stopped at t = "), "{err}");
+    assert!(err.contains("marked INCOMPLETE"), "{err}");
+    assert!(out.join("INCOMPLETE").is_file());
+    assert!(!out.join("summary.json").exists());
+}

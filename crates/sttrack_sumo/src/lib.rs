@@ -1,0 +1,23 @@
+//! SUMO co-simulation for sttrack.
+//!
+//! - [`locate`]: finding `sumo` and `netconvert` (`--sumo`, `SUMO_HOME`, `PATH`).
+//! - [`traci`]: a small TraCI client (TCP on 127.0.0.1 only).
+//! - [`process`]: the SUMO process and its connection.
+//! - [`net`] / [`network`]: reading SUMO networks; converting the scenario's OpenDRIVE file,
+//!   extending it along the scenario's mainline and matching its lanes.
+//! - [`cosim`]: the co-simulation loop; [`measure`]: merge gaps and PET; [`outputs`]: SUMO's
+//!   own output files; [`demand`]: the route file.
+#![deny(missing_docs)]
+#![deny(clippy::unwrap_used, clippy::expect_used)]
+
+pub mod locate;
+pub mod net;
+pub mod network;
+pub mod process;
+pub mod traci;
+pub mod cosim;
+pub mod demand;
+pub mod measure;
+pub mod outputs;
+pub mod setup;
+pub mod report;

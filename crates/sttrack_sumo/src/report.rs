@@ -1,0 +1,259 @@
+//! The outputs of a co-simulation: `summary.json`, `vehicles.csv`, `merges.csv`.
+
+use crate::cosim::{CosimRun, CosimSettings, Kind, files};
+use crate::network::CosimNetwork;
+use crate::outputs::{OutputFileError, count_collisions, emergency_braking, read_ssm, read_trips};
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::path::Path;
+use sttrack::merging::Envelope;
+
+/// Format tag of `summary.json`.
+pub const SUMMARY_FORMAT: &str = "sttrack-merge-cosim/1";
+
+/// `summary.json` of a co-simulation.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CosimSummary {
+    /// Format tag.
+    pub format: &'static str,
+    /// SUMO's identification.
+    pub sumo: String,
+    /// Seed.
+    pub seed: u64,
+    /// Simulated time, s.
+    pub duration_s: f64,
+    /// SUMO step, s.
+    pub step_s: f64,
+    /// Control period of the connected vehicles, s.
+    pub control_period_s: f64,
+    /// Mainline demand, veh/h.
+    pub demand_mainline_veh_h: f64,
+    /// Ramp demand, veh/h.
+    pub demand_ramp_veh_h: f64,
+    /// Share of connected vehicles.
+    pub cav_share: f64,
+    /// Whether the coordinator drove the connected vehicles.
+    pub coordinated: bool,
+    /// Envelope of the slots.
+    pub envelope: Envelope,
+    /// Vehicles crossing the section `throughput_section_m` after the warm-up, per hour.
+    pub throughput_veh_h: f64,
+    /// Station of the throughput section, m.
+    pub throughput_section_m: f64,
+    /// Warm-up excluded from the throughput (free-flow travel time to the section), s.
+    pub warmup_s: f64,
+    /// Collisions in SUMO's collision output.
+    pub collisions: usize,
+    /// Merge pairs whose measured gap fell below the spacing rule's gap.
+    pub gaps_below_required: usize,
+    /// Merge pairs whose measured gap fell below the full safe distance (spacing plus
+    /// envelopes).
+    pub gaps_below_safe_distance: usize,
+    /// Merges (lane changes from the acceleration lane into the mainline lane).
+    pub merges: usize,
+    /// Of which planned by the coordinator.
+    pub coordinated_merges: usize,
+    /// Ramp slots re-planned.
+    pub replans: u32,
+    /// Connected vehicles handed back without a safe slot.
+    pub no_safe_slot: u32,
+    /// Connected vehicles whose closed loop diverged.
+    pub diverged: u32,
+    /// Vehicles inserted.
+    pub vehicles: usize,
+    /// Vehicles that arrived.
+    pub arrived: usize,
+    /// Mean delay against free flow of the arrived vehicles (SUMO's `timeLoss`), s.
+    pub delay_mean_s: Option<f64>,
+    /// 95th percentile (nearest rank) of the same, s.
+    pub delay_p95_s: Option<f64>,
+    /// Smallest PET of SUMO's SSM device, s.
+    pub min_pet_s: Option<f64>,
+    /// Smallest TTC of SUMO's SSM device, s.
+    pub min_ttc_s: Option<f64>,
+    /// Largest DRAC of SUMO's SSM device, m/s².
+    pub max_drac_mps2: Option<f64>,
+    /// Smallest PET measured at the merges, s.
+    pub min_merge_pet_s: Option<f64>,
+    /// Emergency braking events (SUMO's statistics).
+    pub emergency_braking: u64,
+    /// SUMO's own files kept in the output directory.
+    pub sumo_files: Vec<&'static str>,
+}
+
+fn p95(v: &mut [f64]) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss, clippy::cast_precision_loss)]
+    let rank = ((0.95 * v.len() as f64).ceil() as usize).clamp(1, v.len());
+    Some(v[rank - 1])
+}
+
+fn min(it: impl Iterator<Item = f64>) -> Option<f64> {
+    it.filter(|v| v.is_finite()).fold(None, |a, v| Some(a.map_or(v, |a: f64| a.min(v))))
+}
+
+/// Reads SUMO's files in `dir`, joins the trips into `run.vehicles` and builds the summary.
+pub fn summarize(
+    run: &mut CosimRun,
+    net: &CosimNetwork,
+    s: &CosimSettings,
+    dir: &Path,
+) -> Result<CosimSummary, OutputFileError> {
+    let trips = read_trips(&dir.join(files::TRIPINFO))?;
+    for v in &mut run.vehicles {
+        if let Some(t) = trips.get(&v.id) {
+            v.entry_s = t.depart_s;
+            v.exit_s = t.arrival_s;
+            v.delay_s = Some(t.time_loss_s);
+        }
+    }
+    let mut delays: Vec<f64> = trips
+        .values()
+        .filter(|t| t.arrival_s.is_some() && t.time_loss_s.is_finite())
+        .map(|t| t.time_loss_s)
+        .collect();
+    #[allow(clippy::cast_precision_loss)]
+    let mean = (!delays.is_empty()).then(|| delays.iter().sum::<f64>() / delays.len() as f64);
+    let ssm = read_ssm(&dir.join(files::SSM))?;
+    let entry = net
+        .lanes
+        .get(&format!("{}_0", net.mainline_route.first().map_or("", |e| e.as_str())))
+        .map_or(net.zone_start_m, |l| l.start_station_m);
+    let warmup = ((run.section_station_m - entry) / s.slot.merge_speed_mps).ceil();
+    let counted = run
+        .section_crossings
+        .iter()
+        .filter(|c| c.0 >= warmup)
+        .count();
+    let span = s.duration_s - warmup;
+    #[allow(clippy::cast_precision_loss)]
+    let throughput = if span > 0.0 {
+        counted as f64 * 3600.0 / span
+    } else {
+        0.0
+    };
+    let pairs = || run.merges.iter().flat_map(|m| m.pairs.iter());
+    Ok(CosimSummary {
+        format: SUMMARY_FORMAT,
+        sumo: run.sumo_version.clone(),
+        seed: s.seed,
+        duration_s: s.duration_s,
+        step_s: s.step_s,
+        control_period_s: s.step_s / f64::from(s.substeps),
+        demand_mainline_veh_h: s.mainline_veh_h,
+        demand_ramp_veh_h: s.ramp_veh_h,
+        cav_share: s.cav_share,
+        coordinated: s.coordinate,
+        envelope: s.spec.envelope,
+        throughput_veh_h: throughput,
+        throughput_section_m: run.section_station_m,
+        warmup_s: warmup,
+        collisions: count_collisions(&dir.join(files::COLLISIONS))?,
+        gaps_below_required: pairs().filter(|p| p.below_required).count(),
+        gaps_below_safe_distance: pairs()
+            .filter(|p| p.measured_min_gap_m < p.required_gap_m)
+            .count(),
+        merges: run.merges.len(),
+        coordinated_merges: run.merges.iter().filter(|m| m.coordinated).count(),
+        replans: run.replans,
+        no_safe_slot: run.no_safe_slot,
+        diverged: run.diverged,
+        vehicles: run.vehicles.len(),
+        arrived: trips.values().filter(|t| t.arrival_s.is_some()).count(),
+        delay_mean_s: mean,
+        delay_p95_s: p95(&mut delays),
+        min_pet_s: ssm.min_pet_s,
+        min_ttc_s: ssm.min_ttc_s,
+        max_drac_mps2: ssm.max_drac_mps2,
+        min_merge_pet_s: min(pairs().filter_map(|p| p.pet_s)),
+        emergency_braking: emergency_braking(&dir.join(files::STATISTICS))?,
+        sumo_files: vec![
+            files::FCD,
+            files::SSM,
+            files::COLLISIONS,
+            files::TRIPINFO,
+            files::STATISTICS,
+            files::ROUTES,
+            files::LOG,
+        ],
+    })
+}
+
+fn opt(v: Option<f64>) -> String {
+    v.map_or_else(String::new, |v| format!("{v:.3}"))
+}
+
+/// `vehicles.csv`: id, kind, origin, entry and exit time, delay, slot, re-plans, hand-over.
+pub fn vehicles_csv(run: &CosimRun) -> String {
+    let mut s = String::from(
+        "id,kind,origin,entry_s,exit_s,delay_s,slot_merge_s,first_slot_merge_s,replans,handover\n",
+    );
+    for v in &run.vehicles {
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{},{},{},{},{}",
+            v.id,
+            match v.kind {
+                Kind::Cav => "cav",
+                Kind::Human => "human",
+            },
+            v.origin,
+            opt(Some(v.entry_s).filter(|x| x.is_finite())),
+            opt(v.exit_s),
+            opt(v.delay_s),
+            opt(v.slot_s),
+            opt(v.slot_first_s),
+            v.replans,
+            serde_json::to_value(v.handover)
+                .ok()
+                .and_then(|x| x.as_str().map(str::to_owned))
+                .unwrap_or_default()
+        );
+    }
+    s
+}
+
+/// `merges.csv`: one row per merge pair (required, planned and measured gaps, PET).
+pub fn merges_csv(run: &CosimRun) -> String {
+    let mut s = String::from(
+        "merging,kind,coordinated,t_s,station_m,side,leader,follower,required_gap_m,required_spacing_m,planned_gap_m,measured_gap_m,measured_min_gap_m,pet_s,below_required\n",
+    );
+    for m in &run.merges {
+        for p in &m.pairs {
+            let _ = writeln!(
+                s,
+                "{},{},{},{:.3},{:.3},{},{},{},{:.3},{:.3},{},{:.3},{:.3},{},{}",
+                m.id,
+                if m.kind == Kind::Cav { "cav" } else { "human" },
+                m.coordinated,
+                m.t_s,
+                m.station_m,
+                p.side,
+                p.leader,
+                p.follower,
+                p.required_gap_m,
+                p.required_spacing_m,
+                opt(p.planned_gap_m),
+                p.measured_gap_m,
+                p.measured_min_gap_m,
+                opt(p.pet_s),
+                p.below_required
+            );
+        }
+        if m.pairs.is_empty() {
+            let _ = writeln!(
+                s,
+                "{},{},{},{:.3},{:.3},,,,,,,,,,false",
+                m.id,
+                if m.kind == Kind::Cav { "cav" } else { "human" },
+                m.coordinated,
+                m.t_s,
+                m.station_m
+            );
+        }
+    }
+    s
+}

@@ -1,0 +1,200 @@
+//! From a merge scenario and the command-line choices to a ready co-simulation: SUMO found,
+//! network built and matched, settings filled in.
+
+use crate::cosim::CosimSettings;
+use crate::locate::{NotFound, SumoTools, locate};
+use crate::network::{CosimNetwork, NetworkError, NetworkSettings, build_network};
+use std::path::{Path, PathBuf};
+use sttrack::closed_loop::RunSetup;
+use sttrack::merging::{Envelope, SlotSettings, VehicleSpec};
+use sttrack::road::ReferencePath;
+use sttrack_io::merging::{LoadedScenario, MergeFileError, read_envelopes, read_scenario};
+
+/// Where the tracking-error envelopes of the slots come from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum EnvelopeSource {
+    /// The scenario's `[envelopes]` (entry `cav`, else the default).
+    Scenario,
+    /// An envelope file (`envelopes.toml` of `merge simulate`, a `summary.json`, a sweep).
+    File(PathBuf),
+    /// Perfect tracking (all zero).
+    Perfect,
+}
+
+/// What the user asked for.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CosimRequest {
+    /// Merge scenario file.
+    pub scenario: PathBuf,
+    /// `--sumo`.
+    pub sumo: Option<PathBuf>,
+    /// Further directories searched for SUMO (after `SUMO_HOME`, before `PATH`).
+    pub search_dirs: Vec<PathBuf>,
+    /// Simulated time, s.
+    pub duration_s: f64,
+    /// SUMO step, s.
+    pub step_s: f64,
+    /// Seed.
+    pub seed: u64,
+    /// Mainline demand, veh/h.
+    pub mainline_veh_h: f64,
+    /// Ramp demand, veh/h.
+    pub ramp_veh_h: f64,
+    /// Share of connected vehicles.
+    pub cav_share: f64,
+    /// Controller name (`paper`, `speed-pid`, ...), or `None` for SUMO's own merging.
+    pub controller: Option<String>,
+    /// Vehicle preset of the connected vehicles' plant.
+    pub vehicle: String,
+    /// Localisation profile.
+    pub localisation: String,
+    /// Envelopes.
+    pub envelopes: EnvelopeSource,
+    /// Cache of converted networks.
+    pub cache_dir: PathBuf,
+}
+
+/// A request that cannot run.
+#[derive(Debug, thiserror::Error)]
+pub enum SetupError {
+    /// SUMO is missing.
+    #[error(transparent)]
+    NotFound(#[from] NotFound),
+    /// The scenario or envelope file is bad.
+    #[error(transparent)]
+    Scenario(#[from] MergeFileError),
+    /// The network could not be built or matched.
+    #[error(transparent)]
+    Network(#[from] NetworkError),
+    /// A setting is bad.
+    #[error("{0}")]
+    Setting(String),
+}
+
+/// A co-simulation ready to run.
+pub struct Prepared {
+    /// SUMO.
+    pub tools: SumoTools,
+    /// The scenario.
+    pub scenario: LoadedScenario,
+    /// The network.
+    pub network: CosimNetwork,
+    /// Settings of the run.
+    pub settings: CosimSettings,
+}
+
+/// Controller steps per SUMO step: the smallest count giving a control period ≤ 20 ms that
+/// divides the step into whole nanoseconds.
+pub fn substeps(step_s: f64) -> u32 {
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let ns = (step_s * 1e9).round() as u64;
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let mut n = ((step_s / 0.02) - 1e-9).ceil().max(1.0) as u64;
+    while n < 1000 && ns % n != 0 {
+        n += 1;
+    }
+    u32::try_from(n).unwrap_or(1)
+}
+
+/// Finds SUMO, reads the scenario, builds the network and fills in the settings.
+pub fn prepare(req: &CosimRequest) -> Result<Prepared, SetupError> {
+    let tools = locate(req.sumo.as_deref(), &req.search_dirs)?;
+    let scenario = read_scenario(&req.scenario)?;
+    let sc = &scenario.scenario;
+    let xodr = match &sc.road.xodr {
+        Some(x) => req
+            .scenario
+            .parent()
+            .unwrap_or(Path::new("."))
+            .join(&x.file),
+        None => {
+            return Err(SetupError::Setting(format!(
+                "{}: the co-simulation needs a scenario on an OpenDRIVE road ([road.xodr])",
+                req.scenario.display()
+            )));
+        }
+    };
+    let ext = sc.road.extend_m;
+    let mapped = |p: &dyn ReferencePath| [p.start_station() + ext, p.end_station() - ext];
+    let p = &sc.planning;
+    let network = build_network(
+        &tools,
+        &xodr,
+        &scenario.mainline,
+        mapped(&scenario.mainline),
+        &scenario.ramp,
+        mapped(&scenario.ramp),
+        &NetworkSettings {
+            merge_station_m: sc.road.merge_station_m,
+            accel_tail_m: 50.0,
+            out_length_m: 500.0,
+            in_length_m: 500.0,
+            mainline_speed_mps: p.merge_speed_mps,
+            ramp_speed_mps: sc.ramp.speed_mps,
+            tolerance_m: 0.05,
+            cache_dir: req.cache_dir.clone(),
+        },
+    )?;
+    let envelope = match &req.envelopes {
+        EnvelopeSource::Perfect => Envelope::ZERO,
+        EnvelopeSource::Scenario => scenario.envelopes.get("cav")?,
+        EnvelopeSource::File(f) => read_envelopes(f)?.get("cav")?,
+    };
+    let mut setup = RunSetup::default();
+    let ctrl = req.controller.clone().unwrap_or_else(|| "paper".into());
+    for (k, v) in [
+        ("controller", ctrl.as_str()),
+        ("vehicle", req.vehicle.as_str()),
+        ("localisation", req.localisation.as_str()),
+    ] {
+        setup
+            .set(k, v)
+            .map_err(|e| SetupError::Setting(format!("--{k} {v}: {e}")))?;
+    }
+    let settings = CosimSettings {
+        duration_s: req.duration_s,
+        step_s: req.step_s,
+        substeps: substeps(req.step_s),
+        seed: req.seed,
+        mainline_veh_h: req.mainline_veh_h,
+        ramp_veh_h: req.ramp_veh_h,
+        cav_share: req.cav_share,
+        coordinate: req.controller.is_some(),
+        vehicle: setup.vehicle.clone(),
+        controller: setup.controller,
+        model: setup.sim.model,
+        localisation: setup.sim.localisation,
+        spec: VehicleSpec {
+            length_m: sc.vehicle.length_m,
+            width_m: sc.vehicle.width_m,
+            envelope,
+        },
+        slot: SlotSettings {
+            priority: p.priority,
+            spacing: sc.spacing,
+            merge_speed_mps: p.merge_speed_mps,
+            accel_max_mps2: p.accel_max_mps2,
+            jerk_max_mps3: p.jerk_max_mps3,
+            speed_min_mps: p.speed_min_mps,
+            speed_max_mps: p.speed_max_mps,
+            horizon_s: p.horizon_s,
+            search_step_s: p.search_step_s.max(0.1),
+            dt_s: p.dt_s.max(0.1),
+            ramp_offset_m: network.ramp_offset_m,
+            taper_length_m: p.taper_length_m,
+            after_merge_s: p.after_merge_s,
+        },
+        merge_station_m: sc.road.merge_station_m,
+        release_after_m: 100.0,
+        verify_every_s: 0.5,
+        horizon_s: 30.0,
+        gap_window_s: 5.0,
+        fcd_period_s: 0.5,
+    };
+    Ok(Prepared {
+        tools,
+        scenario,
+        network,
+        settings,
+    })
+}
