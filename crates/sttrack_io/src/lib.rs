@@ -9,4 +9,5 @@ pub mod output;
 pub mod results;
 pub mod road;
 pub mod scenario;
+pub mod sumo_fcd;
 pub mod trajectory_csv;

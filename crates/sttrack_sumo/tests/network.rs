@@ -74,10 +74,11 @@ fn sumo_lanes_match_the_scenario_lanes() {
     assert!((net.ramp_offset_m + 3.0).abs() < 0.05, "{}", net.ramp_offset_m);
     // the network offset: the converted network shifts x by the 500 m inserted upstream
     assert_eq!(net.net.offset, [500.0, 76.19]);
-    // the merge-frame stations: road 2 starts at station 0 (edge lanes begin 1.5 m into it
-    // after SUMO's junction), the upstream mainline lane ends where the junction lane begins
+    // the merge-frame stations: road 2 starts at station 0 and so does its SUMO lane (SUMO
+    // shortens it at the far end, at the junction with the extension), the upstream mainline
+    // lane ends where the junction lane begins
     let st = |id: &str| net.lanes[id].start_station_m;
-    assert!((st("-2_1") - 1.5).abs() < 0.05, "{}", st("-2_1"));
+    assert!(st("-2_1").abs() < 0.05, "{}", st("-2_1"));
     let junction = net.net.lanes[":1_2_0"].length_m;
     let up = net.net.lanes["-0_0"].length_m;
     assert!((st("-0_0") - (st("-2_1") - junction - up)).abs() < 1e-9);
