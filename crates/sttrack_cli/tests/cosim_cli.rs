@@ -29,7 +29,12 @@ fn cosim(out: &Path, cache: &Path, duration: &str, seed: &str) -> std::process::
         .unwrap()
         .args(["merge", "cosim", "--scenario"])
         .arg(scenario())
-        .args(["--duration", duration, "--demand", "mainline=1500/h,ramp=400/h"])
+        .args([
+            "--duration",
+            duration,
+            "--demand",
+            "mainline=1500/h,ramp=400/h",
+        ])
         .args(["--seed", seed, "--step", "0.05s", "--out"])
         .arg(out)
         .arg("--cache")
@@ -49,11 +54,7 @@ fn three_minutes_at_1500_plus_400_merge_without_collision_and_repeat_exactly() {
     let cache = tmp.path().join("cache");
     let a = tmp.path().join("a");
     let o = cosim(&a, &cache, "180s", "7");
-    assert!(
-        o.status.success(),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let s = json(&a.join("summary.json"));
     assert_eq!(s["collisions"], 0, "{s}");
     assert_eq!(s["gaps_below_required"], 0, "{s}");
@@ -145,7 +146,10 @@ fn sumo_dying_mid_run_is_a_one_line_error_and_the_output_is_marked_incomplete() 
         if let Some(&p) = children(child.id()).first() {
             break p;
         }
-        assert!(start.elapsed() < Duration::from_secs(120), "SUMO never started");
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "SUMO never started"
+        );
         std::thread::sleep(Duration::from_millis(50));
     };
     std::thread::sleep(Duration::from_secs(2));

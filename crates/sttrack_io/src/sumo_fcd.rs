@@ -123,7 +123,10 @@ mod tests {
     #[test]
     fn bad_input_is_a_one_line_error() {
         let e = parse_fcd(FCD, Path::new("f.xml"), "b", [0.0; 2]).unwrap_err();
-        assert_eq!(e.to_string(), "f.xml: vehicle `b` has 1 samples (at least 2 needed)");
+        assert_eq!(
+            e.to_string(),
+            "f.xml: vehicle `b` has 1 samples (at least 2 needed)"
+        );
         let bad = FCD.replace("x=\"105.0\"", "x=\"oops\"");
         let e = parse_fcd(&bad, Path::new("f.xml"), "a", [0.0; 2]).unwrap_err();
         assert_eq!(e.to_string(), "f.xml: line 8: x=\"oops\" is not a number");

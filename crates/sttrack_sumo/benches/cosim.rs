@@ -34,7 +34,13 @@ fn ten_minutes_at_50_ms(b: divan::Bencher) {
     let p = prepare(&req).unwrap_or_else(|e| panic!("{e}"));
     b.bench(|| {
         let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
-        run_cosim(&p.tools, &p.network, &p.scenario.mainline, &p.settings, dir.path())
-            .unwrap_or_else(|e| panic!("{e}"))
+        run_cosim(
+            &p.tools,
+            &p.network,
+            &p.scenario.mainline,
+            &p.settings,
+            dir.path(),
+        )
+        .unwrap_or_else(|e| panic!("{e}"))
     });
 }

@@ -211,6 +211,8 @@ pub struct CosimRun {
     pub replans: u32,
     /// Connected vehicles handed back for want of a safe slot.
     pub no_safe_slot: u32,
+    /// Re-checks that found a slot infeasible without a safe replacement (the slot was kept).
+    pub infeasible_kept: u32,
     /// Connected vehicles whose closed loop diverged.
     pub diverged: u32,
     /// Station of the throughput section, m.
@@ -354,7 +356,8 @@ pub fn run_cosim(
         message: e.to_string(),
     })?;
     let wall = std::time::Instant::now();
-    let mut sumo = SumoProcess::start(tools, &sumo_args(net, settings, dir), &dir.join(files::LOG))?;
+    let mut sumo =
+        SumoProcess::start(tools, &sumo_args(net, settings, dir), &dir.join(files::LOG))?;
     sumo.client.get_version();
     sumo.client.subscribe_simulation(&[
         ids::VAR_DEPARTED_VEHICLES_IDS,
@@ -374,7 +377,8 @@ pub fn run_cosim(
         lp.absorb(&answers, &mut sumo);
     }
     let t_end = step_time(n, settings.step_s);
-    sumo.finish().map_err(|e| died(e, t_end, "running".into(), ""))?;
+    sumo.finish()
+        .map_err(|e| died(e, t_end, "running".into(), ""))?;
     let mut run = lp.finish();
     run.sumo_version = sumo_version;
     run.wall_s = wall.elapsed().as_secs_f64();
@@ -435,6 +439,7 @@ struct Loop<'a> {
     crossings: Vec<(f64, String)>,
     replans: u32,
     no_safe_slot: u32,
+    infeasible_kept: u32,
     diverged: u32,
     heading: f64,
     origin: [f64; 2],
@@ -471,6 +476,7 @@ impl<'a> Loop<'a> {
             crossings: Vec::new(),
             replans: 0,
             no_safe_slot: 0,
+            infeasible_kept: 0,
             diverged: 0,
             heading: p.heading,
             origin: [p.x, p.y],
@@ -534,22 +540,24 @@ impl<'a> Loop<'a> {
             e.pos = pos;
             e.angle_deg = f(ids::VAR_ANGLE);
             e.speed = f(ids::VAR_SPEED);
-            self.records.entry(id.clone()).or_insert_with(|| VehicleRecord {
-                id: id.clone(),
-                kind,
-                origin: if id.starts_with("ramp") {
-                    "ramp".into()
-                } else {
-                    "mainline".into()
-                },
-                entry_s: f64::NAN,
-                exit_s: None,
-                delay_s: None,
-                slot_first_s: None,
-                slot_s: None,
-                replans: 0,
-                handover: Handover::None,
-            });
+            self.records
+                .entry(id.clone())
+                .or_insert_with(|| VehicleRecord {
+                    id: id.clone(),
+                    kind,
+                    origin: if id.starts_with("ramp") {
+                        "ramp".into()
+                    } else {
+                        "mainline".into()
+                    },
+                    entry_s: f64::NAN,
+                    exit_s: None,
+                    delay_s: None,
+                    slot_first_s: None,
+                    slot_s: None,
+                    replans: 0,
+                    handover: Handover::None,
+                });
         }
     }
 
@@ -674,18 +682,21 @@ impl<'a> Loop<'a> {
         let candidates: Vec<Observation> = all
             .iter()
             .filter(|o| {
-                self.seen.get(&o.id).is_some_and(|v| {
-                    v.kind == Kind::Cav && v.controlled.is_none() && !v.done
-                }) && o.s_m >= self.net.zone_start_m
+                self.seen
+                    .get(&o.id)
+                    .is_some_and(|v| v.kind == Kind::Cav && v.controlled.is_none() && !v.done)
+                    && o.s_m >= self.net.zone_start_m
                     && o.s_m < self.s.merge_station_m - 1.0
             })
             .cloned()
             .collect();
         for who in candidates {
+            // a plan the merge check cannot judge (for example paths that never meet) gets no
+            // slot: the vehicle stays with SUMO
             let status = self
                 .coord
                 .admit(t, &who, all)
-                .map_err(|e| CosimError::Settings(format!("slot of {}: {e}", who.id)))?;
+                .unwrap_or(SlotStatus::NoSafeSlot);
             if status == SlotStatus::NoSafeSlot {
                 self.no_safe_slot += 1;
                 self.hand_back(&who.id, Handover::NoSafeSlot, sumo);
@@ -700,7 +711,9 @@ impl<'a> Loop<'a> {
         let Some(v) = self.seen.get_mut(&who.id) else {
             return Ok(());
         };
-        let yaw = (90.0 - v.angle_deg).to_radians();
+        // the front is where SUMO has it; the body is aligned with the zone's straight lanes
+        // (SUMO's angle at the end of a junction lane still turns)
+        let yaw = self.heading;
         let half = 0.5 * self.s.spec.length_m;
         let x0 = VehicleState {
             x: v.pos[0] - half * yaw.cos(),
@@ -720,10 +733,7 @@ impl<'a> Loop<'a> {
             origin: self.origin,
             origin_station_m: self.origin_s,
             heading_rad: self.heading,
-            stations_m: [
-                self.net.zone_start_m - 50.0,
-                self.section_m + 200.0,
-            ],
+            stations_m: [self.net.zone_start_m - 50.0, self.section_m + 200.0],
             merge_station_m: self.s.merge_station_m,
             taper_m: self.s.slot.taper_length_m,
             offset_m,
@@ -775,18 +785,23 @@ impl<'a> Loop<'a> {
             .iter()
             .filter(|o| {
                 o.lane == MergeLane::Ramp
-                    && self
-                        .seen
-                        .get(&o.id)
-                        .is_some_and(|v| v.controlled.is_some())
+                    && self.seen.get(&o.id).is_some_and(|v| v.controlled.is_some())
             })
             .cloned()
             .collect();
         for who in ramp {
+            // a slot that became infeasible without a safe replacement is kept (handing a
+            // vehicle back to SUMO in the middle of its lane change is worse)
+            let backup = self.coord.clone();
             let st = self
                 .coord
                 .verify(t, &who, all)
-                .map_err(|e| CosimError::Settings(format!("slot of {}: {e}", who.id)))?;
+                .unwrap_or(SlotStatus::NoSafeSlot);
+            if st == SlotStatus::NoSafeSlot {
+                self.coord = backup;
+                self.infeasible_kept += 1;
+                continue;
+            }
             match st {
                 SlotStatus::Assigned => {}
                 SlotStatus::Replanned => {
@@ -852,7 +867,9 @@ impl<'a> Loop<'a> {
                     }
                 }
             }
-            let Some(v) = self.seen.get(&id) else { continue };
+            let Some(v) = self.seen.get(&id) else {
+                continue;
+            };
             let Some(c) = v.controlled.as_ref() else {
                 continue;
             };
@@ -893,6 +910,7 @@ impl<'a> Loop<'a> {
             histories: self.histories,
             replans: self.replans,
             no_safe_slot: self.no_safe_slot,
+            infeasible_kept: self.infeasible_kept,
             diverged: self.diverged,
             section_station_m: self.section_m,
             sumo_version: String::new(),

@@ -10,14 +10,14 @@
 #![deny(missing_docs)]
 #![deny(clippy::unwrap_used, clippy::expect_used)]
 
-pub mod locate;
-pub mod net;
-pub mod network;
-pub mod process;
-pub mod traci;
 pub mod cosim;
 pub mod demand;
+pub mod locate;
 pub mod measure;
+pub mod net;
+pub mod network;
 pub mod outputs;
-pub mod setup;
+pub mod process;
 pub mod report;
+pub mod setup;
+pub mod traci;

@@ -19,7 +19,9 @@ pub struct SumoTools {
 
 /// SUMO could not be found.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("SUMO not found ({looked}); install it: {INSTALL_HINT}, then pass --sumo .venv/bin/sumo or set SUMO_HOME")]
+#[error(
+    "SUMO not found ({looked}); install it: {INSTALL_HINT}, then pass --sumo .venv/bin/sumo or set SUMO_HOME"
+)]
 pub struct NotFound {
     /// Where it was looked for.
     pub looked: String,
@@ -110,7 +112,12 @@ fn wrapped_binary(script: &Path) -> Option<PathBuf> {
         .collect();
     libs.sort();
     libs.into_iter()
-        .map(|l| l.join("site-packages").join("sumo").join("bin").join("sumo"))
+        .map(|l| {
+            l.join("site-packages")
+                .join("sumo")
+                .join("bin")
+                .join("sumo")
+        })
         .find(|p| p.is_file() && !is_script(p))
 }
 

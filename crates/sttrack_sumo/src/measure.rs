@@ -67,7 +67,11 @@ pub fn measure_merges(
             let gap = |l: f64, f: f64| l - len - f;
             let measured = gap(leader.1.s_m, follower.1.s_m);
             let mut min_gap = measured;
-            for q in leader.2.iter().filter(|q| q.t_s > m.t_s && q.t_s <= m.t_s + s.gap_window_s) {
+            for q in leader
+                .2
+                .iter()
+                .filter(|q| q.t_s > m.t_s && q.t_s <= m.t_s + s.gap_window_s)
+            {
                 if let Some(fq) = at(follower.2, q.t_s) {
                     min_gap = min_gap.min(gap(q.s_m, fq.s_m));
                 }

@@ -94,7 +94,12 @@ fn num(n: roxmltree::Node<'_, '_>, v: &str, path: &Path) -> Result<f64, NetError
         })
 }
 
-fn shape(n: roxmltree::Node<'_, '_>, text: &str, off: [f64; 2], path: &Path) -> Result<Vec<[f64; 2]>, NetError> {
+fn shape(
+    n: roxmltree::Node<'_, '_>,
+    text: &str,
+    off: [f64; 2],
+    path: &Path,
+) -> Result<Vec<[f64; 2]>, NetError> {
     text.split_whitespace()
         .map(|p| {
             let mut it = p.split(',');
@@ -177,7 +182,10 @@ pub fn parse_network(text: &str, path: &Path) -> Result<Network, NetError> {
     for j in root.children().filter(|n| n.has_tag_name("junction")) {
         let x = num(j, attr(j, "x", path)?, path)?;
         let y = num(j, attr(j, "y", path)?, path)?;
-        junctions.insert(attr(j, "id", path)?.to_owned(), [x - offset[0], y - offset[1]]);
+        junctions.insert(
+            attr(j, "id", path)?.to_owned(),
+            [x - offset[0], y - offset[1]],
+        );
     }
     Ok(Network {
         junctions,

@@ -116,7 +116,9 @@ pub enum NetworkError {
     #[error(transparent)]
     Net(#[from] NetError),
     /// A scenario lane has no counterpart in SUMO's network.
-    #[error("{xodr}: the scenario's {which} lane has no lane in SUMO's network within {tolerance_m} m (closest: {closest})")]
+    #[error(
+        "{xodr}: the scenario's {which} lane has no lane in SUMO's network within {tolerance_m} m (closest: {closest})"
+    )]
     LaneMissing {
         /// The OpenDRIVE file.
         xodr: PathBuf,
@@ -423,11 +425,7 @@ pub fn build_network(
         }
         _ => [1.0, 0.0],
     };
-    let up_lanes = base
-        .lanes
-        .values()
-        .filter(|l| l.edge == up_edge.id)
-        .count();
+    let up_lanes = base.lanes.values().filter(|l| l.edge == up_edge.id).count();
     let a = border(acc_end);
     let e0 = border(end_station);
     let o = border(acc_end + settings.out_length_m);
@@ -595,9 +593,13 @@ fn place_lanes(
             if out.contains_key(&c.from_lane) {
                 continue;
             }
-            let kind = if c.to_lane == merge_lane || (to.kind == LaneKind::Merge && to.start_station_m < merge_s0 + 1.0) {
+            let kind = if c.to_lane == merge_lane
+                || (to.kind == LaneKind::Merge && to.start_station_m < merge_s0 + 1.0)
+            {
                 LaneKind::Merge
-            } else if c.to_lane == accel_lane || (to.kind == LaneKind::Ramp && to.start_station_m < merge_s0 + 1.0) {
+            } else if c.to_lane == accel_lane
+                || (to.kind == LaneKind::Ramp && to.start_station_m < merge_s0 + 1.0)
+            {
                 LaneKind::Ramp
             } else {
                 LaneKind::Other

@@ -87,15 +87,14 @@ impl SumoProcess {
             })?;
         let addr = std::net::SocketAddr::from((std::net::Ipv4Addr::LOCALHOST, port));
         let mut exited = None;
-        let client = Client::connect_addr(addr, Duration::from_secs(60), || {
-            match child.try_wait() {
+        let client =
+            Client::connect_addr(addr, Duration::from_secs(60), || match child.try_wait() {
                 Ok(Some(st)) => {
                     exited = Some(st.to_string());
                     false
                 }
                 _ => true,
-            }
-        });
+            });
         let client = match client {
             Ok(c) => c,
             Err(e) => {

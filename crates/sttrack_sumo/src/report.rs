@@ -57,6 +57,8 @@ pub struct CosimSummary {
     pub replans: u32,
     /// Connected vehicles handed back without a safe slot.
     pub no_safe_slot: u32,
+    /// Slot re-checks that found no safe replacement (the slot was kept).
+    pub infeasible_kept: u32,
     /// Connected vehicles whose closed loop diverged.
     pub diverged: u32,
     /// Vehicles inserted.
@@ -86,13 +88,18 @@ fn p95(v: &mut [f64]) -> Option<f64> {
         return None;
     }
     v.sort_by(f64::total_cmp);
-    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss, clippy::cast_precision_loss)]
+    #[allow(
+        clippy::cast_possible_truncation,
+        clippy::cast_sign_loss,
+        clippy::cast_precision_loss
+    )]
     let rank = ((0.95 * v.len() as f64).ceil() as usize).clamp(1, v.len());
     Some(v[rank - 1])
 }
 
 fn min(it: impl Iterator<Item = f64>) -> Option<f64> {
-    it.filter(|v| v.is_finite()).fold(None, |a, v| Some(a.map_or(v, |a: f64| a.min(v))))
+    it.filter(|v| v.is_finite())
+        .fold(None, |a, v| Some(a.map_or(v, |a: f64| a.min(v))))
 }
 
 /// Reads SUMO's files in `dir`, joins the trips into `run.vehicles` and builds the summary.
@@ -120,7 +127,10 @@ pub fn summarize(
     let ssm = read_ssm(&dir.join(files::SSM))?;
     let entry = net
         .lanes
-        .get(&format!("{}_0", net.mainline_route.first().map_or("", |e| e.as_str())))
+        .get(&format!(
+            "{}_0",
+            net.mainline_route.first().map_or("", |e| e.as_str())
+        ))
         .map_or(net.zone_start_m, |l| l.start_station_m);
     let warmup = ((run.section_station_m - entry) / s.slot.merge_speed_mps).ceil();
     let counted = run
@@ -160,6 +170,7 @@ pub fn summarize(
         coordinated_merges: run.merges.iter().filter(|m| m.coordinated).count(),
         replans: run.replans,
         no_safe_slot: run.no_safe_slot,
+        infeasible_kept: run.infeasible_kept,
         diverged: run.diverged,
         vehicles: run.vehicles.len(),
         arrived: trips.values().filter(|t| t.arrival_s.is_some()).count(),

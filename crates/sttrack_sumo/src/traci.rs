@@ -208,7 +208,11 @@ pub struct Answers {
 impl Client {
     /// Connects to SUMO on `127.0.0.1:port`, retrying until `timeout`.
     pub fn connect(port: u16, timeout: Duration) -> Result<Self, TraciError> {
-        Self::connect_addr(SocketAddr::from((Ipv4Addr::LOCALHOST, port)), timeout, || true)
+        Self::connect_addr(
+            SocketAddr::from((Ipv4Addr::LOCALHOST, port)),
+            timeout,
+            || true,
+        )
     }
 
     /// Connects to `addr` (must be loopback), retrying every 50 ms until `timeout` while
@@ -291,13 +295,21 @@ impl Client {
 
     /// Queues setting an integer vehicle variable (speed mode, lane-change mode).
     pub fn set_vehicle_int(&mut self, id: &str, var: u8, value: i32) {
-        let c = Content::default().u8(var).str(id).u8(TYPE_INTEGER).i32(value);
+        let c = Content::default()
+            .u8(var)
+            .str(id)
+            .u8(TYPE_INTEGER)
+            .i32(value);
         self.queue(CMD_SET_VEHICLE_VARIABLE, &c, Expect::Nothing);
     }
 
     /// Queues setting a double vehicle variable.
     pub fn set_vehicle_double(&mut self, id: &str, var: u8, value: f64) {
-        let c = Content::default().u8(var).str(id).u8(TYPE_DOUBLE).f64(value);
+        let c = Content::default()
+            .u8(var)
+            .str(id)
+            .u8(TYPE_DOUBLE)
+            .f64(value);
         self.queue(CMD_SET_VEHICLE_VARIABLE, &c, Expect::Nothing);
     }
 
@@ -373,7 +385,9 @@ impl<'a> Reader<'a> {
             .pos
             .checked_add(n)
             .filter(|&e| e <= self.buf.len())
-            .ok_or_else(|| TraciError::Protocol(format!("answer ends at byte {}", self.buf.len())))?;
+            .ok_or_else(|| {
+                TraciError::Protocol(format!("answer ends at byte {}", self.buf.len()))
+            })?;
         let s = &self.buf[self.pos..end];
         self.pos = end;
         Ok(s)
@@ -403,7 +417,11 @@ impl<'a> Reader<'a> {
     fn command(&mut self) -> Result<(u8, usize), TraciError> {
         let start = self.pos;
         let l = self.u8()?;
-        let len = if l == 0 { self.count()? } else { usize::from(l) };
+        let len = if l == 0 {
+            self.count()?
+        } else {
+            usize::from(l)
+        };
         let id = self.u8()?;
         Ok((id, start + len))
     }
@@ -536,8 +554,14 @@ mod tests {
         .unwrap();
         assert_eq!(a.subscriptions.len(), 1);
         assert_eq!(a.subscriptions[0].object, "v");
-        assert_eq!(a.subscriptions[0].get(VAR_SPEED), Some(&Value::Double(12.5)));
-        assert_eq!(a.subscriptions[0].get(VAR_POSITION), Some(&Value::Pos(1.0, -2.0)));
+        assert_eq!(
+            a.subscriptions[0].get(VAR_SPEED),
+            Some(&Value::Double(12.5))
+        );
+        assert_eq!(
+            a.subscriptions[0].get(VAR_POSITION),
+            Some(&Value::Pos(1.0, -2.0))
+        );
     }
 
     #[test]

@@ -5,15 +5,20 @@
 use std::path::{Path, PathBuf};
 use sttrack::road::{Alignment, ElementSpec, ReferencePath};
 use sttrack_sumo::locate::{locate, workspace_venv_bin};
-use sttrack_sumo::network::{LaneKind, NetworkError, NetworkSettings, build_network, lane_deviation};
+use sttrack_sumo::network::{
+    LaneKind, NetworkError, NetworkSettings, build_network, lane_deviation,
+};
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
 fn tools() -> sttrack_sumo::locate::SumoTools {
-    locate(None, &[workspace_venv_bin(Path::new(env!("CARGO_MANIFEST_DIR")))])
-        .unwrap_or_else(|e| panic!("{e}"))
+    locate(
+        None,
+        &[workspace_venv_bin(Path::new(env!("CARGO_MANIFEST_DIR")))],
+    )
+    .unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn settings(cache: &Path) -> NetworkSettings {
@@ -30,10 +35,8 @@ fn settings(cache: &Path) -> NetworkSettings {
 }
 
 fn scenario() -> sttrack_io::merging::LoadedScenario {
-    sttrack_io::merging::read_scenario(
-        &root().join("scenarios/merge/highway_merge_100/merge.toml"),
-    )
-    .unwrap()
+    sttrack_io::merging::read_scenario(&root().join("scenarios/merge/highway_merge_100/merge.toml"))
+        .unwrap()
 }
 
 #[test]
@@ -71,7 +74,11 @@ fn sumo_lanes_match_the_scenario_lanes() {
         assert!(dev < 0.05, "{id}: {dev} m");
     }
     // lanes are 3 m wide: the acceleration lane is 3 m to the right
-    assert!((net.ramp_offset_m + 3.0).abs() < 0.05, "{}", net.ramp_offset_m);
+    assert!(
+        (net.ramp_offset_m + 3.0).abs() < 0.05,
+        "{}",
+        net.ramp_offset_m
+    );
     // the network offset: the converted network shifts x by the 500 m inserted upstream
     assert_eq!(net.net.offset, [500.0, 76.19]);
     // the merge-frame stations: road 2 starts at station 0 and so does its SUMO lane (SUMO
@@ -129,7 +136,13 @@ fn a_scenario_lane_sumo_lacks_is_a_one_line_error() {
         &settings(cache.path()),
     )
     .unwrap_err();
-    assert!(matches!(e, NetworkError::LaneMissing { which: "mainline", .. }));
+    assert!(matches!(
+        e,
+        NetworkError::LaneMissing {
+            which: "mainline",
+            ..
+        }
+    ));
     let msg = e.to_string();
     assert!(!msg.contains('\n'));
     assert!(msg.contains("the scenario's mainline lane has no lane in SUMO's network within 0.05 m (closest: lane -2_"), "{msg}");

@@ -9,7 +9,9 @@ use crate::angle::wrap_pi;
 use crate::control::{ControlInput, Controller, ControllerConfig};
 use crate::road::ReferencePath;
 use crate::trajectory::State;
-use crate::vehicle::{Commands, Localisation, LocalisationSettings, ModelKind, Vehicle, VehicleParams, VehicleState};
+use crate::vehicle::{
+    Commands, Localisation, LocalisationSettings, ModelKind, Vehicle, VehicleParams, VehicleState,
+};
 
 /// Settings of a [`Stepper`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -64,7 +66,11 @@ impl Stepper {
             ));
         }
         if !(settings.max_substep_s >= 1e-4) {
-            return Err(bad("max_substep_s", settings.max_substep_s, "must be ≥ 0.0001 s"));
+            return Err(bad(
+                "max_substep_s",
+                settings.max_substep_s,
+                "must be ≥ 0.0001 s",
+            ));
         }
         Ok(Self {
             plant: Vehicle::new(vehicle.clone(), settings.model, x0)
@@ -119,7 +125,12 @@ impl Stepper {
                 bound_m: self.max_lateral,
             });
         }
-        self.hint = Some(matched.pose.s.clamp(path.start_station(), path.end_station()));
+        self.hint = Some(
+            matched
+                .pose
+                .s
+                .clamp(path.start_station(), path.end_station()),
+        );
         let (cmd, _) = self.ctrl.step(&ControlInput {
             t,
             meas,

@@ -11,9 +11,8 @@
 //! planned gap is below the required one (the safe spatiotemporal distance).
 
 use super::{
-    JerkProfile, LaneTrack, MergeAnalysis, MergeError, MergeGeometry, PlannedVehicle,
-    ProfileState, RampArrival, SlotOutcome, SlotSettings, VehicleSpec, analyze_merge,
-    plan_merge, taper_offset,
+    JerkProfile, LaneTrack, MergeAnalysis, MergeError, MergeGeometry, PlannedVehicle, ProfileState,
+    RampArrival, SlotOutcome, SlotSettings, VehicleSpec, analyze_merge, plan_merge, taper_offset,
 };
 use std::collections::BTreeMap;
 
@@ -352,7 +351,10 @@ mod tests {
         // a mainline vehicle 40 m ahead of the ramp vehicle's merge-frame position at 25 m/s
         let m = obs("m", MergeLane::Mainline, 40.0, 25.0);
         let r = obs("r", MergeLane::Ramp, 0.0, 25.0);
-        assert_eq!(c.admit(0.0, &r, &[m.clone()]).unwrap(), SlotStatus::Assigned);
+        assert_eq!(
+            c.admit(0.0, &r, &[m.clone()]).unwrap(),
+            SlotStatus::Assigned
+        );
         let slot = c.slot("r").unwrap().clone();
         let a = slot.analysis.as_ref().unwrap();
         assert!(a.safe);

@@ -138,10 +138,16 @@ pub fn run(a: CosimArgs, global: Global) -> Result<()> {
             // keep what SUMO wrote, marked incomplete
             stage.write("INCOMPLETE", format!("{e:#}\n"))?;
             stage.commit()?;
-            bail!("{e:#} (partial SUMO output in {} marked INCOMPLETE)", a.out.display());
+            bail!(
+                "{e:#} (partial SUMO output in {} marked INCOMPLETE)",
+                a.out.display()
+            );
         }
     };
-    stage.write("summary.json", format!("{}\n", serde_json::to_string_pretty(&summary)?))?;
+    stage.write(
+        "summary.json",
+        format!("{}\n", serde_json::to_string_pretty(&summary)?),
+    )?;
     stage.write("vehicles.csv", vehicles_csv(&run))?;
     stage.write("merges.csv", merges_csv(&run))?;
     stage.commit()?;
