@@ -614,7 +614,7 @@ impl<'a> Loop<'a> {
         let all: Vec<Observation> = obs.iter().map(|o| o.0.clone()).collect();
         if self.s.coordinate {
             self.admit(t, &all, sumo)?;
-            if k % self.verify_every == 0 {
+            if k.is_multiple_of(self.verify_every) {
                 self.verify(t, &all, sumo)?;
             }
         }

@@ -90,7 +90,7 @@ pub fn substeps(step_s: f64) -> u32 {
     let ns = (step_s * 1e9).round() as u64;
     #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
     let mut n = ((step_s / 0.02) - 1e-9).ceil().max(1.0) as u64;
-    while n < 1000 && ns % n != 0 {
+    while n < 1000 && !ns.is_multiple_of(n) {
         n += 1;
     }
     u32::try_from(n).unwrap_or(1)

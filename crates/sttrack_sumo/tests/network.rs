@@ -60,10 +60,8 @@ fn sumo_lanes_match_the_scenario_lanes() {
     assert_eq!(net.merge_lane, "-2_1");
     assert_eq!(net.accel_lane, "-2_0");
     // the SUMO lane shapes (netOffset removed) lie on sttrack's centre lines within 5 cm
-    for id in ["-2_1"] {
-        let (dev, _, aligned) = lane_deviation(&net.net.lanes[id], &l.mainline).unwrap();
-        assert!(aligned && dev < 0.05, "{id}: {dev} m");
-    }
+    let (dev, _, aligned) = lane_deviation(&net.net.lanes["-2_1"], &l.mainline).unwrap();
+    assert!(aligned && dev < 0.05, "-2_1: {dev} m");
     for id in ["-1_0", "-2_0"] {
         let (dev, _, aligned) = lane_deviation(&net.net.lanes[id], &l.ramp).unwrap();
         assert!(aligned && dev < 0.05, "{id}: {dev} m");

@@ -65,7 +65,7 @@ impl Stepper {
                 "must be > 0",
             ));
         }
-        if !(settings.max_substep_s >= 1e-4) {
+        if settings.max_substep_s.is_nan() || settings.max_substep_s < 1e-4 {
             return Err(bad(
                 "max_substep_s",
                 settings.max_substep_s,
