@@ -148,7 +148,10 @@ fn sumo_dying_mid_run_is_a_one_line_error_and_the_output_is_marked_incomplete() 
     // wait for SUMO to start, let it run, kill it (by its pid)
     let start = Instant::now();
     let sumo = loop {
-        if let Some(&p) = children(child.id()).first() {
+        // netconvert runs first; wait for the `sumo` process itself
+        if let Some(p) = children(child.id()).into_iter().find(|p| {
+            std::fs::read_to_string(format!("/proc/{p}/comm")).is_ok_and(|c| c.trim() == "sumo")
+        }) {
             break p;
         }
         assert!(
