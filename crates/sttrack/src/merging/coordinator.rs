@@ -368,8 +368,8 @@ mod tests {
         let r1 = obs("r", MergeLane::Ramp, 25.0, 25.0);
         let m1 = obs("m", MergeLane::Mainline, 65.0, 25.0);
         assert_eq!(c.verify(1.0, &r1, &[m1]).unwrap(), SlotStatus::Assigned);
-        // the mainline vehicle slowed to 15 m/s: the old slot would leave too little gap
-        let m2 = obs("m", MergeLane::Mainline, 65.0, 15.0);
+        // the mainline vehicle slowed to 24 m/s: the old slot would leave too little gap
+        let m2 = obs("m", MergeLane::Mainline, 65.0, 24.0);
         let st = c.verify(1.0, &r1, &[m2]).unwrap();
         assert_eq!(st, SlotStatus::Replanned);
         let s2 = c.slot("r").unwrap();
