@@ -352,7 +352,7 @@ mod tests {
         let m = obs("m", MergeLane::Mainline, 40.0, 25.0);
         let r = obs("r", MergeLane::Ramp, 0.0, 25.0);
         assert_eq!(
-            c.admit(0.0, &r, &[m.clone()]).unwrap(),
+            c.admit(0.0, &r, std::slice::from_ref(&m)).unwrap(),
             SlotStatus::Assigned
         );
         let slot = c.slot("r").unwrap().clone();
