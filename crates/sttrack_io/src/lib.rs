@@ -14,6 +14,7 @@ pub mod road;
 pub mod run_dir;
 pub mod scenario;
 pub mod settings;
+pub mod sumo_fcd;
 pub mod trajectory_csv;
 pub mod trajectory_file;
 pub mod units;
