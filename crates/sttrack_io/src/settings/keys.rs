@@ -217,8 +217,13 @@ fn walk_schema(schema: &schemars::Schema, defaults: Option<toml::Table>) -> Vec<
 }
 
 /// Every key of the closed-loop sections: the profile keys, then every field of
-/// [`RunSetup`] with the default settings' values.
+/// [`RunSetup`] with the default settings' values (built from the schema once per process).
 pub fn closed_loop_settings() -> Vec<SettingInfo> {
+    static KEYS: std::sync::OnceLock<Vec<SettingInfo>> = std::sync::OnceLock::new();
+    KEYS.get_or_init(build_closed_loop_settings).clone()
+}
+
+fn build_closed_loop_settings() -> Vec<SettingInfo> {
     let mut out: Vec<SettingInfo> = PROFILE_KEYS
         .iter()
         .map(|p| SettingInfo {
@@ -240,7 +245,9 @@ pub fn closed_loop_settings() -> Vec<SettingInfo> {
 /// Every key of the scenario's own sections (`name`, `description`, `road.*`, `profile.*`,
 /// `sampling.*`, `target.*`).
 pub fn scenario_settings() -> Vec<SettingInfo> {
-    walk_schema(&schemars::schema_for!(Scenario), None)
+    static KEYS: std::sync::OnceLock<Vec<SettingInfo>> = std::sync::OnceLock::new();
+    KEYS.get_or_init(|| walk_schema(&schemars::schema_for!(Scenario), None))
+        .clone()
 }
 
 /// Every settable key: the scenario's sections, then the closed-loop sections.
