@@ -185,6 +185,28 @@ pub struct ScenarioPlanning {
     pub after_merge_s: f64,
 }
 
+impl ScenarioPlanning {
+    /// The slot planner's settings of this planning section, with the scenario's spacing rule
+    /// and the ramp lane's lateral offset from the mainline lane at the taper start, m.
+    pub fn slot_settings(&self, spacing: SpacingRule, ramp_offset_m: f64) -> SlotSettings {
+        SlotSettings {
+            priority: self.priority,
+            spacing,
+            merge_speed_mps: self.merge_speed_mps,
+            accel_max_mps2: self.accel_max_mps2,
+            jerk_max_mps3: self.jerk_max_mps3,
+            speed_min_mps: self.speed_min_mps,
+            speed_max_mps: self.speed_max_mps,
+            horizon_s: self.horizon_s,
+            search_step_s: self.search_step_s,
+            dt_s: self.dt_s,
+            ramp_offset_m,
+            taper_length_m: self.taper_length_m,
+            after_merge_s: self.after_merge_s,
+        }
+    }
+}
+
 /// A merge scenario (`merge.toml`): road, spacing rule, planning settings, dimensions,
 /// mainline arrival schedule and the ramp vehicle. Envelopes for planning are an envelope-file
 /// section (`[envelopes.default]`, `[envelopes.vehicles.<id>]`).
@@ -449,18 +471,7 @@ impl LoadedScenario {
         }
         let settings = SlotSettings {
             priority,
-            spacing: sc.spacing,
-            merge_speed_mps: p.merge_speed_mps,
-            accel_max_mps2: p.accel_max_mps2,
-            jerk_max_mps3: p.jerk_max_mps3,
-            speed_min_mps: p.speed_min_mps,
-            speed_max_mps: p.speed_max_mps,
-            horizon_s: p.horizon_s,
-            search_step_s: p.search_step_s,
-            dt_s: p.dt_s,
-            ramp_offset_m: self.roads().ramp_offset_m(p.taper_length_m),
-            taper_length_m: p.taper_length_m,
-            after_merge_s: p.after_merge_s,
+            ..p.slot_settings(sc.spacing, self.roads().ramp_offset_m(p.taper_length_m))
         };
         let arrival = RampArrival {
             id: sc.ramp.id.clone(),
