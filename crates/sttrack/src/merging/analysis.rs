@@ -295,7 +295,87 @@ fn bands_overlap(a: &TrackSample, b: &TrackSample, sa: &VehicleSpec, sb: &Vehicl
     (a.n - b.n).abs() < sa.band_half_width_m() + sb.band_half_width_m()
 }
 
-#[allow(clippy::too_many_lines)]
+/// Sample instants over `[t0, t1]` every `dt_s` (from `t0`, by index), with `t1` and the
+/// merge instant `t_mp` included.
+fn scan_times(t0: f64, t1: f64, dt_s: f64, t_mp: f64) -> Vec<f64> {
+    let mut times = Vec::new();
+    if t1 >= t0 {
+        let mut k = 0u32;
+        loop {
+            let t = t0 + f64::from(k) * dt_s;
+            if t >= t1 {
+                break;
+            }
+            times.push(t);
+            k += 1;
+        }
+        times.push(t1);
+    }
+    if let Some(pos) = times.iter().position(|&t| t > t_mp)
+        && times.get(pos.wrapping_sub(1)) != Some(&t_mp)
+    {
+        times.insert(pos, t_mp);
+    }
+    times
+}
+
+/// What one pass over the instants where the two vehicles' lateral bands overlap found.
+struct OverlapScan {
+    /// First and last instant of overlap, s.
+    window: Option<(f64, f64)>,
+    /// Smallest planned gap over the overlap, m.
+    min_gap_m: f64,
+    /// Smallest margin (gap − required) and its instant.
+    min_margin: (f64, f64),
+    /// Intervals `[from, to]` (s) of negative margin.
+    violations_s: Vec<[f64; 2]>,
+}
+
+/// Scans `times` for lateral overlap of `leader` and `follower` and the margin of their gap
+/// over the required one (`envelope = (leader's max lag, follower's max lead)`, m).
+fn scan_overlap(
+    leader: &PlannedVehicle,
+    follower: &PlannedVehicle,
+    times: &[f64],
+    rule: &SpacingRule,
+    envelope: (f64, f64),
+    t_mp: f64,
+) -> OverlapScan {
+    let (ls, fs) = (&leader.spec, &follower.spec);
+    let mut scan = OverlapScan {
+        window: None,
+        min_gap_m: f64::INFINITY,
+        min_margin: (f64::INFINITY, t_mp),
+        violations_s: Vec::new(),
+    };
+    let mut in_violation = false;
+    for &t in times {
+        let (Some(l), Some(f)) = (leader.track.at(t), follower.track.at(t)) else {
+            continue;
+        };
+        if !bands_overlap(&l, &f, ls, fs) {
+            in_violation = false;
+            continue;
+        }
+        scan.window = Some(scan.window.map_or((t, t), |(a, _)| (a, t)));
+        let required = envelope.0 + envelope.1 + rule.spacing_m(f.v, l.v);
+        let g = gap(&l, &f, ls);
+        scan.min_gap_m = scan.min_gap_m.min(g);
+        let margin = g - required;
+        if margin < scan.min_margin.0 {
+            scan.min_margin = (margin, t);
+        }
+        if margin < 0.0 {
+            match scan.violations_s.last_mut() {
+                Some(v) if in_violation => v[1] = t,
+                _ => scan.violations_s.push([t, t]),
+            }
+        }
+        in_violation = margin < 0.0;
+    }
+    scan
+}
+
 fn analyze_pair(
     side: PairSide,
     leader: &PlannedVehicle,
@@ -330,54 +410,10 @@ fn analyze_pair(
     // lateral-overlap window and the smallest margin over it
     let t0 = leader.track.start().max(follower.track.start());
     let t1 = leader.track.end().min(follower.track.end());
-    let mut times = Vec::new();
-    if t1 >= t0 {
-        let mut k = 0u32;
-        loop {
-            let t = t0 + f64::from(k) * dt_s;
-            if t >= t1 {
-                break;
-            }
-            times.push(t);
-            k += 1;
-        }
-        times.push(t1);
-    }
-    if let Some(pos) = times.iter().position(|&t| t > t_mp)
-        && times.get(pos.wrapping_sub(1)) != Some(&t_mp)
-    {
-        times.insert(pos, t_mp);
-    }
-    let mut window: Option<(f64, f64)> = None;
-    let mut min_margin = (f64::INFINITY, t_mp);
-    let mut violations: Vec<[f64; 2]> = Vec::new();
-    let mut min_gap = f64::INFINITY;
-    let mut in_violation = false;
-    for &t in &times {
-        let (Some(l), Some(f)) = (leader.track.at(t), follower.track.at(t)) else {
-            continue;
-        };
-        if !bands_overlap(&l, &f, ls, fs) {
-            in_violation = false;
-            continue;
-        }
-        window = Some(window.map_or((t, t), |(a, _)| (a, t)));
-        let required = lag_l + lead_f + rule.spacing_m(f.v, l.v);
-        let g = gap(&l, &f, ls);
-        min_gap = min_gap.min(g);
-        let margin = g - required;
-        if margin < min_margin.0 {
-            min_margin = (margin, t);
-        }
-        if margin < 0.0 {
-            match violations.last_mut() {
-                Some(v) if in_violation => v[1] = t,
-                _ => violations.push([t, t]),
-            }
-        }
-        in_violation = margin < 0.0;
-    }
-    let (window_start_s, window_end_s) = window.ok_or_else(never_meet)?;
+    let times = scan_times(t0, t1, dt_s, t_mp);
+    let scan = scan_overlap(leader, follower, &times, rule, (lag_l, lead_f), t_mp);
+    let (min_gap, min_margin, violations) = (scan.min_gap_m, scan.min_margin, scan.violations_s);
+    let (window_start_s, window_end_s) = scan.window.ok_or_else(never_meet)?;
 
     let spacing_m = rule.spacing_m(f_mp.v, l_mp.v);
     let required_gap_m = lag_l + lead_f + spacing_m;

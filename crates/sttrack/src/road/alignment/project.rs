@@ -1,0 +1,305 @@
+//! Poses and projection on an [`Alignment`](super::Alignment): piece lookup, the lazily built
+//! projection samples, Newton foot-point iterations with bracketing, and the
+//! [`ReferencePath`] implementation.
+
+use super::Alignment;
+use crate::road::path::{PathPose, Projection, ReferencePath};
+
+/// Convergence tolerance of the foot-point iterations (m): a few ulps of the coordinates, so
+/// that far from the origin (survey coordinates ~1e7 m) rounding noise does not stall them.
+fn station_tolerance(x: f64, y: f64) -> f64 {
+    1e-11 + 4.0 * f64::EPSILON * (x.abs() + y.abs())
+}
+
+/// Projection sample: relative station and position.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Sample {
+    pub(super) sig: f64,
+    pub(super) x: f64,
+    pub(super) y: f64,
+}
+
+impl Alignment {
+    /// Piece index and arc length within it for an absolute station (clamped).
+    pub(super) fn locate(&self, s: f64) -> (usize, f64) {
+        let r = (s - self.start_station).clamp(0.0, self.length);
+        let i = self
+            .piece_starts
+            .partition_point(|&a| a <= r)
+            .saturating_sub(1)
+            .min(self.pieces.len().saturating_sub(1));
+        (i, r - self.piece_starts.get(i).copied().unwrap_or(0.0))
+    }
+
+    fn samples(&self) -> &[Sample] {
+        self.samples.get_or_init(|| {
+            let mut out = Vec::new();
+            for (i, p) in self.pieces.iter().enumerate() {
+                let base = self.piece_starts[i];
+                // sample each element span of the piece with a curvature-dependent step
+                let mut brk = vec![p.s_from, p.s_to];
+                brk.extend(p.joins());
+                brk.sort_by(f64::total_cmp);
+                let omax = p.offset.as_ref().map_or(0.0, |m| {
+                    m.s_nodes
+                        .iter()
+                        .map(|&s| m.offset.eval(s + m.shift).0.abs())
+                        .fold(0.0, f64::max)
+                });
+                for w in brk.windows(2) {
+                    let (a, b) = (w[0], w[1]);
+                    let k = {
+                        let j = p.chain.index_at(0.5 * (a + b));
+                        p.chain
+                            .elements
+                            .get(j)
+                            .map_or(0.0, |e| e.max_abs_curvature())
+                    };
+                    let keff = k / (1.0 - k * omax).max(0.05);
+                    // at most 2e5 samples per element span (bounds absurd inputs)
+                    let step = (0.05 / keff.max(1e-9)).clamp(0.01, 2.0).max((b - a) / 2e5);
+                    let n = ((b - a) / step).ceil().max(1.0) as usize;
+                    for j in 0..n {
+                        let s = a + (b - a) * j as f64 / n as f64;
+                        let (sig, x, y) = p.sample_at_ref(s);
+                        out.push(Sample {
+                            sig: base + sig,
+                            x,
+                            y,
+                        });
+                    }
+                }
+            }
+            let (x, y, _, _) = self
+                .pieces
+                .last()
+                .map_or((0.0, 0.0, 0.0, 0.0), |p| p.pose(p.length));
+            out.push(Sample {
+                sig: self.length,
+                x,
+                y,
+            });
+            out.sort_by(|a, b| a.sig.total_cmp(&b.sig));
+            out
+        })
+    }
+
+    /// Pose at a relative station with the unwrapped heading.
+    fn pose_rel(&self, r: f64) -> (f64, f64, f64, f64) {
+        let (i, sig) = self.locate(self.start_station + r);
+        self.pieces
+            .get(i)
+            .map_or((0.0, 0.0, 0.0, 0.0), |p| p.pose(sig))
+    }
+
+    /// Plain Newton for the foot point from station `r0` (relative); `None` when it leaves the
+    /// path, jumps far, nears a centre of curvature or does not converge in 8 steps, so that the
+    /// caller falls back to the sampled search.
+    fn newton_from(&self, x: f64, y: f64, r0: f64) -> Option<Projection> {
+        let mut r = r0.clamp(0.0, self.length);
+        let tol = station_tolerance(x, y);
+        for _ in 0..8 {
+            let (px, py, h, k) = self.pose_rel(r);
+            let (sn, cs) = h.sin_cos();
+            let (dx, dy) = (x - px, y - py);
+            let along = dx * cs + dy * sn;
+            let lat = -dx * sn + dy * cs;
+            let denom = 1.0 - k * lat;
+            if denom < 0.05 {
+                return None;
+            }
+            let step = along / denom;
+            if step.abs() < 1e-6 && r + step >= 0.0 && r + step <= self.length {
+                // last step applied to first order: the neglected terms are O(κ·step²) < 1e-12 m
+                let rn = r + step;
+                return Some(Projection {
+                    pose: PathPose {
+                        s: self.start_station + rn,
+                        x: px + step * cs,
+                        y: py + step * sn,
+                        heading: crate::angle::wrap_pi(h + k * step),
+                        curvature: k,
+                    },
+                    offset: lat,
+                });
+            }
+            if step.abs() < tol {
+                return Some(Projection {
+                    pose: PathPose {
+                        s: self.start_station + r,
+                        x: px,
+                        y: py,
+                        heading: crate::angle::wrap_pi(h),
+                        curvature: k,
+                    },
+                    offset: lat,
+                });
+            }
+            let rn = r + step;
+            if step.abs() > 20.0 || rn < 0.0 || rn > self.length {
+                return None;
+            }
+            r = rn;
+        }
+        None
+    }
+
+    /// Safeguarded Newton for the foot point in `[a, b]` (relative stations) starting at `r`.
+    fn refine(&self, x: f64, y: f64, mut a: f64, mut b: f64, mut r: f64) -> f64 {
+        let tol = station_tolerance(x, y);
+        let g = |r: f64| {
+            let (px, py, h, k) = self.pose_rel(r);
+            let (s, c) = h.sin_cos();
+            let (dx, dy) = (x - px, y - py);
+            let along = dx * c + dy * s;
+            let lat = -dx * s + dy * c;
+            (along, -1.0 + k * lat)
+        };
+        let (ga, _) = g(a);
+        let (gb, _) = g(b);
+        if ga <= 0.0 {
+            return a;
+        }
+        if gb >= 0.0 {
+            return b;
+        }
+        for _ in 0..60 {
+            let (gv, dg) = g(r);
+            if gv == 0.0 {
+                return r;
+            }
+            if gv > 0.0 {
+                a = r;
+            } else {
+                b = r;
+            }
+            let mut next = if dg < 0.0 { r - gv / dg } else { f64::NAN };
+            if !(next > a && next < b) {
+                next = 0.5 * (a + b);
+            }
+            if (next - r).abs() < tol || b - a < tol {
+                return next;
+            }
+            r = next;
+        }
+        r
+    }
+
+    /// Refines the foot point near sample `best`: the projection, its distance and whether it
+    /// is a true foot point (not a clamped end beyond which the point lies).
+    fn foot_near(&self, x: f64, y: f64, best: usize) -> Option<(Projection, f64, bool)> {
+        let smp = self.samples();
+        let a = smp.get(best.saturating_sub(1))?.sig;
+        let b = smp.get((best + 1).min(smp.len().saturating_sub(1)))?.sig;
+        let r = self.refine(x, y, a, b, smp.get(best)?.sig);
+        let (px, py, h, k) = self.pose_rel(r);
+        let (s, c) = h.sin_cos();
+        let (dx, dy) = (x - px, y - py);
+        let along = dx * c + dy * s;
+        let dist = dx.hypot(dy);
+        let tol = END_TOLERANCE_M.max(1e-6 * (1.0 + dist));
+        let valid = !((r <= 0.0 || r >= self.length) && along.abs() > tol);
+        let q = Projection {
+            pose: PathPose {
+                s: self.start_station + r,
+                x: px,
+                y: py,
+                heading: crate::angle::wrap_pi(h),
+                curvature: k,
+            },
+            offset: -dx * s + dy * c,
+        };
+        Some((q, dist, valid))
+    }
+
+    /// Nearest foot point among the local distance minima of samples `lo..hi`.
+    fn project_in(&self, x: f64, y: f64, lo: usize, hi: usize) -> Option<Projection> {
+        let smp = self.samples();
+        let hi = hi.min(smp.len());
+        if lo >= hi {
+            return None;
+        }
+        let d2 = |j: usize| {
+            smp.get(j)
+                .map_or(f64::INFINITY, |sp| (sp.x - x).powi(2) + (sp.y - y).powi(2))
+        };
+        // local minima of the sampled distance, nearest first (at most 4 refined)
+        let mut cand: Vec<(f64, usize)> = Vec::new();
+        for j in lo..hi {
+            let dj = d2(j);
+            let left = if j > lo { d2(j - 1) } else { f64::INFINITY };
+            let right = if j + 1 < hi { d2(j + 1) } else { f64::INFINITY };
+            if dj <= left && dj <= right {
+                cand.push((dj, j));
+            }
+        }
+        cand.sort_by(|a, b| a.0.total_cmp(&b.0));
+        // the nearest candidate wins; if it is an end beyond which the point lies, there is
+        // no foot point (a farther foot elsewhere is not substituted)
+        let mut best: Option<(Projection, f64, bool)> = None;
+        for &(_, j) in cand.iter().take(4) {
+            if let Some(q) = self.foot_near(x, y, j)
+                && best.as_ref().is_none_or(|b| q.1 < b.1)
+            {
+                best = Some(q);
+            }
+        }
+        best.filter(|b| b.2).map(|b| b.0)
+    }
+}
+
+/// How far beyond either end a point may lie and still project onto that end, m: a rounding
+/// error (a recorded first sample 36 µm before the start of the path fitted through it), not a
+/// real overshoot.
+pub const END_TOLERANCE_M: f64 = 1e-3;
+
+impl ReferencePath for Alignment {
+    fn start_station(&self) -> f64 {
+        self.start_station
+    }
+
+    fn length(&self) -> f64 {
+        self.length
+    }
+
+    fn pose_at(&self, s: f64) -> PathPose {
+        let (i, sig) = self.locate(s);
+        let (x, y, h, k) = self
+            .pieces
+            .get(i)
+            .map_or((0.0, 0.0, 0.0, 0.0), |p| p.pose(sig));
+        PathPose {
+            s: s.clamp(self.start_station, self.end_station()),
+            x,
+            y,
+            heading: crate::angle::wrap_pi(h),
+            curvature: k,
+        }
+    }
+
+    fn project(&self, x: f64, y: f64, hint: Option<f64>) -> Option<Projection> {
+        let smp = self.samples();
+        if let Some(h) = hint.filter(|h| h.is_finite()) {
+            // fast path: Newton straight from the hint (sequential queries converge in 2–3 steps)
+            if let Some(q) = self.newton_from(x, y, h - self.start_station) {
+                return Some(q);
+            }
+            let p = self.pose_at(h);
+            let d = (p.x - x).hypot(p.y - y);
+            let r = h - self.start_station;
+            let w = 2.0 * d + 4.0;
+            let lo = smp.partition_point(|sp| sp.sig < r - w).saturating_sub(1);
+            let hi = smp.partition_point(|sp| sp.sig <= r + w) + 1;
+            if let Some(q) = self.project_in(x, y, lo, hi) {
+                // accept a local answer only if it is not at the window's edge
+                let edge_lo = smp.get(lo).map_or(0.0, |sp| sp.sig);
+                let edge_hi = smp.get(hi.min(smp.len()) - 1).map_or(0.0, |sp| sp.sig);
+                let rq = q.pose.s - self.start_station;
+                if (rq > edge_lo + 1e-9 || lo == 0) && (rq < edge_hi - 1e-9 || hi >= smp.len()) {
+                    return Some(q);
+                }
+            }
+        }
+        self.project_in(x, y, 0, smp.len())
+    }
+}

@@ -1,0 +1,222 @@
+use super::*;
+use crate::road::{LateralOffset, ReferencePath};
+
+fn test_road() -> Alignment {
+    Alignment::from_elements(
+        10.0,
+        20.0,
+        0.3,
+        5000.0,
+        &[
+            ElementSpec::Line { length: 100.0 },
+            ElementSpec::Clothoid {
+                length: 60.0,
+                curvature_start: 0.0,
+                curvature_end: 1.0 / 150.0,
+            },
+            ElementSpec::Arc {
+                length: 200.0,
+                curvature: 1.0 / 150.0,
+            },
+            ElementSpec::Clothoid {
+                length: 80.0,
+                curvature_start: 1.0 / 150.0,
+                curvature_end: -1.0 / 300.0,
+            },
+            ElementSpec::Arc {
+                length: 100.0,
+                curvature: -1.0 / 300.0,
+            },
+        ],
+    )
+    .unwrap()
+}
+
+#[test]
+fn stations_and_round_trip() {
+    let a = test_road();
+    assert_eq!(a.start_station(), 5000.0);
+    assert!((a.length() - 540.0).abs() < 1e-12);
+    for i in 0..=540 {
+        let s = 5000.0 + i as f64;
+        let p = a.pose_at(s);
+        let (sn, cs) = p.heading.sin_cos();
+        for off in [-3.0, 0.0, 2.5] {
+            let (x, y) = (p.x - off * sn, p.y + off * cs);
+            let q = a.project(x, y, None).unwrap();
+            assert!((q.pose.s - s).abs() < 1e-7, "{s} {off} {}", q.pose.s);
+            assert!((q.offset - off).abs() < 1e-7);
+            let q2 = a.project(x, y, Some(s - 3.0)).unwrap();
+            assert!((q2.pose.s - s).abs() < 1e-7);
+        }
+    }
+    assert!(a.project(0.0, 0.0, None).is_none());
+}
+
+#[test]
+fn is_shareable() {
+    fn check<T: Clone + Send + Sync + std::fmt::Debug + 'static>() {}
+    check::<Alignment>();
+    let a = test_road();
+    assert_eq!(
+        a.reversed(0.0).offset(LateralOffset::constant(1.0), 0.0),
+        Err(AlignmentError::OffsetOfComposite)
+    );
+}
+
+#[test]
+fn tight_curves_and_joins() {
+    // a hairpin: line, R 5 m half circle without spirals, line back, R 8 m the other way
+    let a = Alignment::from_elements(
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        &[
+            ElementSpec::Line { length: 20.0 },
+            ElementSpec::Arc {
+                length: std::f64::consts::PI * 5.0,
+                curvature: 0.2,
+            },
+            ElementSpec::Line { length: 20.0 },
+            ElementSpec::Arc {
+                length: std::f64::consts::PI * 8.0,
+                curvature: -0.125,
+            },
+        ],
+    )
+    .unwrap();
+    let mut s = 0.05;
+    while s < a.length() - 0.05 {
+        let p = a.pose_at(s);
+        let r = 1.0 / p.curvature.abs().max(1e-9);
+        for off in [-4.0, -1.0, 0.0, 1.0, 4.0] {
+            // the other straight of the hairpin is 10 m away: stay nearer than 5 m
+            if p.curvature != 0.0 && off * p.curvature.signum() >= r - 0.5 {
+                continue;
+            }
+            let (sn, cs) = p.heading.sin_cos();
+            let (x, y) = (p.x - off * sn, p.y + off * cs);
+            for hint in [None, Some(s - 0.3), Some(s + 2.0)] {
+                let q = a.project(x, y, hint).unwrap();
+                assert!(
+                    (q.pose.s - s).abs() < 1e-7 && (q.offset - off).abs() < 1e-7,
+                    "s {s} off {off} hint {hint:?}: {q:?}"
+                );
+            }
+        }
+        s += 0.37;
+    }
+}
+
+#[test]
+fn sub_keeps_stations() {
+    let a = test_road();
+    let b = a.sub(5050.0, 5300.0).unwrap();
+    assert_eq!(b.start_station(), 5050.0);
+    assert!((b.length() - 250.0).abs() < 1e-12);
+    for s in [5050.0, 5123.4, 5299.0] {
+        let (p, q) = (a.pose_at(s), b.pose_at(s));
+        assert!((p.x - q.x).abs() < 1e-12 && (p.heading - q.heading).abs() < 1e-12);
+    }
+    assert_eq!(b.boundaries(), vec![5050.0, 5100.0, 5160.0, 5300.0]);
+    assert!(a.sub(4000.0, 5100.0).is_err());
+}
+
+#[test]
+fn offset_circle_has_scaled_length() {
+    let r = 100.0;
+    let c = Alignment::from_elements(
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        &[ElementSpec::Arc {
+            length: 2.0 * std::f64::consts::PI * r,
+            curvature: 1.0 / r,
+        }],
+    )
+    .unwrap();
+    let lane = c.offset(LateralOffset::constant(-3.5), 0.0).unwrap();
+    let expect = 2.0 * std::f64::consts::PI * (r + 3.5);
+    assert!((lane.length() - expect).abs() < 1e-9);
+    let p = lane.pose_at(0.25 * expect);
+    assert!((p.curvature - 1.0 / (r + 3.5)).abs() < 1e-12);
+    assert!((p.x - (r + 3.5)).abs() < 1e-9 && (p.y - r).abs() < 1e-9);
+    // reversed: same points, opposite heading, negative curvature
+    let rev = lane.reversed(0.0);
+    let q = rev.pose_at(0.75 * expect);
+    assert!((q.x - p.x).abs() < 1e-9 && (q.y - p.y).abs() < 1e-9);
+    assert!((q.curvature + 1.0 / (r + 3.5)).abs() < 1e-12);
+    assert!(
+        (crate::angle::wrap_pi(q.heading - p.heading).abs() - std::f64::consts::PI).abs() < 1e-9
+    );
+    let pr = rev.project(p.x - 0.2, p.y, None).unwrap();
+    assert!((pr.pose.s - 0.75 * expect).abs() < 1e-6);
+}
+
+#[test]
+fn sub_of_lanes_and_reversed_pieces() {
+    let a = test_road();
+    let lane = a.offset(LateralOffset::constant(-3.5), 0.0).unwrap();
+    let rev = lane.reversed(100.0);
+    for road in [&lane, &rev] {
+        let (s0, s1) = (road.start_station() + 37.0, road.end_station() - 55.5);
+        let part = road.sub(s0, s1).unwrap();
+        assert!((part.start_station() - s0).abs() < 1e-12);
+        assert!(
+            (part.length() - (s1 - s0)).abs() < 1e-9,
+            "{}",
+            part.length()
+        );
+        for k in 0..=20 {
+            let s = s0 + (s1 - s0) * k as f64 / 20.0;
+            let (p, q) = (road.pose_at(s), part.pose_at(s));
+            assert!((p.x - q.x).hypot(p.y - q.y) < 1e-9, "{s}");
+            assert!(crate::angle::wrap_pi(p.heading - q.heading).abs() < 1e-12);
+            assert!((p.curvature - q.curvature).abs() < 1e-12);
+        }
+    }
+}
+
+#[test]
+fn concat_and_reverse() {
+    let a = test_road();
+    let end = a.pose_at(a.end_station());
+    let b = Alignment::from_elements(
+        end.x,
+        end.y,
+        end.heading,
+        0.0,
+        &[ElementSpec::Line { length: 50.0 }],
+    )
+    .unwrap();
+    let ab = Alignment::concat(&[a.clone(), b], 0.0).unwrap();
+    assert!((ab.length() - 590.0).abs() < 1e-12);
+    let p = ab.pose_at(565.0);
+    let q = ab.project(p.x, p.y, None).unwrap();
+    assert!((q.pose.s - 565.0).abs() < 1e-8);
+    let r = a.reversed(0.0);
+    let pa = a.pose_at(5100.0);
+    let pr = r.pose_at(440.0);
+    assert!((pa.x - pr.x).abs() < 1e-10 && (pa.y - pr.y).abs() < 1e-10);
+}
+
+#[test]
+fn spec_from_toml_like_json() {
+    let s: ElementSpec = serde_json::from_str(
+        r#"{"kind":"clothoid","length":10,"curvature_start":0,"curvature_end":0.1}"#,
+    )
+    .unwrap();
+    assert_eq!(
+        s,
+        ElementSpec::Clothoid {
+            length: 10.0,
+            curvature_start: 0.0,
+            curvature_end: 0.1
+        }
+    );
+    assert!(
+        serde_json::from_str::<ElementSpec>(r#"{"kind":"line","length":10,"radius":3}"#).is_err()
+    );
+}
