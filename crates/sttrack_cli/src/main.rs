@@ -49,6 +49,9 @@ enum Command {
     /// List every settable key (scenario, vehicle, controller, simulation) with type, unit,
     /// default and meaning.
     Settings(commands::settings::Args),
+    /// Print the reference of every command and option as Markdown (the book's `commands.md`).
+    #[command(hide = true)]
+    CliReference,
 }
 
 /// Options shared by every command.
@@ -75,6 +78,10 @@ fn main() -> ExitCode {
         Command::Sweep(a) => commands::sweep::run(a, global),
         Command::Reproduce(a) => commands::reproduce::run(a, global),
         Command::Settings(a) => commands::settings::run(a, global),
+        Command::CliReference => {
+            print!("{}", cli_reference());
+            Ok(())
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -83,6 +90,16 @@ fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// Every command and option as Markdown: `docs/src/commands.md` (the hidden command itself is
+/// left out).
+fn cli_reference() -> String {
+    let options = clap_markdown::MarkdownOptions::new()
+        .title("Commands".to_string())
+        .show_footer(false)
+        .show_table_of_contents(true);
+    clap_markdown::help_markdown_custom::<Cli>(&options)
 }
 
 /// `sttrack ... | head` closes stdout early; `println!` then panics with "Broken pipe". Such a

@@ -226,14 +226,14 @@ fn aliases_resolve_to_listed_keys() {
     }
 }
 
-/// `docs/settings.md` is `sttrack settings --format markdown`; regenerate it with
-/// `cargo run --release -- settings --format markdown > docs/settings.md`.
+/// `docs/src/settings.md` is `sttrack settings --format markdown`; regenerate it with
+/// `cargo run --release -- settings --format markdown > docs/src/settings.md`.
 #[test]
 fn the_reference_page_is_current() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/settings.md");
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/src/settings.md");
     let page = std::fs::read_to_string(path).unwrap_or_default();
     assert!(
         page == settings_markdown(&all_settings()),
-        "docs/settings.md is out of date: run `cargo run --release -- settings --format markdown > docs/settings.md`"
+        "docs/src/settings.md is out of date: run `cargo run --release -- settings --format markdown > docs/src/settings.md`"
     );
 }

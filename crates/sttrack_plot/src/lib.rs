@@ -59,7 +59,7 @@ pub use html::report_html;
 pub use merge_diagram::merge_diagram;
 pub use run::run_figure;
 pub use sensitivity::{SensitivityLine, sensitivity_figure};
-pub use spatiotemporal::{Window, default_windows, spatiotemporal_figure};
+pub use spatiotemporal::{MAX_INSTANTS_PER_WINDOW, Window, default_windows, spatiotemporal_figure};
 
 use std::path::{Path, PathBuf};
 use sttrack::judgement::{Deviation, JudgementSettings, evaluate};

@@ -7,6 +7,23 @@
 //!   extending it along the scenario's mainline and matching its lanes.
 //! - [`cosim`]: the co-simulation loop; [`measure`]: merge gaps and PET; [`outputs`]: SUMO's
 //!   own output files; [`demand`]: the route file.
+//!
+//! The network half of the main use — a SUMO network read back into the scenario's ENU frame
+//! (SUMO x, y = ENU + `netOffset`):
+//!
+//! ```
+//! use sttrack_sumo::net::parse_network;
+//! let xml = r#"<net version="1.20">
+//!   <location netOffset="100.00,-20.00" convBoundary="0,0,50,0" origBoundary="0,0,50,0" projParameter="!"/>
+//!   <edge id="main" from="a" to="b">
+//!     <lane id="main_0" index="0" speed="27.78" length="50.00" width="3.20" shape="100.00,-20.00 150.00,-20.00"/>
+//!   </edge>
+//! </net>"#;
+//! let net = parse_network(xml, "tiny.net.xml".as_ref()).unwrap();
+//! let lane = &net.lanes["main_0"];
+//! assert_eq!(lane.shape, vec![[0.0, 0.0], [50.0, 0.0]]);
+//! assert_eq!((lane.length_m, lane.index), (50.0, 0));
+//! ```
 #![deny(missing_docs)]
 #![deny(clippy::unwrap_used, clippy::expect_used)]
 

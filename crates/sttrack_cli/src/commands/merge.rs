@@ -29,7 +29,7 @@ pub struct Args {
 #[derive(Debug, Subcommand)]
 enum MergeCommand {
     /// Choose the earliest safe merge slot for the ramp vehicle of a merge scenario and write
-    /// every vehicle's plan (merge.json, <id>.track.csv, <id>.csv, plan.json, pairs.csv,
+    /// every vehicle's plan (merge.json, `<id>.track.csv`, `<id>.csv`, plan.json, pairs.csv,
     /// summary.json, diagram.svg).
     Plan(PlanArgs),
     /// Check given plans against tracking-error envelopes (pairs.csv, summary.json, diagram).
@@ -46,7 +46,7 @@ enum MergeCommand {
 
 #[derive(Debug, clap::Args)]
 struct SimulateArgs {
-    /// Plan directory written by `sttrack merge plan` (needs the <id>.csv trajectories).
+    /// Plan directory written by `sttrack merge plan` (needs the `<id>.csv` trajectories).
     #[arg(long)]
     plans: PathBuf,
     /// Output directory.
@@ -149,7 +149,7 @@ struct CheckArgs {
     /// Plan directory (merge.json and the track files it names).
     #[arg(long)]
     plans: PathBuf,
-    /// Envelope file (TOML: [default] and [vehicles.<id>] with max_lead_m, max_lag_m,
+    /// Envelope file (TOML: `[default]` and `[vehicles.<id>]` with max_lead_m, max_lag_m,
     /// max_lateral_m, or summary = "path/to/summary.json").
     #[arg(long)]
     envelopes: PathBuf,

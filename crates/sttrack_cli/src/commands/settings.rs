@@ -11,7 +11,7 @@ pub enum Format {
     Text,
     /// A JSON array of `{key, type, unit, default, doc}`.
     Json,
-    /// The Markdown page `docs/settings.md`.
+    /// The Markdown page `docs/src/settings.md`.
     Markdown,
 }
 

@@ -4,7 +4,7 @@
 //! - **Obstacles**: 2018b `<obstacle id><role>dynamic|static</role>` and 2020a
 //!   `<dynamicObstacle id>` / `<staticObstacle id>` (also `environmentObstacle`,
 //!   `phantomObstacle`). A dynamic obstacle's `<initialState>` (when present) and its
-//!   `<trajectory><state>` records become one [`Trajectory`]: time `time_step × timeStepSize`
+//!   `<trajectory><state>` records become one [`Trajectory`](sttrack::Trajectory): time `time_step × timeStepSize`
 //!   (exact integer nanoseconds; the epoch is the first state's time, so `t = 0` there),
 //!   position `<point><x><y>`, heading `<orientation>` (rad counter-clockwise from east, the
 //!   ENU convention already), speed `<velocity>` (m/s along the heading), `<acceleration>`

@@ -67,7 +67,7 @@ pub fn pairs_to_csv(a: &MergeAnalysis) -> String {
 /// The content of the merge `summary.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MergeSummary {
-    /// Always [`SUMMARY_FORMAT`].
+    /// Always [`SUMMARY_FORMAT`](super::SUMMARY_FORMAT).
     pub format: String,
     /// The spacing rule used.
     pub spacing: SpacingRule,

@@ -5,7 +5,7 @@
 //! Every section rejects unknown fields. Quantities accept a plain number in SI units or a
 //! string with a unit suffix: speeds `"100km/h"`, `"27.8m/s"`, `"30mph"`; accelerations
 //! `"1.5m/s2"`, `"0.2g"`; jerks `"1m/s3"`; lengths `"1.5km"`, `"0.5m"`; durations `"10ms"`, `"4s"`;
-//! fractions `"2%"`. The full field reference is `docs/scenarios.md`.
+//! fractions `"2%"`. The full field reference is `docs/src/scenario-files.md` (the book).
 //!
 //! Scenarios are named by a file path or by the name of a built-in ([`BUILTINS`], the paper's
 //! experiments, embedded in the binary so they work from any directory). Before parsing,

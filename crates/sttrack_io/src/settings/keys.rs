@@ -1,5 +1,5 @@
 //! The list of every settable key, read from the serde types' schemas (their doc comments),
-//! with type, unit and default: what `sttrack settings` prints and `docs/settings.md` holds.
+//! with type, unit and default: what `sttrack settings` prints and `docs/src/settings.md` holds.
 
 use super::{PROFILE_KEYS, setup_to_table};
 use crate::scenario::Scenario;
@@ -289,7 +289,7 @@ fn md_cell(s: &str) -> String {
     s.replace('|', "\\|")
 }
 
-/// The settings as the Markdown page `docs/settings.md` (one table per section).
+/// The settings as the Markdown page `docs/src/settings.md` (one table per section).
 pub fn settings_markdown(keys: &[SettingInfo]) -> String {
     let mut out = String::from(
         "# Settings reference\n\n\

@@ -3,7 +3,7 @@
 //!
 //! The serde types are the schema: every setting has one dotted key, the path of its field in
 //! [`Scenario`](crate::scenario::Scenario) (`profile.desired_speed`) or in
-//! [`RunSetup`] (`vehicle.mass_kg`, `controller.lqr.r`, `simulation.localisation.latency_s`).
+//! [`RunSetup`](sttrack::closed_loop::RunSetup) (`vehicle.mass_kg`, `controller.lqr.r`, `simulation.localisation.latency_s`).
 //! Short forms (`seed`, `dt`, `comp.t_omega`, `lqr.r`, `localisation=real-vehicle`) are
 //! defined once, in [`ALIASES`], and every key is turned into its canonical form by
 //! [`canonical_key`] before it is used, so error messages and `run.json` name the canonical key.
@@ -49,7 +49,7 @@ pub use merge::{
 
 use thiserror::Error;
 
-/// The closed-loop sections of a scenario (the prefixes of [`RunSetup`]'s keys).
+/// The closed-loop sections of a scenario (the prefixes of [`RunSetup`](sttrack::closed_loop::RunSetup)'s keys).
 pub const CLOSED_LOOP_SECTIONS: [&str; 3] = ["vehicle", "controller", "simulation"];
 
 /// Short forms of dotted keys: `(short, canonical)`. An entry whose short form ends in `.`

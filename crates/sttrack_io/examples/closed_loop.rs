@@ -1,0 +1,54 @@
+//! Simulate the paper's closed loop on `highway100` and judge it: the planned target, the
+//! dynamic single-track plant with its actuators, the `paper` controller (LQR + dual PID +
+//! eq. 7 compensation), then the lead–lag judgement of the true vehicle against the target.
+//!
+//! `cargo run --release -p sttrack_io --example closed_loop`
+
+use std::error::Error;
+use sttrack::closed_loop::{self, RunStatus};
+use sttrack::judgement::{self, JudgementSettings};
+use sttrack::metrics::Summary;
+use sttrack_io::scenario::ScenarioSource;
+
+/// Runs the scenario with `controller` and returns the status and the error summary.
+fn simulate(controller: &str) -> Result<(RunStatus, Summary), Box<dyn Error>> {
+    let mut src = ScenarioSource::open("highway100")?;
+    src.set("controller", controller)?;
+    let sc = src.parse()?;
+    let setup = sc.run_setup()?;
+    let (road, target) = sc.plan_target(src.base_dir())?;
+    let run = closed_loop::run(
+        &target,
+        &road,
+        &setup.vehicle,
+        &setup.controller,
+        &setup.sim,
+    )?;
+    let actual = run.trajectory(&target)?;
+    let ev = judgement::evaluate(&target, &actual, &JudgementSettings::default());
+    Ok((run.status, Summary::from_deviations(&ev.deviations)))
+}
+
+fn main() -> Result<(), Box<dyn Error>> {
+    for controller in ["paper", "speed-pid"] {
+        let (status, s) = simulate(controller)?;
+        let (dp, dn) = (
+            s.lead_lag.map_or(f64::NAN, |x| x.max_abs),
+            s.lateral.map_or(f64::NAN, |x| x.max_abs),
+        );
+        println!("{controller:>10}: {status}, max |Δp| {dp:.3} m, max |Δn| {dn:.4} m");
+    }
+    Ok(())
+}
+
+#[test]
+fn the_station_loop_keeps_the_vehicle_on_time() {
+    let (status, paper) = simulate("paper").unwrap();
+    assert_eq!(status, RunStatus::Completed);
+    let (_, speed_only) = simulate("speed-pid").unwrap();
+    // the station loop keeps |Δp| inside the paper's 0.5 m dead band; a speed loop alone
+    // falls behind by more than that during the launch
+    assert!(paper.lead_lag.unwrap().max_abs < 0.5);
+    assert!(speed_only.lead_lag.unwrap().max_abs > 0.5);
+    assert!(paper.lateral.unwrap().max_abs < 0.01);
+}
