@@ -8,6 +8,7 @@
 # Usage: fuzz/run.sh [--runs N | --seconds S] [targets...]
 #   --runs N       executions per target (libFuzzer -runs=N)
 #   --seconds S    seconds per target (libFuzzer -max_total_time=S); the default is 30 s
+#   both given, a target stops at whichever budget it reaches first
 #   targets        default: every target listed below
 # Environment: FUZZ_SANITIZER (default `none`: no sanitizer, release build with debug
 #   assertions, several times faster than `address` for these safe-Rust readers; set
@@ -24,20 +25,21 @@ fix="$root/crates/sttrack_io/tests/fixtures"
 cd "$here"
 
 all=(jd icd xodr landxml csv_path trajectory_csv mcap_log scenario merge_scenario merge_envelopes
-    merge_track_csv sweep_grid)
-budget=(-max_total_time=30)
-budget_text="30 s"
+    merge_track_csv sweep_grid commonroad sumo_fcd)
+budget=()
+budget_text=""
 targets=()
 while [ $# -gt 0 ]; do
     case "$1" in
-    --runs) budget=(-runs="$2"); budget_text="$2 runs"; shift 2 ;;
-    --seconds) budget=(-max_total_time="$2"); budget_text="$2 s"; shift 2 ;;
+    --runs) budget+=(-runs="$2"); budget_text="$budget_text $2 runs"; shift 2 ;;
+    --seconds) budget+=(-max_total_time="$2"); budget_text="$budget_text $2 s"; shift 2 ;;
     -h | --help) sed -n '2,21p' "$0"; exit 0 ;;
     -*) echo "unknown option $1 (see fuzz/run.sh --help)" >&2; exit 2 ;;
     *) targets+=("$1"); shift ;;
     esac
 done
 [ ${#targets[@]} -gt 0 ] || targets=("${all[@]}")
+if [ ${#budget[@]} -eq 0 ]; then budget=(-max_total_time=30); budget_text="30 s"; fi
 san="${FUZZ_SANITIZER:-none}"
 
 seed() { # target, files...
@@ -61,6 +63,12 @@ seed xodr "$fix"/esmini/*.xodr "$fix"/asam_qc_opendrive/*.xodr
 seed csv_path "$fix"/autoware_mini_tartu/*.csv
 seed trajectory_csv "$fix"/autoware_mini_tartu/*.csv "$fix"/comma2k19/*.csv
 seed mcap_log "$fix"/comma2k19/*.mcap
+seed commonroad "$fix"/commonroad/*.xml
+seed_text sumo_fcd fcd.xml '<fcd-export>
+<timestep time="0.00"><vehicle id="v" x="10.00" y="5.00" angle="90.00" type="car" speed="10.00" pos="1.00" lane="e_0" slope="0.00"/></timestep>
+<timestep time="0.05"><vehicle id="v" x="10.50" y="5.00" angle="90.00" type="car" speed="10.00" pos="1.50" lane="e_0" slope="0.00"/><vehicle id="w" x="1" y="1" angle="0" speed="0"/></timestep>
+<timestep time="0.10"><vehicle id="v" x="11.00" y="5.01" angle="89.00" type="car" speed="10.10" pos="2.00" lane="e_0" slope="0.00"/></timestep>
+</fcd-export>'
 seed_text landxml small.xml '<LandXML><Alignments><Alignment name="A" staStart="100"><CoordGeom>
 <Line><Start>0 0</Start><End>100 0</End></Line>
 <Spiral rot="ccw" spiType="clothoid" length="50" radiusStart="INF" radiusEnd="200"><Start>100 0</Start><PI>125 0</PI><End>149.9 2.08</End></Spiral>
