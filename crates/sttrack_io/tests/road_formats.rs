@@ -461,3 +461,35 @@ fn left_lane_route_runs_backwards_through_the_junction() {
     );
     assert!((e.heading.abs() - std::f64::consts::PI).abs() < 1e-9);
 }
+
+/// A LandXML `<Curve>` may omit `radius` (and `length`): the radius is |Start − Center| and the
+/// length the swept angle times it. A hand-worked quarter circle: east along a 100 m line, then
+/// left around the centre 100 m north of the line's end.
+#[test]
+fn landxml_curve_without_radius_takes_it_from_the_centre() {
+    let xml = r#"<LandXML><Alignments><Alignment name="Q" staStart="0"><CoordGeom>
+<Line><Start>0 0</Start><End>0 100</End></Line>
+<Curve rot="ccw"><Start>0 100</Start><Center>100 100</Center><End>100 200</End></Curve>
+</CoordGeom></Alignment></Alignments></LandXML>"#;
+    let road = parse_road(xml.as_bytes(), "q.xml", &RoadOptions::default()).unwrap();
+    let quarter = std::f64::consts::FRAC_PI_2 * 100.0;
+    assert!(
+        (road.length() - (100.0 + quarter)).abs() < 1e-9,
+        "{}",
+        road.length()
+    );
+    let end = road.pose_at(road.end_station());
+    assert!(
+        (end.x - 200.0).abs() < 1e-9 && (end.y - 100.0).abs() < 1e-9,
+        "{end:?}"
+    );
+    assert!((end.heading - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+    assert!((end.curvature - 0.01).abs() < 1e-12);
+    // a centre on the start point gives no radius: named by its path
+    let bad = xml.replace("<Center>100 100</Center>", "<Center>0 100</Center>");
+    let m = err_text(bad.as_bytes(), "q.xml", &RoadOptions::default());
+    assert!(
+        m.contains("Curve[2]") && m.contains("radius must be positive"),
+        "{m}"
+    );
+}

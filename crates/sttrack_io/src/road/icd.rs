@@ -16,6 +16,63 @@ fn fields(line: &str) -> Vec<&str> {
         .collect()
 }
 
+/// One line of the file, split into fields, with its line number for error messages.
+struct Row<'a> {
+    file: &'a str,
+    ln: usize,
+    f: Vec<&'a str>,
+}
+
+impl Row<'_> {
+    fn err(&self, message: String) -> RoadError {
+        RoadError::Line {
+            file: self.file.to_string(),
+            line: self.ln,
+            message,
+        }
+    }
+    /// Field `k` as a finite number.
+    fn num(&self, k: usize, what: &str) -> Result<f64, RoadError> {
+        let s = self.f.get(k).copied().unwrap_or("");
+        s.parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| self.err(format!("expected a number for {what}, got {s:?}")))
+    }
+    /// Field `k` as a positive number.
+    fn positive(&self, k: usize, what: &str, short: &str) -> Result<f64, RoadError> {
+        let v = self.num(k, what)?;
+        if v > 0.0 {
+            Ok(v)
+        } else {
+            Err(self.err(format!("{short} must be positive, got {v}")))
+        }
+    }
+    /// Field `k` as a turn direction: the sign of the curvature (right turn `1` = clockwise).
+    fn dir(&self, k: usize) -> Result<f64, RoadError> {
+        let d = self.num(k, "direction")?;
+        if d == 1.0 {
+            Ok(-1.0)
+        } else if d == -1.0 {
+            Ok(1.0)
+        } else {
+            Err(self.err(format!("direction must be 1 or -1, got {d}")))
+        }
+    }
+    /// Exactly `n` fields.
+    fn need(&self, n: usize, what: &str) -> Result<(), RoadError> {
+        if self.f.len() == n {
+            Ok(())
+        } else {
+            Err(self.err(format!(
+                "element code {} expects {what}, got {} fields",
+                self.f.first().copied().unwrap_or(""),
+                self.f.len()
+            )))
+        }
+    }
+}
+
 /// Parses an `.ICD` text into an alignment.
 pub(crate) fn parse_icd(text: &str, name: &str) -> Result<Alignment, RoadError> {
     let err = |line: usize, message: String| RoadError::Line {
@@ -36,25 +93,20 @@ pub(crate) fn parse_icd(text: &str, name: &str) -> Result<Alignment, RoadError> 
     let (ln, second) = lines
         .next()
         .ok_or_else(|| err(ln + 1, "expected the start point `X, Y, azimuth`".into()))?;
-    let f = fields(second);
-    let num = |ln: usize, s: &str, what: &str| -> Result<f64, RoadError> {
-        s.parse::<f64>()
-            .ok()
-            .filter(|v| v.is_finite())
-            .ok_or_else(|| err(ln, format!("expected a number for {what}, got {s:?}")))
+    let start = Row {
+        file: name,
+        ln,
+        f: fields(second),
     };
-    if f.len() != 3 {
-        return Err(err(
-            ln,
-            format!(
-                "expected `X, Y, azimuth` (3 numbers), got {} fields",
-                f.len()
-            ),
-        ));
+    if start.f.len() != 3 {
+        return Err(start.err(format!(
+            "expected `X, Y, azimuth` (3 numbers), got {} fields",
+            start.f.len()
+        )));
     }
-    let north = num(ln, f[0], "X (north)")?;
-    let east = num(ln, f[1], "Y (east)")?;
-    let az = num(ln, f[2], "azimuth")?;
+    let north = start.num(0, "X (north)")?;
+    let east = start.num(1, "Y (east)")?;
+    let az = start.num(2, "azimuth")?;
     let (mut x, mut y, mut h) = (east, north, FRAC_PI_2 - az);
     let mut elements = Vec::new();
     let mut ended = false;
@@ -62,100 +114,14 @@ pub(crate) fn parse_icd(text: &str, name: &str) -> Result<Alignment, RoadError> 
         if ended {
             return Err(err(ln, "data after the `0, 0, 0` end marker".into()));
         }
-        let f = fields(line);
-        let code = f.first().copied().unwrap_or("");
-        let need = |n: usize, what: &str| -> Result<(), RoadError> {
-            if f.len() == n {
-                Ok(())
-            } else {
-                Err(err(
-                    ln,
-                    format!("element code {code} expects {what}, got {} fields", f.len()),
-                ))
-            }
+        let row = Row {
+            file: name,
+            ln,
+            f: fields(line),
         };
-        let positive = |v: f64, what: &str| -> Result<f64, RoadError> {
-            if v > 0.0 {
-                Ok(v)
-            } else {
-                Err(err(ln, format!("{what} must be positive, got {v}")))
-            }
-        };
-        let dir = |s: &str| -> Result<f64, RoadError> {
-            let d = num(ln, s, "direction")?;
-            // right turn (d = 1) = negative (clockwise) curvature
-            if d == 1.0 {
-                Ok(-1.0)
-            } else if d == -1.0 {
-                Ok(1.0)
-            } else {
-                Err(err(ln, format!("direction must be 1 or -1, got {d}")))
-            }
-        };
-        let (length, geometry) = match code {
-            "0" => {
-                ended = true;
-                continue;
-            }
-            "1" => {
-                need(2, "`1, L`")?;
-                (
-                    positive(num(ln, f[1], "length")?, "length")?,
-                    Geometry::Line,
-                )
-            }
-            "2" => {
-                need(4, "`2, R, L, d`")?;
-                let r = positive(num(ln, f[1], "radius")?, "radius")?;
-                let l = positive(num(ln, f[2], "length")?, "length")?;
-                let s = dir(f[3])?;
-                (l, Geometry::Arc { curvature: s / r })
-            }
-            "3" | "4" => {
-                need(4, "`3|4, A, R, d`")?;
-                let a = positive(num(ln, f[1], "clothoid parameter A")?, "A")?;
-                let r = positive(num(ln, f[2], "radius")?, "radius")?;
-                let s = dir(f[3])?;
-                let (k0, k1) = if code == "3" {
-                    (0.0, s / r)
-                } else {
-                    (s / r, 0.0)
-                };
-                (
-                    a * a / r,
-                    Geometry::Clothoid {
-                        curvature_start: k0,
-                        curvature_end: k1,
-                    },
-                )
-            }
-            "6" => {
-                need(5, "`6, A, R1, R2, d`")?;
-                let a = positive(num(ln, f[1], "clothoid parameter A")?, "A")?;
-                let r1 = positive(num(ln, f[2], "radius R1")?, "R1")?;
-                let r2 = positive(num(ln, f[3], "radius R2")?, "R2")?;
-                let s = dir(f[4])?;
-                let l = a * a * (1.0 / r1 - 1.0 / r2).abs();
-                if l <= 0.0 {
-                    return Err(err(
-                        ln,
-                        "clothoid R1 → R2 with R1 = R2 has no length".into(),
-                    ));
-                }
-                (
-                    l,
-                    Geometry::Clothoid {
-                        curvature_start: s / r1,
-                        curvature_end: s / r2,
-                    },
-                )
-            }
-            other => {
-                return Err(err(
-                    ln,
-                    format!("unknown element code {other:?}, expected 0, 1, 2, 3, 4 or 6"),
-                ));
-            }
+        let Some((length, geometry)) = element(&row)? else {
+            ended = true;
+            continue;
         };
         let e = Element {
             x,
@@ -176,4 +142,64 @@ pub(crate) fn parse_icd(text: &str, name: &str) -> Result<Alignment, RoadError> 
         return Err(err(1, "no elements".into()));
     }
     Alignment::from_placed(station, elements).map_err(geometry_err(name))
+}
+
+/// The length and geometry of one element row; `None` for the `0, 0, 0` end marker.
+fn element(row: &Row) -> Result<Option<(f64, Geometry)>, RoadError> {
+    let code = row.f.first().copied().unwrap_or("");
+    Ok(Some(match code {
+        "0" => return Ok(None),
+        "1" => {
+            row.need(2, "`1, L`")?;
+            (row.positive(1, "length", "length")?, Geometry::Line)
+        }
+        "2" => {
+            row.need(4, "`2, R, L, d`")?;
+            let r = row.positive(1, "radius", "radius")?;
+            let l = row.positive(2, "length", "length")?;
+            let s = row.dir(3)?;
+            (l, Geometry::Arc { curvature: s / r })
+        }
+        "3" | "4" => {
+            row.need(4, "`3|4, A, R, d`")?;
+            let a = row.positive(1, "clothoid parameter A", "A")?;
+            let r = row.positive(2, "radius", "radius")?;
+            let s = row.dir(3)?;
+            let (k0, k1) = if code == "3" {
+                (0.0, s / r)
+            } else {
+                (s / r, 0.0)
+            };
+            (
+                a * a / r,
+                Geometry::Clothoid {
+                    curvature_start: k0,
+                    curvature_end: k1,
+                },
+            )
+        }
+        "6" => {
+            row.need(5, "`6, A, R1, R2, d`")?;
+            let a = row.positive(1, "clothoid parameter A", "A")?;
+            let r1 = row.positive(2, "radius R1", "R1")?;
+            let r2 = row.positive(3, "radius R2", "R2")?;
+            let s = row.dir(4)?;
+            let l = a * a * (1.0 / r1 - 1.0 / r2).abs();
+            if l <= 0.0 {
+                return Err(row.err("clothoid R1 → R2 with R1 = R2 has no length".into()));
+            }
+            (
+                l,
+                Geometry::Clothoid {
+                    curvature_start: s / r1,
+                    curvature_end: s / r2,
+                },
+            )
+        }
+        other => {
+            return Err(row.err(format!(
+                "unknown element code {other:?}, expected 0, 1, 2, 3, 4 or 6"
+            )));
+        }
+    }))
 }

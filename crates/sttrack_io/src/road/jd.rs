@@ -180,122 +180,15 @@ fn chain(
 /// assert!((c.zh - (2000.0 - c.t1)).abs() < 1e-9); // JD1 at K2+000
 /// ```
 pub fn parse_jd_table(text: &str, name: &str) -> Result<PiTable, RoadError> {
-    let err = |line: usize, message: String| RoadError::Line {
-        file: name.to_string(),
-        line,
-        message,
-    };
-    let mut start: Option<(usize, f64, f64, f64)> = None;
-    let mut end: Option<(usize, f64, f64)> = None;
-    let mut pis = Vec::new();
-    for (i, raw) in text.lines().enumerate() {
-        let ln = i + 1;
-        let f: Vec<&str> = raw
-            .split([' ', '\t', ','])
-            .filter(|s| !s.is_empty())
-            .collect();
-        if f.is_empty() {
-            continue;
-        }
-        if end.is_some() {
-            return Err(err(ln, "data after the `-2` end point".into()));
-        }
-        let num = |s: &str, what: &str| -> Result<f64, RoadError> {
-            s.trim_start_matches(['L', 'l'])
-                .parse::<f64>()
-                .ok()
-                .filter(|v| v.is_finite())
-                .ok_or_else(|| err(ln, format!("expected a number for {what}, got {s:?}")))
-        };
-        match f[0] {
-            "-1" => {
-                if f.len() != 4 {
-                    return Err(err(
-                        ln,
-                        format!("start row expects `-1 X Y K0`, got {} fields", f.len()),
-                    ));
-                }
-                if start.is_some() {
-                    return Err(err(ln, "second `-1` start row".into()));
-                }
-                let k0 = parse_station(f[3])
-                    .ok_or_else(|| err(ln, format!("expected a station for K0, got {:?}", f[3])))?;
-                start = Some((ln, num(f[1], "X")?, num(f[2], "Y")?, k0));
-            }
-            "-2" => {
-                if f.len() != 3 {
-                    return Err(err(
-                        ln,
-                        format!("end row expects `-2 X Y`, got {} fields", f.len()),
-                    ));
-                }
-                end = Some((ln, num(f[1], "X")?, num(f[2], "Y")?));
-            }
-            "3" => {
-                if start.is_none() {
-                    return Err(err(ln, "PI row before the `-1` start row".into()));
-                }
-                if f.len() != 8 {
-                    return Err(err(
-                        ln,
-                        format!(
-                            "PI row expects `3 X Y R_in L<Ls1> R L<Ls2> R_out`, got {} fields",
-                            f.len()
-                        ),
-                    ));
-                }
-                if !f[4].starts_with(['L', 'l']) || !f[6].starts_with(['L', 'l']) {
-                    return Err(err(ln, "spiral lengths must be written `L<length>`".into()));
-                }
-                let p = Pi {
-                    line: ln,
-                    n: num(f[1], "X")?,
-                    e: num(f[2], "Y")?,
-                    r_in: num(f[3], "R_in")?,
-                    ls1: num(f[4], "Ls1")?,
-                    r: num(f[5], "R")?,
-                    ls2: num(f[6], "Ls2")?,
-                    r_out: num(f[7], "R_out")?,
-                };
-                if p.r <= 0.0 || p.r_in <= 0.0 || p.r_out <= 0.0 {
-                    return Err(err(ln, "radii must be positive".into()));
-                }
-                if p.r >= INFINITE_RADIUS {
-                    return Err(err(ln, "the circular radius R must be finite".into()));
-                }
-                if p.ls1 < 0.0 || p.ls2 < 0.0 {
-                    return Err(err(ln, "spiral lengths must not be negative".into()));
-                }
-                pis.push(p);
-            }
-            other => {
-                return Err(err(
-                    ln,
-                    format!("unknown row code {other:?}, expected -1, 3 or -2"),
-                ));
-            }
-        }
-    }
-    let (_, sn, se, k0) = start.ok_or_else(|| err(1, "missing `-1 X Y K0` start row".into()))?;
-    let last_line = text.lines().count().max(1);
-    let (_, en, ee) = end.ok_or_else(|| err(last_line, "missing `-2 X Y` end row".into()))?;
+    let rows = read_rows(text, name)?;
+    let (sn, se, k0) = rows.start;
+    let (en, ee) = rows.end;
+    let pis = &rows.pis;
     // PI positions in ENU (x = east, y = north)
     let mut pts = vec![(se, sn)];
     pts.extend(pis.iter().map(|p| (p.e, p.n)));
     pts.push((ee, en));
-    for w in 1..pts.len() {
-        let (a, b) = (pts[w - 1], pts[w]);
-        if (b.0 - a.0).hypot(b.1 - a.1) < 1e-6 {
-            let line = pis
-                .get(w - 1)
-                .or(pis.get(w.saturating_sub(2)))
-                .map_or(1, |p| p.line);
-            return Err(err(
-                line,
-                format!("JD{} coincides with the previous point", w),
-            ));
-        }
-    }
+    check_distinct(&pts, pis, name)?;
     let pi_err = |pi: usize, message: String| RoadError::Pi {
         file: name.to_string(),
         pi,
@@ -308,56 +201,10 @@ pub fn parse_jd_table(text: &str, name: &str) -> Result<PiTable, RoadError> {
     let mut t2_prev = 0.0;
     for (i, p) in pis.iter().enumerate() {
         let pi = i + 1;
-        let (a, b, c) = (pts[i], pts[i + 1], pts[i + 2]);
-        let u_in = unit(b.0 - a.0, b.1 - a.1);
-        let u_out = unit(c.0 - b.0, c.1 - b.1);
-        let h_in = u_in.1.atan2(u_in.0);
-        let h_out = u_out.1.atan2(u_out.0);
-        let alpha = sttrack::angle::wrap_pi(h_out - h_in);
-        if alpha.abs() < 1e-10 {
-            return Err(pi_err(
-                pi,
-                "deflection angle is zero: no curve can be fitted".into(),
-            ));
-        }
-        if (alpha.abs() - std::f64::consts::PI).abs() < 1e-10 {
-            return Err(pi_err(pi, "deflection angle is 180°".into()));
-        }
-        let sg = alpha.signum();
-        let kc = sg / p.r;
-        let k_edge = |r: f64| if r >= INFINITE_RADIUS { 0.0 } else { sg / r };
-        let (kin, kout) = (k_edge(p.r_in), k_edge(p.r_out));
-        let th1 = p.ls1 * (kin + kc) / 2.0;
-        let th2 = p.ls2 * (kc + kout) / 2.0;
-        let thc = alpha - th1 - th2;
-        if thc * sg < -1e-12 {
-            return Err(pi_err(
-                pi,
-                format!(
-                    "spirals Ls1 = {:.3} m and Ls2 = {:.3} m turn {:.4}°, more than the deflection {:.4}° allows",
-                    p.ls1,
-                    p.ls2,
-                    (th1 + th2).abs().to_degrees(),
-                    alpha.abs().to_degrees()
-                ),
-            ));
-        }
-        let lc = (thc / kc).max(0.0);
-        let parts = [(p.ls1, kin, kc), (lc, kc, kc), (p.ls2, kc, kout)];
-        let (_, ex, ey, _) =
-            chain(0.0, 0.0, h_in, &parts).map_err(|e| pi_err(pi, e.to_string()))?;
-        let cross = |a: (f64, f64), b: (f64, f64)| a.0 * b.1 - a.1 * b.0;
-        let det = cross(u_in, u_out);
-        let t1 = cross((ex, ey), u_out) / det;
-        let t2 = cross(u_in, (ex, ey)) / det;
-        if !(t1 > 0.0 && t2 > 0.0) {
-            return Err(pi_err(
-                pi,
-                format!("curve does not fit the PI: T1 = {t1:.3} m, T2 = {t2:.3} m"),
-            ));
-        }
+        let (a, b) = (pts[i], pts[i + 1]);
+        let fit = fit_curve(p, a, b, pts[i + 2]).map_err(|m| pi_err(pi, m))?;
         let dist_in = (b.0 - a.0).hypot(b.1 - a.1);
-        let tangent = dist_in - t2_prev - t1;
+        let tangent = dist_in - t2_prev - fit.t1;
         if tangent < -OVERLAP_TOLERANCE {
             return Err(pi_err(
                 pi,
@@ -365,7 +212,7 @@ pub fn parse_jd_table(text: &str, name: &str) -> Result<PiTable, RoadError> {
                     "tangent JD{}→JD{pi} is {dist_in:.6} m, shorter than T2(JD{}) + T1(JD{pi}) = {:.6} m (curves overlap)",
                     pi - 1,
                     pi - 1,
-                    t2_prev + t1
+                    t2_prev + fit.t1
                 ),
             ));
         }
@@ -378,69 +225,26 @@ pub fn parse_jd_table(text: &str, name: &str) -> Result<PiTable, RoadError> {
         // the straight before the curve
         if tangent > 0.0 {
             elements.extend(
-                chain(pos_prev_end.0, pos_prev_end.1, h_in, &[(tangent, 0.0, 0.0)])
-                    .map_err(|e| pi_err(pi, e.to_string()))?
-                    .0,
+                chain(
+                    pos_prev_end.0,
+                    pos_prev_end.1,
+                    fit.h_in,
+                    &[(tangent, 0.0, 0.0)],
+                )
+                .map_err(|e| pi_err(pi, e.to_string()))?
+                .0,
             );
         }
-        let zh_pt = (b.0 - t1 * u_in.0, b.1 - t1 * u_in.1);
+        let zh_pt = (b.0 - fit.t1 * fit.u_in.0, b.1 - fit.t1 * fit.u_in.1);
         let (curve_elems, _, _, _) =
-            chain(zh_pt.0, zh_pt.1, h_in, &parts).map_err(|e| pi_err(pi, e.to_string()))?;
-        // circle centre: from HY, towards the inside
-        let hy_local = chain(0.0, 0.0, h_in, &parts[..1]).map_err(|e| pi_err(pi, e.to_string()))?;
-        let (hx, hy_, hh) = (hy_local.1, hy_local.2, hy_local.3);
-        let centre = (
-            zh_pt.0 + hx - p.r * sg * hh.sin(),
-            zh_pt.1 + hy_ + p.r * sg * hh.cos(),
-        );
-        let external = (b.0 - centre.0).hypot(b.1 - centre.1) - p.r;
-        let pq = |ls: f64, kedge: f64| -> (f64, f64) {
-            if ls <= 0.0 {
-                return (0.0, 0.0);
-            }
-            let k0 = kedge.abs();
-            let k1 = 1.0 / p.r;
-            let (x, y) = clothoid_delta(0.0, k0, (k1 - k0) / ls, ls);
-            let beta = ls * (k0 + k1) / 2.0;
-            (y - p.r * (1.0 - beta.cos()), x - p.r * beta.sin())
-        };
-        let (p1, q1) = pq(p.ls1, kin);
-        let (p2, q2) = pq(p.ls2, kout);
+            chain(zh_pt.0, zh_pt.1, fit.h_in, &fit.parts).map_err(|e| pi_err(pi, e.to_string()))?;
         elements.extend(curve_elems);
-        let zh = station_prev_end + tangent;
-        let length = p.ls1 + lc + p.ls2;
-        let hz = zh + length;
-        curves.push(CurveRow {
-            pi,
-            north: p.n,
-            east: p.e,
-            station: zh + t1,
-            deflection_deg: -alpha.to_degrees(),
-            radius: p.r,
-            radius_in: (p.r_in < INFINITE_RADIUS).then_some(p.r_in),
-            radius_out: (p.r_out < INFINITE_RADIUS).then_some(p.r_out),
-            ls1: p.ls1,
-            ls2: p.ls2,
-            p1,
-            q1,
-            p2,
-            q2,
-            t1,
-            t2,
-            length,
-            arc_length: lc,
-            external,
-            correction: t1 + t2 - length,
-            tangent_before: tangent,
-            zh,
-            hy: zh + p.ls1,
-            qz: zh + length / 2.0,
-            yh: zh + p.ls1 + lc,
-            hz,
-        });
-        station_prev_end = hz;
-        pos_prev_end = (b.0 + t2 * u_out.0, b.1 + t2 * u_out.1);
-        t2_prev = t2;
+        let row = curve_row(p, pi, &fit, b, zh_pt, station_prev_end + tangent, tangent)
+            .map_err(|m| pi_err(pi, m))?;
+        station_prev_end = row.hz;
+        pos_prev_end = (b.0 + fit.t2 * fit.u_out.0, b.1 + fit.t2 * fit.u_out.1);
+        t2_prev = fit.t2;
+        curves.push(row);
     }
     let n = pts.len();
     let (a, b) = (pts[n - 2], pts[n - 1]);
@@ -478,5 +282,289 @@ pub fn parse_jd_table(text: &str, name: &str) -> Result<PiTable, RoadError> {
         curves,
         tangent_after,
         elements,
+    })
+}
+
+/// The rows of a `.JD` file: the start point (X north, Y east, K0), the end point and the PIs.
+struct Rows {
+    start: (f64, f64, f64),
+    end: (f64, f64),
+    pis: Vec<Pi>,
+}
+
+/// Reads and checks the rows of a `.JD` file (row codes −1, 3, −2, in that order).
+fn read_rows(text: &str, name: &str) -> Result<Rows, RoadError> {
+    let err = |line: usize, message: String| RoadError::Line {
+        file: name.to_string(),
+        line,
+        message,
+    };
+    let mut start: Option<(f64, f64, f64)> = None;
+    let mut end: Option<(f64, f64)> = None;
+    let mut pis = Vec::new();
+    for (i, raw) in text.lines().enumerate() {
+        let ln = i + 1;
+        let f: Vec<&str> = raw
+            .split([' ', '\t', ','])
+            .filter(|s| !s.is_empty())
+            .collect();
+        if f.is_empty() {
+            continue;
+        }
+        if end.is_some() {
+            return Err(err(ln, "data after the `-2` end point".into()));
+        }
+        let num = |s: &str, what: &str| -> Result<f64, RoadError> {
+            s.trim_start_matches(['L', 'l'])
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| err(ln, format!("expected a number for {what}, got {s:?}")))
+        };
+        match f[0] {
+            "-1" => {
+                if f.len() != 4 {
+                    return Err(err(
+                        ln,
+                        format!("start row expects `-1 X Y K0`, got {} fields", f.len()),
+                    ));
+                }
+                if start.is_some() {
+                    return Err(err(ln, "second `-1` start row".into()));
+                }
+                let k0 = parse_station(f[3])
+                    .ok_or_else(|| err(ln, format!("expected a station for K0, got {:?}", f[3])))?;
+                start = Some((num(f[1], "X")?, num(f[2], "Y")?, k0));
+            }
+            "-2" => {
+                if f.len() != 3 {
+                    return Err(err(
+                        ln,
+                        format!("end row expects `-2 X Y`, got {} fields", f.len()),
+                    ));
+                }
+                end = Some((num(f[1], "X")?, num(f[2], "Y")?));
+            }
+            "3" => {
+                if start.is_none() {
+                    return Err(err(ln, "PI row before the `-1` start row".into()));
+                }
+                pis.push(pi_row(&f, ln, &num).map_err(|m| err(ln, m))?);
+            }
+            other => {
+                return Err(err(
+                    ln,
+                    format!("unknown row code {other:?}, expected -1, 3 or -2"),
+                ));
+            }
+        }
+    }
+    let start = start.ok_or_else(|| err(1, "missing `-1 X Y K0` start row".into()))?;
+    let last_line = text.lines().count().max(1);
+    let end = end.ok_or_else(|| err(last_line, "missing `-2 X Y` end row".into()))?;
+    Ok(Rows { start, end, pis })
+}
+
+/// One `3 X Y R_in L<Ls1> R L<Ls2> R_out` row (fields `f`, line `ln`); `num` parses a field.
+fn pi_row(
+    f: &[&str],
+    ln: usize,
+    num: &dyn Fn(&str, &str) -> Result<f64, RoadError>,
+) -> Result<Pi, String> {
+    if f.len() != 8 {
+        return Err(format!(
+            "PI row expects `3 X Y R_in L<Ls1> R L<Ls2> R_out`, got {} fields",
+            f.len()
+        ));
+    }
+    if !f[4].starts_with(['L', 'l']) || !f[6].starts_with(['L', 'l']) {
+        return Err("spiral lengths must be written `L<length>`".into());
+    }
+    let field = |k: usize, what: &str| num(f[k], what).map_err(|e| line_message(&e));
+    let p = Pi {
+        line: ln,
+        n: field(1, "X")?,
+        e: field(2, "Y")?,
+        r_in: field(3, "R_in")?,
+        ls1: field(4, "Ls1")?,
+        r: field(5, "R")?,
+        ls2: field(6, "Ls2")?,
+        r_out: field(7, "R_out")?,
+    };
+    if p.r <= 0.0 || p.r_in <= 0.0 || p.r_out <= 0.0 {
+        return Err("radii must be positive".into());
+    }
+    if p.r >= INFINITE_RADIUS {
+        return Err("the circular radius R must be finite".into());
+    }
+    if p.ls1 < 0.0 || p.ls2 < 0.0 {
+        return Err("spiral lengths must not be negative".into());
+    }
+    Ok(p)
+}
+
+/// The message of a line error (the caller adds file and line again).
+fn line_message(e: &RoadError) -> String {
+    match e {
+        RoadError::Line { message, .. } => message.clone(),
+        other => other.to_string(),
+    }
+}
+
+/// Consecutive points (start, PIs, end; ENU) must be distinct.
+fn check_distinct(pts: &[(f64, f64)], pis: &[Pi], name: &str) -> Result<(), RoadError> {
+    for w in 1..pts.len() {
+        let (a, b) = (pts[w - 1], pts[w]);
+        if (b.0 - a.0).hypot(b.1 - a.1) < 1e-6 {
+            let line = pis
+                .get(w - 1)
+                .or(pis.get(w.saturating_sub(2)))
+                .map_or(1, |p| p.line);
+            return Err(RoadError::Line {
+                file: name.to_string(),
+                line,
+                message: format!("JD{} coincides with the previous point", w),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The curve at one PI, solved in a local frame: spiral, arc, spiral and the tangent lengths.
+struct CurveFit {
+    /// `(length, κ_start, κ_end)` of the first spiral, the arc and the second spiral.
+    parts: [(f64, f64, f64); 3],
+    /// Unit vectors and heading of the incoming and outgoing tangents.
+    u_in: (f64, f64),
+    u_out: (f64, f64),
+    h_in: f64,
+    /// Deflection angle, rad, left positive, and its sign.
+    alpha: f64,
+    sign: f64,
+    /// Edge curvatures (signed) and arc length.
+    k_in: f64,
+    k_out: f64,
+    arc_length: f64,
+    /// Tangent lengths T1 (ZH → PI) and T2 (PI → HZ), m.
+    t1: f64,
+    t2: f64,
+}
+
+/// Fits the curve of PI `p` at `b` between the previous point `a` and the next point `c`:
+/// `T1·u_in + T2·u_out = chord(ZH→HZ)`.
+fn fit_curve(p: &Pi, a: (f64, f64), b: (f64, f64), c: (f64, f64)) -> Result<CurveFit, String> {
+    let u_in = unit(b.0 - a.0, b.1 - a.1);
+    let u_out = unit(c.0 - b.0, c.1 - b.1);
+    let h_in = u_in.1.atan2(u_in.0);
+    let h_out = u_out.1.atan2(u_out.0);
+    let alpha = sttrack::angle::wrap_pi(h_out - h_in);
+    if alpha.abs() < 1e-10 {
+        return Err("deflection angle is zero: no curve can be fitted".into());
+    }
+    if (alpha.abs() - std::f64::consts::PI).abs() < 1e-10 {
+        return Err("deflection angle is 180°".into());
+    }
+    let sg = alpha.signum();
+    let kc = sg / p.r;
+    let k_edge = |r: f64| if r >= INFINITE_RADIUS { 0.0 } else { sg / r };
+    let (kin, kout) = (k_edge(p.r_in), k_edge(p.r_out));
+    let th1 = p.ls1 * (kin + kc) / 2.0;
+    let th2 = p.ls2 * (kc + kout) / 2.0;
+    let thc = alpha - th1 - th2;
+    if thc * sg < -1e-12 {
+        return Err(format!(
+            "spirals Ls1 = {:.3} m and Ls2 = {:.3} m turn {:.4}°, more than the deflection {:.4}° allows",
+            p.ls1,
+            p.ls2,
+            (th1 + th2).abs().to_degrees(),
+            alpha.abs().to_degrees()
+        ));
+    }
+    let lc = (thc / kc).max(0.0);
+    let parts = [(p.ls1, kin, kc), (lc, kc, kc), (p.ls2, kc, kout)];
+    let (_, ex, ey, _) = chain(0.0, 0.0, h_in, &parts).map_err(|e| e.to_string())?;
+    let cross = |a: (f64, f64), b: (f64, f64)| a.0 * b.1 - a.1 * b.0;
+    let det = cross(u_in, u_out);
+    let t1 = cross((ex, ey), u_out) / det;
+    let t2 = cross(u_in, (ex, ey)) / det;
+    if !(t1 > 0.0 && t2 > 0.0) {
+        return Err(format!(
+            "curve does not fit the PI: T1 = {t1:.3} m, T2 = {t2:.3} m"
+        ));
+    }
+    Ok(CurveFit {
+        parts,
+        u_in,
+        u_out,
+        h_in,
+        alpha,
+        sign: sg,
+        k_in: kin,
+        k_out: kout,
+        arc_length: lc,
+        t1,
+        t2,
+    })
+}
+
+/// The curve-table row of a fitted curve: PI `b`, ZH point `zh_pt` at station `zh`.
+fn curve_row(
+    p: &Pi,
+    pi: usize,
+    fit: &CurveFit,
+    b: (f64, f64),
+    zh_pt: (f64, f64),
+    zh: f64,
+    tangent: f64,
+) -> Result<CurveRow, String> {
+    // circle centre: from HY, towards the inside
+    let hy_local = chain(0.0, 0.0, fit.h_in, &fit.parts[..1]).map_err(|e| e.to_string())?;
+    let (hx, hy_, hh) = (hy_local.1, hy_local.2, hy_local.3);
+    let centre = (
+        zh_pt.0 + hx - p.r * fit.sign * hh.sin(),
+        zh_pt.1 + hy_ + p.r * fit.sign * hh.cos(),
+    );
+    let external = (b.0 - centre.0).hypot(b.1 - centre.1) - p.r;
+    let pq = |ls: f64, kedge: f64| -> (f64, f64) {
+        if ls <= 0.0 {
+            return (0.0, 0.0);
+        }
+        let k0 = kedge.abs();
+        let k1 = 1.0 / p.r;
+        let (x, y) = clothoid_delta(0.0, k0, (k1 - k0) / ls, ls);
+        let beta = ls * (k0 + k1) / 2.0;
+        (y - p.r * (1.0 - beta.cos()), x - p.r * beta.sin())
+    };
+    let (p1, q1) = pq(p.ls1, fit.k_in);
+    let (p2, q2) = pq(p.ls2, fit.k_out);
+    let lc = fit.arc_length;
+    let length = p.ls1 + lc + p.ls2;
+    Ok(CurveRow {
+        pi,
+        north: p.n,
+        east: p.e,
+        station: zh + fit.t1,
+        deflection_deg: -fit.alpha.to_degrees(),
+        radius: p.r,
+        radius_in: (p.r_in < INFINITE_RADIUS).then_some(p.r_in),
+        radius_out: (p.r_out < INFINITE_RADIUS).then_some(p.r_out),
+        ls1: p.ls1,
+        ls2: p.ls2,
+        p1,
+        q1,
+        p2,
+        q2,
+        t1: fit.t1,
+        t2: fit.t2,
+        length,
+        arc_length: lc,
+        external,
+        correction: fit.t1 + fit.t2 - length,
+        tangent_before: tangent,
+        zh,
+        hy: zh + p.ls1,
+        qz: zh + length / 2.0,
+        yh: zh + p.ls1 + lc,
+        hz: zh + length,
     })
 }

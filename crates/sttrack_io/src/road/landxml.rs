@@ -72,29 +72,7 @@ pub(crate) fn parse_landxml(
     let cx = Ctx { file };
     let doc =
         Document::parse(text).map_err(|e| cx.err("/", format!("not well-formed XML: {e}")))?;
-    let all: Vec<Node> = doc
-        .descendants()
-        .filter(|n| n.is_element() && n.tag_name().name() == "Alignment")
-        .collect();
-    let al = match name {
-        Some(nm) => all
-            .iter()
-            .find(|a| a.attribute("name") == Some(nm))
-            .copied()
-            .ok_or_else(|| {
-                let names: Vec<&str> = all.iter().filter_map(|a| a.attribute("name")).collect();
-                RoadError::NotFound {
-                    file: file.to_string(),
-                    message: format!(
-                        "no <Alignment name={nm:?}> (alignments: {})",
-                        names.join(", ")
-                    ),
-                }
-            })?,
-        None => *all
-            .first()
-            .ok_or_else(|| cx.err("/LandXML/Alignments", "no <Alignment>".into()))?,
-    };
+    let al = find_alignment(&cx, &doc, name)?;
     let ap = format!(
         "/LandXML/Alignments/Alignment[@name='{}']",
         al.attribute("name").unwrap_or("")
@@ -121,61 +99,8 @@ pub(crate) fn parse_landxml(
                 let l = (end.0 - start.0).hypot(end.1 - start.1);
                 (l, (end.1 - start.1).atan2(end.0 - start.0), Geometry::Line)
             }
-            "Curve" => {
-                let centre = cx.need_point(g, &gp, "Center")?;
-                let sg = cx.rot(g, &gp)?;
-                let r = cx.num(g, &gp, "radius")?;
-                if r <= 0.0 {
-                    return Err(cx.err(&gp, format!("radius must be positive, got {r}")));
-                }
-                let l = if g.attribute("length").is_some() {
-                    cx.num(g, &gp, "length")?
-                } else {
-                    let end = cx.need_point(g, &gp, "End")?;
-                    let a0 = (start.1 - centre.1).atan2(start.0 - centre.0);
-                    let a1 = (end.1 - centre.1).atan2(end.0 - centre.0);
-                    let mut d = (a1 - a0) * sg;
-                    while d < 0.0 {
-                        d += std::f64::consts::TAU;
-                    }
-                    d * r
-                };
-                let radial = (start.1 - centre.1).atan2(start.0 - centre.0);
-                (
-                    l,
-                    radial + sg * std::f64::consts::FRAC_PI_2,
-                    Geometry::Arc { curvature: sg / r },
-                )
-            }
-            "Spiral" => {
-                let sg = cx.rot(g, &gp)?;
-                if let Some(t) = g.attribute("spiType").filter(|t| *t != "clothoid") {
-                    return Err(cx.err(
-                        &gp,
-                        format!("spiType {t:?} is not supported, expected clothoid"),
-                    ));
-                }
-                let l = cx.num(g, &gp, "length")?;
-                let k0 = cx.inv_radius(g, &gp, "radiusStart")?;
-                let k1 = cx.inv_radius(g, &gp, "radiusEnd")?;
-                let heading = match cx.point(g, &gp, "PI")? {
-                    Some(pi) => (pi.1 - start.1).atan2(pi.0 - start.0),
-                    None => prev_heading.ok_or_else(|| {
-                        cx.err(
-                            &gp,
-                            "a leading <Spiral> needs a <PI> for its start direction".into(),
-                        )
-                    })?,
-                };
-                (
-                    l,
-                    heading,
-                    Geometry::Clothoid {
-                        curvature_start: sg * k0,
-                        curvature_end: sg * k1,
-                    },
-                )
-            }
+            "Curve" => curve(&cx, g, &gp, start)?,
+            "Spiral" => spiral(&cx, g, &gp, start, prev_heading)?,
             other => {
                 return Err(cx.err(
                     &gp,
@@ -198,4 +123,110 @@ pub(crate) fn parse_landxml(
         elements.push(e);
     }
     Alignment::from_placed(start_station, elements).map_err(geometry_err(file))
+}
+
+/// The `<Alignment>` named `name`, or the first one.
+fn find_alignment<'a, 'i>(
+    cx: &Ctx,
+    doc: &'a Document<'i>,
+    name: Option<&str>,
+) -> Result<Node<'a, 'i>, RoadError> {
+    let all: Vec<Node> = doc
+        .descendants()
+        .filter(|n| n.is_element() && n.tag_name().name() == "Alignment")
+        .collect();
+    match name {
+        Some(nm) => all
+            .iter()
+            .find(|a| a.attribute("name") == Some(nm))
+            .copied()
+            .ok_or_else(|| {
+                let names: Vec<&str> = all.iter().filter_map(|a| a.attribute("name")).collect();
+                RoadError::NotFound {
+                    file: cx.file.to_string(),
+                    message: format!(
+                        "no <Alignment name={nm:?}> (alignments: {})",
+                        names.join(", ")
+                    ),
+                }
+            }),
+        None => all
+            .first()
+            .copied()
+            .ok_or_else(|| cx.err("/LandXML/Alignments", "no <Alignment>".into())),
+    }
+}
+
+/// A `<Curve>` (circular arc) starting at `start` (ENU): length, start heading, geometry. The
+/// radius is the `radius` attribute or, without one, the distance from `<Start>` to
+/// `<Center>`; the length is the `length` attribute or the angle swept to `<End>` times the
+/// radius.
+fn curve(
+    cx: &Ctx,
+    g: Node,
+    gp: &str,
+    start: (f64, f64),
+) -> Result<(f64, f64, Geometry), RoadError> {
+    let centre = cx.need_point(g, gp, "Center")?;
+    let sg = cx.rot(g, gp)?;
+    let r = if g.attribute("radius").is_some() {
+        cx.num(g, gp, "radius")?
+    } else {
+        (start.0 - centre.0).hypot(start.1 - centre.1)
+    };
+    if r.is_nan() || r <= 0.0 {
+        return Err(cx.err(gp, format!("radius must be positive, got {r}")));
+    }
+    let l = if g.attribute("length").is_some() {
+        cx.num(g, gp, "length")?
+    } else {
+        let end = cx.need_point(g, gp, "End")?;
+        let a0 = (start.1 - centre.1).atan2(start.0 - centre.0);
+        let a1 = (end.1 - centre.1).atan2(end.0 - centre.0);
+        ((a1 - a0) * sg).rem_euclid(std::f64::consts::TAU) * r
+    };
+    let radial = (start.1 - centre.1).atan2(start.0 - centre.0);
+    Ok((
+        l,
+        radial + sg * std::f64::consts::FRAC_PI_2,
+        Geometry::Arc { curvature: sg / r },
+    ))
+}
+
+/// A `<Spiral>` (clothoid only) starting at `start`: its start direction from `<PI>` or, for a
+/// spiral that continues an element, that element's end heading.
+fn spiral(
+    cx: &Ctx,
+    g: Node,
+    gp: &str,
+    start: (f64, f64),
+    prev_heading: Option<f64>,
+) -> Result<(f64, f64, Geometry), RoadError> {
+    let sg = cx.rot(g, gp)?;
+    if let Some(t) = g.attribute("spiType").filter(|t| *t != "clothoid") {
+        return Err(cx.err(
+            gp,
+            format!("spiType {t:?} is not supported, expected clothoid"),
+        ));
+    }
+    let l = cx.num(g, gp, "length")?;
+    let k0 = cx.inv_radius(g, gp, "radiusStart")?;
+    let k1 = cx.inv_radius(g, gp, "radiusEnd")?;
+    let heading = match cx.point(g, gp, "PI")? {
+        Some(pi) => (pi.1 - start.1).atan2(pi.0 - start.0),
+        None => prev_heading.ok_or_else(|| {
+            cx.err(
+                gp,
+                "a leading <Spiral> needs a <PI> for its start direction".into(),
+            )
+        })?,
+    };
+    Ok((
+        l,
+        heading,
+        Geometry::Clothoid {
+            curvature_start: sg * k0,
+            curvature_end: sg * k1,
+        },
+    ))
 }
