@@ -419,80 +419,19 @@ pub fn parse_mcap_trajectory(
     let p = || path.to_path_buf();
     let (topics, messages) =
         scan(bytes, topic).map_err(|message| McapError::Container { path: p(), message })?;
-    let kind_of = |schema: &str| match schema {
-        "nav_msgs/msg/Odometry" | "nav_msgs/Odometry" => Some(TopicKind::Odometry),
-        "sensor_msgs/msg/NavSatFix" | "sensor_msgs/NavSatFix" => Some(TopicKind::NavSatFix),
-        _ => None,
-    };
-    let list = || {
-        topics
-            .iter()
-            .map(|(t, s)| format!("{t} ({s})"))
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    let (name, kind) = match topic {
-        Some(t) => {
-            let (_, schema) =
-                topics
-                    .iter()
-                    .find(|(n, _)| n == t)
-                    .ok_or_else(|| McapError::Topic {
-                        path: p(),
-                        message: format!("no topic {t}; topics: {}", list()),
-                    })?;
-            let kind = kind_of(schema).ok_or_else(|| McapError::Topic {
-                path: p(),
-                message: format!(
-                    "topic {t} has type {schema}; expected nav_msgs/msg/Odometry or sensor_msgs/msg/NavSatFix"
-                ),
-            })?;
-            (t.to_string(), kind)
-        }
-        None => {
-            let pick = |k: TopicKind| topics.iter().find(|(_, s)| kind_of(s) == Some(k));
-            let (t, s) = pick(TopicKind::Odometry)
-                .or_else(|| pick(TopicKind::NavSatFix))
-                .ok_or_else(|| McapError::Topic {
-                    path: p(),
-                    message: format!("no Odometry or NavSatFix topic; topics: {}", list()),
-                })?;
-            (t.clone(), kind_of(s).unwrap_or(TopicKind::Odometry))
-        }
-    };
+    let (name, kind) =
+        choose_topic(&topics, topic).map_err(|message| McapError::Topic { path: p(), message })?;
     let mut stamped: Vec<(i64, Sample)> = Vec::new();
     let mut geo: Vec<(f64, f64, f64)> = Vec::new();
-    let bad = |index: usize, message: String| McapError::Message {
-        path: p(),
-        topic: name.clone(),
-        index,
-        message,
-    };
     for (index, (_, _, data)) in messages.iter().filter(|(t, _, _)| *t == name).enumerate() {
-        match kind {
-            TopicKind::Odometry => {
-                let o: Odometry = decode(data).map_err(|m| bad(index, m))?;
-                let q = &o.pose.pose.orientation;
-                let yaw =
-                    (2.0 * (q.w * q.z + q.x * q.y)).atan2(1.0 - 2.0 * (q.y * q.y + q.z * q.z));
-                let pos = &o.pose.pose.position;
-                stamped.push((
-                    stamp_ns(&o.header.stamp),
-                    Sample::new(0.0, pos.x, pos.y, o.twist.twist.linear.x, yaw),
-                ));
+        decode_sample(kind, data, &mut stamped, &mut geo).map_err(|message| {
+            McapError::Message {
+                path: p(),
+                topic: name.clone(),
+                index,
+                message,
             }
-            TopicKind::NavSatFix => {
-                let f: NavSatFix = decode(data).map_err(|m| bad(index, m))?;
-                if f.status.status < 0 {
-                    continue;
-                }
-                geo.push((f.latitude, f.longitude, f.altitude));
-                stamped.push((
-                    stamp_ns(&f.header.stamp),
-                    Sample::new(0.0, 0.0, 0.0, 0.0, 0.0),
-                ));
-            }
-        }
+        })?;
     }
     let mut used_origin = None;
     if kind == TopicKind::NavSatFix {
@@ -536,6 +475,85 @@ pub fn parse_mcap_trajectory(
             origin: used_origin,
         },
     ))
+}
+
+/// The message type a topic's schema name stands for, if sttrack reads it.
+fn kind_of(schema: &str) -> Option<TopicKind> {
+    match schema {
+        "nav_msgs/msg/Odometry" | "nav_msgs/Odometry" => Some(TopicKind::Odometry),
+        "sensor_msgs/msg/NavSatFix" | "sensor_msgs/NavSatFix" => Some(TopicKind::NavSatFix),
+        _ => None,
+    }
+}
+
+/// The topic to read: the one asked for (it must exist and be Odometry or NavSatFix), else the
+/// first Odometry topic, else the first NavSatFix topic. `topics` are `(name, schema)`.
+fn choose_topic(
+    topics: &[(String, String)],
+    topic: Option<&str>,
+) -> Result<(String, TopicKind), String> {
+    let list = || {
+        topics
+            .iter()
+            .map(|(t, s)| format!("{t} ({s})"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    match topic {
+        Some(t) => {
+            let (_, schema) = topics
+                .iter()
+                .find(|(n, _)| n == t)
+                .ok_or_else(|| format!("no topic {t}; topics: {}", list()))?;
+            let kind = kind_of(schema).ok_or_else(|| {
+                format!(
+                    "topic {t} has type {schema}; expected nav_msgs/msg/Odometry or sensor_msgs/msg/NavSatFix"
+                )
+            })?;
+            Ok((t.to_string(), kind))
+        }
+        None => {
+            let pick = |k: TopicKind| topics.iter().find(|(_, s)| kind_of(s) == Some(k));
+            let (t, s) = pick(TopicKind::Odometry)
+                .or_else(|| pick(TopicKind::NavSatFix))
+                .ok_or_else(|| format!("no Odometry or NavSatFix topic; topics: {}", list()))?;
+            Ok((t.clone(), kind_of(s).unwrap_or(TopicKind::Odometry)))
+        }
+    }
+}
+
+/// Decodes one CDR message of `kind`: its stamp (ns) and sample into `stamped`; a NavSatFix's
+/// latitude, longitude and altitude into `geo` (its position is set later, about the origin).
+/// Fixes with a negative status (no fix) are dropped.
+fn decode_sample(
+    kind: TopicKind,
+    data: &[u8],
+    stamped: &mut Vec<(i64, Sample)>,
+    geo: &mut Vec<(f64, f64, f64)>,
+) -> Result<(), String> {
+    match kind {
+        TopicKind::Odometry => {
+            let o: Odometry = decode(data)?;
+            let q = &o.pose.pose.orientation;
+            let yaw = (2.0 * (q.w * q.z + q.x * q.y)).atan2(1.0 - 2.0 * (q.y * q.y + q.z * q.z));
+            let pos = &o.pose.pose.position;
+            stamped.push((
+                stamp_ns(&o.header.stamp),
+                Sample::new(0.0, pos.x, pos.y, o.twist.twist.linear.x, yaw),
+            ));
+        }
+        TopicKind::NavSatFix => {
+            let f: NavSatFix = decode(data)?;
+            if f.status.status >= 0 {
+                geo.push((f.latitude, f.longitude, f.altitude));
+                stamped.push((
+                    stamp_ns(&f.header.stamp),
+                    Sample::new(0.0, 0.0, 0.0, 0.0, 0.0),
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -7,7 +7,7 @@
 //! a vehicle), lateral offset from its centre line (`n`, left positive).
 
 use crate::locate::SumoTools;
-use crate::net::{NetError, NetLane, Network, read_network};
+use crate::net::{NetEdge, NetError, NetLane, Network, read_network};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -319,182 +319,10 @@ pub fn build_network(
         xodr: xodr.into(),
         message,
     };
-    // the merge edge: the last mainline lane downstream, with a ramp lane beside it
-    let merge = matches
-        .iter()
-        .filter_map(|m| base.lanes.get(&m.lane))
-        .max_by(|a, b| {
-            let sa = lane_deviation(a, mainline).map_or(0.0, |d| d.1);
-            let sb = lane_deviation(b, mainline).map_or(0.0, |d| d.1);
-            sa.total_cmp(&sb)
-        })
-        .cloned()
-        .ok_or_else(|| unsupported("no mainline lane".into()))?;
-    let accel = ramp_matches
-        .iter()
-        .filter_map(|m| base.lanes.get(&m.lane))
-        .find(|l| l.edge == merge.edge)
-        .cloned()
-        .ok_or_else(|| {
-            unsupported(format!(
-                "no ramp lane runs beside the mainline lane {} (no acceleration lane)",
-                merge.id
-            ))
-        })?;
-    if accel.index != 0 || merge.index != 1 {
-        return Err(unsupported(format!(
-            "the acceleration lane must be lane 0 and the mainline lane lane 1 of edge {} (got {} and {})",
-            merge.edge, accel.index, merge.index
-        )));
-    }
-    let edge_lanes: Vec<&NetLane> = base
-        .lanes
-        .values()
-        .filter(|l| l.edge == merge.edge)
-        .collect();
-    let n_lanes = edge_lanes.len();
-    let width = merge.width_m;
-    let (_, merge_s0, _) = lane_deviation(&merge, mainline)
-        .ok_or_else(|| unsupported("mainline lane off the scenario road".into()))?;
-    let merge_edge = base
-        .edges
-        .get(&merge.edge)
-        .ok_or_else(|| unsupported(format!("edge {} missing", merge.edge)))?
-        .clone();
-    let end_node = base
-        .junctions
-        .get(&merge_edge.to)
-        .copied()
-        .ok_or_else(|| unsupported(format!("junction {} missing", merge_edge.to)))?;
-    let end_station = mainline
-        .project(end_node[0], end_node[1], None)
-        .map_or(merge_s0 + merge.length_m, |q| q.pose.s);
-    let acc_end = settings.merge_station_m + settings.accel_tail_m;
-    if acc_end <= end_station + 10.0 {
-        return Err(unsupported(format!(
-            "the merge station {} m must lie at least {} m before the end of the mapped road ({end_station:.1} m)",
-            settings.merge_station_m,
-            10.0 - settings.accel_tail_m
-        )));
-    }
-    // straight mainline over the merge area
-    for s in [end_station, acc_end, acc_end + settings.out_length_m] {
-        let k = mainline.pose_at(s).curvature;
-        if k.abs() > 1e-9 {
-            return Err(unsupported(format!(
-                "the mainline is curved at station {s:.1} m (κ = {k}); the co-simulation needs a straight merge area"
-            )));
-        }
-    }
-    // left border of the leftmost lane: the edge shape of SUMO's right-spread lanes
-    let left = width * (0.5 + (n_lanes - 1 - merge.index as usize) as f64);
-    let border = |s: f64| {
-        let p = mainline.pose_at(s);
-        let (sh, ch) = p.heading.sin_cos();
-        [p.x - left * sh, p.y + left * ch]
-    };
-    // the mainline lane leading into the merge edge
-    let upstream = base
-        .connections
-        .iter()
-        .find(|c| c.to_lane == merge.id)
-        .and_then(|c| base.lanes.get(&c.from_lane))
-        .cloned()
-        .ok_or_else(|| unsupported(format!("nothing leads into {}", merge.id)))?;
-    let up_edge = base
-        .edges
-        .get(&upstream.edge)
-        .cloned()
-        .ok_or_else(|| unsupported(format!("edge {} missing", upstream.edge)))?;
-    let ramp_edge = base
-        .connections
-        .iter()
-        .find(|c| c.to_lane == accel.id)
-        .and_then(|c| base.lanes.get(&c.from_lane))
-        .map(|l| l.edge.clone())
-        .ok_or_else(|| unsupported(format!("nothing leads into {}", accel.id)))?;
-    let up_start = base
-        .junctions
-        .get(&up_edge.from)
-        .copied()
-        .ok_or_else(|| unsupported(format!("junction {} missing", up_edge.from)))?;
-    let dir = match upstream.shape.as_slice() {
-        [a, b, ..] => {
-            let l = (b[0] - a[0]).hypot(b[1] - a[1]).max(1e-9);
-            [(b[0] - a[0]) / l, (b[1] - a[1]) / l]
-        }
-        _ => [1.0, 0.0],
-    };
-    let up_lanes = base.lanes.values().filter(|l| l.edge == up_edge.id).count();
-    let a = border(acc_end);
-    let e0 = border(end_station);
-    let o = border(acc_end + settings.out_length_m);
-    let i0 = [
-        up_start[0] - settings.in_length_m * dir[0],
-        up_start[1] - settings.in_length_m * dir[1],
-    ];
-    let nodes = format!(
-        "<nodes>\n  <node id=\"st_acc_end\" x=\"{:.3}\" y=\"{:.3}\"/>\n  <node id=\"st_out_end\" x=\"{:.3}\" y=\"{:.3}\"/>\n  <node id=\"st_in_start\" x=\"{:.3}\" y=\"{:.3}\"/>\n</nodes>\n",
-        a[0], a[1], o[0], o[1], i0[0], i0[1]
-    );
-    let v_m = settings.mainline_speed_mps;
-    let mut edges = String::from("<edges>\n");
-    let _ = writeln!(
-        edges,
-        "  <edge id=\"st_acc\" from=\"{}\" to=\"st_acc_end\" numLanes=\"{n_lanes}\" width=\"{width}\" speed=\"{v_m}\" shape=\"{:.3},{:.3} {:.3},{:.3}\"/>",
-        merge_edge.to, e0[0], e0[1], a[0], a[1]
-    );
-    let _ = writeln!(
-        edges,
-        "  <edge id=\"st_out\" from=\"st_acc_end\" to=\"st_out_end\" numLanes=\"{}\" width=\"{width}\" speed=\"{v_m}\"/>",
-        n_lanes - 1
-    );
-    let _ = writeln!(
-        edges,
-        "  <edge id=\"st_in\" from=\"st_in_start\" to=\"{}\" numLanes=\"{up_lanes}\" width=\"{}\" speed=\"{v_m}\"/>",
-        up_edge.from, upstream.width_m
-    );
-    for e in [&up_edge.id, &merge_edge.id] {
-        let _ = writeln!(edges, "  <edge id=\"{e}\" speed=\"{v_m}\"/>");
-    }
-    let _ = writeln!(
-        edges,
-        "  <edge id=\"{ramp_edge}\" speed=\"{}\"/>\n</edges>",
-        settings.ramp_speed_mps
-    );
-    let mut cons = String::from("<connections>\n");
-    for i in 0..n_lanes {
-        let _ = writeln!(
-            cons,
-            "  <connection from=\"{}\" to=\"st_acc\" fromLane=\"{i}\" toLane=\"{i}\"/>",
-            merge_edge.id
-        );
-        if i > 0 {
-            let _ = writeln!(
-                cons,
-                "  <connection from=\"st_acc\" to=\"st_out\" fromLane=\"{i}\" toLane=\"{}\"/>",
-                i - 1
-            );
-        }
-    }
-    for i in 0..up_lanes {
-        let _ = writeln!(
-            cons,
-            "  <connection from=\"st_in\" to=\"{}\" fromLane=\"{i}\" toLane=\"{i}\"/>",
-            up_edge.id
-        );
-    }
-    cons.push_str("</connections>\n");
-    let net_file = convert(
-        tools,
-        xodr,
-        &[
-            ("ext.nod.xml", nodes),
-            ("ext.edg.xml", edges),
-            ("ext.con.xml", cons),
-        ],
-        &settings.cache_dir,
-    )?;
+    let (merge, accel) =
+        merge_lanes(&base, mainline, &matches, &ramp_matches).map_err(unsupported)?;
+    let ext = plan_extension(&base, mainline, &merge, &accel, settings).map_err(unsupported)?;
+    let net_file = convert(tools, xodr, &ext.files(settings), &settings.cache_dir)?;
     let net = read_network(&net_file)?;
     matches.extend(ramp_matches);
     let lanes = place_lanes(&net, mainline, &merge.id, &accel.id, tol);
@@ -503,7 +331,7 @@ pub fn build_network(
         .get(&accel.id)
         .and_then(|l| l.shape.first())
         .and_then(|p| mainline.project(p[0], p[1], None))
-        .map_or(-width, |q| q.offset);
+        .map_or(-ext.width, |q| q.offset);
     for id in [&merge.id, &accel.id] {
         if !net.lanes.contains_key(id) {
             return Err(unsupported(format!(
@@ -519,21 +347,240 @@ pub fn build_network(
         ramp_offset_m,
         mainline_route: vec![
             "st_in".into(),
-            up_edge.id.clone(),
-            merge_edge.id.clone(),
+            ext.up_edge.id.clone(),
+            ext.merge_edge.id.clone(),
             "st_acc".into(),
             "st_out".into(),
         ],
         ramp_route: vec![
-            ramp_edge,
-            merge_edge.id.clone(),
+            ext.ramp_edge.clone(),
+            ext.merge_edge.id.clone(),
             "st_acc".into(),
             "st_out".into(),
         ],
         lanes,
         matches,
-        zone_start_m: merge_s0,
+        zone_start_m: ext.merge_s0,
     })
+}
+
+/// The merge lane (the last matched mainline lane downstream, index 1 of its edge) and the
+/// acceleration lane beside it (a matched ramp lane, index 0 of the same edge).
+fn merge_lanes(
+    base: &Network,
+    mainline: &dyn ReferencePath,
+    matches: &[LaneMatch],
+    ramp_matches: &[LaneMatch],
+) -> Result<(NetLane, NetLane), String> {
+    let merge = matches
+        .iter()
+        .filter_map(|m| base.lanes.get(&m.lane))
+        .max_by(|a, b| {
+            let sa = lane_deviation(a, mainline).map_or(0.0, |d| d.1);
+            let sb = lane_deviation(b, mainline).map_or(0.0, |d| d.1);
+            sa.total_cmp(&sb)
+        })
+        .cloned()
+        .ok_or_else(|| "no mainline lane".to_string())?;
+    let accel = ramp_matches
+        .iter()
+        .filter_map(|m| base.lanes.get(&m.lane))
+        .find(|l| l.edge == merge.edge)
+        .cloned()
+        .ok_or_else(|| {
+            format!(
+                "no ramp lane runs beside the mainline lane {} (no acceleration lane)",
+                merge.id
+            )
+        })?;
+    if accel.index != 0 || merge.index != 1 {
+        return Err(format!(
+            "the acceleration lane must be lane 0 and the mainline lane lane 1 of edge {} (got {} and {})",
+            merge.edge, accel.index, merge.index
+        ));
+    }
+    Ok((merge, accel))
+}
+
+/// The straight extension of the network past the merge edge and before the upstream edge:
+/// where its nodes go and which edges and lanes it joins.
+struct Extension {
+    /// Lanes of the merge edge and of the upstream mainline edge.
+    n_lanes: usize,
+    up_lanes: usize,
+    /// Lane width on the merge edge and upstream, m.
+    width: f64,
+    up_width: f64,
+    /// Station of the merge lane's start on the scenario mainline, m.
+    merge_s0: f64,
+    merge_edge: NetEdge,
+    up_edge: NetEdge,
+    ramp_edge: String,
+    /// Left border points (SUMO edge shape, ENU) at the merge edge's end, the acceleration
+    /// lane's end and the outflow's end; the inflow's start point.
+    e0: [f64; 2],
+    acc_end: [f64; 2],
+    out_end: [f64; 2],
+    in_start: [f64; 2],
+}
+
+/// Checks that the merge area is straight and long enough and places the extension.
+fn plan_extension(
+    base: &Network,
+    mainline: &dyn ReferencePath,
+    merge: &NetLane,
+    accel: &NetLane,
+    settings: &NetworkSettings,
+) -> Result<Extension, String> {
+    let n_lanes = base.lanes.values().filter(|l| l.edge == merge.edge).count();
+    let width = merge.width_m;
+    let (_, merge_s0, _) = lane_deviation(merge, mainline)
+        .ok_or_else(|| "mainline lane off the scenario road".to_string())?;
+    let edge = |id: &str| {
+        base.edges
+            .get(id)
+            .cloned()
+            .ok_or_else(|| format!("edge {id} missing"))
+    };
+    let junction = |id: &str| {
+        base.junctions
+            .get(id)
+            .copied()
+            .ok_or_else(|| format!("junction {id} missing"))
+    };
+    let merge_edge = edge(&merge.edge)?;
+    let end_node = junction(&merge_edge.to)?;
+    let end_station = mainline
+        .project(end_node[0], end_node[1], None)
+        .map_or(merge_s0 + merge.length_m, |q| q.pose.s);
+    let acc_end = settings.merge_station_m + settings.accel_tail_m;
+    if acc_end <= end_station + 10.0 {
+        return Err(format!(
+            "the merge station {} m must lie at least {} m before the end of the mapped road ({end_station:.1} m)",
+            settings.merge_station_m,
+            10.0 - settings.accel_tail_m
+        ));
+    }
+    // straight mainline over the merge area
+    for s in [end_station, acc_end, acc_end + settings.out_length_m] {
+        let k = mainline.pose_at(s).curvature;
+        if k.abs() > 1e-9 {
+            return Err(format!(
+                "the mainline is curved at station {s:.1} m (κ = {k}); the co-simulation needs a straight merge area"
+            ));
+        }
+    }
+    // left border of the leftmost lane: the edge shape of SUMO's right-spread lanes
+    let left = width * (0.5 + (n_lanes - 1 - merge.index as usize) as f64);
+    let border = |s: f64| {
+        let p = mainline.pose_at(s);
+        let (sh, ch) = p.heading.sin_cos();
+        [p.x - left * sh, p.y + left * ch]
+    };
+    // the mainline lane leading into the merge edge, and the ramp edge leading into the
+    // acceleration lane
+    let feeder = |to: &str| {
+        base.connections
+            .iter()
+            .find(|c| c.to_lane == to)
+            .and_then(|c| base.lanes.get(&c.from_lane))
+            .cloned()
+            .ok_or_else(|| format!("nothing leads into {to}"))
+    };
+    let upstream = feeder(&merge.id)?;
+    let up_edge = edge(&upstream.edge)?;
+    let ramp_edge = feeder(&accel.id)?.edge;
+    let up_start = junction(&up_edge.from)?;
+    let dir = match upstream.shape.as_slice() {
+        [a, b, ..] => {
+            let l = (b[0] - a[0]).hypot(b[1] - a[1]).max(1e-9);
+            [(b[0] - a[0]) / l, (b[1] - a[1]) / l]
+        }
+        _ => [1.0, 0.0],
+    };
+    Ok(Extension {
+        n_lanes,
+        up_lanes: base.lanes.values().filter(|l| l.edge == up_edge.id).count(),
+        width,
+        up_width: upstream.width_m,
+        merge_s0,
+        e0: border(end_station),
+        acc_end: border(acc_end),
+        out_end: border(acc_end + settings.out_length_m),
+        in_start: [
+            up_start[0] - settings.in_length_m * dir[0],
+            up_start[1] - settings.in_length_m * dir[1],
+        ],
+        merge_edge,
+        up_edge,
+        ramp_edge,
+    })
+}
+
+impl Extension {
+    /// The netconvert input files of the extension: nodes, edges (with the scenario's speed
+    /// limits) and lane connections.
+    fn files(&self, settings: &NetworkSettings) -> [(&'static str, String); 3] {
+        let (a, o, i0, e0) = (self.acc_end, self.out_end, self.in_start, self.e0);
+        let nodes = format!(
+            "<nodes>\n  <node id=\"st_acc_end\" x=\"{:.3}\" y=\"{:.3}\"/>\n  <node id=\"st_out_end\" x=\"{:.3}\" y=\"{:.3}\"/>\n  <node id=\"st_in_start\" x=\"{:.3}\" y=\"{:.3}\"/>\n</nodes>\n",
+            a[0], a[1], o[0], o[1], i0[0], i0[1]
+        );
+        let v_m = settings.mainline_speed_mps;
+        let (n_lanes, width) = (self.n_lanes, self.width);
+        let mut edges = String::from("<edges>\n");
+        let _ = writeln!(
+            edges,
+            "  <edge id=\"st_acc\" from=\"{}\" to=\"st_acc_end\" numLanes=\"{n_lanes}\" width=\"{width}\" speed=\"{v_m}\" shape=\"{:.3},{:.3} {:.3},{:.3}\"/>",
+            self.merge_edge.to, e0[0], e0[1], a[0], a[1]
+        );
+        let _ = writeln!(
+            edges,
+            "  <edge id=\"st_out\" from=\"st_acc_end\" to=\"st_out_end\" numLanes=\"{}\" width=\"{width}\" speed=\"{v_m}\"/>",
+            n_lanes - 1
+        );
+        let _ = writeln!(
+            edges,
+            "  <edge id=\"st_in\" from=\"st_in_start\" to=\"{}\" numLanes=\"{}\" width=\"{}\" speed=\"{v_m}\"/>",
+            self.up_edge.from, self.up_lanes, self.up_width
+        );
+        for e in [&self.up_edge.id, &self.merge_edge.id] {
+            let _ = writeln!(edges, "  <edge id=\"{e}\" speed=\"{v_m}\"/>");
+        }
+        let _ = writeln!(
+            edges,
+            "  <edge id=\"{}\" speed=\"{}\"/>\n</edges>",
+            self.ramp_edge, settings.ramp_speed_mps
+        );
+        let mut cons = String::from("<connections>\n");
+        for i in 0..n_lanes {
+            let _ = writeln!(
+                cons,
+                "  <connection from=\"{}\" to=\"st_acc\" fromLane=\"{i}\" toLane=\"{i}\"/>",
+                self.merge_edge.id
+            );
+            if i > 0 {
+                let _ = writeln!(
+                    cons,
+                    "  <connection from=\"st_acc\" to=\"st_out\" fromLane=\"{i}\" toLane=\"{}\"/>",
+                    i - 1
+                );
+            }
+        }
+        for i in 0..self.up_lanes {
+            let _ = writeln!(
+                cons,
+                "  <connection from=\"st_in\" to=\"{}\" fromLane=\"{i}\" toLane=\"{i}\"/>",
+                self.up_edge.id
+            );
+        }
+        cons.push_str("</connections>\n");
+        [
+            ("ext.nod.xml", nodes),
+            ("ext.edg.xml", edges),
+            ("ext.con.xml", cons),
+        ]
+    }
 }
 
 /// Merge-frame placement of the lanes: lanes along the straight mainline by projection, the
