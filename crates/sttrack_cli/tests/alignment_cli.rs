@@ -141,7 +141,7 @@ fn bad_input_one_line_no_output() {
             "alignment",
             "stakeout",
             &fx("esmini/highway_merge.xodr"),
-            "--road",
+            "--road-id",
             "1",
             "--lane",
             "-4",
@@ -153,4 +153,55 @@ fn bad_input_one_line_no_output() {
     let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
     assert!(err.contains("no lane with id -4"), "{err}");
     assert!(!out.exists());
+}
+
+/// `alignment table --format csv|json`: the curve table of a JD file and the element list of
+/// any road, machine-readable.
+#[test]
+fn table_as_csv_and_json() {
+    let out = sttrack()
+        .args([
+            "alignment",
+            "table",
+            &fx("cn_alignment_srbpy/M1K-0312.JD"),
+            "--format",
+            "csv",
+        ])
+        .assert()
+        .success();
+    let csv = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    assert!(
+        csv.starts_with("pi,north,east,station,deflection_deg,radius,"),
+        "{csv}"
+    );
+    let out = sttrack()
+        .args([
+            "alignment",
+            "table",
+            &fx("cn_alignment_srbpy/M1K-0312.ICD"),
+            "--format",
+            "json",
+        ])
+        .assert()
+        .success();
+    let v: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+    let els = v["elements"].as_array().unwrap();
+    assert_eq!(els[0]["kind"], "line");
+    // the first element of M1K is a 412.4268 m straight (the text table's first row)
+    assert!((els[0]["length"].as_f64().unwrap() - 412.4268).abs() < 5e-5);
+    let bad = sttrack()
+        .args([
+            "alignment",
+            "table",
+            &fx("cn_alignment_srbpy/M1K-0312.ICD"),
+            "--format",
+            "xml",
+        ])
+        .assert()
+        .failure();
+    let err = String::from_utf8(bad.get_output().stderr.clone()).unwrap();
+    assert!(
+        err.contains("xml") && err.contains("text, csv, json"),
+        "{err}"
+    );
 }

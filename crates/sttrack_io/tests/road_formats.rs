@@ -191,6 +191,27 @@ fn landxml_matches_icd() {
         worst = worst.max((a.x - b.x).hypot(a.y - b.y));
     }
     assert!(worst < 1e-3, "{worst}");
+    // the same file as some Chinese design tools export it, every <Curve> without `radius`:
+    // the radii come from <Start>/<Center> (written to 1 µm) and are checked against `length`
+    let no_radius: String = xml
+        .lines()
+        .map(|l| match (l.starts_with("<Curve"), l.find(" radius=\"")) {
+            (true, Some(i)) => {
+                let end = l[i + 9..].find('"').unwrap() + i + 10;
+                format!("{}{}\n", &l[..i], &l[end..])
+            }
+            _ => format!("{l}\n"),
+        })
+        .collect();
+    assert!(!no_radius.contains(" radius=\"") && no_radius.contains("<Curve"));
+    let nr = parse_road(no_radius.as_bytes(), "m1k.xml", &RoadOptions::default()).unwrap();
+    let mut worst: f64 = 0.0;
+    for i in 0..=186 {
+        let s = i as f64 * 100.0;
+        let (a, b) = (icd.pose_at(s), nr.pose_at(s));
+        worst = worst.max((a.x - b.x).hypot(a.y - b.y));
+    }
+    assert!(worst < 1e-3, "without radius: {worst}");
     // bad attribute: named by XML path
     let bad = xml.replacen("rot=\"cw\"", "rot=\"left\"", 1);
     let m = err_text(bad.as_bytes(), "m1k.xml", &RoadOptions::default());
@@ -485,11 +506,57 @@ fn landxml_curve_without_radius_takes_it_from_the_centre() {
     );
     assert!((end.heading - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
     assert!((end.curvature - 0.01).abs() < 1e-12);
-    // a centre on the start point gives no radius: named by its path
+    // a stated length that agrees with the geometry is kept; one that does not is an error
+    let with_len = xml.replace(
+        "<Curve rot=\"ccw\">",
+        &format!("<Curve rot=\"ccw\" length=\"{quarter}\">"),
+    );
+    let same = parse_road(with_len.as_bytes(), "q.xml", &RoadOptions::default()).unwrap();
+    assert!((same.length() - road.length()).abs() < 1e-9);
+    let wrong = xml.replace("<Curve rot=\"ccw\">", "<Curve rot=\"ccw\" length=\"150\">");
+    let m = err_text(wrong.as_bytes(), "q.xml", &RoadOptions::default());
+    assert!(
+        m.contains("/CoordGeom/Curve[1]: no `radius`") && m.contains("`length` is 150"),
+        "{m}"
+    );
+    // a centre on the start point gives no radius; the element is named by its own kind and
+    // index (the first <Curve>, though the second element)
     let bad = xml.replace("<Center>100 100</Center>", "<Center>0 100</Center>");
     let m = err_text(bad.as_bytes(), "q.xml", &RoadOptions::default());
     assert!(
-        m.contains("Curve[2]") && m.contains("radius must be positive"),
+        m.contains("/CoordGeom/Curve[1]: radius must be positive"),
         "{m}"
     );
+}
+
+/// `--lane` without a road id in a file of several roads is an error listing the roads (it
+/// used to give the lane of road 0 without a word).
+#[test]
+fn a_lane_without_its_road_is_an_error_listing_the_roads() {
+    let f = fx("esmini/highway_merge.xodr");
+    let bytes = std::fs::read(&f).unwrap();
+    let opts = RoadOptions {
+        lane: Some(-2),
+        ..Default::default()
+    };
+    let m = err_text(&bytes, "highway_merge.xodr", &opts);
+    let od = OpenDrive::parse(std::str::from_utf8(&bytes).unwrap(), "highway_merge.xodr").unwrap();
+    let ids = od.road_ids();
+    assert!(ids.len() > 1);
+    assert!(
+        m.contains("lane -2 needs a road id (`--road-id`)")
+            && m.contains(&format!(
+                "the file has {} roads ({})",
+                ids.len(),
+                ids.join(", ")
+            )),
+        "{m}"
+    );
+    // with the road id it is that road's lane
+    let with = RoadOptions {
+        road: Some("2".into()),
+        lane: Some(-2),
+        ..Default::default()
+    };
+    assert!(parse_road(&bytes, "highway_merge.xodr", &with).is_ok());
 }

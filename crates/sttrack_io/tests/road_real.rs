@@ -213,3 +213,119 @@ fn opendrive_every_lane_builds() {
     }
     assert!(lanes > 300, "{lanes}");
 }
+
+/// Stakeouts of the real L1K file: its end (K20+060.0004) lies 0.4 mm after a 20 m multiple;
+/// only the end is written, so no two rows are the same pile. At every element boundary the
+/// curvature is that of the element starting there (the end: the last element's), by one
+/// rule for `.JD` and `.ICD`, which therefore agree there.
+#[test]
+fn stakeouts_have_one_row_per_pile_and_one_boundary_curvature_rule() {
+    use sttrack_io::road::{STAKEOUT_MERGE_M, stakeout_csv, stakeout_stations};
+    for name in ["L1K", "M1K"] {
+        let jd = load(&format!("cn_alignment_srbpy/{name}-0312.JD"));
+        let icd = load(&format!("cn_alignment_srbpy/{name}-0312.ICD"));
+        for a in [&jd, &icd] {
+            let st = stakeout_stations(a, 20.0).unwrap();
+            for w in st.windows(2) {
+                assert!(
+                    w[1] - w[0] >= STAKEOUT_MERGE_M,
+                    "{name}: {} and {}",
+                    w[0],
+                    w[1]
+                );
+            }
+            assert_eq!(*st.last().unwrap(), a.end_station());
+            let csv = stakeout_csv(a, &st, false);
+            let printed: Vec<&str> = csv
+                .lines()
+                .skip(1)
+                .map(|l| l.split(',').next().unwrap())
+                .collect();
+            let mut dedup = printed.clone();
+            dedup.dedup();
+            assert_eq!(
+                dedup.len(),
+                printed.len(),
+                "{name}: a station printed twice"
+            );
+            // the element list's own curvatures at each boundary, by the rule
+            let rows = a.element_table();
+            let by_station: std::collections::HashMap<String, &str> = csv
+                .lines()
+                .skip(1)
+                .map(|l| {
+                    (
+                        l.split(',').next().unwrap().to_string(),
+                        l.rsplit(',').next().unwrap(),
+                    )
+                })
+                .collect();
+            for r in &rows {
+                let k = by_station[&format!("{:.4}", r.station_start)];
+                assert_eq!(
+                    k,
+                    format!("{:.10}", r.curvature_start + 0.0),
+                    "{name} at {}",
+                    r.station_start
+                );
+            }
+            let last = rows.last().unwrap();
+            assert_eq!(
+                by_station[&format!("{:.4}", last.station_end)],
+                format!("{:.10}", last.curvature_end + 0.0)
+            );
+        }
+        if name == "L1K" {
+            // the 20 m multiple 0.4 mm before the end is not written
+            let st = stakeout_stations(&jd, 20.0).unwrap();
+            assert!(
+                (jd.end_station() - 20060.0004).abs() < 5e-5,
+                "{}",
+                jd.end_station()
+            );
+            assert!(!st.contains(&20060.0));
+        }
+        // JD and ICD agree at the boundaries they share (to the files' rounding)
+        let (bj, bi) = (
+            sttrack_io::road::boundary_curvatures(&jd),
+            sttrack_io::road::boundary_curvatures(&icd),
+        );
+        assert_eq!(bj.len(), bi.len());
+        for (a, b) in bj.iter().zip(&bi) {
+            assert!(
+                (a.0 - b.0).abs() < 1e-3 && (a.1 - b.1).abs() < 1e-9,
+                "{name}: {a:?} vs {b:?}"
+            );
+        }
+    }
+}
+
+/// The curve table as CSV and JSON: every row of the text table with full precision.
+#[test]
+fn curve_table_as_csv_and_json() {
+    let t = jd_table("cn_alignment_srbpy/M1K-0312.JD");
+    let csv = sttrack_io::road::curve_table_csv(&t).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert!(
+        header.first() == Some(&"pi") && header.contains(&"hz"),
+        "{header:?}"
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), t.curves.len());
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    for (r, c) in rows.iter().zip(&t.curves) {
+        assert_eq!(r[col("t1")].parse::<f64>().unwrap(), c.t1);
+        assert_eq!(r[col("zh")].parse::<f64>().unwrap(), c.zh);
+        // an infinite edge radius (spiral from a straight) is an empty cell
+        match c.radius_in {
+            None => assert_eq!(r[col("radius_in")], ""),
+            Some(v) => assert_eq!(r[col("radius_in")].parse::<f64>().unwrap(), v),
+        }
+    }
+    let json: serde_json::Value =
+        serde_json::from_str(&sttrack_io::road::curve_table_json(&t).unwrap()).unwrap();
+    assert_eq!(json["curves"].as_array().unwrap().len(), t.curves.len());
+    assert_eq!(json["end_station"].as_f64().unwrap(), t.end_station);
+    assert_eq!(json["curves"][0]["hz"].as_f64().unwrap(), t.curves[0].hz);
+}

@@ -10,8 +10,9 @@ use sttrack::road::{Alignment, ReferencePath};
 use sttrack_io::commonroad::{CommonRoad, is_commonroad, lanelet::centre_line};
 use sttrack_io::output::write_file_atomic;
 use sttrack_io::road::{
-    CsvPathOptions, OpenDrive, RoadFormat, RoadOptions, decode_text, format_station, load_road,
-    load_road_with, parse_jd_table, parse_station, stakeout_csv, stakeout_stations,
+    CsvPathOptions, OpenDrive, RoadFormat, RoadOptions, curve_table_csv, curve_table_json,
+    decode_text, element_table_csv, element_table_json, format_station, load_road, load_road_with,
+    parse_jd_table, parse_station, stakeout_csv, stakeout_stations,
 };
 use sttrack_io::units::LengthUnit;
 
@@ -27,7 +28,7 @@ enum Sub {
     /// Write station, x, y, heading, curvature at an interval plus every element boundary.
     Stakeout(StakeoutArgs),
     /// Print the curve table (直线、曲线及转角表) of a PI file, or the element list of any road.
-    Table(Select),
+    Table(TableArgs),
     /// List the roads, lanes and lengths of an OpenDRIVE file (or summarise any road file).
     Info(InfoArgs),
 }
@@ -37,14 +38,15 @@ enum Sub {
 struct Select {
     /// Road file (.JD, .ICD, LandXML .xml, OpenDRIVE .xodr, path .csv).
     input: PathBuf,
-    /// Format (default: from the extension).
-    #[arg(long, value_parser = parse_format)]
-    format: Option<RoadFormat>,
+    /// Road file format: jd, icd, landxml, xodr, csv or commonroad (default: from the
+    /// extension).
+    #[arg(long = "road-format", value_parser = parse_format)]
+    road_format: Option<RoadFormat>,
     /// OpenDRIVE road id or LandXML alignment name (default: the first).
-    #[arg(long)]
-    road: Option<String>,
+    #[arg(long = "road-id")]
+    road_id: Option<String>,
     /// CommonRoad lanelet id: the centre line of that one lanelet.
-    #[arg(long, conflicts_with_all = ["road", "route"])]
+    #[arg(long, conflicts_with_all = ["road_id", "route"])]
     lanelet: Option<String>,
     /// OpenDRIVE lane id (negative right, positive left) whose centre line to follow.
     #[arg(long, allow_hyphen_values = true)]
@@ -115,9 +117,18 @@ struct StakeoutArgs {
 struct InfoArgs {
     /// Road file.
     input: PathBuf,
-    /// Format (default: from the extension).
-    #[arg(long, value_parser = parse_format)]
-    format: Option<RoadFormat>,
+    /// Road file format (default: from the extension).
+    #[arg(long = "road-format", value_parser = parse_format)]
+    road_format: Option<RoadFormat>,
+}
+
+#[derive(Debug, clap::Args)]
+struct TableArgs {
+    #[command(flatten)]
+    select: Select,
+    /// Output: `text` (an aligned table), `csv` or `json` (every field, full precision).
+    #[arg(long, default_value = "text", value_parser = ["text", "csv", "json"])]
+    format: String,
 }
 
 fn parse_format(s: &str) -> Result<RoadFormat, String> {
@@ -135,8 +146,8 @@ fn parse_station_arg(s: &str) -> Result<f64, String> {
 impl Select {
     fn options(&self) -> RoadOptions {
         RoadOptions {
-            format: self.format,
-            road: self.road.clone().or_else(|| self.lanelet.clone()),
+            format: self.road_format,
+            road: self.road_id.clone().or_else(|| self.lanelet.clone()),
             lane: self.lane,
             route: self.route.clone(),
             from_station: self.from,
@@ -154,7 +165,7 @@ impl Select {
         Ok(r.alignment)
     }
     fn format(&self) -> Option<RoadFormat> {
-        self.format
+        self.road_format
             .or_else(|| RoadFormat::from_name(&self.input.display().to_string()))
     }
 }
@@ -163,8 +174,8 @@ impl Select {
 pub fn run(args: Args, global: Global) -> anyhow::Result<()> {
     match args.command {
         Sub::Stakeout(a) => stakeout(a, global),
-        Sub::Table(s) => {
-            print!("{}", table(&s, global)?);
+        Sub::Table(a) => {
+            print!("{}", table(&a, global)?);
             Ok(())
         }
         Sub::Info(a) => {
@@ -215,12 +226,26 @@ fn dms(deg: f64) -> String {
     format!("{d}°{m:02}′{:02}.{}″", s10 / 10, s10 % 10)
 }
 
-/// The curve table of a whole PI table (JD), or the element list of any road.
-fn table(sel: &Select, global: Global) -> anyhow::Result<String> {
-    if sel.format() == Some(RoadFormat::Jd) && sel.from.is_none() && sel.to.is_none() {
-        curve_table(sel)
-    } else {
-        element_list(sel, global)
+/// The curve table of a whole PI table (JD), or the element list of any road, as text, CSV or
+/// JSON.
+fn table(args: &TableArgs, global: Global) -> anyhow::Result<String> {
+    let sel = &args.select;
+    let whole_pi_table =
+        sel.format() == Some(RoadFormat::Jd) && sel.from.is_none() && sel.to.is_none();
+    if whole_pi_table && args.format != "text" {
+        let bytes = std::fs::read(&sel.input).with_context(|| sel.input.display().to_string())?;
+        let t = parse_jd_table(&decode_text(&bytes), &sel.input.display().to_string())?;
+        return Ok(if args.format == "csv" {
+            curve_table_csv(&t)?
+        } else {
+            curve_table_json(&t)?
+        });
+    }
+    match (whole_pi_table, args.format.as_str()) {
+        (true, _) => curve_table(sel),
+        (false, "csv") => Ok(element_table_csv(&sel.load(global)?)?),
+        (false, "json") => Ok(element_table_json(&sel.load(global)?)?),
+        (false, _) => element_list(sel, global),
     }
 }
 
@@ -343,7 +368,7 @@ fn element_list(sel: &Select, global: Global) -> anyhow::Result<String> {
 
 fn info(a: &InfoArgs) -> anyhow::Result<String> {
     let name = a.input.display().to_string();
-    let format = a.format.or_else(|| RoadFormat::from_name(&name));
+    let format = a.road_format.or_else(|| RoadFormat::from_name(&name));
     let mut out = String::new();
     if matches!(format, Some(RoadFormat::LandXml | RoadFormat::CommonRoad)) {
         let bytes = std::fs::read(&a.input).with_context(|| name.clone())?;
@@ -390,7 +415,7 @@ fn info(a: &InfoArgs) -> anyhow::Result<String> {
     let road = load_road(
         &a.input,
         &RoadOptions {
-            format: a.format,
+            format: a.road_format,
             ..Default::default()
         },
     )?;

@@ -25,7 +25,7 @@ pub struct Args {
     #[arg(long)]
     pub road: Option<PathBuf>,
     /// Road file format when the extension does not tell: jd, icd, landxml, xodr, csv.
-    #[arg(long)]
+    #[arg(long = "road-format")]
     pub format: Option<String>,
     /// OpenDRIVE road id or LandXML alignment name.
     #[arg(long = "road-id")]

@@ -85,7 +85,7 @@ impl CurveRow {
 }
 
 /// A parsed and computed PI table.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct PiTable {
     /// Start station, m.
     pub start_station: f64,
@@ -99,6 +99,7 @@ pub struct PiTable {
     pub curves: Vec<CurveRow>,
     /// Length of the last straight (last HZ → end point), m.
     pub tangent_after: f64,
+    #[serde(skip)]
     elements: Vec<Element>,
 }
 

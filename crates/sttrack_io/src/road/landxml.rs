@@ -88,9 +88,13 @@ pub(crate) fn parse_landxml(
         .ok_or_else(|| cx.err(&ap, "missing <CoordGeom>".into()))?;
     let cgp = format!("{ap}/CoordGeom");
     let mut elements: Vec<Element> = Vec::new();
-    for (i, g) in cg.children().filter(|c| c.is_element()).enumerate() {
+    let mut seen: std::collections::BTreeMap<&str, usize> = std::collections::BTreeMap::new();
+    for g in cg.children().filter(|c| c.is_element()) {
         let tag = g.tag_name().name();
-        let gp = format!("{cgp}/{tag}[{}]", i + 1);
+        // XPath numbering: the n-th element of its own kind
+        let nth = seen.entry(tag).or_insert(0);
+        *nth += 1;
+        let gp = format!("{cgp}/{tag}[{nth}]");
         let start = cx.need_point(g, &gp, "Start")?;
         let prev_heading = elements.last().map(|e: &Element| e.end_pose().heading);
         let (length, heading, geometry) = match tag {
@@ -157,10 +161,14 @@ fn find_alignment<'a, 'i>(
     }
 }
 
+/// Largest accepted difference, m, between a `<Curve>`'s stated `length` and the arc its
+/// `<Start>`, `<Center>` and `<End>` give when it has no `radius` (1 mm, or 1e-6 of the length).
+const CURVE_LENGTH_TOLERANCE_M: f64 = 1e-3;
+
 /// A `<Curve>` (circular arc) starting at `start` (ENU): length, start heading, geometry. The
 /// radius is the `radius` attribute or, without one, the distance from `<Start>` to
-/// `<Center>`; the length is the `length` attribute or the angle swept to `<End>` times the
-/// radius.
+/// `<Center>` (then checked against a stated `length`); the length is the `length` attribute or
+/// the angle swept to `<End>` times the radius.
 fn curve(
     cx: &Ctx,
     g: Node,
@@ -177,13 +185,32 @@ fn curve(
     if r.is_nan() || r <= 0.0 {
         return Err(cx.err(gp, format!("radius must be positive, got {r}")));
     }
-    let l = if g.attribute("length").is_some() {
-        cx.num(g, gp, "length")?
-    } else {
-        let end = cx.need_point(g, gp, "End")?;
+    let swept = |end: (f64, f64)| {
         let a0 = (start.1 - centre.1).atan2(start.0 - centre.0);
         let a1 = (end.1 - centre.1).atan2(end.0 - centre.0);
         ((a1 - a0) * sg).rem_euclid(std::f64::consts::TAU) * r
+    };
+    let l = match (g.attribute("length").is_some(), cx.point(g, gp, "End")?) {
+        (true, end) => {
+            let l = cx.num(g, gp, "length")?;
+            // a radius taken from the geometry must agree with the stated length
+            if let (false, Some(end)) = (g.attribute("radius").is_some(), end) {
+                let arc = swept(end);
+                if (arc - l).abs() > CURVE_LENGTH_TOLERANCE_M.max(1e-6 * l) {
+                    return Err(cx.err(
+                        gp,
+                        format!(
+                            "no `radius`: the radius from <Start>/<Center> ({r:.4} m) gives an arc of {arc:.4} m to <End>, but `length` is {l}"
+                        ),
+                    ));
+                }
+            }
+            l
+        }
+        (false, Some(end)) => swept(end),
+        (false, None) => {
+            return Err(cx.err(gp, "needs a `length` attribute or an <End>".into()));
+        }
     };
     let radial = (start.1 - centre.1).atan2(start.0 - centre.0);
     Ok((

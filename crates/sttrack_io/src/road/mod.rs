@@ -20,13 +20,17 @@ mod icd;
 mod jd;
 mod landxml;
 mod stakeout;
+mod tables;
 mod text;
 pub(crate) mod xml;
 mod xodr;
 
 pub use csv_path::{CsvPathOptions, fit_path, fit_path_report};
 pub use jd::{CurveRow, PiTable, parse_jd_table};
-pub use stakeout::{stakeout_csv, stakeout_stations};
+pub use stakeout::{STAKEOUT_MERGE_M, boundary_curvatures, stakeout_csv, stakeout_stations};
+pub use tables::{
+    TableError, curve_table_csv, curve_table_json, element_table_csv, element_table_json,
+};
 pub use text::{decode_text, format_station, parse_station};
 pub use xodr::{LaneInfo, OpenDrive, RoadInfo, RouteStep};
 

@@ -26,9 +26,15 @@ fn push_fixed(out: &mut String, v: f64, decimals: u32) {
     }
 }
 
+/// A multiple of the step closer than this to an element boundary (or the start or end) is
+/// the same pile: only the boundary is written, m. (L1K-0312 ends 0.4 mm after K20+060.)
+pub const STAKEOUT_MERGE_M: f64 = 1e-3;
+
 /// Stations of a stakeout: the multiples of `step` (m, positive) inside the alignment, its
-/// start and end, and every element boundary, increasing and without duplicates (1e-6 m).
-/// `None` if `step` is not positive and finite or would give more than 10⁸ stations.
+/// start and end, and every element boundary, increasing. A multiple within
+/// [`STAKEOUT_MERGE_M`] of a boundary is left out (the boundary stands for it), so no two rows
+/// print the same station. `None` if `step` is not positive and finite or would give more
+/// than 10⁸ stations.
 ///
 /// ```
 /// use sttrack::road::{Alignment, ElementSpec};
@@ -38,27 +44,62 @@ fn push_fixed(out: &mut String, v: f64, decimals: u32) {
 /// ]).unwrap();
 /// let s = sttrack_io::road::stakeout_stations(&a, 5.0).unwrap();
 /// assert_eq!(s, vec![95.0, 100.0, 105.0, 107.5, 110.0, 115.0, 117.5]);
+/// // a boundary 16 µm before a multiple of the step replaces it
+/// let b = Alignment::from_elements(0.0, 0.0, 0.0, 0.0, &[
+///     ElementSpec::Line { length: 9.999984 },
+///     ElementSpec::Arc { length: 5.0, curvature: 0.01 },
+/// ]).unwrap();
+/// let s = sttrack_io::road::stakeout_stations(&b, 5.0).unwrap();
+/// assert_eq!(s, vec![0.0, 5.0, 9.999984, 14.999984]);
 /// ```
 pub fn stakeout_stations(a: &Alignment, step: f64) -> Option<Vec<f64>> {
     let (s0, s1) = (a.start_station(), a.end_station());
     if !(step.is_finite() && step > 0.0) || (s1 - s0) / step > 1e8 {
         return None;
     }
-    let mut st = a.boundaries();
+    let bounds = a.boundaries();
+    let near_boundary = |s: f64| {
+        let i = bounds.partition_point(|&b| b < s);
+        [i.checked_sub(1), Some(i)]
+            .into_iter()
+            .flatten()
+            .filter_map(|j| bounds.get(j))
+            .any(|&b| (b - s).abs() < STAKEOUT_MERGE_M)
+    };
     let k0 = (s0 / step).ceil() as i64;
     let k1 = (s1 / step).floor() as i64;
+    let mut st = bounds.clone();
     st.reserve((k1 - k0 + 1).max(0) as usize);
     for k in k0..=k1 {
         // each station from its integer index: no accumulated rounding
-        st.push(k as f64 * step);
+        let s = k as f64 * step;
+        if !near_boundary(s) {
+            st.push(s);
+        }
     }
     st.sort_by(f64::total_cmp);
     st.dedup_by(|b, a| (*b - *a).abs() < 1e-6);
     Some(st)
 }
 
+/// `(station, curvature)` of every element boundary by the one rule of the stakeout and the
+/// curve tables: at a boundary the curvature of the element that starts there (in travel
+/// direction); at the end station that of the last element's end. Sorted by station.
+pub fn boundary_curvatures(a: &Alignment) -> Vec<(f64, f64)> {
+    let rows = a.element_table();
+    let mut out: Vec<(f64, f64)> = rows
+        .iter()
+        .map(|r| (r.station_start, r.curvature_start))
+        .collect();
+    if let Some(last) = rows.last() {
+        out.push((last.station_end, last.curvature_end));
+    }
+    out
+}
+
 /// The stakeout CSV. ENU layout: `station,x,y,heading,curvature` (m, m, m, rad CCW from east,
-/// 1/m, left positive). Survey layout (`survey = true`): `station,pile,X,Y,azimuth_deg` with
+/// 1/m, left positive; at an element boundary the curvature of the element starting there, see
+/// [`boundary_curvatures`]). Survey layout (`survey = true`): `station,pile,X,Y,azimuth_deg` with
 /// X north, Y east and the azimuth clockwise from north in degrees, `pile` as `K12+345.678`.
 /// Fixed decimals: the output is byte-identical on every machine.
 pub fn stakeout_csv(a: &Alignment, stations: &[f64], survey: bool) -> String {
@@ -68,8 +109,13 @@ pub fn stakeout_csv(a: &Alignment, stations: &[f64], survey: bool) -> String {
     } else {
         out.push_str("station,x,y,heading,curvature\n");
     }
+    let bounds = boundary_curvatures(a);
     for &s in stations {
-        let p = a.pose_at(s);
+        let mut p = a.pose_at(s);
+        // at a boundary, the curvature of the element that starts there
+        if let Ok(i) = bounds.binary_search_by(|b| b.0.total_cmp(&s)) {
+            p.curvature = bounds.get(i).map_or(p.curvature, |b| b.1);
+        }
         if survey {
             let az = azimuth_from_enu_heading(p.heading)
                 .to_degrees()

@@ -206,8 +206,9 @@ impl OpenDrive {
     }
 
     /// The alignment selected by `opts`: a route (`opts.route`, several ids, or one id to follow
-    /// links automatically), a lane centre line (`opts.road` + `opts.lane`), or a reference line
-    /// (`opts.road`, default the first road).
+    /// links automatically), a lane centre line (`opts.road` + `opts.lane`; the road may be left
+    /// out only in a file of one road), or a reference line (`opts.road`, default the first
+    /// road).
     pub fn alignment(&self, opts: &RoadOptions) -> Result<Alignment, RoadError> {
         if let Some(route) = &opts.route {
             let steps = if route.len() == 1 {
@@ -217,9 +218,20 @@ impl OpenDrive {
             };
             return self.route_alignment(&steps);
         }
-        let id = match &opts.road {
-            Some(id) => id.clone(),
-            None => self.roads.first().map(|r| r.id.clone()).unwrap_or_default(),
+        let id = match (&opts.road, opts.lane) {
+            (Some(id), _) => id.clone(),
+            // a lane id means nothing without its road, unless the file has only one
+            (None, Some(lane)) if self.roads.len() > 1 => {
+                let ids = self.road_ids();
+                let shown: Vec<&str> = ids.iter().take(20).copied().collect();
+                return Err(self.not_found(format!(
+                    "lane {lane} needs a road id (`--road-id`): the file has {} roads ({}{})",
+                    ids.len(),
+                    shown.join(", "),
+                    if ids.len() > 20 { ", ..." } else { "" }
+                )));
+            }
+            (None, _) => self.roads.first().map(|r| r.id.clone()).unwrap_or_default(),
         };
         match opts.lane {
             None => self.reference_line(&id),
