@@ -13,20 +13,53 @@ use thiserror::Error;
 /// Columns of `errors.csv`, in order (SI units; empty cell where undefined).
 pub const ERRORS_HEADER: &str = "t,x_target,y_target,x,y,lead_lag,lateral,speed_error,heading_error,lead_lag_time,cross_track,arrival_time_error,longitudinal_class,lateral_class";
 
-fn lon_name(c: LongitudinalClass) -> &'static str {
+/// The numeric values of one `errors.csv` row after `t` ([`ERRORS_HEADER`] order): the eight
+/// always-defined ones, then `lead_lag_time`, `cross_track` and `arrival_time_error`.
+pub fn deviation_row(r: &Deviation) -> ([f64; 8], [Option<f64>; 3]) {
+    (
+        [
+            r.x_target,
+            r.y_target,
+            r.x,
+            r.y,
+            r.lead_lag,
+            r.lateral,
+            r.speed_error,
+            r.heading_error,
+        ],
+        [r.lead_lag_time, r.cross_track, r.arrival_time_error],
+    )
+}
+
+/// The names of the longitudinal classes as `errors.csv` writes them, in code order.
+pub const LONGITUDINAL_CLASSES: [&str; 3] = ["lead", "lag", "on_time"];
+/// The names of the lateral classes as `errors.csv` writes them, in code order.
+pub const LATERAL_CLASSES: [&str; 3] = ["left", "right", "on_line"];
+
+/// The index of a longitudinal class in [`LONGITUDINAL_CLASSES`].
+pub fn longitudinal_code(c: LongitudinalClass) -> u8 {
     match c {
-        LongitudinalClass::Lead => "lead",
-        LongitudinalClass::Lag => "lag",
-        LongitudinalClass::OnTime => "on_time",
+        LongitudinalClass::Lead => 0,
+        LongitudinalClass::Lag => 1,
+        LongitudinalClass::OnTime => 2,
     }
 }
 
-fn lat_name(c: LateralClass) -> &'static str {
+/// The index of a lateral class in [`LATERAL_CLASSES`].
+pub fn lateral_code(c: LateralClass) -> u8 {
     match c {
-        LateralClass::Left => "left",
-        LateralClass::Right => "right",
-        LateralClass::OnLine => "on_line",
+        LateralClass::Left => 0,
+        LateralClass::Right => 1,
+        LateralClass::OnLine => 2,
     }
+}
+
+fn lon_name(c: LongitudinalClass) -> &'static str {
+    LONGITUDINAL_CLASSES[usize::from(longitudinal_code(c))]
+}
+
+fn lat_name(c: LateralClass) -> &'static str {
+    LATERAL_CLASSES[usize::from(lateral_code(c))]
 }
 
 /// Renders deviations as `errors.csv` text (deterministic float formatting). Large inputs are
@@ -51,25 +84,15 @@ fn error_rows(d: &[Deviation]) -> String {
     for r in d {
         sttrack::time::push_secs(&mut out, r.t);
         out.push(',');
-        for v in [
-            r.x_target,
-            r.y_target,
-            r.x,
-            r.y,
-            r.lead_lag,
-            r.lateral,
-            r.speed_error,
-            r.heading_error,
-        ] {
+        let (values, optional) = deviation_row(r);
+        for v in values {
             push_f64(&mut out, v);
             out.push(',');
         }
-        push_opt(&mut out, r.lead_lag_time);
-        out.push(',');
-        push_opt(&mut out, r.cross_track);
-        out.push(',');
-        push_opt(&mut out, r.arrival_time_error);
-        out.push(',');
+        for v in optional {
+            push_opt(&mut out, v);
+            out.push(',');
+        }
         out.push_str(lon_name(r.longitudinal));
         out.push(',');
         out.push_str(lat_name(r.lateral_class));
@@ -260,6 +283,9 @@ pub enum EvaluateError {
     /// The actual file could not be read.
     #[error("reading the actual trajectory: {0}")]
     Actual(InputError),
+    /// The lead/lag class threshold is negative or not finite.
+    #[error("--threshold must be a non-negative length, got {0}")]
+    BadThreshold(f64),
     /// The two trajectories share no time.
     #[error(
         "{target} and {actual}: no time overlap (target spans {target_span}, actual {actual_span}, absolute seconds)"
@@ -396,7 +422,32 @@ pub fn evaluate_inputs(
     settings: &JudgementSettings,
 ) -> Result<FileEvaluation, EvaluateError> {
     let (target, actual) = read_pair(target_path, actual_path, opts)?;
-    let evaluation = sttrack::judgement::evaluate(&target, &actual, settings);
+    let (evaluation, report) = judge(
+        &target,
+        &actual,
+        settings,
+        &target_path.display().to_string(),
+        &actual_path.display().to_string(),
+    )?;
+    Ok(FileEvaluation {
+        target,
+        actual,
+        evaluation,
+        report,
+    })
+}
+
+/// Judges `actual` against `target` (trajectories already in one frame) and builds the
+/// `summary.json` content; `target_name` and `actual_name` name the inputs in the report and
+/// in the error when the two share no time.
+pub fn judge(
+    target: &Trajectory,
+    actual: &Trajectory,
+    settings: &JudgementSettings,
+    target_name: &str,
+    actual_name: &str,
+) -> Result<(Evaluation, EvaluationReport), EvaluateError> {
+    let evaluation = sttrack::judgement::evaluate(target, actual, settings);
     if evaluation.deviations.is_empty() {
         let span = |t: &Trajectory| {
             format!(
@@ -406,27 +457,34 @@ pub fn evaluate_inputs(
             )
         };
         return Err(EvaluateError::NoOverlap {
-            target: target_path.display().to_string(),
-            actual: actual_path.display().to_string(),
-            target_span: span(&target),
-            actual_span: span(&actual),
+            target: target_name.to_string(),
+            actual: actual_name.to_string(),
+            target_span: span(target),
+            actual_span: span(actual),
         });
     }
     let report = EvaluationReport {
         format: SUMMARY_FORMAT.to_string(),
-        target: target_path.display().to_string(),
-        actual: actual_path.display().to_string(),
+        target: target_name.to_string(),
+        actual: actual_name.to_string(),
         epoch_s: target.epoch().to_string(),
         skipped_before: evaluation.skipped_before,
         skipped_after: evaluation.skipped_after,
         settings: *settings,
         summary: Summary::from_deviations(&evaluation.deviations),
     };
-    Ok(FileEvaluation {
-        target,
-        actual,
-        evaluation,
-        report,
+    Ok((evaluation, report))
+}
+
+/// The judgement settings of `sttrack evaluate`: the defaults with the lead/lag class
+/// threshold `threshold_m` (m, finite and non-negative; the paper's 0.5 m by default).
+pub fn judgement_settings(threshold_m: f64) -> Result<JudgementSettings, EvaluateError> {
+    if !(threshold_m.is_finite() && threshold_m >= 0.0) {
+        return Err(EvaluateError::BadThreshold(threshold_m));
+    }
+    Ok(JudgementSettings {
+        threshold_m,
+        ..JudgementSettings::default()
     })
 }
 

@@ -2,6 +2,7 @@
 //! Parquet and MCAP. Every error names the file and the row, line or element.
 #![warn(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
+pub mod columns;
 pub mod commonroad;
 pub mod evaluation;
 pub mod executor;
@@ -14,7 +15,9 @@ pub mod road;
 pub mod run_dir;
 pub mod scenario;
 pub mod settings;
+pub mod simulation;
 pub mod sumo_fcd;
+pub mod sweep;
 pub mod trajectory_csv;
 pub mod trajectory_file;
 pub mod units;

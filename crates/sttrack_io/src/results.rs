@@ -456,6 +456,100 @@ pub fn write_final(
     write_atomic(&ppath, &parquet)
 }
 
+/// One typed column of the results table: the types of `results.parquet` (see the module
+/// docs), `None` where a value is missing.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Column {
+    /// 64-bit integers (`case`, integer parameters).
+    Int(Vec<Option<i64>>),
+    /// Unsigned 64-bit integers (`case_seed`).
+    UInt(Vec<u64>),
+    /// Floats (float parameters, metrics; a non-finite metric is missing).
+    Float(Vec<Option<f64>>),
+    /// Booleans (boolean parameters).
+    Bool(Vec<Option<bool>>),
+    /// Text (`case_id`, `status`, `error`, name parameters).
+    Str(Vec<Option<String>>),
+}
+
+/// The results table of `rows` (in the order given): the columns of `results.csv`, named and
+/// typed as in `results.parquet`.
+pub fn table(grid: &Grid, metrics: &[String], rows: &[&Row]) -> Vec<(String, Column)> {
+    let mut cols: Vec<(String, Column)> = vec![
+        (
+            "case".into(),
+            Column::Int(
+                rows.iter()
+                    .map(|r| Some(i64::try_from(r.case.index).unwrap_or(i64::MAX)))
+                    .collect(),
+            ),
+        ),
+        (
+            "case_id".into(),
+            Column::Str(rows.iter().map(|r| Some(r.case.id())).collect()),
+        ),
+        (
+            "case_seed".into(),
+            Column::UInt(rows.iter().map(|r| r.case.seed()).collect()),
+        ),
+    ];
+    for (k, axis) in grid.axes.iter().enumerate() {
+        let vals = rows.iter().map(|r| r.case.params.get(k).map(|(_, v)| v));
+        let col = match column_type(&axis.values) {
+            ColumnType::Int => Column::Int(
+                vals.map(|v| match v {
+                    Some(Value::Int(i)) => Some(*i),
+                    _ => None,
+                })
+                .collect(),
+            ),
+            ColumnType::Float => Column::Float(vals.map(|v| v.and_then(Value::as_f64)).collect()),
+            ColumnType::Bool => Column::Bool(
+                vals.map(|v| match v {
+                    Some(Value::Bool(b)) => Some(*b),
+                    _ => None,
+                })
+                .collect(),
+            ),
+            ColumnType::Str => Column::Str(vals.map(|v| v.map(Value::canonical)).collect()),
+        };
+        cols.push((axis.key.clone(), col));
+    }
+    cols.push((
+        "status".into(),
+        Column::Str(
+            rows.iter()
+                .map(|r| Some(if r.result.is_ok() { "ok" } else { "error" }.to_string()))
+                .collect(),
+        ),
+    ));
+    cols.push((
+        "error".into(),
+        Column::Str(
+            rows.iter()
+                .map(|r| r.result.as_ref().err().cloned())
+                .collect(),
+        ),
+    ));
+    for (k, name) in metrics.iter().enumerate() {
+        cols.push((
+            name.clone(),
+            Column::Float(
+                rows.iter()
+                    .map(|r| {
+                        r.result
+                            .as_ref()
+                            .ok()
+                            .and_then(|m| m.get(k).copied())
+                            .filter(|x| x.is_finite())
+                    })
+                    .collect(),
+            ),
+        ));
+    }
+    cols
+}
+
 fn parquet_bytes(
     path: &Path,
     grid: &Grid,
@@ -466,77 +560,23 @@ fn parquet_bytes(
         path: path.to_path_buf(),
         message: e.to_string(),
     };
-    let mut fields = vec![
-        Field::new("case", DataType::Int64, false),
-        Field::new("case_id", DataType::Utf8, false),
-        Field::new("case_seed", DataType::UInt64, false),
-    ];
-    let mut cols: Vec<ArrayRef> = vec![
-        Arc::new(Int64Array::from_iter_values(
-            rows.iter()
-                .map(|r| i64::try_from(r.case.index).unwrap_or(i64::MAX)),
-        )),
-        Arc::new(StringArray::from_iter_values(
-            rows.iter().map(|r| r.case.id()),
-        )),
-        Arc::new(UInt64Array::from_iter_values(
-            rows.iter().map(|r| r.case.seed()),
-        )),
-    ];
-    for (k, axis) in grid.axes.iter().enumerate() {
-        let vals = rows.iter().map(|r| r.case.params.get(k).map(|(_, v)| v));
-        let (dt, col): (DataType, ArrayRef) = match column_type(&axis.values) {
-            ColumnType::Int => (
-                DataType::Int64,
-                Arc::new(Int64Array::from_iter(vals.map(|v| match v {
-                    Some(Value::Int(i)) => Some(*i),
-                    _ => None,
-                }))),
-            ),
-            ColumnType::Float => (
-                DataType::Float64,
-                Arc::new(Float64Array::from_iter(
-                    vals.map(|v| v.and_then(Value::as_f64)),
-                )),
-            ),
-            ColumnType::Bool => (
-                DataType::Boolean,
-                Arc::new(BooleanArray::from_iter(vals.map(|v| match v {
-                    Some(Value::Bool(b)) => Some(*b),
-                    _ => None,
-                }))),
-            ),
-            ColumnType::Str => (
-                DataType::Utf8,
-                Arc::new(StringArray::from_iter(
-                    vals.map(|v| v.map(Value::canonical)),
-                )),
-            ),
+    let mut fields = Vec::new();
+    let mut arrays: Vec<ArrayRef> = Vec::new();
+    for (name, col) in table(grid, metrics, rows) {
+        // `error` and the metrics may be missing; parameters and ids never are
+        let nullable = name == "error" || metrics.contains(&name);
+        let (dt, array): (DataType, ArrayRef) = match col {
+            Column::Int(v) => (DataType::Int64, Arc::new(Int64Array::from(v))),
+            Column::UInt(v) => (DataType::UInt64, Arc::new(UInt64Array::from(v))),
+            Column::Float(v) => (DataType::Float64, Arc::new(Float64Array::from(v))),
+            Column::Bool(v) => (DataType::Boolean, Arc::new(BooleanArray::from(v))),
+            Column::Str(v) => (DataType::Utf8, Arc::new(StringArray::from(v))),
         };
-        fields.push(Field::new(axis.key.clone(), dt, false));
-        cols.push(col);
-    }
-    fields.push(Field::new("status", DataType::Utf8, false));
-    fields.push(Field::new("error", DataType::Utf8, true));
-    cols.push(Arc::new(StringArray::from_iter_values(
-        rows.iter()
-            .map(|r| if r.result.is_ok() { "ok" } else { "error" }),
-    )));
-    cols.push(Arc::new(StringArray::from_iter(
-        rows.iter().map(|r| r.result.as_ref().err().cloned()),
-    )));
-    for (k, name) in metrics.iter().enumerate() {
-        fields.push(Field::new(name.clone(), DataType::Float64, true));
-        cols.push(Arc::new(Float64Array::from_iter(rows.iter().map(|r| {
-            r.result
-                .as_ref()
-                .ok()
-                .and_then(|m| m.get(k).copied())
-                .filter(|x| x.is_finite())
-        }))));
+        fields.push(Field::new(name, dt, nullable));
+        arrays.push(array);
     }
     let schema = Arc::new(Schema::new(fields));
-    let batch = RecordBatch::try_new(schema.clone(), cols).map_err(|e| perr(&e))?;
+    let batch = RecordBatch::try_new(schema.clone(), arrays).map_err(|e| perr(&e))?;
     let props = WriterProperties::builder()
         .set_created_by(format!("sttrack {}", env!("CARGO_PKG_VERSION")))
         .build();

@@ -15,7 +15,8 @@ use crate::evaluation::{EvaluationFileError, read_errors_csv, read_summary_json}
 use crate::trajectory_csv::{CsvError, CsvOptions, PositionSource, push_f64, read_trajectory};
 use std::path::{Path, PathBuf};
 use sttrack::Timestamp;
-use sttrack::closed_loop::{ClosedLoopRun, RunSetup};
+use sttrack::closed_loop::{ActualSample, ClosedLoopRun, RunSetup};
+use sttrack::control::ControlTerms;
 use sttrack::judgement::Deviation;
 use sttrack::metrics::Summary;
 use sttrack::trajectory::{Sample, Trajectory, TrajectoryError};
@@ -46,6 +47,25 @@ fn push_record(out: &mut String, t: f64, values: &[f64]) {
     out.push('\n');
 }
 
+/// The values of one `actual.csv` row after `t` ([`ACTUAL_HEADER`] order). The curvature is
+/// the yaw rate over the speed, 0 below 0.1 m/s.
+pub fn actual_row(a: &ActualSample) -> [f64; 11] {
+    let curv = if a.v > 0.1 { a.yaw_rate / a.v } else { 0.0 };
+    [
+        a.x,
+        a.y,
+        a.v,
+        a.heading,
+        a.accel,
+        curv,
+        a.s,
+        a.yaw_rate,
+        a.steer,
+        a.steer_cmd,
+        a.accel_cmd,
+    ]
+}
+
 /// `actual.csv` ([`ACTUAL_HEADER`]) of a closed-loop run. The curvature column is the yaw rate
 /// over the speed, 0 below 0.1 m/s.
 pub fn actual_csv(run: &ClosedLoopRun) -> String {
@@ -53,26 +73,34 @@ pub fn actual_csv(run: &ClosedLoopRun) -> String {
     out.push_str(ACTUAL_HEADER);
     out.push('\n');
     for a in &run.actual {
-        let curv = if a.v > 0.1 { a.yaw_rate / a.v } else { 0.0 };
-        push_record(
-            &mut out,
-            a.t,
-            &[
-                a.x,
-                a.y,
-                a.v,
-                a.heading,
-                a.accel,
-                curv,
-                a.s,
-                a.yaw_rate,
-                a.steer,
-                a.steer_cmd,
-                a.accel_cmd,
-            ],
-        );
+        push_record(&mut out, a.t, &actual_row(a));
     }
     out
+}
+
+/// The values of one `control.csv` row after `t` ([`CONTROL_HEADER`] order).
+pub fn control_row(c: &ControlTerms) -> [f64; 19] {
+    [
+        c.lateral_error_m,
+        c.lateral_error_rate_mps,
+        c.heading_error_rad,
+        c.heading_error_rate_radps,
+        c.steer_feedback_rad,
+        c.steer_feedforward_rad,
+        c.steer_cmd_rad,
+        c.station_error_m,
+        c.station_p,
+        c.station_i,
+        c.station_d,
+        c.speed_correction_mps,
+        c.speed_error_mps,
+        c.speed_p,
+        c.speed_i,
+        c.speed_d,
+        c.accel_feedforward_mps2,
+        c.accel_compensation_mps2,
+        c.accel_cmd_mps2,
+    ]
 }
 
 /// `control.csv` ([`CONTROL_HEADER`]) of a closed-loop run: every controller term per step.
@@ -81,31 +109,7 @@ pub fn control_csv(run: &ClosedLoopRun) -> String {
     out.push_str(CONTROL_HEADER);
     out.push('\n');
     for c in &run.log {
-        push_record(
-            &mut out,
-            c.t,
-            &[
-                c.lateral_error_m,
-                c.lateral_error_rate_mps,
-                c.heading_error_rad,
-                c.heading_error_rate_radps,
-                c.steer_feedback_rad,
-                c.steer_feedforward_rad,
-                c.steer_cmd_rad,
-                c.station_error_m,
-                c.station_p,
-                c.station_i,
-                c.station_d,
-                c.speed_correction_mps,
-                c.speed_error_mps,
-                c.speed_p,
-                c.speed_i,
-                c.speed_d,
-                c.accel_feedforward_mps2,
-                c.accel_compensation_mps2,
-                c.accel_cmd_mps2,
-            ],
-        );
+        push_record(&mut out, c.t, &control_row(c));
     }
     out
 }

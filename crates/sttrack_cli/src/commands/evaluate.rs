@@ -1,10 +1,9 @@
 //! `sttrack evaluate`: judge an actual trajectory against its target.
 
 use crate::Global;
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use clap::ValueEnum;
 use std::path::PathBuf;
-use sttrack::judgement::JudgementSettings;
 use sttrack_io::evaluation::{self, FileEvaluation, InputOptions};
 use sttrack_io::output::StagedDir;
 use sttrack_io::trajectory_csv::{
@@ -209,12 +208,7 @@ impl Args {
 
 /// Runs the command.
 pub fn run(args: Args, global: Global) -> Result<()> {
-    if !(args.threshold.is_finite() && args.threshold >= 0.0) {
-        bail!(
-            "--threshold must be a non-negative length, got {}",
-            args.threshold
-        );
-    }
+    let settings = evaluation::judgement_settings(args.threshold)?;
     let opts = InputOptions {
         csv: args.csv_options(&args.target_units()),
         actual_csv: Some(args.csv_options(&args.actual_units())),
@@ -222,10 +216,6 @@ pub fn run(args: Args, global: Global) -> Result<()> {
         actual_topic: args.actual_topic.clone(),
         target_obstacle: args.target_obstacle.clone(),
         actual_obstacle: args.actual_obstacle.clone(),
-    };
-    let settings = JudgementSettings {
-        threshold_m: args.threshold,
-        ..JudgementSettings::default()
     };
     let FileEvaluation {
         target,

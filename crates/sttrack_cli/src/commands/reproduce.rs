@@ -2,7 +2,6 @@
 //! the ideal and real-vehicle profiles, measured beside the paper's reported figures.
 
 use crate::Global;
-use crate::commands::sweep::Runner;
 use anyhow::Context;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -10,6 +9,7 @@ use sttrack::metrics::{Stats, Summary};
 use sttrack::sweep::Grid;
 use sttrack_io::executor::run_cases;
 use sttrack_io::output::StagedDir;
+use sttrack_io::sweep::Runner;
 
 /// Arguments of `sttrack reproduce`.
 #[derive(Debug, clap::Args)]
@@ -69,7 +69,8 @@ fn fmt_range(r: (f64, f64), digits: usize) -> String {
 pub fn run(args: Args, global: Global) -> anyhow::Result<()> {
     let mut measured = Vec::new();
     for sc in SCENARIOS {
-        let runner = Runner::load(sc, &[], GRID).with_context(|| format!("scenario {sc}"))?;
+        let runner =
+            Runner::load::<&str>(sc, &[], GRID).with_context(|| format!("scenario {sc}"))?;
         let grid = Grid::parse(GRID, |k, v| runner.check(k, v)).context("grid")?;
         let out = run_cases(&grid.cases(), args.threads, |c| runner.summary(c), |_| {})?;
         for o in out {

@@ -6,19 +6,15 @@
 //! and exits non-zero.
 
 use crate::Global;
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use sttrack::closed_loop::{self, ClosedLoopRun, RunSetup, RunStatus};
-use sttrack::judgement::{self, JudgementSettings};
+use sttrack::closed_loop::{ClosedLoopRun, RunSetup, RunStatus};
 use sttrack::metrics::Summary;
 use sttrack::road::ReferencePath;
 use sttrack::trajectory::Trajectory;
-use sttrack_io::evaluation::{self, EvaluationReport, SUMMARY_FORMAT};
 use sttrack_io::output::StagedDir;
-use sttrack_io::run_dir;
-use sttrack_io::scenario::ScenarioSource;
-use sttrack_io::trajectory_csv::trajectory_to_csv;
+use sttrack_io::simulation;
 use sttrack_plot::{RunData, RunMeta};
 
 /// Arguments of `sttrack simulate`.
@@ -52,44 +48,17 @@ pub struct Outcome {
     pub summary: Summary,
 }
 
-/// A scenario ready to run: its name, road, target and closed-loop setup.
-pub struct Loaded {
-    /// Scenario name.
-    pub name: String,
-    /// The road.
-    pub road: sttrack::road::Alignment,
-    /// The planned target.
-    pub target: Trajectory,
-    /// Vehicle, controller and simulation settings.
-    pub setup: RunSetup,
-}
+pub use sttrack_io::simulation::Loaded;
 
-/// Opens a scenario (built-in name or file), applies `--controller`, `--vehicle` and the
-/// `--set` overrides through the scenario's one override function, validates every setting
-/// and plans the target — all before anything runs.
+/// Opens a scenario (built-in name or file) with `--controller`, `--vehicle` and the `--set`
+/// overrides, validated and planned ([`sttrack_io::simulation::load`]).
 pub fn load(
     scenario: &str,
     controller: Option<&str>,
     vehicle: Option<&str>,
     sets: &[String],
 ) -> Result<Loaded> {
-    let mut src = ScenarioSource::open(scenario)?;
-    if let Some(c) = controller {
-        src.set("controller", c)?;
-    }
-    if let Some(v) = vehicle {
-        src.set("vehicle", v)?;
-    }
-    src.set_all(sets)?;
-    let sc = src.parse()?;
-    let setup = sc.run_setup()?;
-    let (road, target) = sc.plan_target(src.base_dir())?;
-    Ok(Loaded {
-        name: sc.display_name(&src.name).to_string(),
-        road,
-        target,
-        setup,
-    })
+    Ok(simulation::load(scenario, controller, vehicle, sets)?)
 }
 
 /// Runs one simulation and writes every file into `out` (staged: nothing is written if the
@@ -103,36 +72,15 @@ pub fn execute(
     out: &Path,
     plots: bool,
 ) -> Result<Outcome> {
-    let run = closed_loop::run(target, path, &setup.vehicle, &setup.controller, &setup.sim)
-        .context("cannot start the run")?;
-    let actual = run.trajectory(target).context("actual trajectory")?;
-    let settings = JudgementSettings::default();
-    let ev = judgement::evaluate(target, &actual, &settings);
-    let summary = Summary::from_deviations(&ev.deviations);
-    let report = EvaluationReport {
-        format: SUMMARY_FORMAT.to_string(),
-        target: format!("scenario {scenario_name}: planned target"),
-        actual: format!(
-            "closed loop: controller {}, vehicle {}, dt {} s, seed {} ({})",
-            setup.presets.controller,
-            setup.vehicle.name,
-            setup.sim.dt_s,
-            setup.sim.seed,
-            run.status
-        ),
-        epoch_s: target.epoch().to_string(),
-        skipped_before: ev.skipped_before,
-        skipped_after: ev.skipped_after,
-        settings,
-        summary: summary.clone(),
-    };
+    let sim = simulation::simulate(scenario_name, path, target, setup)?;
     let stage = StagedDir::new(out)?;
-    stage.write("target.csv", trajectory_to_csv(target))?;
-    stage.write("actual.csv", run_dir::actual_csv(&run))?;
-    stage.write("errors.csv", evaluation::errors_to_csv(&ev.deviations))?;
-    stage.write("summary.json", evaluation::report_to_json(&report))?;
-    stage.write("control.csv", run_dir::control_csv(&run))?;
-    stage.write("run.json", run_dir::run_json(scenario_name, setup, &run))?;
+    simulation::write_run_files(&stage, scenario_name, target, setup, &sim)?;
+    let simulation::Simulation {
+        run,
+        actual,
+        evaluation,
+        report,
+    } = sim;
     if plots {
         let mut meta = RunMeta::named(
             scenario_name,
@@ -144,11 +92,20 @@ pub fn execute(
             ("seed".into(), setup.sim.seed.to_string()),
             ("status".into(), run.status.to_string()),
         ];
-        let data = RunData::new(meta, target.clone(), actual, ev.deviations, summary.clone());
+        let data = RunData::new(
+            meta,
+            target.clone(),
+            actual,
+            evaluation.deviations,
+            report.summary.clone(),
+        );
         crate::commands::write_figures(&stage, &data)?;
     }
     stage.commit()?;
-    Ok(Outcome { run, summary })
+    Ok(Outcome {
+        run,
+        summary: report.summary,
+    })
 }
 
 /// One line of the comparison table.

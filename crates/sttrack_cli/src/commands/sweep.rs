@@ -3,22 +3,14 @@
 //! per-parameter statistics.
 
 use crate::Global;
-use anyhow::{Context, bail};
+use anyhow::bail;
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::sync::Mutex;
-use sttrack::closed_loop::{self, RunStatus};
-use sttrack::judgement::{self, JudgementSettings};
-use sttrack::metrics::Summary;
-use sttrack::road::Alignment;
-use sttrack::sweep::{
-    Case, Grid, Shard, Value, fnv1a64, judgement_case, summary_metric_names, summary_metrics,
-};
-use sttrack::trajectory::Trajectory;
+use sttrack::sweep::{Grid, Value};
 use sttrack_io::executor::run_cases;
-use sttrack_io::results::{self, Manifest, ResultsWriter};
-use sttrack_io::scenario::ScenarioSource;
-use sttrack_io::settings::canonical_key;
+use sttrack_io::results::{self, ResultsWriter};
+use sttrack_io::sweep::Sweep;
 
 /// Arguments of `sttrack sweep`.
 #[derive(Debug, clap::Args)]
@@ -82,132 +74,6 @@ enum Action {
     },
 }
 
-/// What a case runs.
-pub(crate) enum Runner {
-    /// [`judgement_case`]: the judgement of a perturbed copy of a planned target.
-    Synthetic,
-    /// A closed-loop scenario (as `sttrack simulate`), with the case's parameters as `--set`
-    /// overrides.
-    Scenario(Box<ScenarioRunner>),
-}
-
-/// A scenario with the overrides common to every case applied.
-pub(crate) struct ScenarioRunner {
-    base: ScenarioSource,
-    /// Road and target planned once, when no grid key can change them.
-    fixed: Option<(Alignment, Trajectory)>,
-    seed_axis: bool,
-}
-
-/// Whether a `--set` key (after its alias is resolved) leaves road, profile and sampling alone.
-fn closed_loop_only(key: &str) -> bool {
-    let k = canonical_key(key);
-    ["controller.", "vehicle.", "simulation."]
-        .iter()
-        .any(|p| k.starts_with(p))
-}
-
-impl Runner {
-    /// The runner of `scenario` with the fixed overrides `sets`; `grid_keys` decides whether
-    /// the target can be planned once for all cases.
-    pub(crate) fn load(scenario: &str, sets: &[String], grid: &str) -> anyhow::Result<Self> {
-        if scenario == "synthetic-offsets" {
-            if !sets.is_empty() {
-                bail!("--set: synthetic-offsets takes its parameters from --grid only");
-            }
-            return Ok(Self::Synthetic);
-        }
-        let mut base = ScenarioSource::open(scenario)?;
-        base.set_all(sets)?;
-        let sc = base.parse()?;
-        sc.run_setup()?;
-        // keys only, to decide about planning once (values are checked by `check`)
-        let keys: Vec<&str> = grid
-            .split(';')
-            .filter_map(|a| a.split_once('=').map(|(k, _)| k.trim()))
-            .collect();
-        let fixed = if keys.iter().all(|k| closed_loop_only(k)) {
-            Some(sc.plan_target(base.base_dir())?)
-        } else {
-            None
-        };
-        Ok(Self::Scenario(Box::new(ScenarioRunner {
-            base,
-            fixed,
-            seed_axis: keys.contains(&"seed"),
-        })))
-    }
-
-    pub(crate) fn check(&self, key: &str, value: &Value) -> Result<(), String> {
-        match self {
-            Self::Synthetic => judgement_case::check(key, value),
-            Self::Scenario(r) => {
-                let mut src = r.base.clone();
-                src.set(key, &value.canonical())
-                    .map_err(|e| e.to_string())?;
-                let sc = src.parse().map_err(|e| e.to_string())?;
-                sc.run_setup().map(|_| ()).map_err(|e| e.to_string())
-            }
-        }
-    }
-
-    /// A fingerprint of everything a case depends on besides its parameters.
-    pub(crate) fn fingerprint(&self) -> String {
-        match self {
-            Self::Synthetic => format!("{:016x}", fnv1a64(b"synthetic-offsets v1")),
-            Self::Scenario(r) => format!("{:016x}", fnv1a64(r.base.table.to_string().as_bytes())),
-        }
-    }
-
-    pub(crate) fn metrics(&self) -> Vec<String> {
-        summary_metric_names()
-    }
-
-    /// Runs one case to its summary.
-    pub(crate) fn summary(&self, case: &Case) -> Result<Summary, String> {
-        match self {
-            Self::Synthetic => judgement_case::run(case),
-            Self::Scenario(r) => r.run(case),
-        }
-    }
-
-    pub(crate) fn run(&self, case: &Case) -> Result<Vec<f64>, String> {
-        self.summary(case).map(|s| summary_metrics(&s))
-    }
-}
-
-impl ScenarioRunner {
-    fn run(&self, case: &Case) -> Result<Summary, String> {
-        let e = |e: &dyn std::fmt::Display| e.to_string();
-        let mut src = self.base.clone();
-        for (k, v) in &case.params {
-            src.set(k, &v.canonical()).map_err(|x| e(&x))?;
-        }
-        if !self.seed_axis {
-            src.set("seed", &case.seed().to_string())
-                .map_err(|x| e(&x))?;
-        }
-        let sc = src.parse().map_err(|x| e(&x))?;
-        let setup = sc.run_setup().map_err(|x| e(&x))?;
-        let planned;
-        let (road, target) = match &self.fixed {
-            Some((r, t)) => (r, t),
-            None => {
-                planned = sc.plan_target(src.base_dir()).map_err(|x| e(&x))?;
-                (&planned.0, &planned.1)
-            }
-        };
-        let run = closed_loop::run(target, road, &setup.vehicle, &setup.controller, &setup.sim)
-            .map_err(|x| e(&x))?;
-        if run.status != RunStatus::Completed {
-            return Err(run.status.to_string());
-        }
-        let actual = run.trajectory(target).map_err(|x| e(&x))?;
-        let ev = judgement::evaluate(target, &actual, &JudgementSettings::default());
-        Ok(Summary::from_deviations(&ev.deviations))
-    }
-}
-
 /// Runs the command.
 pub fn run(args: Args, global: Global) -> anyhow::Result<()> {
     match args.action {
@@ -225,22 +91,12 @@ fn sweep(a: RunArgs, global: Global) -> anyhow::Result<()> {
     let (Some(scenario), Some(out)) = (a.scenario, a.out) else {
         bail!("--scenario and --out are required");
     };
-    let runner = Runner::load(&scenario, &a.set, &a.grid)?;
-    let grid = Grid::parse(&a.grid, |k, v| runner.check(k, v)).context("--grid")?;
-    let shard = match &a.shard {
-        Some(s) => Shard::parse(s).context("--shard")?,
-        None => Shard::ALL,
-    };
-    let manifest = Manifest {
-        scenario: std::iter::once(scenario.clone())
-            .chain(a.set.iter().map(|s| format!("--set {s}")))
-            .collect::<Vec<_>>()
-            .join(" "),
-        fingerprint: runner.fingerprint(),
-        grid: a.grid.clone(),
-        shard: (shard.count > 1).then(|| shard.to_string()),
-        metrics: runner.metrics(),
-    };
+    let Sweep {
+        runner,
+        grid,
+        shard,
+        manifest,
+    } = Sweep::prepare(&scenario, &a.set, &a.grid, a.shard.as_deref())?;
     let (writer, done) = ResultsWriter::open(&out, &manifest)?;
     let todo = results::remaining(shard.cases(&grid), &done);
     let total = todo.len() + done.len();

@@ -32,7 +32,7 @@ mod write;
 
 pub use columns::{has_geodetic, read_headers};
 pub use read::{parse_trajectory, read_trajectory};
-pub use write::{push_f64, push_opt, trajectory_to_csv};
+pub use write::{TRAJECTORY_COLUMNS, push_f64, push_opt, sample_row, trajectory_to_csv};
 
 pub use crate::units::LengthUnit;
 use serde::Serialize;

@@ -1,7 +1,7 @@
 //! Writing trajectory CSV: deterministic shortest round-trip floats.
 
 use std::fmt::Write as _;
-use sttrack::trajectory::Trajectory;
+use sttrack::trajectory::{Sample, Trajectory};
 
 /// Appends a float to `out` in the shortest representation that round-trips (deterministic).
 #[inline]
@@ -23,6 +23,23 @@ pub fn push_opt(out: &mut String, v: Option<f64>) {
     }
 }
 
+/// The columns of a trajectory CSV after `t`, in order.
+pub const TRAJECTORY_COLUMNS: [&str; 7] =
+    ["x", "y", "v", "heading", "acceleration", "curvature", "s"];
+
+/// The values of one trajectory CSV row after `t` ([`TRAJECTORY_COLUMNS`]).
+pub fn sample_row(s: &Sample) -> [Option<f64>; 7] {
+    [
+        Some(s.x),
+        Some(s.y),
+        Some(s.v),
+        Some(s.heading),
+        s.accel,
+        s.curvature,
+        s.s,
+    ]
+}
+
 /// Writes a trajectory as CSV with header `t,x,y,v,heading,acceleration,curvature,s`
 /// (t in seconds since the trajectory epoch; empty cells for absent optional fields).
 pub fn trajectory_to_csv(traj: &Trajectory) -> String {
@@ -30,15 +47,7 @@ pub fn trajectory_to_csv(traj: &Trajectory) -> String {
     out.push_str("t,x,y,v,heading,acceleration,curvature,s\n");
     for s in traj.samples() {
         sttrack::time::push_secs(&mut out, s.t);
-        for v in [
-            Some(s.x),
-            Some(s.y),
-            Some(s.v),
-            Some(s.heading),
-            s.accel,
-            s.curvature,
-            s.s,
-        ] {
+        for v in sample_row(s) {
             out.push(',');
             push_opt(&mut out, v);
         }

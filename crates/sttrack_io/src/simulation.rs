@@ -1,0 +1,155 @@
+//! One closed-loop simulation of a scenario, as `sttrack simulate` and the Python package run
+//! it: open the scenario with its overrides ([`load`]), drive the vehicle and judge the drive
+//! ([`simulate`]), write the run directory's files ([`write_run_files`]).
+
+use crate::evaluation::{self, EvaluationReport, SUMMARY_FORMAT};
+use crate::output::{OutputError, StagedDir};
+use crate::run_dir;
+use crate::scenario::{ScenarioError, ScenarioSource};
+use crate::trajectory_csv::trajectory_to_csv;
+use sttrack::closed_loop::{self, ClosedLoopRun, RunSetup, SetupError};
+use sttrack::judgement::{self, Evaluation, JudgementSettings};
+use sttrack::metrics::Summary;
+use sttrack::road::{Alignment, ReferencePath};
+use sttrack::trajectory::{Trajectory, TrajectoryError};
+use thiserror::Error;
+
+/// A scenario ready to run: its name, road, target and closed-loop setup.
+#[derive(Debug, Clone)]
+pub struct Loaded {
+    /// Scenario name (its `name`, else the built-in name or file as given).
+    pub name: String,
+    /// The road.
+    pub road: Alignment,
+    /// The planned target.
+    pub target: Trajectory,
+    /// Vehicle, controller and simulation settings.
+    pub setup: RunSetup,
+}
+
+/// Opens a scenario (built-in name or TOML file), sets `controller` and `vehicle` (preset
+/// names, when given), applies the `key=value` overrides `sets` through the scenario's one
+/// override function, validates every setting and plans the target — all before anything runs.
+///
+/// ```
+/// let sc = sttrack_io::simulation::load("highway100", Some("paper"), None, &["seed=3"]).unwrap();
+/// assert_eq!(sc.setup.sim.seed, 3);
+/// ```
+pub fn load<S: AsRef<str>>(
+    scenario: &str,
+    controller: Option<&str>,
+    vehicle: Option<&str>,
+    sets: &[S],
+) -> Result<Loaded, ScenarioError> {
+    let mut src = ScenarioSource::open(scenario)?;
+    if let Some(c) = controller {
+        src.set("controller", c)?;
+    }
+    if let Some(v) = vehicle {
+        src.set("vehicle", v)?;
+    }
+    src.set_all(sets)?;
+    let sc = src.parse()?;
+    let setup = sc.run_setup()?;
+    let (road, target) = sc.plan_target(src.base_dir())?;
+    Ok(Loaded {
+        name: sc.display_name(&src.name).to_string(),
+        road,
+        target,
+        setup,
+    })
+}
+
+/// Why a simulation could not run.
+#[derive(Debug, Error)]
+pub enum SimulateError {
+    /// The settings were rejected before the first step.
+    #[error("cannot start the run: {0}")]
+    Start(#[source] SetupError),
+    /// The driven samples do not form a trajectory.
+    #[error("actual trajectory: {0}")]
+    Actual(#[source] TrajectoryError),
+}
+
+/// Everything one closed-loop run produced.
+#[derive(Debug, Clone)]
+pub struct Simulation {
+    /// The run: driven states, controller log, status.
+    pub run: ClosedLoopRun,
+    /// The driven trajectory.
+    pub actual: Trajectory,
+    /// The judgement of the drive against the target (default settings).
+    pub evaluation: Evaluation,
+    /// The `summary.json` content.
+    pub report: EvaluationReport,
+}
+
+impl Simulation {
+    /// The judgement summary.
+    pub fn summary(&self) -> &Summary {
+        &self.report.summary
+    }
+}
+
+/// Drives the simulated vehicle along `target` on `path` with `setup` and judges the drive
+/// with the default [`JudgementSettings`]. A diverged run is returned too (its status says so).
+pub fn simulate(
+    scenario_name: &str,
+    path: &dyn ReferencePath,
+    target: &Trajectory,
+    setup: &RunSetup,
+) -> Result<Simulation, SimulateError> {
+    let run = closed_loop::run(target, path, &setup.vehicle, &setup.controller, &setup.sim)
+        .map_err(SimulateError::Start)?;
+    let actual = run.trajectory(target).map_err(SimulateError::Actual)?;
+    let settings = JudgementSettings::default();
+    let ev = judgement::evaluate(target, &actual, &settings);
+    let summary = Summary::from_deviations(&ev.deviations);
+    let report = EvaluationReport {
+        format: SUMMARY_FORMAT.to_string(),
+        target: format!("scenario {scenario_name}: planned target"),
+        actual: format!(
+            "closed loop: controller {}, vehicle {}, dt {} s, seed {} ({})",
+            setup.presets.controller,
+            setup.vehicle.name,
+            setup.sim.dt_s,
+            setup.sim.seed,
+            run.status
+        ),
+        epoch_s: target.epoch().to_string(),
+        skipped_before: ev.skipped_before,
+        skipped_after: ev.skipped_after,
+        settings,
+        summary,
+    };
+    Ok(Simulation {
+        run,
+        actual,
+        evaluation: ev,
+        report,
+    })
+}
+
+/// Writes the files of a run directory into `stage`: `target.csv`, `actual.csv`, `errors.csv`,
+/// `summary.json`, `control.csv` and `run.json` (figures are the caller's).
+pub fn write_run_files(
+    stage: &StagedDir,
+    scenario_name: &str,
+    target: &Trajectory,
+    setup: &RunSetup,
+    sim: &Simulation,
+) -> Result<(), OutputError> {
+    stage.write("target.csv", trajectory_to_csv(target))?;
+    stage.write("actual.csv", run_dir::actual_csv(&sim.run))?;
+    stage.write(
+        "errors.csv",
+        evaluation::errors_to_csv(&sim.evaluation.deviations),
+    )?;
+    stage.write("summary.json", evaluation::report_to_json(&sim.report))?;
+    stage.write("control.csv", run_dir::control_csv(&sim.run))?;
+    stage.write(
+        "run.json",
+        run_dir::run_json(scenario_name, setup, &sim.run),
+    )?;
+    Ok(())
+}
