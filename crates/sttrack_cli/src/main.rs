@@ -103,19 +103,7 @@ fn quiet_broken_pipe() {
     }));
 }
 
-/// The error and its causes on one line, joined by ": ", skipping a cause whose text the
-/// message before it already contains (library errors often display their source too).
+/// The error and its causes on one line ([`sttrack_io::one_line`]).
 fn one_line(e: &anyhow::Error) -> String {
-    let mut out = String::new();
-    for cause in e.chain() {
-        let msg = cause.to_string().replace('\n', " ");
-        if out.contains(msg.as_str()) {
-            continue;
-        }
-        if !out.is_empty() {
-            out.push_str(": ");
-        }
-        out.push_str(&msg);
-    }
-    out
+    sttrack_io::one_line(e.as_ref())
 }

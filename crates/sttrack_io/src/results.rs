@@ -132,7 +132,8 @@ impl Manifest {
         serde_json::from_str(&text).map_err(|e| invalid(&path, e.to_string()))
     }
 
-    fn to_json(&self) -> String {
+    /// The `sweep.json` text (pretty JSON with a trailing newline).
+    pub fn to_json(&self) -> String {
         let mut s = serde_json::to_string_pretty(self).unwrap_or_default();
         s.push('\n');
         s

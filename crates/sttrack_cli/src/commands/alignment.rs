@@ -10,8 +10,8 @@ use sttrack::road::{Alignment, ReferencePath};
 use sttrack_io::commonroad::{CommonRoad, is_commonroad, lanelet::centre_line};
 use sttrack_io::output::write_file_atomic;
 use sttrack_io::road::{
-    CsvPathOptions, OpenDrive, RoadFormat, RoadOptions, decode_text, format_station, load_road,
-    load_road_with, parse_jd_table, parse_station, stakeout_csv, stakeout_stations,
+    CsvPathOptions, OpenDrive, RoadFormat, RoadOptions, checked_stakeout_stations, decode_text,
+    format_station, load_road, load_road_with, parse_jd_table, parse_station, stakeout_csv,
 };
 use sttrack_io::units::LengthUnit;
 
@@ -175,24 +175,8 @@ pub fn run(args: Args, global: Global) -> anyhow::Result<()> {
 }
 
 fn stakeout(a: StakeoutArgs, global: Global) -> anyhow::Result<()> {
-    if a.step.is_nan() || a.step <= 0.0 {
-        bail!("--step must be positive, got {}", a.step);
-    }
     let road = a.select.load(global)?;
-    let n_est = (road.length() / a.step) as usize;
-    if n_est > 50_000_000 {
-        bail!(
-            "--step {} m gives {n_est} stations; use a larger step",
-            a.step
-        );
-    }
-    let stations = stakeout_stations(&road, a.step).ok_or_else(|| {
-        anyhow::anyhow!(
-            "--step {} m is not usable for {:.3} m",
-            a.step,
-            road.length()
-        )
-    })?;
+    let stations = checked_stakeout_stations(&road, a.step)?;
     let out = stakeout_csv(&road, &stations, a.survey);
     write_file_atomic(&a.out, out.as_bytes()).context("writing the stakeout table")?;
     if !global.quiet {

@@ -26,7 +26,7 @@ mod xodr;
 
 pub use csv_path::{CsvPathOptions, fit_path, fit_path_report};
 pub use jd::{CurveRow, PiTable, parse_jd_table};
-pub use stakeout::{stakeout_csv, stakeout_stations};
+pub use stakeout::{StakeoutError, checked_stakeout_stations, stakeout_csv, stakeout_stations};
 pub use text::{decode_text, format_station, parse_station};
 pub use xodr::{LaneInfo, OpenDrive, RoadInfo, RouteStep};
 

@@ -57,6 +57,50 @@ pub fn stakeout_stations(a: &Alignment, step: f64) -> Option<Vec<f64>> {
     Some(st)
 }
 
+/// Why a stakeout step is not usable.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StakeoutError {
+    /// The step is zero, negative or NaN.
+    #[error("--step must be positive, got {0}")]
+    NotPositive(f64),
+    /// The step gives more than 5·10⁷ stations.
+    #[error("--step {step} m gives {stations} stations; use a larger step")]
+    TooMany {
+        /// The step, m.
+        step: f64,
+        /// Stations it would give.
+        stations: usize,
+    },
+    /// [`stakeout_stations`] refused the step.
+    #[error("--step {step} m is not usable for {length:.3} m")]
+    Unusable {
+        /// The step, m.
+        step: f64,
+        /// The road's length, m.
+        length: f64,
+    },
+}
+
+/// The stations of `sttrack alignment stakeout --step STEP` ([`stakeout_stations`]), with the
+/// step checked: positive, and at most 5·10⁷ stations.
+pub fn checked_stakeout_stations(a: &Alignment, step: f64) -> Result<Vec<f64>, StakeoutError> {
+    if step.is_nan() || step <= 0.0 {
+        return Err(StakeoutError::NotPositive(step));
+    }
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let n_est = (a.length() / step) as usize;
+    if n_est > 50_000_000 {
+        return Err(StakeoutError::TooMany {
+            step,
+            stations: n_est,
+        });
+    }
+    stakeout_stations(a, step).ok_or(StakeoutError::Unusable {
+        step,
+        length: a.length(),
+    })
+}
+
 /// The stakeout CSV. ENU layout: `station,x,y,heading,curvature` (m, m, m, rad CCW from east,
 /// 1/m, left positive). Survey layout (`survey = true`): `station,pile,X,Y,azimuth_deg` with
 /// X north, Y east and the azimuth clockwise from north in degrees, `pile` as `K12+345.678`.
