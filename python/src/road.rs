@@ -14,7 +14,7 @@ pub struct Road {
     inner: Alignment,
 }
 
-/// Reads a road file with `[road]` scenario keys as options (`format`, `road`, `lane`,
+/// Reads a road file as `sttrack plan --road FILE` does (same messages), with `[road]` scenario keys as options (`format`, `road`, `lane`,
 /// `route`, `from_station`, `to_station`; values as on the command line, e.g. `"5km"`).
 #[pyfunction]
 #[pyo3(signature = (path, opts))]
@@ -24,7 +24,7 @@ pub fn load_road(
     opts: Vec<(String, String)>,
 ) -> PyResult<Road> {
     py.detach(|| {
-        let mut src = ScenarioSource::from_text("", "load_road", Origin::CommandLine)
+        let mut src = ScenarioSource::from_text("", "command line", Origin::CommandLine)
             .map_err(|e| errors::scenario(&e))?;
         let abs = std::path::absolute(&path).unwrap_or(path);
         src.set_typed(

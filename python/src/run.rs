@@ -33,6 +33,57 @@ pub fn plan<'py>(
     columns_dict(py, cols)
 }
 
+/// Reads a trajectory file (CSV, ROS 2 MCAP, CommonRoad obstacle) as `sttrack evaluate`
+/// reads its inputs: `positions` `auto` (default), `enu` or `latlon`; `origin` the ENU origin
+/// `(lat °, lon °, h m)` of latitude/longitude positions (default: the first row). Returns
+/// the trajectory CSV columns with `t` absolute ([`columns::absolute_trajectory_columns`])
+/// and the origin used, if positions were geodetic.
+#[pyfunction]
+#[pyo3(signature = (path, positions, origin, topic, obstacle))]
+#[allow(clippy::type_complexity)]
+pub fn read_trajectory<'py>(
+    py: Python<'py>,
+    path: std::path::PathBuf,
+    positions: Option<String>,
+    origin: Option<(f64, f64, f64)>,
+    topic: Option<String>,
+    obstacle: Option<String>,
+) -> PyResult<(Bound<'py, PyDict>, Option<(f64, f64, f64)>)> {
+    use sttrack_io::trajectory_csv::{CsvOptions, GeoOrigin, PositionSource};
+    let positions = match positions.as_deref() {
+        None | Some("auto") => PositionSource::Auto,
+        Some("enu") => PositionSource::Enu,
+        Some("latlon") => PositionSource::Geodetic,
+        Some(other) => {
+            return Err(errors::EvaluationError::new_err(format!(
+                "positions `{other}`: expected auto, enu or latlon"
+            )));
+        }
+    };
+    let csv = CsvOptions {
+        positions,
+        origin: origin.map(|(lat_deg, lon_deg, alt_m)| GeoOrigin {
+            lat_deg,
+            lon_deg,
+            alt_m,
+        }),
+        ..CsvOptions::default()
+    };
+    let source = sttrack_io::trajectory_file::Source {
+        topic: topic.as_deref(),
+        obstacle: obstacle.as_deref(),
+        obstacle_option: "obstacle",
+    };
+    let (traj, used) = py
+        .detach(|| sttrack_io::trajectory_file::read_trajectory_file(&path, &source, &csv))
+        .map_err(|e| errors::evaluation(&e))?;
+    let cols = columns::absolute_trajectory_columns(&traj);
+    Ok((
+        columns_dict(py, cols)?,
+        used.map(|o| (o.lat_deg, o.lon_deg, o.alt_m)),
+    ))
+}
+
 /// A finished closed-loop run (a diverged one too: see `status`).
 #[pyclass(frozen, module = "sttrack._native")]
 pub struct Run {

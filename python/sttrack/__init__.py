@@ -47,6 +47,7 @@ __all__ = [
     "evaluate",
     "load_road",
     "plan",
+    "read_trajectory",
     "simulate",
     "sweep",
 ]
@@ -315,6 +316,31 @@ def evaluate(
     t = _trajectory_arrays(target, target_name)
     a = _trajectory_arrays(actual, actual_name)
     return Evaluation(_native.evaluate(t, a, threshold_m, target_name, actual_name))
+
+
+def read_trajectory(
+    path: Union[str, os.PathLike],
+    *,
+    positions: str = "auto",
+    origin: Optional[Tuple[float, ...]] = None,
+    topic: Optional[str] = None,
+    obstacle: Optional[str] = None,
+) -> pd.DataFrame:
+    """Reads a recorded drive (trajectory CSV, ROS 2 MCAP log, CommonRoad obstacle) as
+    ``sttrack evaluate`` reads its inputs, into the trajectory CSV columns with ``t`` in
+    absolute seconds (exact to the nanosecond for clocks below about 104 days, such as boot
+    times). ``positions`` is ``auto`` (x/y when present, else latitude/longitude), ``enu`` or
+    ``latlon``; latitude/longitude are converted to ENU about ``origin`` ``(lat°, lon°[, h m])``
+    (default: the first row). The origin used is in ``df.attrs["origin"]``: pass it to read a
+    second file into the same frame.
+    """
+    o = None
+    if origin is not None:
+        o = (float(origin[0]), float(origin[1]), float(origin[2]) if len(origin) > 2 else 0.0)
+    cols, used = _native.read_trajectory(os.fspath(path), positions, o, topic, obstacle)
+    df = _frame(cols)
+    df.attrs["origin"] = used
+    return df
 
 
 def _native_length(text: str) -> float:

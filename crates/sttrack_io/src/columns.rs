@@ -54,6 +54,20 @@ pub fn trajectory_columns(traj: &Trajectory) -> Columns {
     )
 }
 
+/// The columns of `target.csv` with `t` absolute: the epoch plus `t`, in seconds as `f64`
+/// (exact to the nanosecond below about 104 days of absolute time, so boot-time clocks keep
+/// every nanosecond and Unix times about a quarter of a microsecond).
+pub fn absolute_trajectory_columns(traj: &Trajectory) -> Columns {
+    let mut cols = trajectory_columns(traj);
+    if let Some((_, t)) = cols.first_mut() {
+        let epoch = traj.epoch();
+        for (v, s) in t.iter_mut().zip(traj.samples()) {
+            *v = epoch.offset_secs(s.t).as_secs_f64();
+        }
+    }
+    cols
+}
+
 /// The columns of `actual.csv` ([`ACTUAL_HEADER`]).
 pub fn actual_columns(run: &ClosedLoopRun) -> Columns {
     build(
