@@ -7,6 +7,9 @@ use pyo3::types::PyDict;
 use sttrack::road::{Alignment, ReferencePath};
 use sttrack_io::scenario::{Origin, ScenarioSource};
 
+/// A float64 numpy array handed to Python.
+type Array<'py> = Bound<'py, PyArray1<f64>>;
+
 /// A road alignment (stations in metres, ENU positions, heading rad CCW from east, curvature
 /// 1/m positive left).
 #[pyclass(frozen, module = "sttrack._native")]
@@ -63,17 +66,11 @@ impl Road {
     }
 
     /// `(x, y, heading, curvature)` arrays at the stations `s` (clamped to the road).
-    #[allow(clippy::type_complexity)]
     fn pose_at<'py>(
         &self,
         py: Python<'py>,
         s: PyReadonlyArray1<'py, f64>,
-    ) -> PyResult<(
-        Bound<'py, PyArray1<f64>>,
-        Bound<'py, PyArray1<f64>>,
-        Bound<'py, PyArray1<f64>>,
-        Bound<'py, PyArray1<f64>>,
-    )> {
+    ) -> PyResult<(Array<'py>, Array<'py>, Array<'py>, Array<'py>)> {
         let s = s.as_slice()?;
         let (mut x, mut y, mut h, mut k) = (
             Vec::with_capacity(s.len()),
@@ -105,7 +102,7 @@ impl Road {
         py: Python<'py>,
         x: PyReadonlyArray1<'py, f64>,
         y: PyReadonlyArray1<'py, f64>,
-    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    ) -> PyResult<(Array<'py>, Array<'py>)> {
         let (x, y) = (x.as_slice()?, y.as_slice()?);
         if x.len() != y.len() {
             return Err(pyo3::exceptions::PyValueError::new_err(format!(

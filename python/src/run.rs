@@ -293,8 +293,14 @@ pub fn evaluate(
     py.detach(|| {
         let settings =
             evaluation::judgement_settings(threshold_m).map_err(|e| errors::evaluation(&e))?;
-        let t = trajectory_from_arrays(&ta, &target_name).map_err(|e| errors::evaluation(&e))?;
-        let a = trajectory_from_arrays(&aa, &actual_name).map_err(|e| errors::evaluation(&e))?;
+        // the two trajectories are independent: build them at once, as `sttrack evaluate`
+        // reads its two files at once
+        let (t, a) = rayon::join(
+            || trajectory_from_arrays(&ta, &target_name),
+            || trajectory_from_arrays(&aa, &actual_name),
+        );
+        let t = t.map_err(|e| errors::evaluation(&e))?;
+        let a = a.map_err(|e| errors::evaluation(&e))?;
         let (ev, report) = evaluation::judge(&t, &a, &settings, &target_name, &actual_name)
             .map_err(|e| errors::evaluation(&e))?;
         Ok(Evaluation {

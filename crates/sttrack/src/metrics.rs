@@ -31,9 +31,12 @@ impl Stats {
     /// assert_eq!(s.mean, 0.0);
     /// ```
     pub fn from_values(values: impl IntoIterator<Item = f64>) -> Option<Self> {
-        let mut abs = Vec::new();
+        let values = values.into_iter();
+        // one allocation of the largest size the input can have (no regrowing for 10⁶ values)
+        let (lower, upper) = values.size_hint();
+        let mut abs = Vec::with_capacity(upper.unwrap_or(lower));
         let (mut min, mut max, mut sum, mut sum2) = (f64::INFINITY, f64::NEG_INFINITY, 0.0, 0.0);
-        for v in values.into_iter().filter(|v| v.is_finite()) {
+        for v in values.filter(|v| v.is_finite()) {
             min = min.min(v);
             max = max.max(v);
             sum += v;

@@ -2,7 +2,7 @@
 //! LandXML, OpenDRIVE and recorded paths.
 
 use crate::Global;
-use anyhow::{Context, bail};
+use anyhow::Context;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use sttrack::road::FitOptions;
