@@ -181,13 +181,29 @@ def plan(scenario: str, set: Settings = None) -> pd.DataFrame:
     return _frame(_native.plan(os.fspath(scenario), _sets(set)))
 
 
-class Run:
-    """A closed-loop run from :func:`simulate`: the tables and summary of the run directory
-    ``sttrack simulate`` writes."""
+class _Judged:
+    """What a run and an evaluation share: the ``summary.json`` content and ``errors.csv``."""
 
-    def __init__(self, native: "_native.Run") -> None:
+    def __init__(self, native: Any) -> None:
         self._native = native
         self._summary: Optional[Dict[str, Any]] = None
+
+    @property
+    def summary(self) -> Dict[str, Any]:
+        """The ``summary.json`` content as a dict (format, inputs, settings, statistics)."""
+        if self._summary is None:
+            self._summary = json.loads(self._native.summary_json())
+        return self._summary
+
+    @property
+    def errors(self) -> pd.DataFrame:
+        """``errors.csv``: the judgement per judged actual sample (classes as categoricals)."""
+        return _errors_frame(self._native.errors())
+
+
+class Run(_Judged):
+    """A closed-loop run from :func:`simulate`: the tables and summary of the run directory
+    ``sttrack simulate`` writes."""
 
     @property
     def name(self) -> str:
@@ -205,13 +221,6 @@ class Run:
         return self._native.completed
 
     @property
-    def summary(self) -> Dict[str, Any]:
-        """The ``summary.json`` content as a dict (format, inputs, settings, statistics)."""
-        if self._summary is None:
-            self._summary = json.loads(self._native.summary_json())
-        return self._summary
-
-    @property
     def settings(self) -> Dict[str, Any]:
         """The ``run.json`` content as a dict (controller, vehicle and simulation settings)."""
         return json.loads(self._native.run_json())
@@ -225,11 +234,6 @@ class Run:
     def actual(self) -> pd.DataFrame:
         """``actual.csv``: the driven trajectory with yaw rate, steering and commands."""
         return _frame(self._native.actual())
-
-    @property
-    def errors(self) -> pd.DataFrame:
-        """``errors.csv``: the judgement per sample (classes as categoricals)."""
-        return _errors_frame(self._native.errors())
 
     @property
     def control(self) -> pd.DataFrame:
@@ -258,25 +262,9 @@ def simulate(scenario: str, controller: Optional[str] = "paper", set: Settings =
     return Run(_native.simulate(os.fspath(scenario), controller, _sets(set)))
 
 
-class Evaluation:
-    """A judgement from :func:`evaluate`: the ``summary.json`` and ``errors.csv`` of
-    ``sttrack evaluate``."""
-
-    def __init__(self, native: "_native.Evaluation") -> None:
-        self._native = native
-        self._summary: Optional[Dict[str, Any]] = None
-
-    @property
-    def summary(self) -> Dict[str, Any]:
-        """The ``summary.json`` content as a dict."""
-        if self._summary is None:
-            self._summary = json.loads(self._native.summary_json())
-        return self._summary
-
-    @property
-    def errors(self) -> pd.DataFrame:
-        """``errors.csv``: the judgement per judged actual sample."""
-        return _errors_frame(self._native.errors())
+class Evaluation(_Judged):
+    """A judgement from :func:`evaluate`: the ``summary.json`` (:attr:`summary`) and
+    ``errors.csv`` (:attr:`errors`) of ``sttrack evaluate``."""
 
 
 _TRAJECTORY_COLUMNS = ("t", "x", "y", "v", "heading", "acceleration", "curvature", "s")
