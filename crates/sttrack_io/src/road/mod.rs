@@ -27,7 +27,10 @@ mod xodr;
 
 pub use csv_path::{CsvPathOptions, fit_path, fit_path_report};
 pub use jd::{CurveRow, PiTable, parse_jd_table};
-pub use stakeout::{STAKEOUT_MERGE_M, boundary_curvatures, stakeout_csv, stakeout_stations};
+pub use stakeout::{
+    STAKEOUT_MERGE_M, StakeoutError, boundary_curvatures, checked_stakeout_stations, stakeout_csv,
+    stakeout_stations,
+};
 pub use tables::{
     TableError, curve_table_csv, curve_table_json, element_table_csv, element_table_json,
 };
