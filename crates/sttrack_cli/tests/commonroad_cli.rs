@@ -169,3 +169,40 @@ fn stakeout_lanelet_and_route() {
         "{err}"
     );
 }
+
+/// `plan --recorded X.xml --obstacle ID`: an obstacle's trajectory as the target, as written.
+#[test]
+fn plan_from_a_commonroad_obstacle() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("target.csv");
+    sttrack()
+        .args([
+            "plan",
+            "--recorded",
+            &fx(US101),
+            "--obstacle",
+            "363",
+            "--out",
+        ])
+        .arg(&out)
+        .assert()
+        .success();
+    let text = std::fs::read_to_string(&out).unwrap();
+    let rows: Vec<&str> = text.lines().collect();
+    assert_eq!(rows.len(), 33); // header + 32 states
+    // the first state's position as written in the XML
+    assert!(rows[1].starts_with("0,20.3796,"), "{}", rows[1]);
+    // without --obstacle: one line listing the obstacles, no output
+    let out2 = dir.path().join("none.csv");
+    let a = sttrack()
+        .args(["plan", "--recorded", &fx(US101), "--out"])
+        .arg(&out2)
+        .assert()
+        .failure();
+    let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    assert!(
+        err.contains("choose an obstacle") && err.contains("363"),
+        "{err}"
+    );
+    assert!(!out2.exists());
+}

@@ -157,3 +157,108 @@ fn fit_warnings() {
         "{loose:?} {close:?}"
     );
 }
+
+/// A scenario from TOML text, files by absolute path.
+fn scenario(text: &str) -> sttrack_io::scenario::Scenario {
+    use sttrack_io::scenario::{Origin, ScenarioSource};
+    ScenarioSource::from_text(text, "test.toml", Origin::CommandLine)
+        .unwrap()
+        .parse()
+        .unwrap()
+}
+
+/// `[road] length_unit`, `knot_spacing`, `smoothing`, `closed` and `[profile] laps` in a
+/// scenario, on the real Tartu and Norisring files: each gives exactly the road of the same
+/// options given to the reader directly.
+#[test]
+fn scenario_path_keys_and_laps() {
+    let tartu = fx("autoware_mini_tartu/waypoints_erm_utm_1m.csv");
+    let sc = scenario(&format!(
+        "[road]\nfile = {:?}\nlength_unit = \"ft\"\nknot_spacing = \"5m\"\nsmoothing = 0.0\n",
+        tartu.display()
+    ));
+    let road = sc.load_road(None).unwrap();
+    let direct = load_road_with(
+        &tartu,
+        &RoadOptions::default(),
+        &CsvPathOptions {
+            length_unit: LengthUnit::Ft,
+            fit: FitOptions {
+                knot_spacing_m: 5.0,
+                smoothing: 0.0,
+                closed: false,
+            },
+        },
+    )
+    .unwrap()
+    .alignment;
+    assert_eq!(road.length(), direct.length());
+    // and it differs from the default fit in metres (the keys are not ignored)
+    let metres = scenario(&format!("[road]\nfile = {:?}\n", tartu.display()));
+    assert!((metres.load_road(None).unwrap().length() - road.length() / 0.3048).abs() > 1e-6);
+
+    // the Norisring closed, two laps at 20 m/s: the target drives twice the lap
+    let nori = fx("tumftm_racetrack/Norisring.csv");
+    let lap = norisring(true).alignment;
+    let sc = scenario(&format!(
+        "[road]\nfile = {:?}\nclosed = true\n[profile]\nlaps = 2\ninitial_speed = \"20m/s\"\ndesired_speed = \"20m/s\"\nfinal_speed = \"20m/s\"\nmax_lateral_accel = \"none\"\n",
+        nori.display()
+    ));
+    let (two, target) = sc.plan_target(None).unwrap();
+    assert!(
+        (two.length() - 2.0 * lap.length()).abs() < 1e-6,
+        "{} vs {}",
+        two.length(),
+        lap.length()
+    );
+    let end = two.pose_at(two.end_station());
+    let start = two.pose_at(two.start_station());
+    assert!((end.x - start.x).hypot(end.y - start.y) < 1e-6);
+    // constant 20 m/s: the duration is the distance over the speed
+    assert!(
+        (target.duration() - two.length() / 20.0).abs() < 1e-6,
+        "{}",
+        target.duration()
+    );
+    // laps on an open road are refused
+    let open = scenario(&format!(
+        "[road]\nfile = {:?}\n[profile]\nlaps = 2\n",
+        nori.display()
+    ));
+    let e = open.load_road(None).unwrap_err().to_string();
+    assert!(
+        e.contains("laps = 2 needs a closed track ([road] closed = true)"),
+        "{e}"
+    );
+}
+
+/// `[target] recorded` may be a CommonRoad scenario with `obstacle = ID`; without a `[road]` the
+/// target drives the path fitted to its own positions. Obstacle 363 of the real US-101 file:
+/// 32 states at 0.1 s, the first at (20.3796, …) as written in the XML.
+#[test]
+fn scenario_target_from_a_commonroad_obstacle() {
+    let xml = fx("commonroad/USA_US101-3_3_T-1.xml");
+    let sc = scenario(&format!(
+        "[target]\nrecorded = {:?}\nobstacle = \"363\"\n",
+        xml.display()
+    ));
+    let (road, target) = sc.plan_target(None).unwrap();
+    assert_eq!(target.samples().len(), 32);
+    assert!((target.duration() - 3.1).abs() < 1e-12);
+    assert_eq!(target.samples()[0].x, 20.3796);
+    // the fitted road passes the obstacle's (noisy NGSIM) positions within the fit's own
+    // warning distance
+    let worst = target
+        .samples()
+        .iter()
+        .map(|s| {
+            road.project(s.x, s.y, None)
+                .map_or(f64::INFINITY, |q| q.offset.abs())
+        })
+        .fold(0.0, f64::max);
+    assert!(worst < sttrack::road::FIT_WARN_DEVIATION_M, "{worst}");
+    // without the obstacle id: an error listing the dynamic obstacles
+    let sc = scenario(&format!("[target]\nrecorded = {:?}\n", xml.display()));
+    let e = sc.plan_target(None).unwrap_err().to_string();
+    assert!(e.contains("[target] obstacle") && e.contains("363"), "{e}");
+}

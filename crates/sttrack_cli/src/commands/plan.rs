@@ -88,6 +88,9 @@ pub struct Args {
     /// Resample and smooth the recorded drive onto the road (with --dt / --spacing).
     #[arg(long, requires = "recorded")]
     pub resample: bool,
+    /// The obstacle whose trajectory is the target when --recorded is a CommonRoad scenario.
+    #[arg(long, requires = "recorded")]
+    pub obstacle: Option<String>,
     /// Speed smoothing window along the road when resampling (`5m`).
     #[arg(long, value_parser = units::length, requires = "resample")]
     pub smoothing: Option<f64>,
@@ -140,7 +143,14 @@ fn set_paths(src: &mut ScenarioSource, args: &Args) -> Result<()> {
         if let Some(w) = args.smoothing {
             src.set_typed("target.smoothing", f(w))?;
         }
-        if args.scenario.is_none() && args.road.is_none() {
+        if let Some(o) = &args.obstacle {
+            src.set_typed("target.obstacle", s(o))?;
+        }
+        // a recorded CSV is also its own road; an MCAP log or a CommonRoad obstacle drives
+        // the path fitted to its positions (the scenario's rule for a target without a road)
+        let csv = !(sttrack_io::trajectory_file::is_mcap(&rec)
+            || sttrack_io::trajectory_file::is_xml(&rec));
+        if args.scenario.is_none() && args.road.is_none() && csv {
             src.set_typed("road.file", s(&rec.to_string_lossy()))?;
         }
     }

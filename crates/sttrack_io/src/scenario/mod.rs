@@ -164,7 +164,7 @@ pub enum ScenarioError {
         file: String,
         /// The cause.
         #[source]
-        source: crate::trajectory_csv::CsvError,
+        source: crate::trajectory_file::InputError,
     },
     /// The target could not be planned.
     #[error("{file}: profile: {source}")]

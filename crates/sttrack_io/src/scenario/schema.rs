@@ -3,11 +3,12 @@
 
 use super::{BUILTIN_ROADS, ScenarioError};
 use crate::quantity::*;
-use crate::road::{RoadFormat, RoadOptions};
+use crate::road::{CsvPathOptions, RoadFormat, RoadOptions};
+use crate::units::LengthUnit;
 use serde::{Deserialize, Deserializer, Serialize};
 use std::path::{Path, PathBuf};
 use sttrack::planning::{self, DecelStart, PlanSettings, Sampling, SpeedNoise, SpeedZone};
-use sttrack::road::{Alignment, ElementSpec};
+use sttrack::road::{Alignment, ElementSpec, FitOptions};
 use sttrack::trajectory::Trajectory;
 
 /// A scenario: road, speed profile and sampling (plus the closed-loop sections).
@@ -20,7 +21,8 @@ pub struct Scenario {
     /// One line describing the scenario (shown by `sttrack scenarios`).
     #[serde(default)]
     pub description: String,
-    /// The road.
+    /// The road (may be left out with a recorded `[target]`: its fitted path is the road).
+    #[serde(default)]
     pub road: RoadSection,
     /// The speed profile of the target.
     #[serde(default)]
@@ -58,8 +60,14 @@ pub struct Scenario {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TargetSection {
-    /// The recorded trajectory CSV, relative to the scenario file.
+    /// The recorded trajectory, relative to the scenario file: a trajectory CSV, a ROS 2 MCAP
+    /// log (`.mcap`, its first Odometry topic) or a CommonRoad scenario (`.xml`, with
+    /// `obstacle`).
     pub recorded: String,
+    /// The obstacle id whose trajectory is the target when `recorded` is a CommonRoad
+    /// scenario (required there; an error elsewhere).
+    #[serde(default)]
+    pub obstacle: Option<String>,
     /// Resample onto the road with the `[sampling]` step (default false: use as it is).
     #[serde(default)]
     pub resample: bool,
@@ -123,6 +131,39 @@ pub struct RoadSection {
     #[serde(default, deserialize_with = "de_opt_length")]
     #[schemars(extend("unit" = "m"))]
     pub to_station: Option<f64>,
+    /// Path CSV: unit of the x/y columns, `m` (default), `ft` (0.3048 m) or `us-ft`
+    /// (1200/3937 m, US state-plane coordinates and NGSIM).
+    #[serde(default)]
+    #[schemars(with = "Option<String>")]
+    pub length_unit: Option<LengthUnit>,
+    /// Path CSV: knot spacing of the smoothing spline, m (default 2); smaller follows the
+    /// points more closely, larger smooths more noise away.
+    #[serde(default, deserialize_with = "de_opt_length")]
+    #[schemars(extend("unit" = "m"))]
+    pub knot_spacing: Option<f64>,
+    /// Path CSV: smoothing weight of the fit (default 1); 0 is a least-squares spline, larger
+    /// is straighter.
+    #[serde(default)]
+    pub smoothing: Option<f64>,
+    /// Path CSV: the points describe a closed track, fitted periodically (continuous across the
+    /// start line); `[profile] laps` then drives it several times. Default false.
+    #[serde(default)]
+    pub closed: bool,
+}
+
+impl RoadSection {
+    /// The path-CSV reading and fit options of this section.
+    pub fn path_options(&self) -> CsvPathOptions {
+        let d = FitOptions::default();
+        CsvPathOptions {
+            fit: FitOptions {
+                knot_spacing_m: self.knot_spacing.unwrap_or(d.knot_spacing_m),
+                smoothing: self.smoothing.unwrap_or(d.smoothing),
+                closed: self.closed,
+            },
+            length_unit: self.length_unit.unwrap_or_default(),
+        }
+    }
 }
 
 /// `[profile]`: the speed profile ([`PlanSettings`] with unit-suffixed quantities).
@@ -172,6 +213,9 @@ pub struct ProfileSection {
     pub zones: Vec<ZoneSection>,
     /// The random speed error; absent = none.
     pub noise: Option<NoiseSection>,
+    /// Laps of a closed track (`[road] closed = true`) the target drives, one after the
+    /// other with stations continuing (default 1).
+    pub laps: u32,
 }
 
 impl Default for ProfileSection {
@@ -190,6 +234,7 @@ impl Default for ProfileSection {
             grid_step: p.grid_step_m,
             zones: Vec::new(),
             noise: None,
+            laps: 1,
         }
     }
 }
@@ -406,7 +451,9 @@ pub fn load_road_section(
             Some(d) if p.is_relative() => d.join(p),
             _ => p.to_path_buf(),
         };
-        return crate::road::load_road(&path, &opts).map_err(road_err);
+        return crate::road::load_road_with(&path, &opts, &road.path_options())
+            .map(|r| r.alignment)
+            .map_err(road_err);
     }
     let specs = road.elements.as_deref().unwrap_or_default();
     let geo = |source| ScenarioError::Geometry {
@@ -457,9 +504,29 @@ impl Scenario {
         self.name.as_deref().unwrap_or(fallback)
     }
 
-    /// Loads the road (file names relative to `base_dir`).
+    /// Loads the road (file names relative to `base_dir`), driven `[profile] laps` times.
     pub fn load_road(&self, base_dir: Option<&Path>) -> Result<Alignment, ScenarioError> {
-        load_road_section(&self.road, base_dir, self.display_name("scenario"))
+        let name = self.display_name("scenario");
+        let road = load_road_section(&self.road, base_dir, name)?;
+        match self.profile.laps {
+            1 => Ok(road),
+            0 => Err(ScenarioError::Invalid {
+                file: name.to_string(),
+                message: "[profile] laps must be at least 1".into(),
+            }),
+            n if !self.road.closed => Err(ScenarioError::Invalid {
+                file: name.to_string(),
+                message: format!(
+                    "[profile] laps = {n} needs a closed track ([road] closed = true)"
+                ),
+            }),
+            n => road
+                .laps(n as usize)
+                .map_err(|source| ScenarioError::Geometry {
+                    file: name.to_string(),
+                    source,
+                }),
+        }
     }
 
     /// The sampling of the target.
@@ -473,44 +540,71 @@ impl Scenario {
     }
 
     /// Loads the road and plans the target trajectory (or reads the recorded one, see
-    /// [`TargetSection`]).
+    /// [`TargetSection`]). A recorded target without a `[road]` drives the path fitted to its
+    /// own positions (with the `[road]` fit options).
     pub fn plan_target(
         &self,
         base_dir: Option<&Path>,
     ) -> Result<(Alignment, Trajectory), ScenarioError> {
-        let road = self.load_road(base_dir)?;
         let sampling = self.sampling()?;
         let name = self.display_name("scenario").to_string();
         let plan_err = |source| ScenarioError::Plan {
             file: name.clone(),
             source,
         };
-        let target = match &self.target {
-            None => {
-                planning::plan(&road, &self.profile.plan_settings(), sampling).map_err(plan_err)?
-            }
-            Some(t) => {
-                let p = Path::new(&t.recorded);
-                let path = match base_dir {
-                    Some(d) if p.is_relative() => d.join(p),
-                    _ => p.to_path_buf(),
-                };
-                let (rec, _) = crate::trajectory_csv::read_trajectory(
-                    &path,
-                    &crate::trajectory_csv::CsvOptions::default(),
-                )
-                .map_err(|source| ScenarioError::Recorded {
+        let Some(t) = &self.target else {
+            let road = self.load_road(base_dir)?;
+            let target =
+                planning::plan(&road, &self.profile.plan_settings(), sampling).map_err(plan_err)?;
+            return Ok((road, target));
+        };
+        let rec = self.read_recorded(t, base_dir)?;
+        let road_given =
+            self.road.builtin.is_some() || self.road.file.is_some() || self.road.elements.is_some();
+        let road = if road_given {
+            self.load_road(base_dir)?
+        } else {
+            let pts: Vec<(f64, f64)> = rec.samples().iter().map(|s| (s.x, s.y)).collect();
+            sttrack::road::fit_points(&pts, &self.road.path_options().fit).map_err(|e| {
+                ScenarioError::Invalid {
                     file: name.clone(),
-                    source,
-                })?;
-                if t.resample {
-                    planning::resample_recorded(&rec, &road, t.smoothing, sampling)
-                        .map_err(plan_err)?
-                } else {
-                    rec
+                    message: format!("the path of the recorded target: {e}"),
                 }
-            }
+            })?
+        };
+        let target = if t.resample {
+            planning::resample_recorded(&rec, &road, t.smoothing, sampling).map_err(plan_err)?
+        } else {
+            rec
         };
         Ok((road, target))
+    }
+
+    /// Reads `[target] recorded` (relative to `base_dir`): CSV, MCAP or a CommonRoad obstacle.
+    fn read_recorded(
+        &self,
+        t: &TargetSection,
+        base_dir: Option<&Path>,
+    ) -> Result<Trajectory, ScenarioError> {
+        let p = Path::new(&t.recorded);
+        let path = match base_dir {
+            Some(d) if p.is_relative() => d.join(p),
+            _ => p.to_path_buf(),
+        };
+        let source = crate::trajectory_file::Source {
+            topic: None,
+            obstacle: t.obstacle.as_deref(),
+            obstacle_option: "[target] obstacle (plan: --obstacle)",
+        };
+        crate::trajectory_file::read_trajectory_file(
+            &path,
+            &source,
+            &crate::trajectory_csv::CsvOptions::default(),
+        )
+        .map(|(rec, _)| rec)
+        .map_err(|source| ScenarioError::Recorded {
+            file: self.display_name("scenario").to_string(),
+            source,
+        })
     }
 }
