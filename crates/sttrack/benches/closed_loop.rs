@@ -112,6 +112,7 @@ fn control_step(b: divan::Bencher) {
         target: st,
         matched,
         path: road,
+        preview: Some(target),
     };
     b.bench_local(|| c.step(divan::black_box(&inp)));
 }

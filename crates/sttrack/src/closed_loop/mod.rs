@@ -414,6 +414,7 @@ pub fn run(
             target: tgt,
             matched,
             path,
+            preview: Some(target),
         });
         sample.steer_cmd = cmd.steer_rad;
         sample.accel_cmd = cmd.accel_mps2;

@@ -8,7 +8,7 @@ use super::{DivergenceCause, SetupError, project_extended};
 use crate::angle::wrap_pi;
 use crate::control::{ControlInput, Controller, ControllerConfig};
 use crate::road::ReferencePath;
-use crate::trajectory::State;
+use crate::trajectory::{State, Trajectory};
 use crate::vehicle::{
     Commands, Localisation, LocalisationSettings, ModelKind, Vehicle, VehicleParams, VehicleState,
 };
@@ -105,11 +105,24 @@ impl Stepper {
     }
 
     /// One control period from `t` (s): measure, project on `path`, control towards `target`,
-    /// integrate the plant to `t + dt`. A divergence leaves the plant where it was.
+    /// integrate the plant to `t + dt`. A divergence leaves the plant where it was. A
+    /// previewing controller (the MPC) extrapolates the target; see [`Self::step_with_preview`].
     pub fn step(
         &mut self,
         t: f64,
         target: &State,
+        path: &dyn ReferencePath,
+    ) -> Result<Commands, DivergenceCause> {
+        self.step_with_preview(t, target, None, path)
+    }
+
+    /// [`Self::step`] with the whole target trajectory for a previewing controller (the MPC);
+    /// `target` is its state at `t`.
+    pub fn step_with_preview(
+        &mut self,
+        t: f64,
+        target: &State,
+        preview: Option<&Trajectory>,
         path: &dyn ReferencePath,
     ) -> Result<Commands, DivergenceCause> {
         let truth = *self.plant.state();
@@ -137,6 +150,7 @@ impl Stepper {
             target: *target,
             matched,
             path,
+            preview,
         });
         self.last = cmd;
         self.plant.step(t, self.dt, cmd);

@@ -4,19 +4,21 @@
 use super::compensation::CompensationSettings;
 use super::dare;
 use super::lqr::LqrSettings;
+use super::mpc::MpcSettings;
 use super::pid::PidGains;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 /// Names accepted by [`ControllerConfig::named`].
-pub const CONTROLLER_NAMES: [&str; 6] = [
+pub const CONTROLLER_NAMES: [&str; 7] = [
     "paper",
     "dual-pid",
     "speed-pid",
     "speed-pid+comp",
     "stanley",
     "pure-pursuit",
+    "mpc",
 ];
 
 /// Why a controller could not be built.
@@ -24,7 +26,7 @@ pub const CONTROLLER_NAMES: [&str; 6] = [
 pub enum ControlError {
     /// Unknown configuration name.
     #[error(
-        "unknown controller `{0}` (expected one of: paper, dual-pid, speed-pid, speed-pid+comp, stanley, pure-pursuit)"
+        "unknown controller `{0}` (expected one of: paper, dual-pid, speed-pid, speed-pid+comp, stanley, pure-pursuit, mpc)"
     )]
     UnknownName(String),
     /// A setting outside its valid range.
@@ -179,6 +181,9 @@ pub struct ControllerConfig {
     pub longitudinal: LongitudinalSettings,
     /// Lead–lag acceleration compensation (paper eq. 7).
     pub compensation: CompensationSettings,
+    /// Model-predictive control of steering and acceleration together (used when
+    /// `mpc.enabled`; the sections above are then its fallback law).
+    pub mpc: MpcSettings,
 }
 
 impl Default for ControllerConfig {
@@ -191,6 +196,7 @@ impl Default for ControllerConfig {
             pure_pursuit: PurePursuitSettings::default(),
             longitudinal: LongitudinalSettings::default(),
             compensation: CompensationSettings::default(),
+            mpc: MpcSettings::default(),
         }
     }
 }
@@ -202,7 +208,8 @@ impl ControllerConfig {
     /// use sttrack::control::ControllerConfig;
     /// let c = ControllerConfig::named("speed-pid").unwrap();
     /// assert!(!c.longitudinal.station_loop && !c.compensation.enabled);
-    /// assert!(ControllerConfig::named("mpc").is_err());
+    /// assert!(ControllerConfig::named("mpc").unwrap().mpc.enabled);
+    /// assert!(ControllerConfig::named("lqg").is_err());
     /// ```
     pub fn named(name: &str) -> Result<Self, ControlError> {
         let paper = Self::default();
@@ -237,6 +244,13 @@ impl ControllerConfig {
                 lateral: LateralKind::PurePursuit,
                 ..paper
             },
+            "mpc" => Self {
+                mpc: MpcSettings {
+                    enabled: true,
+                    ..MpcSettings::default()
+                },
+                ..paper
+            },
             other => return Err(ControlError::UnknownName(other.to_string())),
         })
     }
@@ -244,6 +258,7 @@ impl ControllerConfig {
     /// Checks every setting; an error names the setting by its dotted key
     /// (`controller.lqr.r`).
     pub fn validate(&self) -> Result<(), ControlError> {
+        self.mpc.validate()?;
         let c = &self.compensation;
         check(
             "controller.compensation.t_omega_s",

@@ -6,11 +6,12 @@ use super::config::{
     ControlError, ControllerConfig, LateralKind, PurePursuitSettings, StanleySettings, check,
 };
 use super::lqr::{self, GainPoint, GainTable, LqrSettings, Scheduling};
+use super::mpc::{Mpc, MpcInput};
 use super::pid::{Pid, PidTerms};
 use crate::angle::wrap_pi;
 use crate::judgement::lead_lag;
 use crate::road::{Projection, ReferencePath};
-use crate::trajectory::State;
+use crate::trajectory::{State, Trajectory};
 use crate::vehicle::{Commands, Measured, VehicleParams};
 use serde::{Deserialize, Serialize};
 
@@ -27,6 +28,9 @@ pub struct ControlInput<'a> {
     pub matched: Projection,
     /// The reference path (for look-ahead poses).
     pub path: &'a dyn ReferencePath,
+    /// The whole target trajectory, for controllers that preview it (the MPC); `None`
+    /// makes the MPC extrapolate the target at its current speed and acceleration.
+    pub preview: Option<&'a Trajectory>,
 }
 
 /// Every internal term of one step (one row of `control.csv`).
@@ -72,6 +76,11 @@ pub struct ControlTerms {
     pub accel_compensation_mps2: f64,
     /// Acceleration command after limits, m/s².
     pub accel_cmd_mps2: f64,
+    /// MPC solve status code (0 not run, 1 solved, 2 almost solved, 3 infeasible, 4
+    /// iteration limit, 5 numerical error; 3–5 mean the fallback law steered this step).
+    pub mpc_status: u8,
+    /// MPC constraint rows active at the solution.
+    pub mpc_active_constraints: u32,
 }
 
 /// Numeric failures the controller recovered from, counted over a run (`run.json`
@@ -86,12 +95,23 @@ pub struct ControlFaults {
     pub non_finite_steer: u64,
     /// Steps whose acceleration command was NaN or infinite; 0 m/s² was commanded.
     pub non_finite_accel: u64,
+    /// Steps whose MPC solve failed (infeasible, iteration limit, numerical error); the
+    /// fallback law (LQR + PID) produced that step's commands.
+    pub mpc_solve_failures: u64,
+    /// MPC constraint rows active at the solution, summed over all steps (not a fault: how
+    /// often the limits shaped the commands; not counted in [`Self::total`]).
+    pub mpc_active_constraints: u64,
+    /// MPC steps with at least one active constraint (not a fault; not in [`Self::total`]).
+    pub mpc_constrained_steps: u64,
 }
 
 impl ControlFaults {
     /// Total number of faulty steps.
     pub fn total(&self) -> u64 {
-        self.lqr_design_failures + self.non_finite_steer + self.non_finite_accel
+        self.lqr_design_failures
+            + self.non_finite_steer
+            + self.non_finite_accel
+            + self.mpc_solve_failures
     }
 }
 
@@ -124,6 +144,7 @@ pub struct Controller {
     last_steer: f64,
     filtered_steer: Option<f64>,
     faults: ControlFaults,
+    mpc: Option<Mpc>,
 }
 
 impl Controller {
@@ -188,6 +209,7 @@ impl Controller {
             last_steer: 0.0,
             filtered_steer: None,
             faults: ControlFaults::default(),
+            mpc: cfg.mpc.enabled.then(|| Mpc::new(&cfg.mpc, p, dt)),
         })
     }
 
@@ -212,8 +234,19 @@ impl Controller {
             t: inp.t,
             ..ControlTerms::default()
         };
-        let steer = self.lateral_step(inp, &mut terms);
-        let accel = self.longitudinal_step(inp, &mut terms);
+        let (err, s_dot) = error_state(inp);
+        terms.lateral_error_m = err.e;
+        terms.lateral_error_rate_mps = err.e_dot;
+        terms.heading_error_rad = err.epsi;
+        terms.heading_error_rate_radps = err.epsi_dot;
+        let (steer, accel) = match self.mpc_step(inp, &err, s_dot, &mut terms) {
+            Some(c) => c,
+            None => {
+                let steer = self.lateral_step(inp, &err, &mut terms);
+                (steer, self.longitudinal_step(inp, &mut terms))
+            }
+        };
+        self.record(steer, accel);
         (
             Commands {
                 steer_rad: steer,
@@ -223,32 +256,56 @@ impl Controller {
         )
     }
 
-    fn lateral_step(&mut self, inp: &ControlInput<'_>, terms: &mut ControlTerms) -> f64 {
+    /// The MPC's commands, or `None` when no MPC is configured or its solve failed (the
+    /// failure is counted and the fallback law runs).
+    fn mpc_step(
+        &mut self,
+        inp: &ControlInput<'_>,
+        err: &ErrorState,
+        s_dot: f64,
+        terms: &mut ControlTerms,
+    ) -> Option<(f64, f64)> {
+        let mpc = self.mpc.as_mut()?;
         let m = &inp.meas;
-        let pose = inp.matched.pose;
-        let e = inp.matched.offset;
-        let epsi = wrap_pi(m.yaw - pose.heading);
-        let (se, ce) = epsi.sin_cos();
-        let e_dot = m.vy * ce + m.vx * se;
-        let s_dot = (m.vx * ce - m.vy * se) / (1.0 - pose.curvature * e).max(0.1);
-        let epsi_dot = m.yaw_rate - pose.curvature * s_dot;
-        terms.lateral_error_m = e;
-        terms.lateral_error_rate_mps = e_dot;
-        terms.heading_error_rad = epsi;
-        terms.heading_error_rate_radps = epsi_dot;
-        let err = ErrorState {
-            e,
-            e_dot,
-            epsi,
-            epsi_dot,
-        };
-        let (raw, ff, lowpass_hz) = match &self.lateral {
-            Lateral::Lqr { .. } => self.lqr_steer(inp, &err),
-            Lateral::Stanley(s) => stanley_steer(s, &self.p, inp, &err),
-            Lateral::PurePursuit(s) => pure_pursuit_steer(s, &self.p, inp),
-        };
-        terms.steer_feedback_rad = raw - ff;
-        let out = self.limit_steer(raw, lowpass_hz);
+        let (dp, _) = lead_lag(&inp.target, m.x, m.y, 1e-3);
+        let out = mpc.step(&MpcInput {
+            t: inp.t,
+            lateral: [err.e, err.e_dot, err.epsi, err.epsi_dot],
+            steer_rad: m.steer,
+            station_error_m: dp,
+            station_rate_mps: s_dot,
+            matched_s: inp.matched.pose.s,
+            target: inp.target,
+            preview: inp.preview,
+            path: inp.path,
+        });
+        terms.mpc_status = out.status.code();
+        terms.mpc_active_constraints = u32::try_from(out.active_constraints).unwrap_or(u32::MAX);
+        if !out.status.is_ok() {
+            self.faults.mpc_solve_failures += 1;
+            return None;
+        }
+        self.faults.mpc_active_constraints += out.active_constraints as u64;
+        self.faults.mpc_constrained_steps += u64::from(out.active_constraints > 0);
+        terms.station_error_m = dp;
+        terms.speed_error_mps = inp.target.v - m.vx;
+        terms.steer_feedforward_rad = out.steer_feedforward_rad;
+        terms.steer_feedback_rad = out.steer_rad - out.steer_feedforward_rad;
+        terms.steer_cmd_rad = out.steer_rad;
+        terms.accel_feedforward_mps2 = out.accel_feedforward_mps2;
+        terms.accel_cmd_mps2 = out.accel_mps2;
+        // the fallback law continues from the MPC's commands without a jump
+        self.last_steer = out.steer_rad;
+        if self.filtered_steer.is_some() {
+            self.filtered_steer = Some(out.steer_rad);
+        }
+        self.last_accel_sat = 0;
+        Some((out.steer_rad, out.accel_mps2))
+    }
+
+    /// Records the commands sent (whichever law produced them) in the LQR's and the MPC's
+    /// delay pipes.
+    fn record(&mut self, steer: f64, accel: f64) {
         if let Lateral::Lqr {
             delay_steps,
             history,
@@ -256,11 +313,29 @@ impl Controller {
         } = &mut self.lateral
             && *delay_steps > 0
         {
-            history.push_back(out);
+            history.push_back(steer);
             while history.len() > *delay_steps {
                 history.pop_front();
             }
         }
+        if let Some(mpc) = self.mpc.as_mut() {
+            mpc.record(steer, accel);
+        }
+    }
+
+    fn lateral_step(
+        &mut self,
+        inp: &ControlInput<'_>,
+        err: &ErrorState,
+        terms: &mut ControlTerms,
+    ) -> f64 {
+        let (raw, ff, lowpass_hz) = match &self.lateral {
+            Lateral::Lqr { .. } => self.lqr_steer(inp, err),
+            Lateral::Stanley(s) => stanley_steer(s, &self.p, inp, err),
+            Lateral::PurePursuit(s) => pure_pursuit_steer(s, &self.p, inp),
+        };
+        terms.steer_feedback_rad = raw - ff;
+        let out = self.limit_steer(raw, lowpass_hz);
         terms.steer_feedforward_rad = ff;
         terms.steer_cmd_rad = out;
         out
@@ -384,6 +459,28 @@ impl Controller {
         terms.accel_cmd_mps2 = out;
         out
     }
+}
+
+/// The lateral error state at the matched point and the rate of the vehicle's station along
+/// the path, m/s.
+fn error_state(inp: &ControlInput<'_>) -> (ErrorState, f64) {
+    let m = &inp.meas;
+    let pose = inp.matched.pose;
+    let e = inp.matched.offset;
+    let epsi = wrap_pi(m.yaw - pose.heading);
+    let (se, ce) = epsi.sin_cos();
+    let e_dot = m.vy * ce + m.vx * se;
+    let s_dot = (m.vx * ce - m.vy * se) / (1.0 - pose.curvature * e).max(0.1);
+    let epsi_dot = m.yaw_rate - pose.curvature * s_dot;
+    (
+        ErrorState {
+            e,
+            e_dot,
+            epsi,
+            epsi_dot,
+        },
+        s_dot,
+    )
 }
 
 /// The lateral error state at the matched point: offset e (left positive), its rate, the

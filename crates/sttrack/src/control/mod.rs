@@ -12,12 +12,14 @@
 //! | `speed-pid+comp` | LQR | speed PID + feedforward | eq. 7 |
 //! | `stanley` | Stanley | as `paper` | eq. 7 |
 //! | `pure-pursuit` | pure pursuit | as `paper` | eq. 7 |
+//! | `mpc` | MPC (steering and acceleration together, [`mpc`]); `paper` as its fallback | | |
 
 pub mod compensation;
 mod config;
 mod controller;
 pub mod dare;
 pub mod lqr;
+pub mod mpc;
 pub mod pid;
 
 pub use config::{

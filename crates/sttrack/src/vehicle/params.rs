@@ -206,6 +206,14 @@ impl VehicleParams {
             - self.mass_kg * self.lf_m / (self.cr_n_per_rad * l)
     }
 
+    /// Deceleration by rolling resistance and aerodynamic drag at forward speed `vx`, m/s²
+    /// (rolling resistance ramps in linearly below 0.5 m/s so that a stopped car stays put).
+    pub fn resistance_mps2(&self, vx: f64) -> f64 {
+        let v = vx.max(0.0);
+        let roll = self.rolling_resistance * G * (v / 0.5).min(1.0);
+        roll + self.drag_n_per_mps2 * v * v / self.mass_kg
+    }
+
     /// Checks that every parameter is physically meaningful.
     pub fn validate(&self) -> Result<(), ParamError> {
         let checks: [(&'static str, f64, bool, &'static str); 18] = [
