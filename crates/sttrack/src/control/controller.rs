@@ -76,8 +76,9 @@ pub struct ControlTerms {
     pub accel_compensation_mps2: f64,
     /// Acceleration command after limits, m/s².
     pub accel_cmd_mps2: f64,
-    /// MPC solve status code (0 not run, 1 solved, 2 almost solved, 3 infeasible, 4
-    /// iteration limit, 5 numerical error; 3–5 mean the fallback law steered this step).
+    /// MPC solve status code (0 not run, 1 unconstrained optimum feasible, 2 solved by
+    /// Clarabel, 3 almost solved, 4 infeasible, 5 iteration limit, 6 numerical error; 4–6
+    /// mean the fallback law produced this step's commands).
     pub mpc_status: u8,
     /// MPC constraint rows active at the solution.
     pub mpc_active_constraints: u32,

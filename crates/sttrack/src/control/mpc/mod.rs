@@ -124,7 +124,7 @@ impl Mpc {
             accel_delay_steps: steps(p.accel_delay_s),
             accel_est: 0.0,
             last: (0.0, 0.0),
-            solver: QpSolver::new(s.max_iterations),
+            solver: QpSolver::new(s.max_iterations, s.screen_unconstrained),
         }
     }
 

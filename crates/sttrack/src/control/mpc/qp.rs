@@ -103,18 +103,20 @@ pub fn condense(b: &Block) -> Condensed {
     let gk = |k: usize, j: usize| &impulse[((k - 1) * n + j) * nx..((k - 1) * n + j + 1) * nx];
     let mut h = vec![0.0; n * n];
     let mut g = vec![0.0; n];
+    let mut wgi = vec![0.0; nx];
+    let mut dev = vec![0.0; nx];
     for k in 1..=n {
         let w = if k == n { &b.q_terminal } else { &b.q };
-        let dev: Vec<f64> = (0..nx)
-            .map(|l| free[(k - 1) * nx + l] - b.x_ref[(k - 1) * nx + l])
-            .collect();
+        for (l, d) in dev.iter_mut().enumerate() {
+            *d = free[(k - 1) * nx + l] - b.x_ref[(k - 1) * nx + l];
+        }
         for i in 0..k {
-            let gi = gk(k, i);
-            let wgi: Vec<f64> = gi.iter().zip(w).map(|(a, c)| a * c).collect();
-            g[i] += wgi.iter().zip(&dev).map(|(a, c)| a * c).sum::<f64>();
+            for ((o, a), c) in wgi.iter_mut().zip(gk(k, i)).zip(w) {
+                *o = a * c;
+            }
+            g[i] += dot(&wgi, &dev);
             for j in 0..=i {
-                let v: f64 = wgi.iter().zip(gk(k, j)).map(|(a, c)| a * c).sum();
-                h[i * n + j] += v;
+                h[i * n + j] += dot(&wgi, gk(k, j));
             }
         }
     }
@@ -156,6 +158,10 @@ pub fn predict(c: &Condensed, nx: usize, u: &[f64]) -> Vec<f64> {
         }
     }
     x
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
 fn free_response(b: &Block) -> Vec<f64> {

@@ -67,6 +67,10 @@ pub struct MpcSettings {
     pub corridor_m: f64,
     /// Interior-point iteration limit of one solve (default 50).
     pub max_iterations: u32,
+    /// Try the unconstrained minimiser first and call Clarabel only when it violates a
+    /// constraint (default true). The result is the same QP solution either way (the QP is
+    /// convex); off, Clarabel solves every step (about 25× slower on a highway).
+    pub screen_unconstrained: bool,
 }
 
 impl Default for MpcSettings {
@@ -93,6 +97,7 @@ impl Default for MpcSettings {
             max_jerk_mps3: 10.0,
             corridor_m: 0.0,
             max_iterations: 50,
+            screen_unconstrained: true,
         }
     }
 }

@@ -1,6 +1,11 @@
 //! The Clarabel wrapper: stacks condensed blocks into one QP
 //! `min ½ uᵀPu + qᵀu  s.t.  A u ≤ b` (P = 2·blockdiag(H), q = 2·g) and solves it.
 //!
+//! With screening on (the default), each block's unconstrained minimiser `u = −H⁻¹g`
+//! (Cholesky) is computed first; when it satisfies every constraint row it *is* the QP's
+//! solution (the QP is convex), exactly, and Clarabel is not called. Otherwise — some limit
+//! would be violated — Clarabel solves the constrained QP.
+//!
 //! Clarabel is an interior-point solver and has no primal–dual warm start; what it allows
 //! is re-using a solver object whose data are overwritten in place (`update_P`, `update_q`,
 //! `update_A`, `update_b`), which keeps the KKT system's symbolic factorisation and every
@@ -23,34 +28,37 @@ pub enum MpcStatus {
     /// No MPC ran this step (another law is configured) [0].
     #[default]
     NotRun,
-    /// Solved to full accuracy [1].
+    /// The unconstrained minimiser satisfied every constraint: it is the solution [1].
+    Unconstrained,
+    /// Solved by Clarabel to full accuracy [2].
     Solved,
-    /// Solved to Clarabel's reduced accuracy; the solution is used [2].
+    /// Solved by Clarabel to its reduced accuracy; the solution is used [3].
     AlmostSolved,
-    /// The constraints cannot all hold (primal infeasible); fallback law used [3].
+    /// The constraints cannot all hold (primal infeasible); fallback law used [4].
     Infeasible,
-    /// The iteration limit was reached; fallback law used [4].
+    /// The iteration limit was reached; fallback law used [5].
     MaxIterations,
     /// A numerical failure (KKT factorisation, lack of progress, non-finite data or
-    /// solution, a solver that could not be built); fallback law used [5].
+    /// solution, a solver that could not be built); fallback law used [6].
     NumericalError,
 }
 
 impl MpcStatus {
     /// Whether the solution is used.
     pub fn is_ok(self) -> bool {
-        matches!(self, Self::Solved | Self::AlmostSolved)
+        matches!(self, Self::Unconstrained | Self::Solved | Self::AlmostSolved)
     }
 
     /// The numeric code of `control.csv`.
     pub fn code(self) -> u8 {
         match self {
             Self::NotRun => 0,
-            Self::Solved => 1,
-            Self::AlmostSolved => 2,
-            Self::Infeasible => 3,
-            Self::MaxIterations => 4,
-            Self::NumericalError => 5,
+            Self::Unconstrained => 1,
+            Self::Solved => 2,
+            Self::AlmostSolved => 3,
+            Self::Infeasible => 4,
+            Self::MaxIterations => 5,
+            Self::NumericalError => 6,
         }
     }
 
@@ -82,6 +90,7 @@ pub struct QpSolution {
 
 /// A reusable QP solver for a fixed block layout.
 pub struct QpSolver {
+    screen: bool,
     solver: Option<DefaultSolver<f64>>,
     pattern: Vec<(usize, usize)>,
     max_iter: u32,
@@ -92,9 +101,11 @@ pub struct QpSolver {
 }
 
 impl QpSolver {
-    /// A solver allowing `max_iter` interior-point iterations per solve.
-    pub fn new(max_iter: u32) -> Self {
+    /// A solver allowing `max_iter` interior-point iterations per solve; `screen`: try the
+    /// unconstrained minimiser first (see the module documentation).
+    pub fn new(max_iter: u32, screen: bool) -> Self {
         Self {
+            screen,
             solver: None,
             pattern: Vec::new(),
             max_iter,
@@ -132,6 +143,16 @@ impl QpSolver {
         });
         if !finite {
             return fail(MpcStatus::NumericalError);
+        }
+        if self.screen
+            && let Some(u) = unconstrained(blocks)
+        {
+            return QpSolution {
+                status: MpcStatus::Unconstrained,
+                u,
+                active: 0,
+                iterations: 0,
+            };
         }
         let pattern: Vec<(usize, usize)> = blocks.iter().map(|c| (c.n, c.rows.len())).collect();
         let (pm, a) = assemble(blocks, &mut self.q, &mut self.b);
@@ -179,6 +200,25 @@ impl QpSolver {
             iterations: s.solution.iterations,
         }
     }
+}
+
+/// The stacked unconstrained minimisers, when every block's H is positive definite and the
+/// minimiser satisfies every row (strictly, by a relative 1e-9).
+fn unconstrained(blocks: &[&Condensed]) -> Option<Vec<f64>> {
+    let mut out: Vec<f64> = Vec::with_capacity(blocks.iter().map(|c| c.n).sum());
+    for c in blocks {
+        let h = nalgebra::DMatrix::from_row_slice(c.n, c.n, &c.h);
+        let g = nalgebra::DVector::from_column_slice(&c.g);
+        let u = h.cholesky()?.solve(&(-g));
+        for r in &c.rows {
+            let au: f64 = r.coef.iter().zip(u.iter().skip(r.lo)).map(|(a, x)| a * x).sum();
+            if au > r.b - 1e-9 * r.b.abs().max(1.0) {
+                return None;
+            }
+        }
+        out.extend(u.iter().copied());
+    }
+    out.iter().all(|v| v.is_finite()).then_some(out)
 }
 
 fn same_pattern(x: &CscMatrix<f64>, y: &CscMatrix<f64>) -> bool {

@@ -52,15 +52,18 @@ fn unconstrained_first_move_equals_the_riccati_recursion() {
         // bounds far from active, so that Clarabel has constraint rows to carry
         b.u_bounds = Some((-1e3, 1e3));
         let c = qp::condense(&b);
-        let sol = QpSolver::new(50).solve(&[&c]);
-        assert_eq!(sol.status, MpcStatus::Solved);
         let expected = riccati_first_move(&b);
-        assert!(
-            (sol.u[0] - expected).abs() < 1e-6,
-            "N = {n}: {} vs Riccati {expected}",
-            sol.u[0]
-        );
-        assert_eq!(sol.active, 0);
+        // both the screened path (Cholesky) and Clarabel itself
+        for (screen, status) in [(true, MpcStatus::Unconstrained), (false, MpcStatus::Solved)] {
+            let sol = QpSolver::new(50, screen).solve(&[&c]);
+            assert_eq!(sol.status, status);
+            assert!(
+                (sol.u[0] - expected).abs() < 1e-6,
+                "N = {n}, screen {screen}: {} vs Riccati {expected}",
+                sol.u[0]
+            );
+            assert_eq!(sol.active, 0);
+        }
     }
 }
 
@@ -132,7 +135,7 @@ fn binding_constraints_match_the_enumerated_active_set() {
     });
     let c = qp::condense(&b);
     let expected = brute_force(&c);
-    let sol = QpSolver::new(50).solve(&[&c]);
+    let sol = QpSolver::new(50, true).solve(&[&c]);
     assert_eq!(sol.status, MpcStatus::Solved);
     assert!(sol.active > 0, "the test must bind a constraint");
     for (u, e) in sol.u.iter().zip(&expected) {
@@ -142,7 +145,7 @@ fn binding_constraints_match_the_enumerated_active_set() {
     let mut free = b.clone();
     free.u_bounds = Some((-1e3, 1e3));
     free.rate = None;
-    let fs = QpSolver::new(50).solve(&[&qp::condense(&free)]);
+    let fs = QpSolver::new(50, true).solve(&[&qp::condense(&free)]);
     assert!((fs.u[0] - sol.u[0]).abs() > 1e-3, "{:?} vs {:?}", fs.u, sol.u);
 }
 
@@ -151,7 +154,7 @@ fn infeasible_corridor_is_a_typed_status() {
     let mut b = small_block(10, [5.0, 2.0]);
     b.u_bounds = Some((-0.1, 0.1));
     b.state_bound = Some((0, 0.5));
-    let sol = QpSolver::new(50).solve(&[&qp::condense(&b)]);
+    let sol = QpSolver::new(50, true).solve(&[&qp::condense(&b)]);
     assert_eq!(sol.status, MpcStatus::Infeasible);
     assert!(sol.u.is_empty());
 }
