@@ -592,3 +592,50 @@ fn eq7_fires_in_paper_and_shortens_the_recovery_as_the_closed_form_predicts() {
     // eq. 7 brings the car into the band 0.94 s sooner (3.60 s against 4.54 s)
     assert!((t_paper - 3.6006).abs() < 1e-3 && (t_dual - 4.54).abs() < 0.01);
 }
+
+/// Plant ≠ model: the controller is designed for `controller_model()`, the plant integrates
+/// `vehicle`. With the model left as the plant's copy, `run_setup` is `run` bit for bit. With a
+/// model whose front cornering stiffness is 30 % low, the steady-turn feedforward logged in
+/// the R = 1000 m arc is the *model's* `δ_ss = Lκ + K_V v²κ` (Rajamani eq. 3.15; K_V from the
+/// model's stiffnesses), not the plant's: at 27.78 m/s and κ = 1e-3 those are 7.10 mrad and
+/// 4.59 mrad.
+#[test]
+fn the_controller_is_built_from_the_model_and_the_plant_from_vehicle() {
+    use sttrack::closed_loop::run_setup;
+    let road = road();
+    let tg = target(&road, 0.0);
+    let setup = RunSetup::default();
+    let a = run_setup(&tg, &road, &setup).unwrap();
+    let b = run(&tg, &road, &setup.vehicle, &setup.controller, &setup.sim).unwrap();
+    assert_eq!(a, b);
+    let mut wrong = setup.clone();
+    let mut model = VehicleParams::default();
+    model.cf_n_per_rad *= 0.7;
+    wrong.model = Some(model.clone());
+    let r = run_setup(&tg, &road, &wrong).unwrap();
+    assert_eq!(r.status, RunStatus::Completed);
+    // mid-arc (stations 450–750 m of the 1000 m-radius arc from 400 to 800 m)
+    let mut checked = 0;
+    for (row, act) in r.log.iter().zip(&r.actual) {
+        if !(450.0..750.0).contains(&act.s) {
+            continue;
+        }
+        let v = act.v;
+        let kappa: f64 = 1e-3;
+        let l = model.lf_m + model.lr_m;
+        let kv = model.mass_kg * model.lr_m / (model.cf_n_per_rad * l)
+            - model.mass_kg * model.lf_m / (model.cr_n_per_rad * l);
+        let want = l * kappa + kv * v * v * kappa;
+        let plant = setup.vehicle.clone();
+        let kv_plant = plant.understeer_gradient();
+        let plant_ff = l * kappa + kv_plant * v * v * kappa;
+        assert!(
+            (row.steer_feedforward_rad - want).abs() < 2e-3 * want,
+            "t = {}: feedforward {} vs model {want} (plant {plant_ff})",
+            row.t,
+            row.steer_feedforward_rad
+        );
+        checked += 1;
+    }
+    assert!(checked > 500, "{checked} steps in the arc");
+}

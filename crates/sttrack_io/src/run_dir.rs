@@ -122,6 +122,7 @@ pub fn run_json(scenario: &str, setup: &RunSetup, run: &ClosedLoopRun) -> String
         "settings": crate::settings::setup_to_json(setup),
         "controller": setup.controller,
         "vehicle": setup.vehicle,
+        "controller_model": setup.controller_model(),
         "simulation": setup.sim,
         "steps": run.log.len(),
         "control_faults": run.faults,

@@ -46,7 +46,7 @@ fn every_closed_loop_key_is_accepted_with_its_default_and_changes_only_itself() 
         let s = resolve_overrides([(k.key.as_str(), k.default.as_str())])
             .unwrap_or_else(|e| panic!("{}={}: {e}", k.key, k.default));
         assert_eq!(setup_to_json(&s), base, "{} = its default", k.key);
-        if k.key == "vehicle.name" || k.kind.starts_with("array") {
+        if k.key.ends_with(".name") && k.kind == "string" || k.kind.starts_with("array") {
             continue;
         }
         let Some(v) = changed(&k.kind, &k.default) else {
@@ -75,6 +75,13 @@ fn every_closed_loop_key_is_accepted_with_its_default_and_changes_only_itself() 
         .contains(&k.key.as_str())
         {
             assert!(diff.len() > 1, "{}: {diff:?}", k.key);
+        } else if k.key == "controller.model.preset" {
+            // `default` as the model of the default plant: the same values, another name
+            assert_eq!(diff, vec![&k.key], "{}={v}", k.key);
+        } else if let Some(field) = k.key.strip_prefix("vehicle.") {
+            // the model follows the plant unless it names its own preset
+            let model_key = format!("controller.model.{field}");
+            assert_eq!(diff, vec![&model_key, &k.key], "{}={v}", k.key);
         } else {
             assert_eq!(diff, vec![&k.key], "{}={v}", k.key);
         }
@@ -143,6 +150,77 @@ fn profiles_and_fields_combine_in_either_order() {
     assert_eq!(s.sim.localisation.latency_s, 0.1);
     assert_eq!(s.controller.compensation.t_omega_s, 2.5);
     assert!(!s.controller.longitudinal.station_loop);
+}
+
+/// `vehicle.*` is the plant, `controller.model.*` the controller's model: a copy of the plant
+/// after its overrides unless a model preset is named; model presets and fields combine in
+/// either order like the other profiles.
+#[test]
+fn plant_and_model_are_separate_settings() {
+    let s = resolve_overrides([("vehicle.mass_kg", "1800")]).unwrap();
+    assert_eq!(
+        (s.vehicle.mass_kg, s.controller_model().mass_kg),
+        (1800.0, 1800.0)
+    );
+    assert!(s.model.is_none(), "a copy of the plant is stored as None");
+    for pairs in [
+        [("controller.model", "default"), ("vehicle.mass_kg", "1800")],
+        [("vehicle.mass_kg", "1800"), ("controller.model", "default")],
+    ] {
+        let s = resolve_overrides(pairs).unwrap();
+        assert_eq!(
+            (s.vehicle.mass_kg, s.controller_model().mass_kg),
+            (1800.0, 1500.0)
+        );
+        assert_eq!(s.presets.model, "default");
+    }
+    for pairs in [
+        [
+            ("controller.model.cf_n_per_rad", "77000"),
+            ("vehicle", "bmw320i"),
+        ],
+        [
+            ("vehicle", "bmw320i"),
+            ("controller.model.cf_n_per_rad", "77000"),
+        ],
+    ] {
+        let s = resolve_overrides(pairs).unwrap();
+        let m = s.controller_model();
+        assert_eq!((m.cf_n_per_rad, m.mass_kg), (77000.0, 1093.0));
+        assert_eq!(
+            s.vehicle.cf_n_per_rad,
+            sttrack::vehicle::VehicleParams::bmw320i().cf_n_per_rad
+        );
+    }
+    let s = resolve_overrides([
+        ("vehicle", "lincoln-mkz"),
+        ("controller.model", "bmw320i"),
+        ("controller.model.mass_kg", "1200"),
+    ])
+    .unwrap();
+    assert_eq!(s.vehicle.mass_kg, 2080.0);
+    assert_eq!(
+        (s.controller_model().mass_kg, s.controller_model().lf_m),
+        (1200.0, 1.156)
+    );
+    // run.json's flat settings hold both
+    let j = setup_to_json(&s);
+    assert_eq!(j["vehicle.mass_kg"], 2080.0);
+    assert_eq!(j["controller.model.mass_kg"], 1200.0);
+    assert_eq!(j["controller.model.preset"], "bmw320i");
+    let e = resolve_overrides([("controller.model", "tank")]).unwrap_err();
+    assert!(e.to_string().contains("tank"), "{e}");
+    let e = resolve_overrides([("controller.model.mass_kgg", "1")]).unwrap_err();
+    assert!(e.to_string().contains("controller.model.mass_kg"), "{e}");
+    // a scenario file's [controller.model] table
+    let mut src = ScenarioSource::open("highway100").unwrap();
+    src.set("controller.model.steer_delay_s", "0.2").unwrap();
+    src.set("vehicle.steer_delay_s", "0.15").unwrap();
+    let s = src.parse().unwrap().run_setup().unwrap();
+    assert_eq!(
+        (s.vehicle.steer_delay_s, s.controller_model().steer_delay_s),
+        (0.15, 0.2)
+    );
 }
 
 #[test]

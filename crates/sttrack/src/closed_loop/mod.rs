@@ -17,7 +17,9 @@
 mod setup;
 mod stepper;
 
-pub use setup::{LOCALISATION_PROFILES, PresetError, Presets, RunSetup};
+pub use setup::{
+    LOCALISATION_PROFILES, MODEL_IS_PLANT, MODEL_PRESETS, PresetError, Presets, RunSetup,
+};
 pub use stepper::{Stepper, StepperSettings};
 
 use crate::angle::wrap_pi;
@@ -309,7 +311,38 @@ pub fn run(
     controller: &ControllerConfig,
     sim: &SimSettings,
 ) -> Result<ClosedLoopRun, SetupError> {
+    run_with_model(target, path, vehicle, vehicle, controller, sim)
+}
+
+/// Runs the settings of `setup` along `target`: the plant is `setup.vehicle`, the controller
+/// is built from [`RunSetup::controller_model`].
+pub fn run_setup(
+    target: &Trajectory,
+    path: &dyn ReferencePath,
+    setup: &RunSetup,
+) -> Result<ClosedLoopRun, SetupError> {
+    run_with_model(
+        target,
+        path,
+        &setup.vehicle,
+        setup.controller_model(),
+        &setup.controller,
+        &setup.sim,
+    )
+}
+
+/// Runs `controller`, designed for the vehicle `model`, on the plant `vehicle` along `target`
+/// ([`run`] is this with the model equal to the plant).
+pub fn run_with_model(
+    target: &Trajectory,
+    path: &dyn ReferencePath,
+    vehicle: &VehicleParams,
+    model: &VehicleParams,
+    controller: &ControllerConfig,
+    sim: &SimSettings,
+) -> Result<ClosedLoopRun, SetupError> {
     vehicle.validate()?;
+    model.validate()?;
     check_sim(sim)?;
     let horizon = target.duration();
     for (field, d) in [
@@ -327,7 +360,7 @@ pub fn run(
             "delay must be shorter than the target's duration",
         )?;
     }
-    let mut ctrl = Controller::new(controller, vehicle, sim.dt_s)?;
+    let mut ctrl = Controller::new(controller, model, sim.dt_s)?;
 
     let t0 = target.start();
     let first = target.state_at(t0)?;

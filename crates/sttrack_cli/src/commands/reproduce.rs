@@ -115,14 +115,8 @@ fn write_paper_figures(stage: &StagedDir) -> anyhow::Result<String> {
     use sttrack_plot::{Format, RunData, RunFigures, RunMeta, render_comparison};
     let drive = |sc: &str, ctl: &str| -> anyhow::Result<RunData> {
         let l = crate::commands::simulate::load(sc, Some(ctl), None, &[])?;
-        let run = sttrack::closed_loop::run(
-            &l.target,
-            &l.road,
-            &l.setup.vehicle,
-            &l.setup.controller,
-            &l.setup.sim,
-        )
-        .with_context(|| format!("{sc} with {ctl}"))?;
+        let run = sttrack::closed_loop::run_setup(&l.target, &l.road, &l.setup)
+            .with_context(|| format!("{sc} with {ctl}"))?;
         let actual = run.trajectory(&l.target).context("actual trajectory")?;
         let ev = judgement::evaluate(&l.target, &actual, &JudgementSettings::default());
         let summary = Summary::from_deviations(&ev.deviations);

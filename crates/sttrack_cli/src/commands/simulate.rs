@@ -103,8 +103,7 @@ pub fn execute(
     out: &Path,
     plots: bool,
 ) -> Result<Outcome> {
-    let run = closed_loop::run(target, path, &setup.vehicle, &setup.controller, &setup.sim)
-        .context("cannot start the run")?;
+    let run = closed_loop::run_setup(target, path, setup).context("cannot start the run")?;
     let actual = run.trajectory(target).context("actual trajectory")?;
     let settings = JudgementSettings::default();
     let ev = judgement::evaluate(target, &actual, &settings);

@@ -197,8 +197,7 @@ impl ScenarioRunner {
                 (&planned.0, &planned.1)
             }
         };
-        let run = closed_loop::run(target, road, &setup.vehicle, &setup.controller, &setup.sim)
-            .map_err(|x| e(&x))?;
+        let run = closed_loop::run_setup(target, road, &setup).map_err(|x| e(&x))?;
         if run.status != RunStatus::Completed {
             return Err(run.status.to_string());
         }

@@ -7,6 +7,7 @@ use crate::quantity::{
 };
 use crate::scenario::set_value;
 use sttrack::closed_loop::{Presets, RunSetup};
+use sttrack::control::ControllerConfig;
 use toml::Value;
 
 /// Every leaf of `table` as `(dotted key, value)`, in the table's order; arrays are leaves.
@@ -68,7 +69,8 @@ pub fn setup_to_table(setup: &RunSetup) -> toml::Table {
     for (key, name) in [
         (PROFILE_KEYS[0].key, &p.vehicle),
         (PROFILE_KEYS[1].key, &p.controller),
-        (PROFILE_KEYS[2].key, &p.localisation),
+        (PROFILE_KEYS[2].key, &p.model),
+        (PROFILE_KEYS[3].key, &p.localisation),
     ] {
         // the sections exist (serialised above), so the path is always settable
         let _ = set_value(&mut t, key, Value::String(name.clone()));
@@ -80,7 +82,9 @@ pub fn setup_to_table(setup: &RunSetup) -> toml::Table {
 /// `controller` and `simulation` tables; other keys are ignored) into a checked
 /// [`RunSetup`]: profile keys first, then every field onto the profile's value, each value
 /// typed by the field it replaces (integers for floats, quantities with units by the key's
-/// suffix, `"1,0,1,0"` for arrays), then [`RunSetup::validate`].
+/// suffix, `"1,0,1,0"` for arrays), then [`RunSetup::validate`]. The controller's model
+/// (`controller.model.*`) starts, unless `controller.model.preset` names a vehicle preset, as
+/// a copy of the plant after every `vehicle.*` field; its own fields apply after that.
 pub fn resolve(sections: &toml::Table) -> Result<RunSetup, SettingsError> {
     let mut pairs = Vec::new();
     for section in super::CLOSED_LOOP_SECTIONS {
@@ -100,6 +104,7 @@ pub fn resolve(sections: &toml::Table) -> Result<RunSetup, SettingsError> {
         let slot = match k.as_str() {
             "vehicle.preset" => &mut presets.vehicle,
             "controller.name" => &mut presets.controller,
+            "controller.model.preset" => &mut presets.model,
             "simulation.localisation.profile" => &mut presets.localisation,
             _ => {
                 fields.push((k, v));
@@ -120,12 +125,22 @@ pub fn resolve(sections: &toml::Table) -> Result<RunSetup, SettingsError> {
     let base =
         RunSetup::from_presets(&presets).map_err(|e| SettingsError::Invalid(e.to_string()))?;
     let mut table = setup_to_table(&base);
+    let (model_fields, fields): (Vec<_>, Vec<_>) = fields
+        .into_iter()
+        .partition(|(k, _)| k.starts_with(MODEL_PREFIX));
     for (k, v) in &fields {
+        apply_field(&mut table, k, v)?;
+    }
+    if base.model.is_none() {
+        copy_plant_to_model(&mut table);
+    }
+    for (k, v) in &model_fields {
         apply_field(&mut table, k, v)?;
     }
     for p in PROFILE_KEYS {
         remove_path(&mut table, p.key);
     }
+    check_controller_section(&table)?;
     let de = Value::Table(table);
     let mut setup: RunSetup = serde_path_to_error::deserialize(de).map_err(|e| {
         let key = e.path().to_string();
@@ -140,6 +155,44 @@ pub fn resolve(sections: &toml::Table) -> Result<RunSetup, SettingsError> {
         .validate()
         .map_err(|e| SettingsError::Invalid(e.to_string()))?;
     Ok(setup)
+}
+
+/// Reads the `controller` table without its `model` as a [`ControllerConfig`], so that a bad
+/// value names its key (the serialised form flattens the configuration beside the model, and
+/// a flattened field's error carries only the section's name).
+fn check_controller_section(table: &toml::Table) -> Result<(), SettingsError> {
+    let Some(Value::Table(c)) = table.get("controller") else {
+        return Ok(());
+    };
+    let mut c = c.clone();
+    c.remove("model");
+    serde_path_to_error::deserialize::<_, ControllerConfig>(Value::Table(c))
+        .map(|_| ())
+        .map_err(|e| SettingsError::BadValue {
+            key: format!("controller.{}", e.path()),
+            value: String::new(),
+            expected: one_line(&e.into_inner().to_string()),
+        })
+}
+
+/// The prefix of the controller's model keys.
+const MODEL_PREFIX: &str = "controller.model.";
+
+/// Replaces the `controller.model` table by a copy of the `vehicle` table (the plant after its
+/// overrides), keeping the model's profile key.
+fn copy_plant_to_model(table: &mut toml::Table) {
+    let Some(plant) = table.get("vehicle").cloned() else {
+        return;
+    };
+    if let Some(Value::Table(c)) = table.get_mut("controller") {
+        let preset = c.get("model").and_then(|m| m.get("preset")).cloned();
+        let mut model = plant;
+        if let (Value::Table(m), Some(p)) = (&mut model, preset) {
+            // the vehicle table carries its own profile key `preset`: the model's replaces it
+            m.insert("preset".into(), p);
+        }
+        c.insert("model".into(), model);
+    }
 }
 
 fn profile_names(key: &str) -> String {

@@ -8,9 +8,16 @@
 //! defined once, in [`ALIASES`], and every key is turned into its canonical form by
 //! [`canonical_key`] before it is used, so error messages and `run.json` name the canonical key.
 //!
-//! Three *profile keys* ([`PROFILE_KEYS`]) pick a named starting point: `vehicle.preset`,
-//! `controller.name`, `simulation.localisation.profile`. They are applied before every field
-//! key, so `vehicle=bmw320i` and `vehicle.mass_kg=1800` give a BMW of 1800 kg in either order.
+//! Four *profile keys* ([`PROFILE_KEYS`]) pick a named starting point: `vehicle.preset`,
+//! `controller.name`, `controller.model.preset`, `simulation.localisation.profile`. They are
+//! applied before every field key, so `vehicle=bmw320i` and `vehicle.mass_kg=1800` give a BMW
+//! of 1800 kg in either order.
+//!
+//! `vehicle.*` is the plant; `controller.model.*` is the controller's model of it. Unless
+//! `controller.model` names a preset, the model starts as a copy of the plant *after* every
+//! `vehicle.*` field, then the `controller.model.*` fields apply: `--set vehicle.mass_kg=1800`
+//! changes plant and model alike, `--set controller.model=default --set vehicle.mass_kg=1800`
+//! only the plant.
 //!
 //! Numeric fields whose name ends in a unit suffix also take a quantity with a unit:
 //! `simulation.localisation.latency_s=50ms`, `simulation.initial.speed_mps=-5km/h`.
@@ -59,6 +66,7 @@ pub const CLOSED_LOOP_SECTIONS: [&str; 3] = ["vehicle", "controller", "simulatio
 pub const ALIASES: &[(&str, &str)] = &[
     ("vehicle", "vehicle.preset"),
     ("controller", "controller.name"),
+    ("controller.model", "controller.model.preset"),
     ("localisation", "simulation.localisation.profile"),
     ("seed", "simulation.seed"),
     ("dt", "simulation.dt_s"),
@@ -108,7 +116,7 @@ pub struct ProfileKey {
 }
 
 /// The profile keys.
-pub const PROFILE_KEYS: [ProfileKey; 3] = [
+pub const PROFILE_KEYS: [ProfileKey; 4] = [
     ProfileKey {
         key: "vehicle.preset",
         names: &sttrack::vehicle::PRESET_NAMES,
@@ -120,6 +128,12 @@ pub const PROFILE_KEYS: [ProfileKey; 3] = [
         names: &sttrack::control::CONTROLLER_NAMES,
         default: "paper",
         doc: "Controller configuration every controller.* field starts from.",
+    },
+    ProfileKey {
+        key: "controller.model.preset",
+        names: &sttrack::closed_loop::MODEL_PRESETS,
+        default: sttrack::closed_loop::MODEL_IS_PLANT,
+        doc: "The controller's model of the vehicle: plant (a copy of the plant after its vehicle.* overrides) or a vehicle preset every controller.model.* field starts from.",
     },
     ProfileKey {
         key: "simulation.localisation.profile",
