@@ -70,7 +70,7 @@ pub struct Presets {
     /// `vehicle.preset`: `default`, `bmw320i`, `lincoln-mkz` or `ideal`.
     pub vehicle: String,
     /// `controller.name`: `paper`, `dual-pid`, `speed-pid`, `speed-pid+comp`, `stanley`,
-    /// `pure-pursuit`.
+    /// `pure-pursuit`, `mpc`.
     pub controller: String,
     /// `simulation.localisation.profile`: `off` (perfect, immediate) or `real-vehicle`.
     pub localisation: String,

@@ -23,9 +23,10 @@ pub struct Args {
 }
 
 /// The controllers compared.
-/// `paper` and `dual-pid` side by side, and the speed-only baselines with and without
-/// compensation, which show what the compensation does when no station loop is there.
-pub const CONTROLLERS: [&str; 4] = ["paper", "dual-pid", "speed-pid", "speed-pid+comp"];
+/// `paper` and `dual-pid` side by side, the speed-only baselines with and without
+/// compensation, which show what the compensation does when no station loop is there, and the
+/// model-predictive controller `mpc`.
+pub const CONTROLLERS: [&str; 5] = ["paper", "dual-pid", "speed-pid", "speed-pid+comp", "mpc"];
 
 /// Runs the command.
 pub fn run(args: Args, global: Global) -> Result<()> {

@@ -39,7 +39,7 @@ const SCENARIOS: [&str; 10] = [
     "highway100",
 ];
 const GRID: &str =
-    "controller=paper,dual-pid,speed-pid,speed-pid+comp; localisation=off,real-vehicle";
+    "controller=paper,dual-pid,speed-pid,speed-pid+comp,mpc; localisation=off,real-vehicle";
 
 /// The paper's highway ranges (§4): (series, unit, min, max).
 const PAPER_HIGHWAY: [(&str, &str, f64, f64); 3] = [
@@ -333,7 +333,7 @@ fn render_baselines(s: &mut String, m: &[Measured]) {
         "\n## Controllers compared (max |lead/lag|, m, mean over all ten scenarios)\n"
     );
     let _ = writeln!(s, "| controller | ideal | real-vehicle |\n|---|---|---|");
-    for ctl in ["paper", "dual-pid", "speed-pid", "speed-pid+comp"] {
+    for ctl in ["paper", "dual-pid", "speed-pid", "speed-pid+comp", "mpc"] {
         let mean = |prof: &str| {
             let v: Vec<f64> = m
                 .iter()

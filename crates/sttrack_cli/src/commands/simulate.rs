@@ -27,7 +27,7 @@ pub struct Args {
     /// Built-in scenario name (e.g. `highway100`) or a scenario TOML file.
     #[arg(long)]
     pub scenario: String,
-    /// Controller configuration: paper, dual-pid, speed-pid, speed-pid+comp, stanley, pure-pursuit.
+    /// Controller configuration: paper, dual-pid, speed-pid, speed-pid+comp, stanley, pure-pursuit, mpc.
     #[arg(long)]
     pub controller: Option<String>,
     /// Vehicle parameter set: default, bmw320i, lincoln-mkz, ideal.

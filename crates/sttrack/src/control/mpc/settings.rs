@@ -37,14 +37,15 @@ pub struct MpcSettings {
     /// Weight on the change of the steering command between steps, 1/rad² (default 100).
     /// Smooths steering; too large slows the response to curves.
     pub r_steer_change: f64,
-    /// Weight on the station error Δs, 1/m² (default 10). Raise for tighter timing.
+    /// Weight on the station error Δs, 1/m² (default 100). Raise for tighter timing; lower
+    /// when the position is noisy.
     pub q_station: f64,
     /// Weight on the speed error, (s/m)² (default 1).
     pub q_speed: f64,
     /// Weight on the acceleration command's deviation from the target's acceleration plus the
     /// modelled resistance, (s²/m)² (default 0.1).
     pub r_accel: f64,
-    /// Weight on the change of the acceleration command between steps, (s²/m)² (default 1).
+    /// Weight on the change of the acceleration command between steps, (s²/m)² (default 0.1).
     pub r_accel_change: f64,
     /// Terminal weight factor: the last prediction step's state weights are this many times
     /// the stage weights (default 10). Stands in for the cost beyond the horizon.
@@ -85,10 +86,10 @@ impl Default for MpcSettings {
             q_heading_rate: 0.1,
             r_steer: 10.0,
             r_steer_change: 100.0,
-            q_station: 10.0,
+            q_station: 100.0,
             q_speed: 1.0,
             r_accel: 0.1,
-            r_accel_change: 1.0,
+            r_accel_change: 0.1,
             terminal_factor: 10.0,
             steer_limit: true,
             steer_rate_limit: true,
