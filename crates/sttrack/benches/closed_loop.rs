@@ -113,6 +113,7 @@ fn control_step(b: divan::Bencher) {
         matched,
         path: road,
         preview: Some(target),
+        measurement_age_s: 0.0,
     };
     b.bench_local(|| c.step(divan::black_box(&inp)));
 }

@@ -448,6 +448,7 @@ pub fn run_with_model(
             matched,
             path,
             preview: Some(target),
+            measurement_age_s: sim.localisation.latency_s,
         });
         sample.steer_cmd = cmd.steer_rad;
         sample.accel_cmd = cmd.accel_mps2;

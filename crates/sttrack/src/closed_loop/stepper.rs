@@ -39,6 +39,7 @@ pub struct Stepper {
     dt: f64,
     max_lateral: f64,
     last: Commands,
+    latency_s: f64,
 }
 
 impl Stepper {
@@ -81,6 +82,7 @@ impl Stepper {
             dt: settings.dt_s,
             max_lateral: settings.max_lateral_error_m,
             last: Commands::default(),
+            latency_s: settings.localisation.latency_s,
         })
     }
 
@@ -151,6 +153,7 @@ impl Stepper {
             matched,
             path,
             preview,
+            measurement_age_s: self.latency_s,
         });
         self.last = cmd;
         self.plant.step(t, self.dt, cmd);

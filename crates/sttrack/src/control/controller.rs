@@ -31,6 +31,9 @@ pub struct ControlInput<'a> {
     /// The whole target trajectory, for controllers that preview it (the MPC); `None`
     /// makes the MPC extrapolate the target at its current speed and acceleration.
     pub preview: Option<&'a Trajectory>,
+    /// Age of `meas`, s: the nominal localisation latency. The MPC predicts the measured
+    /// state over it; the other laws ignore it.
+    pub measurement_age_s: f64,
 }
 
 /// Every internal term of one step (one row of `control.csv`).
@@ -268,12 +271,12 @@ impl Controller {
     ) -> Option<(f64, f64)> {
         let mpc = self.mpc.as_mut()?;
         let m = &inp.meas;
-        let (dp, _) = lead_lag(&inp.target, m.x, m.y, 1e-3);
         let out = mpc.step(&MpcInput {
             t: inp.t,
             lateral: [err.e, err.e_dot, err.epsi, err.epsi_dot],
             steer_rad: m.steer,
-            station_error_m: dp,
+            position: [m.x, m.y],
+            measurement_age_s: inp.measurement_age_s,
             station_rate_mps: s_dot,
             matched_s: inp.matched.pose.s,
             target: inp.target,
@@ -288,7 +291,7 @@ impl Controller {
         }
         self.faults.mpc_active_constraints += out.active_constraints as u64;
         self.faults.mpc_constrained_steps += u64::from(out.active_constraints > 0);
-        terms.station_error_m = dp;
+        terms.station_error_m = out.station_error_m;
         terms.speed_error_mps = inp.target.v - m.vx;
         terms.steer_feedforward_rad = out.steer_feedforward_rad;
         terms.steer_feedback_rad = out.steer_rad - out.steer_feedforward_rad;

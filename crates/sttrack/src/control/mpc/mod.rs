@@ -25,6 +25,7 @@ pub use settings::MpcSettings;
 pub use solver::MpcStatus;
 
 use crate::control::steady_turn;
+use crate::judgement::lead_lag;
 use crate::road::ReferencePath;
 use crate::trajectory::{OutOfSpan, State, Trajectory};
 use crate::vehicle::VehicleParams;
@@ -43,8 +44,11 @@ pub struct MpcInput<'a> {
     pub lateral: [f64; 4],
     /// Measured road-wheel angle, rad.
     pub steer_rad: f64,
-    /// Station error Δs (lead positive), m.
-    pub station_error_m: f64,
+    /// Measured position (east, north), m.
+    pub position: [f64; 2],
+    /// Age of the measurement, s (the nominal localisation latency; rounded to control
+    /// periods). The measured state is predicted over it with the commands sent since.
+    pub measurement_age_s: f64,
     /// Rate of the vehicle's station along the path, m/s.
     pub station_rate_mps: f64,
     /// Station of the matched point, m.
@@ -71,6 +75,9 @@ pub struct MpcOutput {
     pub steer_feedforward_rad: f64,
     /// The modelled acceleration demand of the first step (target + resistance), m/s².
     pub accel_feedforward_mps2: f64,
+    /// Station error Δs of the measurement against the target at the measurement's time
+    /// (lead positive), m.
+    pub station_error_m: f64,
     /// Constraint rows active at the solution.
     pub active_constraints: usize,
     /// Interior-point iterations.
@@ -99,7 +106,7 @@ pub struct Mpc {
     accel_pipe: VecDeque<f64>,
     steer_delay_steps: usize,
     accel_delay_steps: usize,
-    accel_est: f64,
+    accel_est: VecDeque<f64>,
     last: (f64, f64),
     solver: QpSolver,
 }
@@ -122,7 +129,7 @@ impl Mpc {
             accel_pipe: VecDeque::new(),
             steer_delay_steps: steps(p.steer_delay_s),
             accel_delay_steps: steps(p.accel_delay_s),
-            accel_est: 0.0,
+            accel_est: VecDeque::new(),
             last: (0.0, 0.0),
             solver: QpSolver::new(s.max_iterations, s.screen_unconstrained),
         }
@@ -136,9 +143,26 @@ impl Mpc {
     /// Computes the commands of one step (not yet recorded: call [`Mpc::record`] with the
     /// commands actually sent, whichever law produced them).
     pub fn step(&mut self, inp: &MpcInput<'_>) -> MpcOutput {
-        let preview = |t: f64| target_at(inp, t);
-        let lat = self.lateral_block(inp, &preview);
-        let lon = self.longitudinal_block(inp, &preview);
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+        let age_steps = ((inp.measurement_age_s / self.dt).round().max(0.0) as usize)
+            .min(Self::MAX_AGE_STEPS);
+        #[allow(clippy::cast_precision_loss)]
+        let tm = inp.t - self.dt * age_steps as f64;
+        let base = inp
+            .preview
+            .and_then(|tr| tr.state_at_with(tm, OutOfSpan::Clamp).ok())
+            .unwrap_or(inp.target);
+        let (dp, _) = lead_lag(&base, inp.position[0], inp.position[1], 1e-3);
+        let ctx = Ctx {
+            inp,
+            base,
+            tm,
+            age_steps,
+            dp,
+        };
+        let preview = |t: f64| target_at(&ctx, t);
+        let lat = self.lateral_block(&ctx, &preview);
+        let lon = self.longitudinal_block(&ctx, &preview);
         let steer_ff = lat.u_ref.first().copied().unwrap_or(0.0);
         let accel_ff = lon.u_ref.first().copied().unwrap_or(0.0);
         let (cl, cg) = (qp::condense(&lat), qp::condense(&lon));
@@ -149,6 +173,7 @@ impl Mpc {
             accel_feedforward_mps2: accel_ff,
             active_constraints: sol.active,
             iterations: sol.iterations,
+            station_error_m: dp,
             ..MpcOutput::default()
         };
         if let (Some(&us), Some(&ua)) = (sol.u.first(), sol.u.get(self.n)) {
@@ -162,45 +187,45 @@ impl Mpc {
     /// acceleration actuator advances by one control period.
     pub fn record(&mut self, steer_rad: f64, accel_mps2: f64) {
         self.steer_pipe.push_back(steer_rad);
-        while self.steer_pipe.len() > self.steer_delay_steps {
+        while self.steer_pipe.len() > self.steer_delay_steps + Self::MAX_AGE_STEPS {
             self.steer_pipe.pop_front();
         }
         // the command acting on the actuator over the next period was sent one delay ago
         let acting = if self.accel_delay_steps == 0 {
             accel_mps2
-        } else if self.accel_pipe.len() < self.accel_delay_steps {
-            0.0
         } else {
-            self.accel_pipe.front().copied().unwrap_or(0.0)
+            sent_ago(&self.accel_pipe, self.accel_delay_steps)
         };
         let k = 1.0 - (-self.dt / self.p.accel_tau_s).exp();
-        self.accel_est += k * (acting - self.accel_est);
+        let a = self.accel_est.back().copied().unwrap_or(0.0);
+        self.accel_est.push_back(a + k * (acting - a));
+        while self.accel_est.len() > Self::MAX_AGE_STEPS + 1 {
+            self.accel_est.pop_front();
+        }
         self.accel_pipe.push_back(accel_mps2);
-        while self.accel_pipe.len() > self.accel_delay_steps {
+        while self.accel_pipe.len() > self.accel_delay_steps + Self::MAX_AGE_STEPS {
             self.accel_pipe.pop_front();
         }
         self.last = (steer_rad, accel_mps2);
     }
 
+    /// Longest measurement age predicted over, control periods (older is treated as this old).
+    pub const MAX_AGE_STEPS: usize = 200;
+
     /// The lateral block: the measured error state predicted over the steering delay with
     /// the commands in the pipe, then the horizon from there.
-    fn lateral_block(&self, inp: &MpcInput<'_>, preview: &dyn Fn(f64) -> Preview) -> Block {
+    fn lateral_block(&self, ctx: &Ctx<'_, '_>, preview: &dyn Fn(f64) -> Preview) -> Block {
+        let inp = ctx.inp;
         let [e, e_dot, epsi, epsi_dot] = inp.lateral;
         let mut x = [e, e_dot, epsi, epsi_dot, inp.steer_rad];
-        let s0 = inp.matched_s - inp.station_error_m;
+        let s0 = inp.matched_s - ctx.dp;
         let kappa_at = |pv: &Preview| inp.path.pose_at(s0 + pv.ds).curvature;
-        let pending = self.steer_pipe.len().min(self.steer_delay_steps);
-        let mut t = inp.t;
-        // commands sent before the pipe filled (start of the run) were zero
-        for i in 0..self.steer_delay_steps {
-            let u = if i + pending >= self.steer_delay_steps {
-                self.steer_pipe
-                    .get(i + pending - self.steer_delay_steps)
-                    .copied()
-                    .unwrap_or(0.0)
-            } else {
-                0.0
-            };
+        // from the measurement's time over its age and the steering delay, with the commands
+        // acting then (sent one delay earlier)
+        let span = ctx.age_steps + self.steer_delay_steps;
+        let mut t = ctx.tm;
+        for i in 0..span {
+            let u = sent_ago(&self.steer_pipe, span - i);
             let pv = preview(t + 0.5 * self.dt);
             x = self.lat_dt.at(pv.v).apply(&x, u, pv.v * kappa_at(&pv));
             t += self.dt;
@@ -258,25 +283,22 @@ impl Mpc {
 
     /// The longitudinal block: `[Δs, Δv, a]` predicted over the acceleration delay, then the
     /// horizon.
-    fn longitudinal_block(&self, inp: &MpcInput<'_>, preview: &dyn Fn(f64) -> Preview) -> Block {
-        let v_t = preview(inp.t).v;
-        let mut x = [
-            inp.station_error_m,
-            inp.station_rate_mps - v_t,
-            self.accel_est,
-        ];
+    fn longitudinal_block(&self, ctx: &Ctx<'_, '_>, preview: &dyn Fn(f64) -> Preview) -> Block {
+        let v_t = ctx.base.v;
+        // the modelled actuator acceleration at the measurement's time
+        let a_m = self
+            .accel_est
+            .len()
+            .checked_sub(1 + ctx.age_steps)
+            .and_then(|i| self.accel_est.get(i))
+            .copied()
+            .unwrap_or(0.0);
+        let mut x = [ctx.dp, ctx.inp.station_rate_mps - v_t, a_m];
         let demand = |pv: &Preview| pv.accel + self.p.resistance_mps2(pv.v);
-        let pending = self.accel_pipe.len().min(self.accel_delay_steps);
-        let mut t = inp.t;
-        for i in 0..self.accel_delay_steps {
-            let u = if i + pending >= self.accel_delay_steps {
-                self.accel_pipe
-                    .get(i + pending - self.accel_delay_steps)
-                    .copied()
-                    .unwrap_or(0.0)
-            } else {
-                0.0
-            };
+        let span = ctx.age_steps + self.accel_delay_steps;
+        let mut t = ctx.tm;
+        for i in 0..span {
+            let u = sent_ago(&self.accel_pipe, span - i);
             x = self.lon_dt.apply(&x, u, demand(&preview(t + 0.5 * self.dt)));
             t += self.dt;
         }
@@ -320,11 +342,33 @@ impl Mpc {
     }
 }
 
-/// The target at time `t ≥ inp.t`: from the trajectory (clamped at its ends) or, without
-/// one, extrapolated at constant acceleration (speed floored at 0).
-fn target_at(inp: &MpcInput<'_>, t: f64) -> Preview {
-    let now = &inp.target;
-    let dt = t - inp.t;
+/// One step's inputs with the target at the measurement's time.
+struct Ctx<'a, 'b> {
+    inp: &'a MpcInput<'b>,
+    /// The target at the measurement's time `tm`.
+    base: State,
+    tm: f64,
+    age_steps: usize,
+    /// Station error of the measurement against `base`, m.
+    dp: f64,
+}
+
+/// The command sent `ago` control periods before now (1 = the last one); 0 before the first.
+fn sent_ago(pipe: &VecDeque<f64>, ago: usize) -> f64 {
+    pipe.len()
+        .checked_sub(ago)
+        .and_then(|i| pipe.get(i))
+        .copied()
+        .unwrap_or(0.0)
+}
+
+/// The target at time `t ≥ ctx.tm`, with the station advance from `ctx.base`: from the
+/// trajectory (clamped at its ends) or, without one, extrapolated at constant acceleration
+/// (speed floored at 0).
+fn target_at(ctx: &Ctx<'_, '_>, t: f64) -> Preview {
+    let inp = ctx.inp;
+    let now = &ctx.base;
+    let dt = t - ctx.tm;
     let extrapolated = || {
         let a = now.accel.unwrap_or(0.0);
         let v = (now.v + a * dt).max(0.0);
