@@ -96,28 +96,57 @@ pub struct Condensed {
 }
 
 /// Condenses `b` (see the module documentation).
+///
+/// With `T_{k,m} = Φ_{k−1}⋯Φ_m` the impulse response is `G_{k,i} = T_{k,i+1} Γ_i`, so for
+/// `i ≥ j` `H_ij = Γ_iᵀ P_{i+1} G_{i+1,j}` and `g_i = Γ_iᵀ μ_{i+1}` with the backward
+/// recursions `P_N = W_N, P_m = W_m + Φ_mᵀ P_{m+1} Φ_m` and
+/// `μ_N = W_N d_N, μ_m = W_m d_m + Φ_mᵀ μ_{m+1}` (`d_k = z_k − r_k`): O(N²·nx²) work.
 pub fn condense(b: &Block) -> Condensed {
     let (n, nx) = (b.horizon(), b.nx);
     let free = free_response(b);
     let impulse = impulse_responses(b);
-    let gk = |k: usize, j: usize| &impulse[((k - 1) * n + j) * nx..((k - 1) * n + j + 1) * nx];
     let mut h = vec![0.0; n * n];
     let mut g = vec![0.0; n];
-    let mut wgi = vec![0.0; nx];
-    let mut dev = vec![0.0; nx];
-    for k in 1..=n {
-        let w = if k == n { &b.q_terminal } else { &b.q };
-        for (l, d) in dev.iter_mut().enumerate() {
-            *d = free[(k - 1) * nx + l] - b.x_ref[(k - 1) * nx + l];
+    // P_m and μ_m for m = N down to 1; at each m, use them for input i = m − 1
+    let mut p = vec![0.0; nx * nx];
+    let mut mu = vec![0.0; nx];
+    let mut tmp = vec![0.0; nx * nx];
+    let mut lam = vec![0.0; nx];
+    for m in (1..=n).rev() {
+        let w = if m == n { &b.q_terminal } else { &b.q };
+        let dev = |l: usize| free[(m - 1) * nx + l] - b.x_ref[(m - 1) * nx + l];
+        if m == n {
+            for l in 0..nx {
+                p[l * nx + l] = w[l];
+                mu[l] = w[l] * dev(l);
+            }
+        } else {
+            let phi = &b.phi[m * nx * nx..(m + 1) * nx * nx];
+            // tmp = P Φ
+            for r in 0..nx {
+                for c in 0..nx {
+                    tmp[r * nx + c] = (0..nx).map(|k| p[r * nx + k] * phi[k * nx + c]).sum();
+                }
+            }
+            // P = W + Φᵀ tmp, μ = W d + Φᵀ μ
+            let mu_old = mu.clone();
+            for r in 0..nx {
+                for c in 0..nx {
+                    p[r * nx + c] = (0..nx).map(|k| phi[k * nx + r] * tmp[k * nx + c]).sum();
+                }
+                p[r * nx + r] += w[r];
+                mu[r] = w[r] * dev(r) + (0..nx).map(|k| phi[k * nx + r] * mu_old[k]).sum::<f64>();
+            }
         }
-        for i in 0..k {
-            for ((o, a), c) in wgi.iter_mut().zip(gk(k, i)).zip(w) {
-                *o = a * c;
-            }
-            g[i] += dot(&wgi, &dev);
-            for j in 0..=i {
-                h[i * n + j] += dot(&wgi, gk(k, j));
-            }
+        let i = m - 1;
+        let gam = &b.gamma[i * nx..(i + 1) * nx];
+        for (r, l) in lam.iter_mut().enumerate() {
+            *l = dot(&p[r * nx..(r + 1) * nx], gam);
+        }
+        g[i] = dot(gam, &mu);
+        for j in 0..=i {
+            let base = (i * n + j) * nx;
+            h[i * n + j] = dot(&lam, &impulse[base..base + nx]);
         }
     }
     for k in 0..n {

@@ -176,3 +176,57 @@ fn predicted_states_match_a_direct_simulation() {
         assert!((pred[2 * k] - x[0]).abs() < 1e-12 && (pred[2 * k + 1] - x[1]).abs() < 1e-12);
     }
 }
+
+/// On a time-varying block, `uᵀHu + 2gᵀu` equals the directly simulated cost minus the cost
+/// of `u = 0`, for arbitrary inputs.
+#[test]
+fn condensed_cost_equals_the_simulated_cost_on_a_time_varying_block() {
+    let n = 7;
+    let mut b = small_block(n, [0.7, -0.4]);
+    #[allow(clippy::cast_precision_loss)]
+    for k in 0..n {
+        let f = k as f64;
+        b.phi[4 * k..4 * k + 4].copy_from_slice(&[1.0 + 0.01 * f, 0.1, -0.02 * f, 0.9 - 0.01 * f]);
+        b.gamma[2 * k..2 * k + 2].copy_from_slice(&[0.004 * (1.0 + f), 0.1 + 0.01 * f]);
+        b.c[2 * k..2 * k + 2].copy_from_slice(&[0.003 * f, -0.01]);
+        b.x_ref[2 * k..2 * k + 2].copy_from_slice(&[0.1 * f, 0.05]);
+        b.u_ref[k] = 0.02 * f;
+    }
+    b.s = 0.7;
+    b.u_prev = 0.2;
+    let cost = |u: &[f64]| {
+        let mut x = [b.x0[0], b.x0[1]];
+        let mut j = 0.0;
+        let mut prev = b.u_prev;
+        for k in 0..n {
+            let p = &b.phi[4 * k..4 * k + 4];
+            x = [
+                p[0] * x[0] + p[1] * x[1] + b.gamma[2 * k] * u[k] + b.c[2 * k],
+                p[2] * x[0] + p[3] * x[1] + b.gamma[2 * k + 1] * u[k] + b.c[2 * k + 1],
+            ];
+            let w = if k + 1 == n { &b.q_terminal } else { &b.q };
+            for l in 0..2 {
+                j += w[l] * (x[l] - b.x_ref[2 * k + l]).powi(2);
+            }
+            j += b.r * (u[k] - b.u_ref[k]).powi(2) + b.s * (u[k] - prev).powi(2);
+            prev = u[k];
+        }
+        j
+    };
+    let c = qp::condense(&b);
+    let j0 = cost(&[0.0; 7]);
+    for u in [
+        [0.3, -0.2, 0.1, 0.5, -0.7, 0.0, 0.25],
+        [-1.0, 1.0, -1.0, 1.0, -1.0, 1.0, -1.0],
+    ] {
+        let mut quad = 0.0;
+        for i in 0..n {
+            quad += 2.0 * c.g[i] * u[i];
+            for j in 0..n {
+                quad += u[i] * c.h[i * n + j] * u[j];
+            }
+        }
+        let direct = cost(&u) - j0;
+        assert!((quad - direct).abs() < 1e-10 * direct.abs().max(1.0), "{quad} vs {direct}");
+    }
+}
