@@ -29,11 +29,13 @@ pub const RUN_FORMAT: &str = "sttrack-run/1";
 pub const ACTUAL_HEADER: &str =
     "t,x,y,v,heading,acceleration,curvature,s,yaw_rate,steer_rad,steer_cmd_rad,accel_cmd_mps2";
 
-/// Header of `control.csv`: every controller term per control step.
+/// Header of `control.csv`: every controller term per control step; the last two columns are
+/// the MPC's solve status code and active constraint rows (0 for the other controllers; see
+/// [`sttrack::control::ControlTerms::mpc_status`]).
 pub const CONTROL_HEADER: &str = "t,lateral_error_m,lateral_error_rate_mps,heading_error_rad,heading_error_rate_radps,\
 steer_feedback_rad,steer_feedforward_rad,steer_cmd_rad,station_error_m,station_p,station_i,station_d,\
 speed_correction_mps,speed_error_mps,speed_p,speed_i,speed_d,accel_feedforward_mps2,\
-accel_compensation_mps2,accel_cmd_mps2";
+accel_compensation_mps2,accel_cmd_mps2,mpc_status,mpc_active_constraints";
 
 /// Appends one CSV record — the time `t` as an exact decimal ([`sttrack::time::push_secs`]),
 /// then shortest round-trip floats — and a newline.
@@ -104,6 +106,8 @@ pub fn control_csv(run: &ClosedLoopRun) -> String {
                 c.accel_feedforward_mps2,
                 c.accel_compensation_mps2,
                 c.accel_cmd_mps2,
+                f64::from(c.mpc_status),
+                f64::from(c.mpc_active_constraints),
             ],
         );
     }
