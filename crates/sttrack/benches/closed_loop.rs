@@ -1,8 +1,11 @@
 //! Closed-loop benchmarks: one control step, a DARE solve, a per-step design, the whole
-//! highway-like run at 100 Hz, per-step cost on a 1.6 km and a 20 km road, and a 1,000-run
-//! seeded batch on all cores.
+//! highway-like run at 100 Hz, per-step cost on a 1.6 km and a 20 km road, a 1,000-run
+//! seeded batch on all cores, and the MPC: one step at the default horizon (3 s at 0.1 s: 30
+//! steps, 60 variables) when no limit binds (the screened unconstrained minimiser is the
+//! solution), the same step solved by Clarabel every time (screening off), a step with a
+//! binding limit (Clarabel), and the whole highway-like run with `mpc`.
 //!
-//! `cargo bench -p sttrack --bench closed_loop`
+//! `cargo bench -p sttrack --bench closed_loop` (`-- mpc` for the MPC ones)
 
 use rayon::prelude::*;
 use std::sync::LazyLock;
@@ -242,4 +245,71 @@ fn vehicle_model_step(b: divan::Bencher, kind: ModelKind) {
         );
         v.state().x
     });
+}
+
+fn mpc_config(screen: bool) -> ControllerConfig {
+    let mut c = ControllerConfig::named("mpc").unwrap();
+    c.mpc.screen_unconstrained = screen;
+    c
+}
+
+/// One MPC step at t = 20 s (in the first curve at 100 km/h), the vehicle `offset_m` left of
+/// the target and slightly off in heading and speed.
+fn bench_step(b: divan::Bencher, cfg: &ControllerConfig, offset_m: f64) {
+    let (road, target) = &*SHORT;
+    let p = VehicleParams::default();
+    let mut c = Controller::new(cfg, &p, 0.01).unwrap();
+    let st = target.state_at(20.0).unwrap();
+    let (sh, ch) = st.heading.sin_cos();
+    let (x, y) = (st.x - offset_m * sh, st.y + offset_m * ch);
+    let matched = road.project(x, y, st.s).unwrap();
+    let meas = Measured {
+        x,
+        y,
+        yaw: st.heading + 0.001,
+        vx: st.v - 0.2,
+        vy: 0.01,
+        yaw_rate: 0.02,
+        steer: 0.003,
+    };
+    let inp = ControlInput {
+        t: 20.0,
+        meas,
+        target: st,
+        matched,
+        path: road,
+        preview: Some(target),
+        measurement_age_s: 0.0,
+    };
+    b.bench_local(|| c.step(divan::black_box(&inp)));
+}
+
+/// The default horizon, no limit binding: the screened unconstrained minimiser is the
+/// solution.
+#[divan::bench]
+fn mpc_step(b: divan::Bencher) {
+    bench_step(b, &mpc_config(true), 0.05);
+}
+
+/// The same step with Clarabel solving it (screening off).
+#[divan::bench]
+fn mpc_step_clarabel(b: divan::Bencher) {
+    bench_step(b, &mpc_config(false), 0.05);
+}
+
+/// A step 1.5 m off the target: the steering-rate limit binds and Clarabel solves it.
+#[divan::bench]
+fn mpc_step_rate_limit_binding(b: divan::Bencher) {
+    bench_step(b, &mpc_config(true), 1.5);
+}
+
+/// The whole 1.594 km, 100 km/h run at 100 Hz with `mpc`.
+#[divan::bench(sample_count = 10)]
+fn highway_closed_loop_mpc_100hz() -> usize {
+    let (road, target) = &*SHORT;
+    let p = VehicleParams::default();
+    run(target, road, &p, &mpc_config(true), &SimSettings::default())
+        .unwrap()
+        .actual
+        .len()
 }

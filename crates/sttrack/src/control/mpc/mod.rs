@@ -144,8 +144,8 @@ impl Mpc {
     /// commands actually sent, whichever law produced them).
     pub fn step(&mut self, inp: &MpcInput<'_>) -> MpcOutput {
         #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-        let age_steps = ((inp.measurement_age_s / self.dt).round().max(0.0) as usize)
-            .min(Self::MAX_AGE_STEPS);
+        let age_steps =
+            ((inp.measurement_age_s / self.dt).round().max(0.0) as usize).min(Self::MAX_AGE_STEPS);
         #[allow(clippy::cast_precision_loss)]
         let tm = inp.t - self.dt * age_steps as f64;
         let base = inp
@@ -299,7 +299,9 @@ impl Mpc {
         let mut t = ctx.tm;
         for i in 0..span {
             let u = sent_ago(&self.accel_pipe, span - i);
-            x = self.lon_dt.apply(&x, u, demand(&preview(t + 0.5 * self.dt)));
+            x = self
+                .lon_dt
+                .apply(&x, u, demand(&preview(t + 0.5 * self.dt)));
             t += self.dt;
         }
         let h = self.s.step_s;

@@ -88,24 +88,13 @@ impl<const N: usize> AffineStep<N> {
     }
 }
 
-/// Curvature-disturbance column `E(v)` of the lateral model (per unit `ψ̇_des`, 1/s).
+/// Curvature-disturbance column `E(v)` of the lateral model (per unit `ψ̇_des`, 1/s). Its
+/// entries are the LQR model's yaw-rate couplings: `E₁ = A₁₃ − v`, `E₃ = A₃₃` (speed floored at
+/// [`MODEL_MIN_SPEED_MPS`] as there).
 pub fn curvature_column(p: &VehicleParams, v: f64) -> SVector<f64, NX_LAT> {
+    let (a, _) = lqr::error_model(p, v);
     let v = v.max(MODEL_MIN_SPEED_MPS);
-    let (m, iz, lf, lr, cf, cr) = (
-        p.mass_kg,
-        p.yaw_inertia_kgm2,
-        p.lf_m,
-        p.lr_m,
-        p.cf_n_per_rad,
-        p.cr_n_per_rad,
-    );
-    SVector::<f64, NX_LAT>::from([
-        0.0,
-        (cr * lr - cf * lf) / (m * v) - v,
-        0.0,
-        -(cf * lf * lf + cr * lr * lr) / (iz * v),
-        0.0,
-    ])
+    SVector::<f64, NX_LAT>::from([0.0, a[(1, 3)] - v, 0.0, a[(3, 3)], 0.0])
 }
 
 /// The discrete lateral model tabulated over speed (every [`LatTable::STEP_MPS`] from
@@ -170,7 +159,6 @@ pub fn longitudinal(p: &VehicleParams, h: f64) -> AffineStep<NX_LON> {
     let e = SVector::<f64, NX_LON>::new(0.0, -1.0, 0.0);
     AffineStep::zoh(&a, &b, &e, h)
 }
-
 
 #[cfg(test)]
 mod tests {

@@ -70,7 +70,7 @@ pub struct MpcSettings {
     pub max_iterations: u32,
     /// Try the unconstrained minimiser first and call Clarabel only when it violates a
     /// constraint (default true). The result is the same QP solution either way (the QP is
-    /// convex); off, Clarabel solves every step (about 25× slower on a highway).
+    /// convex); off, Clarabel solves every step (about 20× slower per step on a highway).
     pub screen_unconstrained: bool,
 }
 

@@ -46,7 +46,10 @@ pub enum MpcStatus {
 impl MpcStatus {
     /// Whether the solution is used.
     pub fn is_ok(self) -> bool {
-        matches!(self, Self::Unconstrained | Self::Solved | Self::AlmostSolved)
+        matches!(
+            self,
+            Self::Unconstrained | Self::Solved | Self::AlmostSolved
+        )
     }
 
     /// The numeric code of `control.csv`.
@@ -173,7 +176,8 @@ impl QpSolver {
         }
         if self.solver.is_none() {
             let cones = [NonnegativeConeT(self.b.len())];
-            self.solver = DefaultSolver::new(&pm, &self.q, &a, &self.b, &cones, self.settings()).ok();
+            self.solver =
+                DefaultSolver::new(&pm, &self.q, &a, &self.b, &cones, self.settings()).ok();
             self.pattern = pattern;
         }
         self.a = a;
@@ -211,7 +215,12 @@ fn unconstrained(blocks: &[&Condensed]) -> Option<Vec<f64>> {
         let g = nalgebra::DVector::from_column_slice(&c.g);
         let u = h.cholesky()?.solve(&(-g));
         for r in &c.rows {
-            let au: f64 = r.coef.iter().zip(u.iter().skip(r.lo)).map(|(a, x)| a * x).sum();
+            let au: f64 = r
+                .coef
+                .iter()
+                .zip(u.iter().skip(r.lo))
+                .map(|(a, x)| a * x)
+                .sum();
             if au > r.b - 1e-9 * r.b.abs().max(1.0) {
                 return None;
             }

@@ -98,7 +98,8 @@ fn brute_force(c: &Condensed) -> Vec<f64> {
         rhs.rows_mut(0, n).copy_from(&(-&g * 2.0));
         for (j, &i) in act.iter().enumerate() {
             kkt.view_mut((0, n + j), (n, 1)).copy_from(&rows[i].0);
-            kkt.view_mut((n + j, 0), (1, n)).copy_from(&rows[i].0.transpose());
+            kkt.view_mut((n + j, 0), (1, n))
+                .copy_from(&rows[i].0.transpose());
             rhs[n + j] = rows[i].1;
         }
         let Some(sol) = kkt.lu().solve(&rhs) else {
@@ -114,7 +115,8 @@ fn brute_force(c: &Condensed) -> Vec<f64> {
             }
         }
     }
-    best.map(|(_, u)| u.iter().copied().collect()).unwrap_or_default()
+    best.map(|(_, u)| u.iter().copied().collect())
+        .unwrap_or_default()
 }
 
 #[test]
@@ -146,7 +148,12 @@ fn binding_constraints_match_the_enumerated_active_set() {
     free.u_bounds = Some((-1e3, 1e3));
     free.rate = None;
     let fs = QpSolver::new(50, true).solve(&[&qp::condense(&free)]);
-    assert!((fs.u[0] - sol.u[0]).abs() > 1e-3, "{:?} vs {:?}", fs.u, sol.u);
+    assert!(
+        (fs.u[0] - sol.u[0]).abs() > 1e-3,
+        "{:?} vs {:?}",
+        fs.u,
+        sol.u
+    );
 }
 
 #[test]
@@ -180,6 +187,7 @@ fn predicted_states_match_a_direct_simulation() {
 /// On a time-varying block, `uᵀHu + 2gᵀu` equals the directly simulated cost minus the cost
 /// of `u = 0`, for arbitrary inputs.
 #[test]
+#[allow(clippy::needless_range_loop)]
 fn condensed_cost_equals_the_simulated_cost_on_a_time_varying_block() {
     let n = 7;
     let mut b = small_block(n, [0.7, -0.4]);
@@ -227,6 +235,9 @@ fn condensed_cost_equals_the_simulated_cost_on_a_time_varying_block() {
             }
         }
         let direct = cost(&u) - j0;
-        assert!((quad - direct).abs() < 1e-10 * direct.abs().max(1.0), "{quad} vs {direct}");
+        assert!(
+            (quad - direct).abs() < 1e-10 * direct.abs().max(1.0),
+            "{quad} vs {direct}"
+        );
     }
 }
