@@ -98,6 +98,7 @@ fn control_step(b: divan::Bencher) {
     let st = target.state_at(40.0).unwrap();
     let matched = road.project(st.x + 0.05, st.y, st.s).unwrap();
     let meas = Measured {
+        stamp_s: 40.0,
         x: st.x + 0.05,
         y: st.y,
         yaw: st.heading + 0.001,

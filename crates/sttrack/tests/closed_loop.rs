@@ -639,3 +639,47 @@ fn the_controller_is_built_from_the_model_and_the_plant_from_vehicle() {
     }
     assert!(checked > 500, "{checked} steps in the arc");
 }
+
+/// Latency compensation. With the model equal to the plant and noise-free stamped
+/// measurements, predicting the 0.1 s old measurement to the present with the commands already
+/// sent reconstructs the present state (up to the RK4 sub-step of the replay), so the run must
+/// track as with immediate localisation: max |Δp| and max |Δn| within 1 % (+0.1 mm) of the
+/// zero-latency run. With the compensation off (the behaviour before it), the same latency
+/// makes the 100 km/h loop diverge (the issue measured 45.9 s on highway100).
+#[test]
+fn latency_compensation_recovers_the_zero_latency_run() {
+    let road = road();
+    let tg = target(&road, 0.0);
+    let sim0 = SimSettings::default();
+    let (s0, sum0, _) = judge(&tg, "paper", sim0, &road);
+    assert_eq!(s0, RunStatus::Completed);
+    let mut sim = sim0;
+    sim.localisation.latency_s = 0.1;
+    let (s1, sum1, _) = judge(&tg, "paper", sim, &road);
+    assert_eq!(s1, RunStatus::Completed);
+    for (a, b, what) in [
+        (
+            sum1.lead_lag.unwrap().max_abs,
+            sum0.lead_lag.unwrap().max_abs,
+            "max |Δp|",
+        ),
+        (
+            sum1.lateral.unwrap().max_abs,
+            sum0.lateral.unwrap().max_abs,
+            "max |Δn|",
+        ),
+    ] {
+        assert!(
+            (a - b).abs() <= 0.01 * b + 1e-4,
+            "{what}: {a} with 0.1 s latency vs {b}"
+        );
+    }
+    let mut cfg = ControllerConfig::named("paper").unwrap();
+    cfg.latency_compensation = false;
+    let r = run(&tg, &road, &VehicleParams::default(), &cfg, &sim).unwrap();
+    assert!(
+        matches!(r.status, RunStatus::Diverged { .. }),
+        "without compensation: {:?}",
+        r.status
+    );
+}

@@ -78,6 +78,14 @@ fn every_closed_loop_key_is_accepted_with_its_default_and_changes_only_itself() 
         } else if k.key == "controller.model.preset" {
             // `default` as the model of the default plant: the same values, another name
             assert_eq!(diff, vec![&k.key], "{}={v}", k.key);
+        } else if k.key == "simulation.localisation.latency_s" {
+            // the controller is told the localisation's latency unless set on its own
+            assert_eq!(
+                diff,
+                vec!["controller.nominal_latency_s", k.key.as_str()],
+                "{}={v}",
+                k.key
+            );
         } else if let Some(field) = k.key.strip_prefix("vehicle.") {
             // the model follows the plant unless it names its own preset
             let model_key = format!("controller.model.{field}");
@@ -221,6 +229,36 @@ fn plant_and_model_are_separate_settings() {
         (s.vehicle.steer_delay_s, s.controller_model().steer_delay_s),
         (0.15, 0.2)
     );
+}
+
+/// The latency the controller is told follows the localisation's (after its overrides, in
+/// either order) unless given.
+#[test]
+fn nominal_latency_follows_the_localisation_unless_given() {
+    for pairs in [
+        [
+            ("localisation", "real-vehicle"),
+            ("localisation.latency_s", "0.1"),
+        ],
+        [
+            ("localisation.latency_s", "0.1"),
+            ("localisation", "real-vehicle"),
+        ],
+    ] {
+        let s = resolve_overrides(pairs).unwrap();
+        assert_eq!(s.controller.nominal_latency_s, None);
+        assert_eq!(setup_to_json(&s)["controller.nominal_latency_s"], 0.1);
+    }
+    let s = resolve_overrides([("localisation", "real-vehicle")]).unwrap();
+    assert_eq!(setup_to_json(&s)["controller.nominal_latency_s"], 0.05);
+    let s = resolve_overrides([
+        ("controller.nominal_latency_s", "80ms"),
+        ("localisation", "real-vehicle"),
+    ])
+    .unwrap();
+    assert_eq!(s.controller.nominal_latency_s, Some(0.08));
+    let s = resolve_overrides([("controller.latency_compensation", "false")]).unwrap();
+    assert!(!s.controller.latency_compensation);
 }
 
 #[test]

@@ -360,7 +360,11 @@ pub fn run_with_model(
             "delay must be shorter than the target's duration",
         )?;
     }
-    let mut ctrl = Controller::new(controller, model, sim.dt_s)?;
+    let mut ctrl = Controller::new(controller, model, sim.dt_s)?.with_nominal_latency(
+        controller
+            .nominal_latency_s
+            .unwrap_or(sim.localisation.latency_s),
+    );
 
     let t0 = target.start();
     let first = target.state_at(t0)?;
@@ -397,7 +401,7 @@ pub fn run_with_model(
             };
             break;
         }
-        let meas = loc.measure(&truth);
+        let meas = loc.measure(t, &truth);
         let Some(matched) = project_extended(path, meas.x, meas.y, hint, sim.max_lateral_error_m)
         else {
             status = RunStatus::Diverged {

@@ -137,10 +137,15 @@ struct ControllerSection {
 impl From<RunSetupRepr> for RunSetup {
     fn from(r: RunSetupRepr) -> Self {
         let model = (r.controller.model != r.vehicle).then_some(r.controller.model);
+        let mut controller = r.controller.config;
+        if controller.nominal_latency_s == Some(r.simulation.localisation.latency_s) {
+            // told the latency the localisation has: follows it
+            controller.nominal_latency_s = None;
+        }
         Self {
             presets: Presets::default(),
             vehicle: r.vehicle,
-            controller: r.controller.config,
+            controller,
             model,
             sim: r.simulation,
         }
@@ -150,12 +155,15 @@ impl From<RunSetupRepr> for RunSetup {
 impl From<RunSetup> for RunSetupRepr {
     fn from(s: RunSetup) -> Self {
         let model = s.model.unwrap_or_else(|| s.vehicle.clone());
+        let mut config = s.controller;
+        config.nominal_latency_s = Some(
+            config
+                .nominal_latency_s
+                .unwrap_or(s.sim.localisation.latency_s),
+        );
         Self {
             vehicle: s.vehicle,
-            controller: ControllerSection {
-                config: s.controller,
-                model,
-            },
+            controller: ControllerSection { config, model },
             simulation: s.sim,
         }
     }

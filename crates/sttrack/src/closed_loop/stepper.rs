@@ -75,7 +75,11 @@ impl Stepper {
         Ok(Self {
             plant: Vehicle::new(vehicle.clone(), settings.model, x0)
                 .with_max_substep(settings.max_substep_s),
-            ctrl: Controller::new(controller, vehicle, settings.dt_s)?,
+            ctrl: Controller::new(controller, vehicle, settings.dt_s)?.with_nominal_latency(
+                controller
+                    .nominal_latency_s
+                    .unwrap_or(settings.localisation.latency_s),
+            ),
             loc: Localisation::new(settings.localisation, settings.dt_s, settings.seed),
             hint: None,
             dt: settings.dt_s,
@@ -116,7 +120,7 @@ impl Stepper {
         if !truth.is_finite() {
             return Err(DivergenceCause::NonFinite);
         }
-        let meas = self.loc.measure(&truth);
+        let meas = self.loc.measure(t, &truth);
         let matched = project_extended(path, meas.x, meas.y, self.hint, self.max_lateral)
             .ok_or(DivergenceCause::LeftPath)?;
         if matched.offset.abs() > self.max_lateral {

@@ -179,6 +179,16 @@ pub struct ControllerConfig {
     pub longitudinal: LongitudinalSettings,
     /// Lead–lag acceleration compensation (paper eq. 7).
     pub compensation: CompensationSettings,
+    /// Predict the measured state from its time stamp to the present with the controller's
+    /// model and the commands already sent, and control on the prediction (Δp, Δn and eq. 7
+    /// included). Off: the controller acts on the stale measurement as if it were current
+    /// (the behaviour before latency compensation).
+    pub latency_compensation: bool,
+    /// The localisation latency the controller is told, s: the age it assumes for a
+    /// measurement without a time stamp. Default (unset): the run's
+    /// `simulation.localisation.latency_s`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub nominal_latency_s: Option<f64>,
 }
 
 impl Default for ControllerConfig {
@@ -191,6 +201,8 @@ impl Default for ControllerConfig {
             pure_pursuit: PurePursuitSettings::default(),
             longitudinal: LongitudinalSettings::default(),
             compensation: CompensationSettings::default(),
+            latency_compensation: true,
+            nominal_latency_s: None,
         }
     }
 }
@@ -257,6 +269,14 @@ impl ControllerConfig {
             c.threshold_m >= 0.0,
             "must be ≥ 0",
         )?;
+        if let Some(l) = self.nominal_latency_s {
+            check(
+                "controller.nominal_latency_s",
+                l,
+                (0.0..=10.0).contains(&l),
+                "must be in [0, 10] s",
+            )?;
+        }
         let l = &self.longitudinal;
         check_pid(&l.station, PID_KEYS_STATION)?;
         check_pid(&l.speed, PID_KEYS_SPEED)?;

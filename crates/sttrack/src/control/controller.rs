@@ -7,6 +7,7 @@ use super::config::{
 };
 use super::lqr::{self, GainPoint, GainTable, LqrSettings, Scheduling};
 use super::pid::{Pid, PidTerms};
+use super::predictor::Predictor;
 use crate::angle::wrap_pi;
 use crate::judgement::lead_lag;
 use crate::road::{Projection, ReferencePath};
@@ -124,6 +125,8 @@ pub struct Controller {
     last_steer: f64,
     filtered_steer: Option<f64>,
     faults: ControlFaults,
+    predictor: Option<Predictor>,
+    nominal_latency_s: f64,
 }
 
 impl Controller {
@@ -188,7 +191,18 @@ impl Controller {
             last_steer: 0.0,
             filtered_steer: None,
             faults: ControlFaults::default(),
+            predictor: cfg.latency_compensation.then(|| Predictor::new(p, dt)),
+            nominal_latency_s: cfg.nominal_latency_s.unwrap_or(0.0),
         })
+    }
+
+    /// Sets the localisation latency the controller assumes for unstamped measurements, s
+    /// (the runners pass `controller.nominal_latency_s`, or the localisation's latency when
+    /// that is unset).
+    #[must_use]
+    pub fn with_nominal_latency(mut self, latency_s: f64) -> Self {
+        self.nominal_latency_s = latency_s;
+        self
     }
 
     /// Control period, s.
@@ -206,21 +220,41 @@ impl Controller {
         self.faults
     }
 
-    /// One control step: commands and every internal term.
+    /// One control step: commands and every internal term. With latency compensation the
+    /// measurement is first predicted from its stamp to `inp.t` and projected on the path
+    /// again (warm-started at the measured projection).
     pub fn step(&mut self, inp: &ControlInput<'_>) -> (Commands, ControlTerms) {
         let mut terms = ControlTerms {
             t: inp.t,
             ..ControlTerms::default()
         };
+        let predicted = self.predictor.as_mut().map(|pr| {
+            let meas = pr.predict(&inp.meas, inp.t, self.nominal_latency_s);
+            let matched = crate::closed_loop::project_extended(
+                inp.path,
+                meas.x,
+                meas.y,
+                Some(inp.matched.pose.s),
+                f64::INFINITY,
+            )
+            .unwrap_or(inp.matched);
+            ControlInput {
+                meas,
+                matched,
+                ..*inp
+            }
+        });
+        let inp = predicted.as_ref().unwrap_or(inp);
         let steer = self.lateral_step(inp, &mut terms);
         let accel = self.longitudinal_step(inp, &mut terms);
-        (
-            Commands {
-                steer_rad: steer,
-                accel_mps2: accel,
-            },
-            terms,
-        )
+        let cmd = Commands {
+            steer_rad: steer,
+            accel_mps2: accel,
+        };
+        if let Some(pr) = self.predictor.as_mut() {
+            pr.record(inp.t, cmd);
+        }
+        (cmd, terms)
     }
 
     fn lateral_step(&mut self, inp: &ControlInput<'_>, terms: &mut ControlTerms) -> f64 {

@@ -19,6 +19,7 @@ mod controller;
 pub mod dare;
 pub mod lqr;
 pub mod pid;
+pub mod predictor;
 
 pub use config::{
     CONTROLLER_NAMES, ControlError, ControllerConfig, LateralKind, LongitudinalSettings,

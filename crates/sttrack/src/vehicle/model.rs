@@ -127,6 +127,23 @@ impl Vehicle {
         self
     }
 
+    /// Restarts the vehicle in `state` with empty actuator delay lines (its `steer` and
+    /// `accel` are held until the first delayed command arrives), keeping parameters, model
+    /// kind and sub-step. Used by predictors that replay commands from a past state.
+    pub fn restart(&mut self, state: VehicleState) {
+        self.state = state;
+        self.initial = (state.steer, state.accel);
+        self.steer_queue.clear();
+        self.accel_queue.clear();
+    }
+
+    /// Puts `cmd`, issued at time `t` (before the next [`Self::step`]'s time), in the delay
+    /// lines without integrating: a command sent before a restart that is still in the pipe.
+    pub fn preload(&mut self, t: f64, cmd: Commands) {
+        self.steer_queue.push_back((t, cmd.steer_rad));
+        self.accel_queue.push_back((t, cmd.accel_mps2));
+    }
+
     /// Current state.
     pub fn state(&self) -> &VehicleState {
         &self.state

@@ -61,6 +61,10 @@ impl LocalisationSettings {
 /// A measured vehicle state (what the controller uses).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Measured {
+    /// Time stamp: the time of the state this measurement describes, s (target time base;
+    /// earlier than the control time by the localisation latency). `NaN` = unstamped: the
+    /// controller then assumes its nominal latency.
+    pub stamp_s: f64,
     /// East, m.
     pub x: f64,
     /// North, m.
@@ -83,7 +87,7 @@ pub struct Localisation {
     s: LocalisationSettings,
     rng: ChaCha8Rng,
     err: [f64; 4],
-    history: std::collections::VecDeque<VehicleState>,
+    history: std::collections::VecDeque<(f64, VehicleState)>,
     lag_steps: usize,
     dt: f64,
 }
@@ -103,13 +107,15 @@ impl Localisation {
         }
     }
 
-    /// The measurement of this step given the true state.
-    pub fn measure(&mut self, truth: &VehicleState) -> Measured {
-        self.history.push_back(*truth);
+    /// The measurement of this step (control time `t`, s) given the true state: the state of
+    /// `latency_s` ago (the oldest one held at the start of a run) with noise, stamped with
+    /// its own time.
+    pub fn measure(&mut self, t: f64, truth: &VehicleState) -> Measured {
+        self.history.push_back((t, *truth));
         while self.history.len() > self.lag_steps + 1 {
             self.history.pop_front();
         }
-        let st = self.history.front().copied().unwrap_or(*truth);
+        let (stamp_s, st) = self.history.front().copied().unwrap_or((t, *truth));
         let sig = [
             self.s.position_sigma_m,
             self.s.position_sigma_m,
@@ -129,6 +135,7 @@ impl Localisation {
             }
         }
         Measured {
+            stamp_s,
             x: st.x + self.err[0],
             y: st.y + self.err[1],
             yaw: st.yaw + self.err[2],
@@ -154,13 +161,13 @@ mod tests {
             ..Default::default()
         };
         let mut l = Localisation::new(LocalisationSettings::default(), 0.01, 1);
-        let m = l.measure(&truth);
+        let m = l.measure(0.0, &truth);
         assert_eq!((m.x, m.y, m.yaw, m.vx), (1.0, 2.0, 0.3, 5.0));
         let run = |seed, n| {
             let mut l = Localisation::new(LocalisationSettings::real_vehicle(), 0.01, seed);
             (0..n)
                 .map(|_| {
-                    let m = l.measure(&truth);
+                    let m = l.measure(0.0, &truth);
                     [m.x - 1.0, m.y - 2.0, m.yaw - 0.3, m.vx - 5.0]
                 })
                 .collect::<Vec<_>>()
@@ -199,7 +206,7 @@ mod tests {
         let mut l = Localisation::new(set, 0.01, 7);
         let e: Vec<[f64; 4]> = (0..n)
             .map(|_| {
-                let m = l.measure(&truth);
+                let m = l.measure(0.0, &truth);
                 [m.x - 1.0, m.y - 2.0, m.yaw - 0.3, m.vx - 5.0]
             })
             .collect();
@@ -239,13 +246,20 @@ mod tests {
             ..Default::default()
         };
         let mut l = Localisation::new(s, 0.01, 0);
-        let xs: Vec<f64> = (0..10)
+        let xs: Vec<f64> = (0..10u32)
             .map(|k| {
-                l.measure(&VehicleState {
-                    x: f64::from(k),
-                    ..Default::default()
-                })
-                .x
+                let i = usize::try_from(k).unwrap();
+                let t = crate::time::step_time(i, 0.01);
+                let m = l.measure(
+                    t,
+                    &VehicleState {
+                        x: f64::from(k),
+                        ..Default::default()
+                    },
+                );
+                // stamped with the time of the state it describes
+                assert_eq!(m.stamp_s, crate::time::step_time(i.saturating_sub(5), 0.01));
+                m.x
             })
             .collect();
         assert_eq!(xs[9], 4.0);

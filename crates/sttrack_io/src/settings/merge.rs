@@ -134,6 +134,17 @@ pub fn resolve(sections: &toml::Table) -> Result<RunSetup, SettingsError> {
     if base.model.is_none() {
         copy_plant_to_model(&mut table);
     }
+    if !fields.iter().any(|(k, _)| k == NOMINAL_LATENCY) {
+        // the controller is told the localisation's latency after its overrides
+        if let Some(l) = table
+            .get("simulation")
+            .and_then(|s| s.get("localisation"))
+            .and_then(|l| l.get("latency_s"))
+            .cloned()
+        {
+            apply_field(&mut table, NOMINAL_LATENCY, &l)?;
+        }
+    }
     for (k, v) in &model_fields {
         apply_field(&mut table, k, v)?;
     }
@@ -174,6 +185,9 @@ fn check_controller_section(table: &toml::Table) -> Result<(), SettingsError> {
             expected: one_line(&e.into_inner().to_string()),
         })
 }
+
+/// The latency the controller is told (default: the localisation's).
+const NOMINAL_LATENCY: &str = "controller.nominal_latency_s";
 
 /// The prefix of the controller's model keys.
 const MODEL_PREFIX: &str = "controller.model.";
