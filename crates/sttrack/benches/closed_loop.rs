@@ -113,6 +113,7 @@ fn control_step(b: divan::Bencher) {
         target: st,
         matched,
         path: road,
+        target_ahead: None,
     };
     b.bench_local(|| c.step(divan::black_box(&inp)));
 }

@@ -81,6 +81,7 @@ fn judge(
 /// in the call) by more than `rel` (relative). Used where no independent bound exists; a
 /// legitimate improvement should lower the recorded value.
 fn regression(value: f64, measured: f64, rel: f64, what: &str) {
+    eprintln!("{what}: measured {value}");
     assert!(
         value <= measured * (1.0 + rel),
         "{what}: {value} (recorded {measured}, allowed +{}%)",
@@ -90,6 +91,7 @@ fn regression(value: f64, measured: f64, rel: f64, what: &str) {
 
 /// Change detector: `value` within `rel` (relative) of the value `measured` with this code.
 fn change(value: f64, measured: f64, rel: f64, what: &str) {
+    eprintln!("{what}: measured {value}");
     assert!(
         (value - measured).abs() <= rel * measured.abs(),
         "{what}: {value} (recorded {measured}, allowed ±{}%)",
@@ -105,19 +107,22 @@ fn change(value: f64, measured: f64, rel: f64, what: &str) {
 ///
 /// | dt, s | max \|Δp\|, m | lateral RMS, mm | max \|lateral\|, mm |
 /// |---|---|---|---|
-/// | 0.01 | 0.3039 | 1.825 | 8.39 |
-/// | 0.02 | 0.3046 | 1.885 | 8.67 |
-/// | 0.05 | 0.3067 | 2.077 | 9.55 |
-/// | 0.1 | 0.3107 | 2.451 | 11.27 |
+/// | 0.01 | 0.0843 | 0.958 | 4.28 |
+/// | 0.02 | 0.0785 | 0.999 | 4.46 |
+/// | 0.05 | 0.0776 | 1.134 | 5.08 |
+/// | 0.1 | 0.0493 | 1.398 | 6.28 |
+///
+/// (Before latency compensation and the actuator-aware loop: 0.3039 / 1.825 / 8.39 at 0.01 s,
+/// 0.3046 / 1.885 / 8.67, 0.3067 / 2.077 / 9.55, 0.3107 / 2.451 / 11.27.)
 #[test]
 fn paper_tracks_within_paper_bounds_at_every_period() {
     let road = road();
     let tg = target(&road, 0.0);
     for (dt, ll_max, lat_rms, lat_max) in [
-        (0.01, 0.3039, 1.825e-3, 8.39e-3),
-        (0.02, 0.3046, 1.885e-3, 8.67e-3),
-        (0.05, 0.3067, 2.077e-3, 9.55e-3),
-        (0.1, 0.3107, 2.451e-3, 11.27e-3),
+        (0.01, 0.0843, 0.958e-3, 4.28e-3),
+        (0.02, 0.0785, 0.999e-3, 4.46e-3),
+        (0.05, 0.0776, 1.134e-3, 5.08e-3),
+        (0.1, 0.0493, 1.398e-3, 6.28e-3),
     ] {
         let sim = SimSettings {
             dt_s: dt,
@@ -286,25 +291,26 @@ fn time_recovery_from_seven_mps_below_target() {
             .fold(0.0, f64::max)
     };
     // Change detectors (values measured with this code, ±3 %): the lag every controller builds
-    // up first (−11.51 m), when `paper` and `dual-pid` are back inside ±0.5 m for good (21.45 s
-    // and 15.52 s: eq. 7 on top of the station loop overshoots into a lead and brakes back,
-    // so it recovers later), and `speed-pid` / `speed-pid+comp` still 10.29 / 7.01 m behind 6 s
-    // before the end. Why `speed-pid+comp` keeps a lag: in a steady cruise (ε = 0) the speed
+    // up first (−11.51 m), when `paper` and `dual-pid` are back inside ±0.5 m for good (20.31 s
+    // and 15.03 s: eq. 7 on top of the station loop overshoots into a lead and brakes back,
+    // so it recovers later), and `speed-pid` / `speed-pid+comp` still 10.21 / 6.83 m behind 6 s
+    // before the end. (Before the actuator-aware longitudinal loop: 21.45 s, 15.52 s, 10.29 m,
+    // 7.01 m.) Why `speed-pid+comp` keeps a lag: in a steady cruise (ε = 0) the speed
     // integrator J carries the driving resistance a_r and balances eq. 7, J = a_r − a_c = a_r +
     // (2/9)(Δp + 0.5); |J| ≤ 1.5 m/s² allows any lag up to 0.5 + (1.5 + a_r)·4.5 ≈ 8.7 m
     // (a_r ≈ 0.32 m/s² at 100 km/h), so where it settles depends on the transient.
     let (st, s, dp) = judge(&tg, "paper", sim, &road);
     assert_eq!(st, RunStatus::Completed);
     change(s.lead_lag.unwrap().min, -11.515, 0.03, "paper largest lag");
-    change(last_outside(&dp), 21.45, 0.03, "paper back inside ±0.5 m");
+    change(last_outside(&dp), 20.31, 0.03, "paper back inside ±0.5 m");
     let (_, _, dp_dual) = judge(&tg, "dual-pid", sim, &road);
     change(
         last_outside(&dp_dual),
-        15.52,
+        15.03,
         0.03,
         "dual-pid back inside ±0.5 m",
     );
-    for (name, behind) in [("speed-pid", -10.287), ("speed-pid+comp", -7.006)] {
+    for (name, behind) in [("speed-pid", -10.213), ("speed-pid+comp", -6.833)] {
         let (_, _, dp_speed) = judge(&tg, name, sim, &road);
         // the speed-only controllers never make up the lost distance
         let behind_at_end = dp_speed.iter().rev().nth(600).unwrap().1;
@@ -323,16 +329,32 @@ fn compensation_reduces_lag_of_a_speed_only_controller() {
     let road = road();
     let tg = target(&road, 0.0);
     let sim = SimSettings::default();
-    let (_, plain, _) = judge(&tg, "speed-pid", sim, &road);
-    let (_, comp, _) = judge(&tg, "speed-pid+comp", sim, &road);
-    let (a, b) = (
-        plain.lead_lag.unwrap().max_abs,
-        comp.lead_lag.unwrap().max_abs,
-    );
+    let go = |name: &str, aware: bool| {
+        let mut cfg = ControllerConfig::named(name).unwrap();
+        cfg.longitudinal.actuator_aware = aware;
+        let r = run(&tg, &road, &VehicleParams::default(), &cfg, &sim).unwrap();
+        let ev = evaluate(
+            &tg,
+            &r.trajectory(&tg).unwrap(),
+            &JudgementSettings::default(),
+        );
+        Summary::from_deviations(&ev.deviations)
+            .lead_lag
+            .unwrap()
+            .max_abs
+    };
+    // the loop that ignores its actuator (the behaviour before): eq. 7 fires and cuts the lag
+    let (a, b) = (go("speed-pid", false), go("speed-pid+comp", false));
     assert!(b < a, "speed-pid {a} vs speed-pid+comp {b}");
     // change detectors, measured with this code (±2 %): 1.113 m and 0.872 m
     change(a, 1.1127, 0.02, "speed-pid max |Δp|");
     change(b, 0.8721, 0.02, "speed-pid+comp max |Δp|");
+    // actuator-aware (the default), the speed-only loop stays inside eq. 7's 0.5 m dead band,
+    // so the compensation outputs 0 throughout and both are the same run (measured 0.0994 m)
+    let (a, b) = (go("speed-pid", true), go("speed-pid+comp", true));
+    assert_eq!(a, b);
+    assert!(a < 0.5);
+    change(a, 0.0994, 0.02, "actuator-aware speed-pid max |Δp|");
 }
 
 #[test]
@@ -545,7 +567,10 @@ fn eq7_fires_in_paper_and_shortens_the_recovery_as_the_closed_form_predicts() {
         ("paper", -0.9 - 0.0027 - 5.0 / 9.0, t_paper),
         ("dual-pid", -0.9027, t_dual),
     ] {
-        let cfg = ControllerConfig::named(name).unwrap();
+        let mut cfg = ControllerConfig::named(name).unwrap();
+        // the closed form is of the loop without actuator awareness (no preview, no
+        // predicted errors, no lag speed-up)
+        cfg.longitudinal.actuator_aware = false;
         let r = run(&tg, &road, &VehicleParams::ideal(), &cfg, &sim).unwrap();
         assert_eq!(r.status, RunStatus::Completed);
         let first = r.log[0];

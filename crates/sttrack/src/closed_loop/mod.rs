@@ -384,6 +384,7 @@ pub fn run_with_model(
         Vehicle::new(vehicle.clone(), sim.model, x0).with_max_substep(sim.max_substep_s);
     let mut loc = Localisation::new(sim.localisation, sim.dt_s, sim.seed);
     let mut cursor = target.cursor();
+    let mut ahead = target.cursor();
     #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
     let n = (horizon / sim.dt_s + 1e-9).floor() as usize;
     let mut actual = Vec::with_capacity(n + 1);
@@ -445,12 +446,17 @@ pub fn run_with_model(
             break;
         }
         let tgt = cursor.state_at(t, OutOfSpan::Clamp)?;
+        let target_ahead = match ctrl.preview_s() {
+            h if h > 0.0 => Some(ahead.state_at(t + h, OutOfSpan::Clamp)?),
+            _ => None,
+        };
         let (cmd, terms) = ctrl.step(&ControlInput {
             t,
             meas,
             target: tgt,
             matched,
             path,
+            target_ahead,
         });
         sample.steer_cmd = cmd.steer_rad;
         sample.accel_cmd = cmd.accel_mps2;

@@ -141,6 +141,7 @@ impl Stepper {
             target: *target,
             matched,
             path,
+            target_ahead: None,
         });
         self.last = cmd;
         self.plant.step(t, self.dt, cmd);

@@ -137,6 +137,18 @@ pub struct LongitudinalSettings {
     pub speed: PidGains,
     /// Gain on the target acceleration feedforward (1 = full).
     pub feedforward_gain: f64,
+    /// Actuator-aware loop (default on): the target acceleration feedforward is taken
+    /// `accel_delay_s + accel_tau_s` of the controller's model ahead (when the command acts),
+    /// the station and speed errors are those predicted over that horizon from the
+    /// estimated actuator acceleration, and the model's driving resistance is fed forward.
+    /// Off: feedforward and errors at the present, no resistance feedforward (the behaviour
+    /// before).
+    pub actuator_aware: bool,
+    /// With [`Self::actuator_aware`]: the command drives the model's acceleration lag this
+    /// many times faster, `u = â + k(a_des − â)` with `â` the lag state estimated from the
+    /// sent commands, so the loop sees a lag of `accel_tau_s / k` (1 = the plain lag). Higher
+    /// is faster but amplifies command steps k-fold.
+    pub lag_speedup: f64,
 }
 
 impl Default for LongitudinalSettings {
@@ -158,6 +170,8 @@ impl Default for LongitudinalSettings {
                 output_limit: f64::INFINITY,
             },
             feedforward_gain: 1.0,
+            actuator_aware: true,
+            lag_speedup: 2.0,
         }
     }
 }
@@ -280,6 +294,12 @@ impl ControllerConfig {
         let l = &self.longitudinal;
         check_pid(&l.station, PID_KEYS_STATION)?;
         check_pid(&l.speed, PID_KEYS_SPEED)?;
+        check(
+            "controller.longitudinal.lag_speedup",
+            l.lag_speedup,
+            (1.0..=10.0).contains(&l.lag_speedup),
+            "must be in [1, 10]",
+        )?;
         check(
             "controller.longitudinal.feedforward_gain",
             l.feedforward_gain,

@@ -28,6 +28,9 @@ pub struct ControlInput<'a> {
     pub matched: Projection,
     /// The reference path (for look-ahead poses).
     pub path: &'a dyn ReferencePath,
+    /// Target state [`Controller::preview_s`] after `t` (when the longitudinal command will
+    /// act), if the caller has the target trajectory; `None`: the loop uses `target`.
+    pub target_ahead: Option<State>,
 }
 
 /// Every internal term of one step (one row of `control.csv`).
@@ -125,7 +128,7 @@ pub struct Controller {
     last_steer: f64,
     filtered_steer: Option<f64>,
     faults: ControlFaults,
-    predictor: Option<Predictor>,
+    predictor: Predictor,
     nominal_latency_s: f64,
 }
 
@@ -191,7 +194,7 @@ impl Controller {
             last_steer: 0.0,
             filtered_steer: None,
             faults: ControlFaults::default(),
-            predictor: cfg.latency_compensation.then(|| Predictor::new(p, dt)),
+            predictor: Predictor::new(p, dt),
             nominal_latency_s: cfg.nominal_latency_s.unwrap_or(0.0),
         })
     }
@@ -203,6 +206,18 @@ impl Controller {
     pub fn with_nominal_latency(mut self, latency_s: f64) -> Self {
         self.nominal_latency_s = latency_s;
         self
+    }
+
+    /// How far ahead of the control time the longitudinal loop wants the target
+    /// ([`ControlInput::target_ahead`]), s: the model's acceleration delay plus lag when the
+    /// loop is actuator-aware, else 0.
+    pub fn preview_s(&self) -> f64 {
+        let l = &self.cfg.longitudinal;
+        if l.actuator_aware {
+            self.p.accel_delay_s + self.p.accel_tau_s / l.lag_speedup
+        } else {
+            0.0
+        }
     }
 
     /// Control period, s.
@@ -228,8 +243,10 @@ impl Controller {
             t: inp.t,
             ..ControlTerms::default()
         };
-        let predicted = self.predictor.as_mut().map(|pr| {
-            let meas = pr.predict(&inp.meas, inp.t, self.nominal_latency_s);
+        let predicted = self.cfg.latency_compensation.then(|| {
+            let meas = self
+                .predictor
+                .predict(&inp.meas, inp.t, self.nominal_latency_s);
             let matched = crate::closed_loop::project_extended(
                 inp.path,
                 meas.x,
@@ -251,9 +268,7 @@ impl Controller {
             steer_rad: steer,
             accel_mps2: accel,
         };
-        if let Some(pr) = self.predictor.as_mut() {
-            pr.record(inp.t, cmd);
-        }
+        self.predictor.record(inp.t, cmd);
         (cmd, terms)
     }
 
@@ -328,8 +343,14 @@ impl Controller {
                 }
             }),
         };
-        let kappa = if s.lookahead_time_s > 0.0 {
-            inp.path.pose_at(pose.s + v * s.lookahead_time_s).curvature
+        let ahead_s = s.lookahead_time_s
+            + if s.feedforward_at_delay {
+                p.steer_delay_s
+            } else {
+                0.0
+            };
+        let kappa = if ahead_s > 0.0 {
+            inp.path.pose_at(pose.s + v * ahead_s).curvature
         } else {
             pose.curvature
         };
@@ -373,11 +394,12 @@ impl Controller {
 
     fn longitudinal_step(&mut self, inp: &ControlInput<'_>, terms: &mut ControlTerms) -> f64 {
         let m = &inp.meas;
-        let l = &self.cfg.longitudinal;
+        let l = self.cfg.longitudinal;
         let (dp, _) = lead_lag(&inp.target, m.x, m.y, 1e-3);
         terms.station_error_m = dp;
+        let ahead = self.longitudinal_ahead(inp, dp);
         let st = if l.station_loop {
-            self.station.step(-dp, self.dt, self.last_accel_sat)
+            self.station.step(-ahead.dp, self.dt, self.last_accel_sat)
         } else {
             PidTerms::default()
         };
@@ -385,13 +407,13 @@ impl Controller {
         terms.station_i = st.i;
         terms.station_d = st.d;
         terms.speed_correction_mps = st.out;
-        let ev = inp.target.v + st.out - m.vx;
+        let ev = ahead.v_target + st.out - ahead.v;
         terms.speed_error_mps = ev;
         let sp = self.speed.step(ev, self.dt, self.last_accel_sat);
         terms.speed_p = sp.p;
         terms.speed_i = sp.i;
         terms.speed_d = sp.d;
-        let ff = l.feedforward_gain * inp.target.accel.unwrap_or(0.0);
+        let ff = l.feedforward_gain * ahead.a_target + ahead.resistance;
         terms.accel_feedforward_mps2 = ff;
         let c = &self.cfg.compensation;
         let comp = if c.enabled {
@@ -400,7 +422,14 @@ impl Controller {
             0.0
         };
         terms.accel_compensation_mps2 = comp;
-        let raw = ff + sp.out + comp;
+        let desired = ff + sp.out + comp;
+        let raw = if l.actuator_aware {
+            // drive the modelled lag k times faster: u = â + k(a_des − â)
+            let a_est = self.predictor.accel_estimate();
+            a_est + l.lag_speedup * (desired - a_est)
+        } else {
+            desired
+        };
         let out = raw.clamp(self.p.min_accel_mps2, self.p.max_accel_mps2);
         self.last_accel_sat = if raw > out {
             1
@@ -417,6 +446,53 @@ impl Controller {
         };
         terms.accel_cmd_mps2 = out;
         out
+    }
+}
+
+/// The longitudinal quantities the loop acts on: at the present, or — actuator-aware — at
+/// the time the command acts (`h` = model delay + lag later).
+struct Ahead {
+    /// Lead–lag Δp, m.
+    dp: f64,
+    /// Vehicle speed, m/s.
+    v: f64,
+    /// Target speed, m/s.
+    v_target: f64,
+    /// Target acceleration, m/s².
+    a_target: f64,
+    /// Driving resistance fed forward, m/s².
+    resistance: f64,
+}
+
+impl Controller {
+    /// Δp and the speeds predicted over `h = preview_s()`: the vehicle from its speed and
+    /// the estimated net acceleration (powertrain estimate minus the model's resistance),
+    /// held over `h`; the target from its state at `t` and `t + h`
+    /// (`Δp(t+h) = Δp + (v − v_t)h + ½(a − a_t)h²`).
+    fn longitudinal_ahead(&self, inp: &ControlInput<'_>, dp: f64) -> Ahead {
+        let m = &inp.meas;
+        let tgt = &inp.target;
+        let a_t = tgt.accel.unwrap_or(0.0);
+        if !self.cfg.longitudinal.actuator_aware {
+            return Ahead {
+                dp,
+                v: m.vx,
+                v_target: tgt.v,
+                a_target: a_t,
+                resistance: 0.0,
+            };
+        }
+        let h = self.preview_s();
+        let a = self.predictor.accel_estimate() - self.p.resistance_mps2(m.vx);
+        let v = (m.vx + a * h).max(0.0);
+        let later = inp.target_ahead.unwrap_or(*tgt);
+        Ahead {
+            dp: dp + (m.vx - tgt.v) * h + 0.5 * (a - a_t) * h * h,
+            v,
+            v_target: later.v,
+            a_target: later.accel.unwrap_or(0.0),
+            resistance: self.p.resistance_mps2(v),
+        }
     }
 }
 

@@ -67,6 +67,10 @@ pub struct LqrSettings {
     /// Curvature feedforward taken this many seconds ahead of the matched point, s
     /// (compensates for actuator lag when entering curves; 0 = at the matched point).
     pub lookahead_time_s: f64,
+    /// Take the steady-turn steering and curvature feedforward at the point reached after the
+    /// model's steering delay (`v·steer_delay_s` further along the path, added to
+    /// [`Self::lookahead_time_s`]); off: at the matched point (the behaviour before).
+    pub feedforward_at_delay: bool,
     /// Discretisation rule.
     pub discretisation: Discretisation,
     /// Gain scheduling mode.
@@ -84,6 +88,7 @@ impl Default for LqrSettings {
             actuator_state: true,
             delay_compensation: true,
             lookahead_time_s: 0.0,
+            feedforward_at_delay: true,
             discretisation: Discretisation::Zoh,
             scheduling: Scheduling::Table,
             lowpass_hz: 0.0,

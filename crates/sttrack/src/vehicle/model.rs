@@ -1,6 +1,6 @@
 //! The plant: single-track model, actuators, RK4 integration.
 
-use super::params::{G, VehicleParams};
+use super::params::VehicleParams;
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 
@@ -161,9 +161,7 @@ impl Vehicle {
     }
 
     fn resistance(&self, vx: f64) -> f64 {
-        let v = vx.max(0.0);
-        let roll = self.p.rolling_resistance * G * (v / 0.5).min(1.0);
-        roll + self.p.drag_n_per_mps2 * v * v / self.p.mass_kg
+        self.p.resistance_mps2(vx)
     }
 
     /// Issues `cmd` at time `t` and integrates to `t + dt` with RK4 sub-steps of at most the

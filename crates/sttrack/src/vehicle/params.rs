@@ -193,6 +193,15 @@ impl VehicleParams {
         }
     }
 
+    /// Driving resistance at forward speed `vx` as a deceleration, m/s²: rolling resistance
+    /// `c_rr·g` (faded in over the first 0.5 m/s so that standstill is well-posed) plus drag
+    /// `½ρc_dA·v²/m`. The plant subtracts it from the powertrain acceleration.
+    pub fn resistance_mps2(&self, vx: f64) -> f64 {
+        let v = vx.max(0.0);
+        let roll = self.rolling_resistance * G * (v / 0.5).min(1.0);
+        roll + self.drag_n_per_mps2 * v * v / self.mass_kg
+    }
+
     /// Wheelbase l_f + l_r, m.
     pub fn wheelbase_m(&self) -> f64 {
         self.lf_m + self.lr_m
