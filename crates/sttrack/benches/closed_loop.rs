@@ -101,6 +101,7 @@ fn control_step(b: divan::Bencher) {
     let st = target.state_at(40.0).unwrap();
     let matched = road.project(st.x + 0.05, st.y, st.s).unwrap();
     let meas = Measured {
+        stamp_s: 40.0,
         x: st.x + 0.05,
         y: st.y,
         yaw: st.heading + 0.001,
@@ -116,7 +117,7 @@ fn control_step(b: divan::Bencher) {
         matched,
         path: road,
         preview: Some(target),
-        measurement_age_s: 0.0,
+        target_ahead: None,
     };
     b.bench_local(|| c.step(divan::black_box(&inp)));
 }
@@ -279,7 +280,7 @@ fn bench_step(b: divan::Bencher, cfg: &ControllerConfig, offset_m: f64) {
         matched,
         path: road,
         preview: Some(target),
-        measurement_age_s: 0.0,
+        target_ahead: None,
     };
     b.bench_local(|| c.step(divan::black_box(&inp)));
 }

@@ -360,7 +360,11 @@ pub fn run_with_model(
             "delay must be shorter than the target's duration",
         )?;
     }
-    let mut ctrl = Controller::new(controller, model, sim.dt_s)?;
+    let mut ctrl = Controller::new(controller, model, sim.dt_s)?.with_nominal_latency(
+        controller
+            .nominal_latency_s
+            .unwrap_or(sim.localisation.latency_s),
+    );
 
     let t0 = target.start();
     let first = target.state_at(t0)?;
@@ -380,6 +384,7 @@ pub fn run_with_model(
         Vehicle::new(vehicle.clone(), sim.model, x0).with_max_substep(sim.max_substep_s);
     let mut loc = Localisation::new(sim.localisation, sim.dt_s, sim.seed);
     let mut cursor = target.cursor();
+    let mut ahead = target.cursor();
     #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
     let n = (horizon / sim.dt_s + 1e-9).floor() as usize;
     let mut actual = Vec::with_capacity(n + 1);
@@ -397,7 +402,7 @@ pub fn run_with_model(
             };
             break;
         }
-        let meas = loc.measure(&truth);
+        let meas = loc.measure(t, &truth);
         let Some(matched) = project_extended(path, meas.x, meas.y, hint, sim.max_lateral_error_m)
         else {
             status = RunStatus::Diverged {
@@ -441,6 +446,10 @@ pub fn run_with_model(
             break;
         }
         let tgt = cursor.state_at(t, OutOfSpan::Clamp)?;
+        let target_ahead = match ctrl.preview_s() {
+            h if h > 0.0 => Some(ahead.state_at(t + h, OutOfSpan::Clamp)?),
+            _ => None,
+        };
         let (cmd, terms) = ctrl.step(&ControlInput {
             t,
             meas,
@@ -448,7 +457,7 @@ pub fn run_with_model(
             matched,
             path,
             preview: Some(target),
-            measurement_age_s: sim.localisation.latency_s,
+            target_ahead,
         });
         sample.steer_cmd = cmd.steer_rad;
         sample.accel_cmd = cmd.accel_mps2;

@@ -39,7 +39,6 @@ pub struct Stepper {
     dt: f64,
     max_lateral: f64,
     last: Commands,
-    latency_s: f64,
 }
 
 impl Stepper {
@@ -76,13 +75,16 @@ impl Stepper {
         Ok(Self {
             plant: Vehicle::new(vehicle.clone(), settings.model, x0)
                 .with_max_substep(settings.max_substep_s),
-            ctrl: Controller::new(controller, vehicle, settings.dt_s)?,
+            ctrl: Controller::new(controller, vehicle, settings.dt_s)?.with_nominal_latency(
+                controller
+                    .nominal_latency_s
+                    .unwrap_or(settings.localisation.latency_s),
+            ),
             loc: Localisation::new(settings.localisation, settings.dt_s, settings.seed),
             hint: None,
             dt: settings.dt_s,
             max_lateral: settings.max_lateral_error_m,
             last: Commands::default(),
-            latency_s: settings.localisation.latency_s,
         })
     }
 
@@ -131,7 +133,7 @@ impl Stepper {
         if !truth.is_finite() {
             return Err(DivergenceCause::NonFinite);
         }
-        let meas = self.loc.measure(&truth);
+        let meas = self.loc.measure(t, &truth);
         let matched = project_extended(path, meas.x, meas.y, self.hint, self.max_lateral)
             .ok_or(DivergenceCause::LeftPath)?;
         if matched.offset.abs() > self.max_lateral {
@@ -153,7 +155,7 @@ impl Stepper {
             matched,
             path,
             preview,
-            measurement_age_s: self.latency_s,
+            target_ahead: None,
         });
         self.last = cmd;
         self.plant.step(t, self.dt, cmd);

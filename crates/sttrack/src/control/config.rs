@@ -139,6 +139,18 @@ pub struct LongitudinalSettings {
     pub speed: PidGains,
     /// Gain on the target acceleration feedforward (1 = full).
     pub feedforward_gain: f64,
+    /// Actuator-aware loop (default on): the target acceleration feedforward is taken
+    /// `accel_delay_s + accel_tau_s` of the controller's model ahead (when the command acts),
+    /// the station and speed errors are those predicted over that horizon from the
+    /// estimated actuator acceleration, and the model's driving resistance is fed forward.
+    /// Off: feedforward and errors at the present, no resistance feedforward (the behaviour
+    /// before).
+    pub actuator_aware: bool,
+    /// With [`Self::actuator_aware`]: the command drives the model's acceleration lag this
+    /// many times faster, `u = â + k(a_des − â)` with `â` the lag state estimated from the
+    /// sent commands, so the loop sees a lag of `accel_tau_s / k` (1 = the plain lag). Higher
+    /// is faster but amplifies command steps k-fold.
+    pub lag_speedup: f64,
 }
 
 impl Default for LongitudinalSettings {
@@ -160,6 +172,8 @@ impl Default for LongitudinalSettings {
                 output_limit: f64::INFINITY,
             },
             feedforward_gain: 1.0,
+            actuator_aware: true,
+            lag_speedup: 2.0,
         }
     }
 }
@@ -184,6 +198,16 @@ pub struct ControllerConfig {
     /// Model-predictive control of steering and acceleration together (used when
     /// `mpc.enabled`; the sections above are then its fallback law).
     pub mpc: MpcSettings,
+    /// Predict the measured state from its time stamp to the present with the controller's
+    /// model and the commands already sent, and control on the prediction (Δp, Δn and eq. 7
+    /// included). Off: the controller acts on the stale measurement as if it were current
+    /// (the behaviour before latency compensation).
+    pub latency_compensation: bool,
+    /// The localisation latency the controller is told, s: the age it assumes for a
+    /// measurement without a time stamp. Default (unset): the run's
+    /// `simulation.localisation.latency_s`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub nominal_latency_s: Option<f64>,
 }
 
 impl Default for ControllerConfig {
@@ -197,6 +221,8 @@ impl Default for ControllerConfig {
             longitudinal: LongitudinalSettings::default(),
             compensation: CompensationSettings::default(),
             mpc: MpcSettings::default(),
+            latency_compensation: true,
+            nominal_latency_s: None,
         }
     }
 }
@@ -272,9 +298,23 @@ impl ControllerConfig {
             c.threshold_m >= 0.0,
             "must be ≥ 0",
         )?;
+        if let Some(l) = self.nominal_latency_s {
+            check(
+                "controller.nominal_latency_s",
+                l,
+                (0.0..=10.0).contains(&l),
+                "must be in [0, 10] s",
+            )?;
+        }
         let l = &self.longitudinal;
         check_pid(&l.station, PID_KEYS_STATION)?;
         check_pid(&l.speed, PID_KEYS_SPEED)?;
+        check(
+            "controller.longitudinal.lag_speedup",
+            l.lag_speedup,
+            (1.0..=10.0).contains(&l.lag_speedup),
+            "must be in [1, 10]",
+        )?;
         check(
             "controller.longitudinal.feedforward_gain",
             l.feedforward_gain,

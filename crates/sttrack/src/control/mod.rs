@@ -21,6 +21,7 @@ pub mod dare;
 pub mod lqr;
 pub mod mpc;
 pub mod pid;
+pub mod predictor;
 
 pub use config::{
     CONTROLLER_NAMES, ControlError, ControllerConfig, LateralKind, LongitudinalSettings,
