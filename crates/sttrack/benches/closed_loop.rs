@@ -265,6 +265,7 @@ fn bench_step(b: divan::Bencher, cfg: &ControllerConfig, offset_m: f64) {
     let (x, y) = (st.x - offset_m * sh, st.y + offset_m * ch);
     let matched = road.project(x, y, st.s).unwrap();
     let meas = Measured {
+        stamp_s: 20.0,
         x,
         y,
         yaw: st.heading + 0.001,
