@@ -100,16 +100,17 @@ fn highway100_paper_beats_the_papers_bounds_without_limit_chattering() {
         steer_max >= 0.98 * delta_ss && steer_max <= 1.1 * delta_ss,
         "max |steer| {steer_max} vs steady-turn {delta_ss}"
     );
-    // acceleration commands: regression detectors over the measured range −0.759..1.133 m/s²
-    // (+3 %), far inside the −6..3 m/s² limits
+    // acceleration commands: regression detectors over the measured range −0.852..2.068 m/s²
+    // (+3 %; re-measured after the fidelity branch's actuator-aware loop, lag speed-up k = 2),
+    // inside the −6..3 m/s² limits
     let accel = column(&out.join("control.csv"), "accel_cmd_mps2");
     let (amin, amax) = accel
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
             (a.min(*x), b.max(*x))
         });
-    regression(-amin, 0.7592, 0.03, "strongest braking command");
-    regression(amax, 1.1331, 0.03, "strongest acceleration command");
+    regression(-amin, 0.8520, 0.03, "strongest braking command");
+    regression(amax, 2.0684, 0.03, "strongest acceleration command");
     // and the commands do not oscillate: measured 1 reversal of the acceleration change in
     // 9137 steps; allow 10 (0.1 %)
     let reversals = accel
@@ -198,15 +199,17 @@ fn nine_test_field_scenarios_run() {
     // (lateral +3 % or 0.1 mm on the straights, where it is exactly 0). Dead band: every
     // max |Δp| is below eq. 7's 0.5 m threshold, so eq. 7 never acts here.
     for (sc, ll_max, lat_max) in [
-        ("straight_20", 0.3351, 0.0_f64),
-        ("straight_25", 0.3321, 0.0),
-        ("straight_30", 0.3379, 0.0),
-        ("curve_10", 0.3349, 9.970e-3),
-        ("curve_12", 0.3351, 7.798e-3),
-        ("curve_15", 0.3354, 8.918e-3),
-        ("mix2010", 0.3349, 9.860e-3),
-        ("mix2512", 0.3326, 7.390e-3),
-        ("mix3015", 0.3312, 8.996e-3),
+        // re-measured after the fidelity branch's actuator-aware loop and steering
+        // feedforward after the delay
+        ("straight_20", 0.0965, 0.0_f64),
+        ("straight_25", 0.0953, 0.0),
+        ("straight_30", 0.0976, 0.0),
+        ("curve_10", 0.1015, 1.528e-2),
+        ("curve_12", 0.0951, 1.361e-2),
+        ("curve_15", 0.0959, 1.000e-2),
+        ("mix2010", 0.0964, 1.547e-2),
+        ("mix2512", 0.0955, 1.361e-2),
+        ("mix3015", 0.0950, 9.601e-3),
     ] {
         sttrack(tmp.path())
             .args(["-q", "simulate", "--scenario", sc, "--out", sc])
@@ -255,7 +258,7 @@ fn bad_settings_fail_before_anything_runs() {
         ("comp.t_omega=0", "t_omega_s"),
         ("vehicle.mass_kg=-5", "mass_kg"),
         ("vehicle.wheelbase=3", "unknown setting `vehicle.wheelbase`"),
-        ("controller=mpc", "unknown controller `mpc`"),
+        ("controller=lqg", "unknown controller `lqg`"),
         ("vehicle=tractor", "unknown vehicle `tractor`"),
         ("seed=abc", "seed"),
         ("vehicle.steer_delay_s=1000", "steer_delay_s"),
@@ -382,8 +385,8 @@ fn demo_writes_everything_under_sttrack_demo() {
         .stdout(contains("paper"))
         .stdout(contains("dual-pid"));
     let cmp = fs::read_to_string(tmp.path().join("sttrack-demo/comparison.csv")).unwrap();
-    assert_eq!(cmp.lines().count(), 5);
-    for c in ["paper", "dual-pid", "speed-pid", "speed-pid+comp"] {
+    assert_eq!(cmp.lines().count(), 6);
+    for c in ["paper", "dual-pid", "speed-pid", "speed-pid+comp", "mpc"] {
         assert!(
             tmp.path()
                 .join("sttrack-demo")
