@@ -2,14 +2,14 @@
 //! and R = 800 m arcs in both directions) at 100 km/h with the default car (steering delay
 //! 0.1 s, steering lag 0.2 s, acceleration lag 0.3 s, drag and rolling resistance).
 
-use sttrack::closed_loop::{InitialOffset, RunSetup, RunStatus, SimSettings, run};
+use sttrack::closed_loop::{InitialOffset, RunSetup, RunStatus, SimSettings, run, run_with_model};
 use sttrack::control::ControllerConfig;
 use sttrack::judgement::{JudgementSettings, evaluate};
 use sttrack::metrics::Summary;
 use sttrack::planning::{PlanSettings, Sampling, SpeedNoise, plan};
 use sttrack::road::{Alignment, ElementSpec};
 use sttrack::trajectory::Trajectory;
-use sttrack::vehicle::VehicleParams;
+use sttrack::vehicle::{LocalisationSettings, VehicleParams};
 
 fn road() -> Alignment {
     Alignment::from_elements(
@@ -81,6 +81,7 @@ fn judge(
 /// in the call) by more than `rel` (relative). Used where no independent bound exists; a
 /// legitimate improvement should lower the recorded value.
 fn regression(value: f64, measured: f64, rel: f64, what: &str) {
+    eprintln!("{what}: measured {value}");
     assert!(
         value <= measured * (1.0 + rel),
         "{what}: {value} (recorded {measured}, allowed +{}%)",
@@ -90,6 +91,7 @@ fn regression(value: f64, measured: f64, rel: f64, what: &str) {
 
 /// Change detector: `value` within `rel` (relative) of the value `measured` with this code.
 fn change(value: f64, measured: f64, rel: f64, what: &str) {
+    eprintln!("{what}: measured {value}");
     assert!(
         (value - measured).abs() <= rel * measured.abs(),
         "{what}: {value} (recorded {measured}, allowed ±{}%)",
@@ -105,19 +107,22 @@ fn change(value: f64, measured: f64, rel: f64, what: &str) {
 ///
 /// | dt, s | max \|Δp\|, m | lateral RMS, mm | max \|lateral\|, mm |
 /// |---|---|---|---|
-/// | 0.01 | 0.3039 | 1.825 | 8.39 |
-/// | 0.02 | 0.3046 | 1.885 | 8.67 |
-/// | 0.05 | 0.3067 | 2.077 | 9.55 |
-/// | 0.1 | 0.3107 | 2.451 | 11.27 |
+/// | 0.01 | 0.0843 | 0.958 | 4.28 |
+/// | 0.02 | 0.0785 | 0.999 | 4.46 |
+/// | 0.05 | 0.0776 | 1.134 | 5.08 |
+/// | 0.1 | 0.0493 | 1.398 | 6.28 |
+///
+/// (Before latency compensation and the actuator-aware loop: 0.3039 / 1.825 / 8.39 at 0.01 s,
+/// 0.3046 / 1.885 / 8.67, 0.3067 / 2.077 / 9.55, 0.3107 / 2.451 / 11.27.)
 #[test]
 fn paper_tracks_within_paper_bounds_at_every_period() {
     let road = road();
     let tg = target(&road, 0.0);
     for (dt, ll_max, lat_rms, lat_max) in [
-        (0.01, 0.3039, 1.825e-3, 8.39e-3),
-        (0.02, 0.3046, 1.885e-3, 8.67e-3),
-        (0.05, 0.3067, 2.077e-3, 9.55e-3),
-        (0.1, 0.3107, 2.451e-3, 11.27e-3),
+        (0.01, 0.0843, 0.958e-3, 4.28e-3),
+        (0.02, 0.0785, 0.999e-3, 4.46e-3),
+        (0.05, 0.0776, 1.134e-3, 5.08e-3),
+        (0.1, 0.0493, 1.398e-3, 6.28e-3),
     ] {
         let sim = SimSettings {
             dt_s: dt,
@@ -286,25 +291,26 @@ fn time_recovery_from_seven_mps_below_target() {
             .fold(0.0, f64::max)
     };
     // Change detectors (values measured with this code, ±3 %): the lag every controller builds
-    // up first (−11.51 m), when `paper` and `dual-pid` are back inside ±0.5 m for good (21.45 s
-    // and 15.52 s: eq. 7 on top of the station loop overshoots into a lead and brakes back,
-    // so it recovers later), and `speed-pid` / `speed-pid+comp` still 10.29 / 7.01 m behind 6 s
-    // before the end. Why `speed-pid+comp` keeps a lag: in a steady cruise (ε = 0) the speed
+    // up first (−11.51 m), when `paper` and `dual-pid` are back inside ±0.5 m for good (20.31 s
+    // and 15.03 s: eq. 7 on top of the station loop overshoots into a lead and brakes back,
+    // so it recovers later), and `speed-pid` / `speed-pid+comp` still 10.21 / 6.83 m behind 6 s
+    // before the end. (Before the actuator-aware longitudinal loop: 21.45 s, 15.52 s, 10.29 m,
+    // 7.01 m.) Why `speed-pid+comp` keeps a lag: in a steady cruise (ε = 0) the speed
     // integrator J carries the driving resistance a_r and balances eq. 7, J = a_r − a_c = a_r +
     // (2/9)(Δp + 0.5); |J| ≤ 1.5 m/s² allows any lag up to 0.5 + (1.5 + a_r)·4.5 ≈ 8.7 m
     // (a_r ≈ 0.32 m/s² at 100 km/h), so where it settles depends on the transient.
     let (st, s, dp) = judge(&tg, "paper", sim, &road);
     assert_eq!(st, RunStatus::Completed);
     change(s.lead_lag.unwrap().min, -11.515, 0.03, "paper largest lag");
-    change(last_outside(&dp), 21.45, 0.03, "paper back inside ±0.5 m");
+    change(last_outside(&dp), 20.31, 0.03, "paper back inside ±0.5 m");
     let (_, _, dp_dual) = judge(&tg, "dual-pid", sim, &road);
     change(
         last_outside(&dp_dual),
-        15.52,
+        15.03,
         0.03,
         "dual-pid back inside ±0.5 m",
     );
-    for (name, behind) in [("speed-pid", -10.287), ("speed-pid+comp", -7.006)] {
+    for (name, behind) in [("speed-pid", -10.213), ("speed-pid+comp", -6.833)] {
         let (_, _, dp_speed) = judge(&tg, name, sim, &road);
         // the speed-only controllers never make up the lost distance
         let behind_at_end = dp_speed.iter().rev().nth(600).unwrap().1;
@@ -323,16 +329,32 @@ fn compensation_reduces_lag_of_a_speed_only_controller() {
     let road = road();
     let tg = target(&road, 0.0);
     let sim = SimSettings::default();
-    let (_, plain, _) = judge(&tg, "speed-pid", sim, &road);
-    let (_, comp, _) = judge(&tg, "speed-pid+comp", sim, &road);
-    let (a, b) = (
-        plain.lead_lag.unwrap().max_abs,
-        comp.lead_lag.unwrap().max_abs,
-    );
+    let go = |name: &str, aware: bool| {
+        let mut cfg = ControllerConfig::named(name).unwrap();
+        cfg.longitudinal.actuator_aware = aware;
+        let r = run(&tg, &road, &VehicleParams::default(), &cfg, &sim).unwrap();
+        let ev = evaluate(
+            &tg,
+            &r.trajectory(&tg).unwrap(),
+            &JudgementSettings::default(),
+        );
+        Summary::from_deviations(&ev.deviations)
+            .lead_lag
+            .unwrap()
+            .max_abs
+    };
+    // the loop that ignores its actuator (the behaviour before): eq. 7 fires and cuts the lag
+    let (a, b) = (go("speed-pid", false), go("speed-pid+comp", false));
     assert!(b < a, "speed-pid {a} vs speed-pid+comp {b}");
     // change detectors, measured with this code (±2 %): 1.113 m and 0.872 m
     change(a, 1.1127, 0.02, "speed-pid max |Δp|");
     change(b, 0.8721, 0.02, "speed-pid+comp max |Δp|");
+    // actuator-aware (the default), the speed-only loop stays inside eq. 7's 0.5 m dead band,
+    // so the compensation outputs 0 throughout and both are the same run (measured 0.0994 m)
+    let (a, b) = (go("speed-pid", true), go("speed-pid+comp", true));
+    assert_eq!(a, b);
+    assert!(a < 0.5);
+    change(a, 0.0994, 0.02, "actuator-aware speed-pid max |Δp|");
 }
 
 #[test]
@@ -545,7 +567,10 @@ fn eq7_fires_in_paper_and_shortens_the_recovery_as_the_closed_form_predicts() {
         ("paper", -0.9 - 0.0027 - 5.0 / 9.0, t_paper),
         ("dual-pid", -0.9027, t_dual),
     ] {
-        let cfg = ControllerConfig::named(name).unwrap();
+        let mut cfg = ControllerConfig::named(name).unwrap();
+        // the closed form is of the loop without actuator awareness (no preview, no
+        // predicted errors, no lag speed-up)
+        cfg.longitudinal.actuator_aware = false;
         let r = run(&tg, &road, &VehicleParams::ideal(), &cfg, &sim).unwrap();
         assert_eq!(r.status, RunStatus::Completed);
         let first = r.log[0];
@@ -591,4 +616,233 @@ fn eq7_fires_in_paper_and_shortens_the_recovery_as_the_closed_form_predicts() {
     }
     // eq. 7 brings the car into the band 0.94 s sooner (3.60 s against 4.54 s)
     assert!((t_paper - 3.6006).abs() < 1e-3 && (t_dual - 4.54).abs() < 0.01);
+}
+
+/// Plant ≠ model: the controller is designed for `controller_model()`, the plant integrates
+/// `vehicle`. With the model left as the plant's copy, `run_setup` is `run` bit for bit. With a
+/// model whose front cornering stiffness is 30 % low, the steady-turn feedforward logged in
+/// the R = 1000 m arc is the *model's* `δ_ss = Lκ + K_V v²κ` (Rajamani eq. 3.15; K_V from the
+/// model's stiffnesses), not the plant's: at 27.78 m/s and κ = 1e-3 those are 7.10 mrad and
+/// 4.59 mrad.
+#[test]
+fn the_controller_is_built_from_the_model_and_the_plant_from_vehicle() {
+    use sttrack::closed_loop::run_setup;
+    let road = road();
+    let tg = target(&road, 0.0);
+    let setup = RunSetup::default();
+    let a = run_setup(&tg, &road, &setup).unwrap();
+    let b = run(&tg, &road, &setup.vehicle, &setup.controller, &setup.sim).unwrap();
+    assert_eq!(a, b);
+    let mut wrong = setup.clone();
+    let mut model = VehicleParams::default();
+    model.cf_n_per_rad *= 0.7;
+    wrong.model = Some(model.clone());
+    let r = run_setup(&tg, &road, &wrong).unwrap();
+    assert_eq!(r.status, RunStatus::Completed);
+    // mid-arc (stations 450–750 m of the 1000 m-radius arc from 400 to 800 m)
+    let mut checked = 0;
+    for (row, act) in r.log.iter().zip(&r.actual) {
+        if !(450.0..750.0).contains(&act.s) {
+            continue;
+        }
+        let v = act.v;
+        let kappa: f64 = 1e-3;
+        let l = model.lf_m + model.lr_m;
+        let kv = model.mass_kg * model.lr_m / (model.cf_n_per_rad * l)
+            - model.mass_kg * model.lf_m / (model.cr_n_per_rad * l);
+        let want = l * kappa + kv * v * v * kappa;
+        let plant = setup.vehicle.clone();
+        let kv_plant = plant.understeer_gradient();
+        let plant_ff = l * kappa + kv_plant * v * v * kappa;
+        assert!(
+            (row.steer_feedforward_rad - want).abs() < 2e-3 * want,
+            "t = {}: feedforward {} vs model {want} (plant {plant_ff})",
+            row.t,
+            row.steer_feedforward_rad
+        );
+        checked += 1;
+    }
+    assert!(checked > 500, "{checked} steps in the arc");
+}
+
+// ---- the model-predictive controller (`mpc`) on the same road: the issue's accuracy bounds,
+// model error with real-vehicle sensing against `paper`, constraints that bind, the fallback
+// law and determinism.
+
+fn mpc_cfg(name: &str) -> ControllerConfig {
+    ControllerConfig::named(name).unwrap()
+}
+
+fn mpc_summary(target: &Trajectory, r: &sttrack::closed_loop::ClosedLoopRun) -> Summary {
+    let act = r.trajectory(target).unwrap();
+    Summary::from_deviations(&evaluate(target, &act, &JudgementSettings::default()).deviations)
+}
+
+/// The issue's bounds: max |Δp| ≤ 0.05 m and max |Δn| ≤ 0.01 m with ideal sensing (on the
+/// real `highway100` the CLI measures 0.028 m and 0.6 mm; `paper` 0.084 m), every step
+/// solved, no fallback.
+#[test]
+fn mpc_meets_the_issue_bounds_on_the_highway() {
+    let (road, tg) = (road(), target(&road(), 0.0));
+    let r = run(
+        &tg,
+        &road,
+        &VehicleParams::default(),
+        &mpc_cfg("mpc"),
+        &SimSettings::default(),
+    )
+    .unwrap();
+    assert_eq!(r.status, RunStatus::Completed);
+    let s = mpc_summary(&tg, &r);
+    let (dp, dn) = (s.lead_lag.unwrap().max_abs, s.lateral.unwrap().max_abs);
+    assert!(dp <= 0.05, "max |Δp| {dp}");
+    assert!(dn <= 0.01, "max |Δn| {dn}");
+    assert_eq!(r.faults.total(), 0, "{:?}", r.faults);
+    assert!(r.log.iter().all(|c| c.mpc_status == 1 || c.mpc_status == 2));
+}
+
+/// Plant with 30 % less cornering stiffness, 1800 kg and a 0.15 s steering delay, sensed with
+/// the real-vehicle profile (50 ms latency, noise); both controllers designed for the default
+/// car, both with latency compensation. The MPC completes and its lead/lag RMS is below
+/// `paper`'s (on the real `highway100` the CLI measures 0.034 m against 0.080 m).
+#[test]
+fn mpc_beats_paper_with_model_error_and_real_sensing() {
+    let (road, tg) = (road(), target(&road(), 0.0));
+    let model = VehicleParams::default();
+    let plant = VehicleParams {
+        cf_n_per_rad: 0.7 * model.cf_n_per_rad,
+        cr_n_per_rad: 0.7 * model.cr_n_per_rad,
+        mass_kg: 1800.0,
+        steer_delay_s: 0.15,
+        ..model.clone()
+    };
+    let sim = SimSettings {
+        localisation: LocalisationSettings::real_vehicle(),
+        ..SimSettings::default()
+    };
+    let rms = |name: &str| {
+        let r = run_with_model(&tg, &road, &plant, &model, &mpc_cfg(name), &sim).unwrap();
+        assert_eq!(r.status, RunStatus::Completed, "{name}");
+        mpc_summary(&tg, &r).lead_lag.unwrap().rms
+    };
+    let (mpc, paper) = (rms("mpc"), rms("paper"));
+    assert!(mpc < paper, "mpc {mpc} vs paper {paper}");
+    assert!(mpc < 0.1, "mpc lead/lag RMS {mpc}");
+}
+
+/// 1.5 m off to the side at the start: the steering-rate limit binds (counted), the plant's
+/// steering never exceeds its rate limit by more than its own clamp allows, and the MPC
+/// recovers the line.
+#[test]
+fn binding_limits_are_counted_and_the_line_is_recovered() {
+    let (road, tg) = (road(), target(&road(), 0.0));
+    let p = VehicleParams::default();
+    let sim = SimSettings {
+        initial: InitialOffset {
+            lateral_m: 1.5,
+            ..InitialOffset::default()
+        },
+        ..SimSettings::default()
+    };
+    let r = run(&tg, &road, &p, &mpc_cfg("mpc"), &sim).unwrap();
+    assert_eq!(r.status, RunStatus::Completed);
+    assert!(r.faults.mpc_active_constraints > 0 && r.faults.mpc_constrained_steps > 0);
+    assert_eq!(r.faults.mpc_solve_failures, 0);
+    let max_rate = r
+        .actual
+        .windows(2)
+        .map(|w| (w[1].steer - w[0].steer).abs() / 0.01)
+        .fold(0.0, f64::max);
+    assert!(
+        max_rate <= p.max_steer_rate_radps * (1.0 + 1e-9),
+        "{max_rate}"
+    );
+    let late: Vec<_> = r.log.iter().filter(|c| c.t > 20.0).collect();
+    assert!(late.iter().all(|c| c.lateral_error_m.abs() < 0.01));
+}
+
+/// A corridor narrower than the start offset cannot be kept: every such step is an
+/// infeasible solve, counted, and the LQR + PID fallback drives; the run completes.
+#[test]
+fn infeasible_steps_fall_back_to_the_lqr_and_pid() {
+    let (road, tg) = (road(), target(&road(), 0.0));
+    let mut c = mpc_cfg("mpc");
+    c.mpc.corridor_m = 0.05;
+    let sim = SimSettings {
+        initial: InitialOffset {
+            lateral_m: 0.5,
+            ..InitialOffset::default()
+        },
+        ..SimSettings::default()
+    };
+    let r = run(&tg, &road, &VehicleParams::default(), &c, &sim).unwrap();
+    assert_eq!(r.status, RunStatus::Completed);
+    assert!(r.faults.mpc_solve_failures > 0, "{:?}", r.faults);
+    let failed = r.log.iter().filter(|t| t.mpc_status >= 4).count() as u64;
+    assert_eq!(failed, r.faults.mpc_solve_failures);
+    // a failed step steers by the fallback law: its speed PID terms are filled in
+    assert!(r.log.iter().any(|t| t.mpc_status >= 4 && t.speed_p != 0.0));
+}
+
+/// Same input, same bits (localisation noise on).
+#[test]
+fn reruns_are_bit_identical() {
+    let (road, tg) = (road(), target(&road(), 0.0));
+    let sim = SimSettings {
+        localisation: LocalisationSettings::real_vehicle(),
+        ..SimSettings::default()
+    };
+    let go = || run(&tg, &road, &VehicleParams::default(), &mpc_cfg("mpc"), &sim).unwrap();
+    let (a, b) = (go(), go());
+    assert_eq!(a.actual.len(), b.actual.len());
+    for (x, y) in a.actual.iter().zip(&b.actual) {
+        assert_eq!(x.x.to_bits(), y.x.to_bits());
+        assert_eq!(x.y.to_bits(), y.y.to_bits());
+        assert_eq!(x.steer_cmd.to_bits(), y.steer_cmd.to_bits());
+        assert_eq!(x.accel_cmd.to_bits(), y.accel_cmd.to_bits());
+    }
+}
+
+/// Latency compensation. With the model equal to the plant and noise-free stamped
+/// measurements, predicting the 0.1 s old measurement to the present with the commands already
+/// sent reconstructs the present state (up to the RK4 sub-step of the replay), so the run must
+/// track as with immediate localisation: max |Δp| and max |Δn| within 1 % (+0.1 mm) of the
+/// zero-latency run. With the compensation off (the behaviour before it), the same latency
+/// makes the 100 km/h loop diverge (the issue measured 45.9 s on highway100).
+#[test]
+fn latency_compensation_recovers_the_zero_latency_run() {
+    let road = road();
+    let tg = target(&road, 0.0);
+    let sim0 = SimSettings::default();
+    let (s0, sum0, _) = judge(&tg, "paper", sim0, &road);
+    assert_eq!(s0, RunStatus::Completed);
+    let mut sim = sim0;
+    sim.localisation.latency_s = 0.1;
+    let (s1, sum1, _) = judge(&tg, "paper", sim, &road);
+    assert_eq!(s1, RunStatus::Completed);
+    for (a, b, what) in [
+        (
+            sum1.lead_lag.unwrap().max_abs,
+            sum0.lead_lag.unwrap().max_abs,
+            "max |Δp|",
+        ),
+        (
+            sum1.lateral.unwrap().max_abs,
+            sum0.lateral.unwrap().max_abs,
+            "max |Δn|",
+        ),
+    ] {
+        assert!(
+            (a - b).abs() <= 0.01 * b + 1e-4,
+            "{what}: {a} with 0.1 s latency vs {b}"
+        );
+    }
+    let mut cfg = ControllerConfig::named("paper").unwrap();
+    cfg.latency_compensation = false;
+    let r = run(&tg, &road, &VehicleParams::default(), &cfg, &sim).unwrap();
+    assert!(
+        matches!(r.status, RunStatus::Diverged { .. }),
+        "without compensation: {:?}",
+        r.status
+    );
 }

@@ -17,13 +17,7 @@ fn simulate(controller: &str) -> Result<(RunStatus, Summary), Box<dyn Error>> {
     let sc = src.parse()?;
     let setup = sc.run_setup()?;
     let (road, target) = sc.plan_target(src.base_dir())?;
-    let run = closed_loop::run(
-        &target,
-        &road,
-        &setup.vehicle,
-        &setup.controller,
-        &setup.sim,
-    )?;
+    let run = closed_loop::run_setup(&target, &road, &setup)?;
     let actual = run.trajectory(&target)?;
     let ev = judgement::evaluate(&target, &actual, &JudgementSettings::default());
     Ok((run.status, Summary::from_deviations(&ev.deviations)))

@@ -17,7 +17,9 @@
 mod setup;
 mod stepper;
 
-pub use setup::{LOCALISATION_PROFILES, PresetError, Presets, RunSetup};
+pub use setup::{
+    LOCALISATION_PROFILES, MODEL_IS_PLANT, MODEL_PRESETS, PresetError, Presets, RunSetup,
+};
 pub use stepper::{Stepper, StepperSettings};
 
 use crate::angle::wrap_pi;
@@ -309,7 +311,38 @@ pub fn run(
     controller: &ControllerConfig,
     sim: &SimSettings,
 ) -> Result<ClosedLoopRun, SetupError> {
+    run_with_model(target, path, vehicle, vehicle, controller, sim)
+}
+
+/// Runs the settings of `setup` along `target`: the plant is `setup.vehicle`, the controller
+/// is built from [`RunSetup::controller_model`].
+pub fn run_setup(
+    target: &Trajectory,
+    path: &dyn ReferencePath,
+    setup: &RunSetup,
+) -> Result<ClosedLoopRun, SetupError> {
+    run_with_model(
+        target,
+        path,
+        &setup.vehicle,
+        setup.controller_model(),
+        &setup.controller,
+        &setup.sim,
+    )
+}
+
+/// Runs `controller`, designed for the vehicle `model`, on the plant `vehicle` along `target`
+/// ([`run`] is this with the model equal to the plant).
+pub fn run_with_model(
+    target: &Trajectory,
+    path: &dyn ReferencePath,
+    vehicle: &VehicleParams,
+    model: &VehicleParams,
+    controller: &ControllerConfig,
+    sim: &SimSettings,
+) -> Result<ClosedLoopRun, SetupError> {
     vehicle.validate()?;
+    model.validate()?;
     check_sim(sim)?;
     let horizon = target.duration();
     for (field, d) in [
@@ -327,7 +360,11 @@ pub fn run(
             "delay must be shorter than the target's duration",
         )?;
     }
-    let mut ctrl = Controller::new(controller, vehicle, sim.dt_s)?;
+    let mut ctrl = Controller::new(controller, model, sim.dt_s)?.with_nominal_latency(
+        controller
+            .nominal_latency_s
+            .unwrap_or(sim.localisation.latency_s),
+    );
 
     let t0 = target.start();
     let first = target.state_at(t0)?;
@@ -347,6 +384,7 @@ pub fn run(
         Vehicle::new(vehicle.clone(), sim.model, x0).with_max_substep(sim.max_substep_s);
     let mut loc = Localisation::new(sim.localisation, sim.dt_s, sim.seed);
     let mut cursor = target.cursor();
+    let mut ahead = target.cursor();
     #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
     let n = (horizon / sim.dt_s + 1e-9).floor() as usize;
     let mut actual = Vec::with_capacity(n + 1);
@@ -364,7 +402,7 @@ pub fn run(
             };
             break;
         }
-        let meas = loc.measure(&truth);
+        let meas = loc.measure(t, &truth);
         let Some(matched) = project_extended(path, meas.x, meas.y, hint, sim.max_lateral_error_m)
         else {
             status = RunStatus::Diverged {
@@ -408,12 +446,18 @@ pub fn run(
             break;
         }
         let tgt = cursor.state_at(t, OutOfSpan::Clamp)?;
+        let target_ahead = match ctrl.preview_s() {
+            h if h > 0.0 => Some(ahead.state_at(t + h, OutOfSpan::Clamp)?),
+            _ => None,
+        };
         let (cmd, terms) = ctrl.step(&ControlInput {
             t,
             meas,
             target: tgt,
             matched,
             path,
+            preview: Some(target),
+            target_ahead,
         });
         sample.steer_cmd = cmd.steer_rad;
         sample.accel_cmd = cmd.accel_mps2;

@@ -8,7 +8,7 @@ use super::{DivergenceCause, SetupError, project_extended};
 use crate::angle::wrap_pi;
 use crate::control::{ControlInput, Controller, ControllerConfig};
 use crate::road::ReferencePath;
-use crate::trajectory::State;
+use crate::trajectory::{State, Trajectory};
 use crate::vehicle::{
     Commands, Localisation, LocalisationSettings, ModelKind, Vehicle, VehicleParams, VehicleState,
 };
@@ -75,7 +75,11 @@ impl Stepper {
         Ok(Self {
             plant: Vehicle::new(vehicle.clone(), settings.model, x0)
                 .with_max_substep(settings.max_substep_s),
-            ctrl: Controller::new(controller, vehicle, settings.dt_s)?,
+            ctrl: Controller::new(controller, vehicle, settings.dt_s)?.with_nominal_latency(
+                controller
+                    .nominal_latency_s
+                    .unwrap_or(settings.localisation.latency_s),
+            ),
             loc: Localisation::new(settings.localisation, settings.dt_s, settings.seed),
             hint: None,
             dt: settings.dt_s,
@@ -105,18 +109,31 @@ impl Stepper {
     }
 
     /// One control period from `t` (s): measure, project on `path`, control towards `target`,
-    /// integrate the plant to `t + dt`. A divergence leaves the plant where it was.
+    /// integrate the plant to `t + dt`. A divergence leaves the plant where it was. A
+    /// previewing controller (the MPC) extrapolates the target; see [`Self::step_with_preview`].
     pub fn step(
         &mut self,
         t: f64,
         target: &State,
         path: &dyn ReferencePath,
     ) -> Result<Commands, DivergenceCause> {
+        self.step_with_preview(t, target, None, path)
+    }
+
+    /// [`Self::step`] with the whole target trajectory for a previewing controller (the MPC);
+    /// `target` is its state at `t`.
+    pub fn step_with_preview(
+        &mut self,
+        t: f64,
+        target: &State,
+        preview: Option<&Trajectory>,
+        path: &dyn ReferencePath,
+    ) -> Result<Commands, DivergenceCause> {
         let truth = *self.plant.state();
         if !truth.is_finite() {
             return Err(DivergenceCause::NonFinite);
         }
-        let meas = self.loc.measure(&truth);
+        let meas = self.loc.measure(t, &truth);
         let matched = project_extended(path, meas.x, meas.y, self.hint, self.max_lateral)
             .ok_or(DivergenceCause::LeftPath)?;
         if matched.offset.abs() > self.max_lateral {
@@ -137,6 +154,8 @@ impl Stepper {
             target: *target,
             matched,
             path,
+            preview,
+            target_ahead: None,
         });
         self.last = cmd;
         self.plant.step(t, self.dt, cmd);

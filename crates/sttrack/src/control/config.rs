@@ -4,19 +4,21 @@
 use super::compensation::CompensationSettings;
 use super::dare;
 use super::lqr::LqrSettings;
+use super::mpc::MpcSettings;
 use super::pid::PidGains;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 /// Names accepted by [`ControllerConfig::named`].
-pub const CONTROLLER_NAMES: [&str; 6] = [
+pub const CONTROLLER_NAMES: [&str; 7] = [
     "paper",
     "dual-pid",
     "speed-pid",
     "speed-pid+comp",
     "stanley",
     "pure-pursuit",
+    "mpc",
 ];
 
 /// Why a controller could not be built.
@@ -24,7 +26,7 @@ pub const CONTROLLER_NAMES: [&str; 6] = [
 pub enum ControlError {
     /// Unknown configuration name.
     #[error(
-        "unknown controller `{0}` (expected one of: paper, dual-pid, speed-pid, speed-pid+comp, stanley, pure-pursuit)"
+        "unknown controller `{0}` (expected one of: paper, dual-pid, speed-pid, speed-pid+comp, stanley, pure-pursuit, mpc)"
     )]
     UnknownName(String),
     /// A setting outside its valid range.
@@ -137,6 +139,18 @@ pub struct LongitudinalSettings {
     pub speed: PidGains,
     /// Gain on the target acceleration feedforward (1 = full).
     pub feedforward_gain: f64,
+    /// Actuator-aware loop (default on): the target acceleration feedforward is taken
+    /// `accel_delay_s + accel_tau_s` of the controller's model ahead (when the command acts),
+    /// the station and speed errors are those predicted over that horizon from the
+    /// estimated actuator acceleration, and the model's driving resistance is fed forward.
+    /// Off: feedforward and errors at the present, no resistance feedforward (the behaviour
+    /// before).
+    pub actuator_aware: bool,
+    /// With [`Self::actuator_aware`]: the command drives the model's acceleration lag this
+    /// many times faster, `u = â + k(a_des − â)` with `â` the lag state estimated from the
+    /// sent commands, so the loop sees a lag of `accel_tau_s / k` (1 = the plain lag). Higher
+    /// is faster but amplifies command steps k-fold.
+    pub lag_speedup: f64,
 }
 
 impl Default for LongitudinalSettings {
@@ -158,6 +172,8 @@ impl Default for LongitudinalSettings {
                 output_limit: f64::INFINITY,
             },
             feedforward_gain: 1.0,
+            actuator_aware: true,
+            lag_speedup: 2.0,
         }
     }
 }
@@ -179,6 +195,19 @@ pub struct ControllerConfig {
     pub longitudinal: LongitudinalSettings,
     /// Lead–lag acceleration compensation (paper eq. 7).
     pub compensation: CompensationSettings,
+    /// Model-predictive control of steering and acceleration together (used when
+    /// `mpc.enabled`; the sections above are then its fallback law).
+    pub mpc: MpcSettings,
+    /// Predict the measured state from its time stamp to the present with the controller's
+    /// model and the commands already sent, and control on the prediction (Δp, Δn and eq. 7
+    /// included). Off: the controller acts on the stale measurement as if it were current
+    /// (the behaviour before latency compensation).
+    pub latency_compensation: bool,
+    /// The localisation latency the controller is told, s: the age it assumes for a
+    /// measurement without a time stamp. Default (unset): the run's
+    /// `simulation.localisation.latency_s`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub nominal_latency_s: Option<f64>,
 }
 
 impl Default for ControllerConfig {
@@ -191,6 +220,9 @@ impl Default for ControllerConfig {
             pure_pursuit: PurePursuitSettings::default(),
             longitudinal: LongitudinalSettings::default(),
             compensation: CompensationSettings::default(),
+            mpc: MpcSettings::default(),
+            latency_compensation: true,
+            nominal_latency_s: None,
         }
     }
 }
@@ -202,7 +234,8 @@ impl ControllerConfig {
     /// use sttrack::control::ControllerConfig;
     /// let c = ControllerConfig::named("speed-pid").unwrap();
     /// assert!(!c.longitudinal.station_loop && !c.compensation.enabled);
-    /// assert!(ControllerConfig::named("mpc").is_err());
+    /// assert!(ControllerConfig::named("mpc").unwrap().mpc.enabled);
+    /// assert!(ControllerConfig::named("lqg").is_err());
     /// ```
     pub fn named(name: &str) -> Result<Self, ControlError> {
         let paper = Self::default();
@@ -237,6 +270,13 @@ impl ControllerConfig {
                 lateral: LateralKind::PurePursuit,
                 ..paper
             },
+            "mpc" => Self {
+                mpc: MpcSettings {
+                    enabled: true,
+                    ..MpcSettings::default()
+                },
+                ..paper
+            },
             other => return Err(ControlError::UnknownName(other.to_string())),
         })
     }
@@ -244,6 +284,7 @@ impl ControllerConfig {
     /// Checks every setting; an error names the setting by its dotted key
     /// (`controller.lqr.r`).
     pub fn validate(&self) -> Result<(), ControlError> {
+        self.mpc.validate()?;
         let c = &self.compensation;
         check(
             "controller.compensation.t_omega_s",
@@ -257,9 +298,23 @@ impl ControllerConfig {
             c.threshold_m >= 0.0,
             "must be ≥ 0",
         )?;
+        if let Some(l) = self.nominal_latency_s {
+            check(
+                "controller.nominal_latency_s",
+                l,
+                (0.0..=10.0).contains(&l),
+                "must be in [0, 10] s",
+            )?;
+        }
         let l = &self.longitudinal;
         check_pid(&l.station, PID_KEYS_STATION)?;
         check_pid(&l.speed, PID_KEYS_SPEED)?;
+        check(
+            "controller.longitudinal.lag_speedup",
+            l.lag_speedup,
+            (1.0..=10.0).contains(&l.lag_speedup),
+            "must be in [1, 10]",
+        )?;
         check(
             "controller.longitudinal.feedforward_gain",
             l.feedforward_gain,

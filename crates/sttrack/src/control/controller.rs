@@ -6,11 +6,13 @@ use super::config::{
     ControlError, ControllerConfig, LateralKind, PurePursuitSettings, StanleySettings, check,
 };
 use super::lqr::{self, GainPoint, GainTable, LqrSettings, Scheduling};
+use super::mpc::{Mpc, MpcInput};
 use super::pid::{Pid, PidTerms};
+use super::predictor::Predictor;
 use crate::angle::wrap_pi;
 use crate::judgement::lead_lag;
 use crate::road::{Projection, ReferencePath};
-use crate::trajectory::State;
+use crate::trajectory::{State, Trajectory};
 use crate::vehicle::{Commands, Measured, VehicleParams};
 use serde::{Deserialize, Serialize};
 
@@ -27,6 +29,12 @@ pub struct ControlInput<'a> {
     pub matched: Projection,
     /// The reference path (for look-ahead poses).
     pub path: &'a dyn ReferencePath,
+    /// The whole target trajectory, for controllers that preview it (the MPC); `None`
+    /// makes the MPC extrapolate the target at its current speed and acceleration.
+    pub preview: Option<&'a Trajectory>,
+    /// Target state [`Controller::preview_s`] after `t` (when the longitudinal command will
+    /// act), if the caller has the target trajectory; `None`: the loop uses `target`.
+    pub target_ahead: Option<State>,
 }
 
 /// Every internal term of one step (one row of `control.csv`).
@@ -72,6 +80,12 @@ pub struct ControlTerms {
     pub accel_compensation_mps2: f64,
     /// Acceleration command after limits, m/s².
     pub accel_cmd_mps2: f64,
+    /// MPC solve status code (0 not run, 1 unconstrained optimum feasible, 2 solved by
+    /// Clarabel, 3 almost solved, 4 infeasible, 5 iteration limit, 6 numerical error; 4–6
+    /// mean the fallback law produced this step's commands).
+    pub mpc_status: u8,
+    /// MPC constraint rows active at the solution.
+    pub mpc_active_constraints: u32,
 }
 
 /// Numeric failures the controller recovered from, counted over a run (`run.json`
@@ -86,12 +100,23 @@ pub struct ControlFaults {
     pub non_finite_steer: u64,
     /// Steps whose acceleration command was NaN or infinite; 0 m/s² was commanded.
     pub non_finite_accel: u64,
+    /// Steps whose MPC solve failed (infeasible, iteration limit, numerical error); the
+    /// fallback law (LQR + PID) produced that step's commands.
+    pub mpc_solve_failures: u64,
+    /// MPC constraint rows active at the solution, summed over all steps (not a fault: how
+    /// often the limits shaped the commands; not counted in [`Self::total`]).
+    pub mpc_active_constraints: u64,
+    /// MPC steps with at least one active constraint (not a fault; not in [`Self::total`]).
+    pub mpc_constrained_steps: u64,
 }
 
 impl ControlFaults {
     /// Total number of faulty steps.
     pub fn total(&self) -> u64 {
-        self.lqr_design_failures + self.non_finite_steer + self.non_finite_accel
+        self.lqr_design_failures
+            + self.non_finite_steer
+            + self.non_finite_accel
+            + self.mpc_solve_failures
     }
 }
 
@@ -124,6 +149,9 @@ pub struct Controller {
     last_steer: f64,
     filtered_steer: Option<f64>,
     faults: ControlFaults,
+    mpc: Option<Mpc>,
+    predictor: Predictor,
+    nominal_latency_s: f64,
 }
 
 impl Controller {
@@ -188,7 +216,31 @@ impl Controller {
             last_steer: 0.0,
             filtered_steer: None,
             faults: ControlFaults::default(),
+            mpc: cfg.mpc.enabled.then(|| Mpc::new(&cfg.mpc, p, dt)),
+            predictor: Predictor::new(p, dt),
+            nominal_latency_s: cfg.nominal_latency_s.unwrap_or(0.0),
         })
+    }
+
+    /// Sets the localisation latency the controller assumes for unstamped measurements, s
+    /// (the runners pass `controller.nominal_latency_s`, or the localisation's latency when
+    /// that is unset).
+    #[must_use]
+    pub fn with_nominal_latency(mut self, latency_s: f64) -> Self {
+        self.nominal_latency_s = latency_s;
+        self
+    }
+
+    /// How far ahead of the control time the longitudinal loop wants the target
+    /// ([`ControlInput::target_ahead`]), s: the model's acceleration delay plus lag when the
+    /// loop is actuator-aware, else 0.
+    pub fn preview_s(&self) -> f64 {
+        let l = &self.cfg.longitudinal;
+        if l.actuator_aware {
+            self.p.accel_delay_s + self.p.accel_tau_s / l.lag_speedup
+        } else {
+            0.0
+        }
     }
 
     /// Control period, s.
@@ -206,49 +258,106 @@ impl Controller {
         self.faults
     }
 
-    /// One control step: commands and every internal term.
+    /// One control step: commands and every internal term. With latency compensation the
+    /// measurement is first predicted from its stamp to `inp.t` and projected on the path
+    /// again (warm-started at the measured projection).
     pub fn step(&mut self, inp: &ControlInput<'_>) -> (Commands, ControlTerms) {
         let mut terms = ControlTerms {
             t: inp.t,
             ..ControlTerms::default()
         };
-        let steer = self.lateral_step(inp, &mut terms);
-        let accel = self.longitudinal_step(inp, &mut terms);
-        (
-            Commands {
-                steer_rad: steer,
-                accel_mps2: accel,
-            },
-            terms,
-        )
+        let predicted = self.cfg.latency_compensation.then(|| {
+            let meas = self
+                .predictor
+                .predict(&inp.meas, inp.t, self.nominal_latency_s);
+            let matched = crate::closed_loop::project_extended(
+                inp.path,
+                meas.x,
+                meas.y,
+                Some(inp.matched.pose.s),
+                f64::INFINITY,
+            )
+            .unwrap_or(inp.matched);
+            ControlInput {
+                meas,
+                matched,
+                ..*inp
+            }
+        });
+        let inp = predicted.as_ref().unwrap_or(inp);
+        let (err, s_dot) = error_state(inp);
+        terms.lateral_error_m = err.e;
+        terms.lateral_error_rate_mps = err.e_dot;
+        terms.heading_error_rad = err.epsi;
+        terms.heading_error_rate_radps = err.epsi_dot;
+        let (steer, accel) = match self.mpc_step(inp, &err, s_dot, &mut terms) {
+            Some(c) => c,
+            None => {
+                let steer = self.lateral_step(inp, &err, &mut terms);
+                (steer, self.longitudinal_step(inp, &mut terms))
+            }
+        };
+        self.record(steer, accel);
+        let cmd = Commands {
+            steer_rad: steer,
+            accel_mps2: accel,
+        };
+        self.predictor.record(inp.t, cmd);
+        (cmd, terms)
     }
 
-    fn lateral_step(&mut self, inp: &ControlInput<'_>, terms: &mut ControlTerms) -> f64 {
+    /// The MPC's commands, or `None` when no MPC is configured or its solve failed (the
+    /// failure is counted and the fallback law runs).
+    fn mpc_step(
+        &mut self,
+        inp: &ControlInput<'_>,
+        err: &ErrorState,
+        s_dot: f64,
+        terms: &mut ControlTerms,
+    ) -> Option<(f64, f64)> {
+        let mpc = self.mpc.as_mut()?;
         let m = &inp.meas;
-        let pose = inp.matched.pose;
-        let e = inp.matched.offset;
-        let epsi = wrap_pi(m.yaw - pose.heading);
-        let (se, ce) = epsi.sin_cos();
-        let e_dot = m.vy * ce + m.vx * se;
-        let s_dot = (m.vx * ce - m.vy * se) / (1.0 - pose.curvature * e).max(0.1);
-        let epsi_dot = m.yaw_rate - pose.curvature * s_dot;
-        terms.lateral_error_m = e;
-        terms.lateral_error_rate_mps = e_dot;
-        terms.heading_error_rad = epsi;
-        terms.heading_error_rate_radps = epsi_dot;
-        let err = ErrorState {
-            e,
-            e_dot,
-            epsi,
-            epsi_dot,
-        };
-        let (raw, ff, lowpass_hz) = match &self.lateral {
-            Lateral::Lqr { .. } => self.lqr_steer(inp, &err),
-            Lateral::Stanley(s) => stanley_steer(s, &self.p, inp, &err),
-            Lateral::PurePursuit(s) => pure_pursuit_steer(s, &self.p, inp),
-        };
-        terms.steer_feedback_rad = raw - ff;
-        let out = self.limit_steer(raw, lowpass_hz);
+        let out = mpc.step(&MpcInput {
+            t: inp.t,
+            lateral: [err.e, err.e_dot, err.epsi, err.epsi_dot],
+            steer_rad: m.steer,
+            position: [m.x, m.y],
+            // the predictor has already brought the measurement to the present (or, with
+            // latency compensation off, the controller treats it as current)
+            measurement_age_s: 0.0,
+            station_rate_mps: s_dot,
+            matched_s: inp.matched.pose.s,
+            target: inp.target,
+            preview: inp.preview,
+            path: inp.path,
+        });
+        terms.mpc_status = out.status.code();
+        terms.mpc_active_constraints = u32::try_from(out.active_constraints).unwrap_or(u32::MAX);
+        if !out.status.is_ok() {
+            self.faults.mpc_solve_failures += 1;
+            return None;
+        }
+        self.faults.mpc_active_constraints += out.active_constraints as u64;
+        self.faults.mpc_constrained_steps += u64::from(out.active_constraints > 0);
+        terms.station_error_m = out.station_error_m;
+        terms.speed_error_mps = inp.target.v - m.vx;
+        terms.steer_feedforward_rad = out.steer_feedforward_rad;
+        terms.steer_feedback_rad = out.steer_rad - out.steer_feedforward_rad;
+        terms.steer_cmd_rad = out.steer_rad;
+        terms.accel_feedforward_mps2 = out.accel_feedforward_mps2;
+        terms.accel_cmd_mps2 = out.accel_mps2;
+        // the fallback law continues from the MPC's commands without a jump
+        self.last_steer = out.steer_rad;
+        if self.filtered_steer.is_some() {
+            self.filtered_steer = Some(out.steer_rad);
+        }
+        self.last_accel_sat = 0;
+        Some((out.steer_rad, out.accel_mps2))
+    }
+
+    /// Records the commands sent (whichever law produced them) in the LQR's and the MPC's
+    /// delay pipes.
+    fn record(&mut self, steer: f64, accel: f64) {
         if let Lateral::Lqr {
             delay_steps,
             history,
@@ -256,11 +365,29 @@ impl Controller {
         } = &mut self.lateral
             && *delay_steps > 0
         {
-            history.push_back(out);
+            history.push_back(steer);
             while history.len() > *delay_steps {
                 history.pop_front();
             }
         }
+        if let Some(mpc) = self.mpc.as_mut() {
+            mpc.record(steer, accel);
+        }
+    }
+
+    fn lateral_step(
+        &mut self,
+        inp: &ControlInput<'_>,
+        err: &ErrorState,
+        terms: &mut ControlTerms,
+    ) -> f64 {
+        let (raw, ff, lowpass_hz) = match &self.lateral {
+            Lateral::Lqr { .. } => self.lqr_steer(inp, err),
+            Lateral::Stanley(s) => stanley_steer(s, &self.p, inp, err),
+            Lateral::PurePursuit(s) => pure_pursuit_steer(s, &self.p, inp),
+        };
+        terms.steer_feedback_rad = raw - ff;
+        let out = self.limit_steer(raw, lowpass_hz);
         terms.steer_feedforward_rad = ff;
         terms.steer_cmd_rad = out;
         out
@@ -294,8 +421,14 @@ impl Controller {
                 }
             }),
         };
-        let kappa = if s.lookahead_time_s > 0.0 {
-            inp.path.pose_at(pose.s + v * s.lookahead_time_s).curvature
+        let ahead_s = s.lookahead_time_s
+            + if s.feedforward_at_delay {
+                p.steer_delay_s
+            } else {
+                0.0
+            };
+        let kappa = if ahead_s > 0.0 {
+            inp.path.pose_at(pose.s + v * ahead_s).curvature
         } else {
             pose.curvature
         };
@@ -339,11 +472,12 @@ impl Controller {
 
     fn longitudinal_step(&mut self, inp: &ControlInput<'_>, terms: &mut ControlTerms) -> f64 {
         let m = &inp.meas;
-        let l = &self.cfg.longitudinal;
+        let l = self.cfg.longitudinal;
         let (dp, _) = lead_lag(&inp.target, m.x, m.y, 1e-3);
         terms.station_error_m = dp;
+        let ahead = self.longitudinal_ahead(inp, dp);
         let st = if l.station_loop {
-            self.station.step(-dp, self.dt, self.last_accel_sat)
+            self.station.step(-ahead.dp, self.dt, self.last_accel_sat)
         } else {
             PidTerms::default()
         };
@@ -351,13 +485,13 @@ impl Controller {
         terms.station_i = st.i;
         terms.station_d = st.d;
         terms.speed_correction_mps = st.out;
-        let ev = inp.target.v + st.out - m.vx;
+        let ev = ahead.v_target + st.out - ahead.v;
         terms.speed_error_mps = ev;
         let sp = self.speed.step(ev, self.dt, self.last_accel_sat);
         terms.speed_p = sp.p;
         terms.speed_i = sp.i;
         terms.speed_d = sp.d;
-        let ff = l.feedforward_gain * inp.target.accel.unwrap_or(0.0);
+        let ff = l.feedforward_gain * ahead.a_target + ahead.resistance;
         terms.accel_feedforward_mps2 = ff;
         let c = &self.cfg.compensation;
         let comp = if c.enabled {
@@ -366,7 +500,14 @@ impl Controller {
             0.0
         };
         terms.accel_compensation_mps2 = comp;
-        let raw = ff + sp.out + comp;
+        let desired = ff + sp.out + comp;
+        let raw = if l.actuator_aware {
+            // drive the modelled lag k times faster: u = â + k(a_des − â)
+            let a_est = self.predictor.accel_estimate();
+            a_est + l.lag_speedup * (desired - a_est)
+        } else {
+            desired
+        };
         let out = raw.clamp(self.p.min_accel_mps2, self.p.max_accel_mps2);
         self.last_accel_sat = if raw > out {
             1
@@ -383,6 +524,75 @@ impl Controller {
         };
         terms.accel_cmd_mps2 = out;
         out
+    }
+}
+
+/// The lateral error state at the matched point and the rate of the vehicle's station along
+/// the path, m/s.
+fn error_state(inp: &ControlInput<'_>) -> (ErrorState, f64) {
+    let m = &inp.meas;
+    let pose = inp.matched.pose;
+    let e = inp.matched.offset;
+    let epsi = wrap_pi(m.yaw - pose.heading);
+    let (se, ce) = epsi.sin_cos();
+    let e_dot = m.vy * ce + m.vx * se;
+    let s_dot = (m.vx * ce - m.vy * se) / (1.0 - pose.curvature * e).max(0.1);
+    let epsi_dot = m.yaw_rate - pose.curvature * s_dot;
+    (
+        ErrorState {
+            e,
+            e_dot,
+            epsi,
+            epsi_dot,
+        },
+        s_dot,
+    )
+}
+
+/// The longitudinal quantities the loop acts on: at the present, or — actuator-aware — at
+/// the time the command acts (`h` = model delay + lag later).
+struct Ahead {
+    /// Lead–lag Δp, m.
+    dp: f64,
+    /// Vehicle speed, m/s.
+    v: f64,
+    /// Target speed, m/s.
+    v_target: f64,
+    /// Target acceleration, m/s².
+    a_target: f64,
+    /// Driving resistance fed forward, m/s².
+    resistance: f64,
+}
+
+impl Controller {
+    /// Δp and the speeds predicted over `h = preview_s()`: the vehicle from its speed and
+    /// the estimated net acceleration (powertrain estimate minus the model's resistance),
+    /// held over `h`; the target from its state at `t` and `t + h`
+    /// (`Δp(t+h) = Δp + (v − v_t)h + ½(a − a_t)h²`).
+    fn longitudinal_ahead(&self, inp: &ControlInput<'_>, dp: f64) -> Ahead {
+        let m = &inp.meas;
+        let tgt = &inp.target;
+        let a_t = tgt.accel.unwrap_or(0.0);
+        if !self.cfg.longitudinal.actuator_aware {
+            return Ahead {
+                dp,
+                v: m.vx,
+                v_target: tgt.v,
+                a_target: a_t,
+                resistance: 0.0,
+            };
+        }
+        let h = self.preview_s();
+        let a = self.predictor.accel_estimate() - self.p.resistance_mps2(m.vx);
+        let v = (m.vx + a * h).max(0.0);
+        let later = inp.target_ahead.unwrap_or(*tgt);
+        Ahead {
+            dp: dp + (m.vx - tgt.v) * h + 0.5 * (a - a_t) * h * h,
+            v,
+            v_target: later.v,
+            a_target: later.accel.unwrap_or(0.0),
+            resistance: self.p.resistance_mps2(v),
+        }
     }
 }
 

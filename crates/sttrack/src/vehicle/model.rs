@@ -1,6 +1,6 @@
 //! The plant: single-track model, actuators, RK4 integration.
 
-use super::params::{G, VehicleParams};
+use super::params::VehicleParams;
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 
@@ -127,6 +127,23 @@ impl Vehicle {
         self
     }
 
+    /// Restarts the vehicle in `state` with empty actuator delay lines (its `steer` and
+    /// `accel` are held until the first delayed command arrives), keeping parameters, model
+    /// kind and sub-step. Used by predictors that replay commands from a past state.
+    pub fn restart(&mut self, state: VehicleState) {
+        self.state = state;
+        self.initial = (state.steer, state.accel);
+        self.steer_queue.clear();
+        self.accel_queue.clear();
+    }
+
+    /// Puts `cmd`, issued at time `t` (before the next [`Self::step`]'s time), in the delay
+    /// lines without integrating: a command sent before a restart that is still in the pipe.
+    pub fn preload(&mut self, t: f64, cmd: Commands) {
+        self.steer_queue.push_back((t, cmd.steer_rad));
+        self.accel_queue.push_back((t, cmd.accel_mps2));
+    }
+
     /// Current state.
     pub fn state(&self) -> &VehicleState {
         &self.state
@@ -144,9 +161,7 @@ impl Vehicle {
     }
 
     fn resistance(&self, vx: f64) -> f64 {
-        let v = vx.max(0.0);
-        let roll = self.p.rolling_resistance * G * (v / 0.5).min(1.0);
-        roll + self.p.drag_n_per_mps2 * v * v / self.p.mass_kg
+        self.p.resistance_mps2(vx)
     }
 
     /// Issues `cmd` at time `t` and integrates to `t + dt` with RK4 sub-steps of at most the

@@ -39,7 +39,7 @@ const SCENARIOS: [&str; 10] = [
     "highway100",
 ];
 const GRID: &str =
-    "controller=paper,dual-pid,speed-pid,speed-pid+comp; localisation=off,real-vehicle";
+    "controller=paper,dual-pid,speed-pid,speed-pid+comp,mpc; localisation=off,real-vehicle";
 
 /// The paper's highway ranges (§4): (series, unit, min, max).
 const PAPER_HIGHWAY: [(&str, &str, f64, f64); 3] = [
@@ -116,14 +116,8 @@ fn write_paper_figures(stage: &StagedDir) -> anyhow::Result<String> {
     use sttrack_plot::{Format, RunData, RunFigures, RunMeta, render_comparison};
     let drive = |sc: &str, ctl: &str| -> anyhow::Result<RunData> {
         let l = crate::commands::simulate::load(sc, Some(ctl), None, &[])?;
-        let run = sttrack::closed_loop::run(
-            &l.target,
-            &l.road,
-            &l.setup.vehicle,
-            &l.setup.controller,
-            &l.setup.sim,
-        )
-        .with_context(|| format!("{sc} with {ctl}"))?;
+        let run = sttrack::closed_loop::run_setup(&l.target, &l.road, &l.setup)
+            .with_context(|| format!("{sc} with {ctl}"))?;
         let actual = run.trajectory(&l.target).context("actual trajectory")?;
         let ev = judgement::evaluate(&l.target, &actual, &JudgementSettings::default());
         let summary = Summary::from_deviations(&ev.deviations);
@@ -340,7 +334,7 @@ fn render_baselines(s: &mut String, m: &[Measured]) {
         "\n## Controllers compared (max |lead/lag|, m, mean over all ten scenarios)\n"
     );
     let _ = writeln!(s, "| controller | ideal | real-vehicle |\n|---|---|---|");
-    for ctl in ["paper", "dual-pid", "speed-pid", "speed-pid+comp"] {
+    for ctl in ["paper", "dual-pid", "speed-pid", "speed-pid+comp", "mpc"] {
         let mean = |prof: &str| {
             let v: Vec<f64> = m
                 .iter()
