@@ -198,6 +198,10 @@ pub struct ControllerConfig {
     /// included). Off: the controller acts on the stale measurement as if it were current
     /// (the behaviour before latency compensation).
     pub latency_compensation: bool,
+    /// Steering anti-windup (default on): the command is kept within `rate·τ` of the steering
+    /// angle predicted for when it acts, the band in which the rate-limited actuator is the
+    /// linear lag the design assumes. Off: only the angle and command-rate limits (before).
+    pub steer_anti_windup: bool,
     /// The localisation latency the controller is told, s: the age it assumes for a
     /// measurement without a time stamp. Default (unset): the run's
     /// `simulation.localisation.latency_s`.
@@ -216,6 +220,7 @@ impl Default for ControllerConfig {
             longitudinal: LongitudinalSettings::default(),
             compensation: CompensationSettings::default(),
             latency_compensation: true,
+            steer_anti_windup: true,
             nominal_latency_s: None,
         }
     }

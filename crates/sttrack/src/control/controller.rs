@@ -130,6 +130,7 @@ pub struct Controller {
     faults: ControlFaults,
     predictor: Predictor,
     nominal_latency_s: f64,
+    steer_when_acting: f64,
 }
 
 impl Controller {
@@ -195,6 +196,7 @@ impl Controller {
             filtered_steer: None,
             faults: ControlFaults::default(),
             predictor: Predictor::new(p, dt),
+            steer_when_acting: 0.0,
             nominal_latency_s: cfg.nominal_latency_s.unwrap_or(0.0),
         })
     }
@@ -291,6 +293,9 @@ impl Controller {
             epsi,
             epsi_dot,
         };
+        // the steering angle when this command starts to act: the LQR's prediction over the
+        // delay, else the measured angle
+        self.steer_when_acting = m.steer;
         let (raw, ff, lowpass_hz) = match &self.lateral {
             Lateral::Lqr { .. } => self.lqr_steer(inp, &err),
             Lateral::Stanley(s) => stanley_steer(s, &self.p, inp, &err),
@@ -349,11 +354,14 @@ impl Controller {
             } else {
                 0.0
             };
-        let kappa = if ahead_s > 0.0 {
+        let mut kappa = if ahead_s > 0.0 {
             inp.path.pose_at(pose.s + v * ahead_s).curvature
         } else {
             pose.curvature
         };
+        if self.cfg.steer_anti_windup {
+            kappa = rate_feasible_curvature(p, inp.path, pose.s + v * ahead_s, v, kappa);
+        }
         // equilibrium of the error model in a steady turn of curvature κ
         let (delta_ss, epsi_ss) = steady_turn(p, kappa, v);
         let n = if s.actuator_state { 5 } else { 4 };
@@ -368,13 +376,28 @@ impl Controller {
         for &u in history {
             xi = predict(&g, &xi, u - delta_ss, n);
         }
+        if n == 5 {
+            self.steer_when_acting = xi[4] + delta_ss;
+        }
         let fb: f64 = -(0..n).map(|i| g.k[i] * xi[i]).sum::<f64>();
         (fb + delta_ss, delta_ss, s.lowpass_hz)
     }
 
+    /// Angle limit, optional low-pass, command rate limit and — with
+    /// `controller.steer_anti_windup` — the actuator's linear band: the plant's steering
+    /// follows `δ̇ = clamp((u − δ)/τ, ±rate)`, which is linear (what the LQR's actuator state
+    /// and delay prediction assume) only while `|u − δ| ≤ rate·τ`; the command is kept inside
+    /// that band around the angle predicted for when it acts, so the model never believes in
+    /// steering the rate limit will not deliver.
     fn limit_steer(&mut self, raw: f64, lowpass_hz: f64) -> f64 {
         let p = &self.p;
-        let mut u = raw.clamp(-p.max_steer_rad, p.max_steer_rad);
+        let mut u = raw;
+        if self.cfg.steer_anti_windup {
+            let band = p.max_steer_rate_radps * p.steer_tau_s;
+            let d = self.steer_when_acting;
+            u = u.clamp(d - band, d + band);
+        }
+        u = u.clamp(-p.max_steer_rad, p.max_steer_rad);
         if lowpass_hz > 0.0 {
             let tau = 1.0 / (2.0 * std::f64::consts::PI * lowpass_hz);
             let a = self.dt / (tau + self.dt);
@@ -505,6 +528,45 @@ struct ErrorState {
     epsi_dot: f64,
 }
 
+/// Look-ahead times of the rate-feasible feedforward, s.
+const FEASIBLE_AHEAD_S: [f64; 5] = [0.2, 0.4, 0.6, 0.8, 1.0];
+/// Share of the steering rate limit the feedforward may use (the rest is the feedback's).
+const FEASIBLE_RATE_SHARE: f64 = 0.5;
+
+/// The curvature whose steady-turn angle the rate-limited steering can turn from and still
+/// reach every steady-turn angle of the next second in time: with `δ(T)` the steady-turn
+/// angle `v·T` further on and `ρ` half the rate limit, the feedforward is `δ(0)` clamped to
+/// `[max_T δ(T) − ρT, min_T δ(T) + ρT]`, so a curvature step becomes a ramp the actuator
+/// can follow that starts before it (and one that the actuator cannot is not demanded of it
+/// by the feedforward). Returned as the curvature with that steady-turn angle (δ_ss is linear
+/// in κ).
+fn rate_feasible_curvature(
+    p: &VehicleParams,
+    path: &dyn ReferencePath,
+    s0: f64,
+    v: f64,
+    kappa0: f64,
+) -> f64 {
+    let gain = p.wheelbase_m() + p.understeer_gradient() * v * v;
+    if gain <= 0.0 || v <= 0.0 {
+        return kappa0;
+    }
+    let rho = FEASIBLE_RATE_SHARE * p.max_steer_rate_radps;
+    let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+    for t in FEASIBLE_AHEAD_S {
+        let d = gain * path.pose_at(s0 + v * t).curvature;
+        lo = lo.max(d - rho * t);
+        hi = hi.min(d + rho * t);
+    }
+    let d0 = gain * kappa0;
+    let d = if lo <= hi {
+        d0.clamp(lo, hi)
+    } else {
+        0.5 * (lo + hi)
+    };
+    d / gain
+}
+
 /// Stanley: `−k_h e_ψ − atan(k e_f/(v + k_soft))` plus the steady-turn feedforward.
 fn stanley_steer(
     s: &StanleySettings,
@@ -561,4 +623,44 @@ fn predict(g: &GainPoint, x: &[f64; 5], u: f64, n: usize) -> [f64; 5] {
         *oi = acc;
     }
     o
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::road::{Alignment, ElementSpec};
+
+    /// The rate-feasible feedforward on a hand-worked curvature step. Default car at
+    /// v = 10 m/s: δ_ss = (L + K_V v²)κ with L + K_V v² = 2.7 + 2.4476e-3·100 = 2.94476 m;
+    /// ρ = ½·0.6 = 0.3 rad/s. A straight line then κ₁ = 0.05 1/m from station 100 m
+    /// (δ₁ = 0.147238 rad).
+    /// - 0.1 s before the step (s₀ = 99 m) every look-ahead point (0.2…1 s) is in the curve:
+    ///   the window is [δ₁ − 0.2ρ, δ₁ + 0.2ρ] = [0.087238, 0.207238], so the feedforward of the
+    ///   straight (0) becomes 0.087238 rad, κ = 0.087238/2.94476 = 0.029625 1/m;
+    /// - 0.5 s before (s₀ = 95 m) the window [max(−0.2ρ, −0.4ρ, δ₁ − 0.6ρ, …), 0.2ρ] =
+    ///   [−0.032762, 0.06] holds 0: no change yet;
+    /// - inside the curve far from its end nothing changes either (κ₁).
+    #[test]
+    fn rate_feasible_feedforward_on_a_curvature_step() {
+        let p = VehicleParams::default();
+        let road = Alignment::from_elements(
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            &[
+                ElementSpec::Line { length: 100.0 },
+                ElementSpec::Arc {
+                    length: 100.0,
+                    curvature: 0.05,
+                },
+            ],
+        )
+        .unwrap();
+        let k = rate_feasible_curvature(&p, &road, 99.0, 10.0, 0.0);
+        assert!((k - 0.087_238 / 2.944_76).abs() < 1e-6, "{k}");
+        assert_eq!(rate_feasible_curvature(&p, &road, 95.0, 10.0, 0.0), 0.0);
+        let k = rate_feasible_curvature(&p, &road, 150.0, 10.0, 0.05);
+        assert!((k - 0.05).abs() < 1e-12, "{k}");
+    }
 }
