@@ -44,6 +44,7 @@ mod noise;
 mod profile;
 mod sample;
 mod settings;
+pub mod vehicle_limits;
 
 pub use error::PlanError;
 pub use profile::{ProfilePoint, SpeedProfile};

@@ -17,5 +17,5 @@ mod params;
 pub mod sensor;
 
 pub use model::{Commands, ModelKind, Vehicle, VehicleState};
-pub use params::{PRESET_NAMES, ParamError, VehicleParams};
+pub use params::{G, PRESET_NAMES, ParamError, VehicleParams};
 pub use sensor::{Localisation, LocalisationSettings, Measured};

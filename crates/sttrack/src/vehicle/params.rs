@@ -49,6 +49,10 @@ pub struct VehicleParams {
     pub drag_n_per_mps2: f64,
     /// Rolling resistance coefficient (force = c_rr·m·g while moving); 0 disables it.
     pub rolling_resistance: f64,
+    /// Tyre–road friction coefficient μ: the lateral acceleration a target may ask of this
+    /// vehicle is μ·g (the plant's tyres are linear and do not saturate; targets are planned
+    /// within it). 1.0 for a dry road.
+    pub friction_mu: f64,
     /// Below this forward speed the kinematic model is used alone, m/s.
     pub blend_low_mps: f64,
     /// Above this forward speed the dynamic model is used alone, m/s (linear blend between).
@@ -106,6 +110,7 @@ impl VehicleParams {
             min_accel_mps2: -6.0,
             drag_n_per_mps2: 0.5 * 1.2 * 0.30 * 2.2,
             rolling_resistance: 0.012,
+            friction_mu: 1.0,
             blend_low_mps: 2.0,
             blend_high_mps: 5.0,
         }
@@ -131,6 +136,7 @@ impl VehicleParams {
             max_steer_rad: 1.066,
             max_steer_rate_radps: 0.4,
             max_accel_mps2: 3.0,
+            friction_mu: mu,
             ..Self::midsize()
         }
     }
@@ -217,7 +223,13 @@ impl VehicleParams {
 
     /// Checks that every parameter is physically meaningful.
     pub fn validate(&self) -> Result<(), ParamError> {
-        let checks: [(&'static str, f64, bool, &'static str); 18] = [
+        let checks: [(&'static str, f64, bool, &'static str); 19] = [
+            (
+                "friction_mu",
+                self.friction_mu,
+                self.friction_mu > 0.0 && self.friction_mu <= 3.0,
+                "must be in (0, 3]",
+            ),
             ("mass_kg", self.mass_kg, self.mass_kg > 0.0, "must be > 0"),
             (
                 "yaw_inertia_kgm2",

@@ -42,6 +42,10 @@ pub struct Args {
     /// Skip the figures (run.png/svg, spatiotemporal.png/svg) and report.html.
     #[arg(long)]
     pub no_plots: bool,
+    /// Make a target beyond the vehicle's limits (acceleration after driving resistance,
+    /// braking, lateral μ·g) an error instead of a warning.
+    #[arg(long)]
+    pub strict: bool,
 }
 
 /// Everything one finished run produced.
@@ -62,6 +66,11 @@ pub struct Loaded {
     pub target: Trajectory,
     /// Vehicle, controller and simulation settings.
     pub setup: RunSetup,
+    /// Limits of the requested profile (capped) or of the recorded target beyond the
+    /// vehicle's.
+    pub warnings: Vec<sttrack::planning::vehicle_limits::LimitWarning>,
+    /// Whether the target is a recorded one (checked) rather than planned (capped).
+    pub recorded: bool,
 }
 
 /// Opens a scenario (built-in name or file), applies `--controller`, `--vehicle` and the
@@ -83,12 +92,14 @@ pub fn load(
     src.set_all(sets)?;
     let sc = src.parse()?;
     let setup = sc.run_setup()?;
-    let (road, target) = sc.plan_target(src.base_dir())?;
+    let (road, target, warnings) = sc.plan_target_for(src.base_dir(), setup.controller_model())?;
     Ok(Loaded {
         name: sc.display_name(&src.name).to_string(),
         road,
         target,
         setup,
+        warnings,
+        recorded: sc.target.is_some(),
     })
 }
 
@@ -201,6 +212,19 @@ pub fn run(args: Args, global: Global) -> Result<()> {
         &args.set,
     )?;
     let setup = &sc.setup;
+    let what = if sc.warnings.is_empty() {
+        ""
+    } else if sc.recorded {
+        "recorded target"
+    } else {
+        "requested profile (capped)"
+    };
+    for w in &sc.warnings {
+        if args.strict {
+            bail!("{}: {what}: {w}", sc.name);
+        }
+        eprintln!("warning: {}: {what}: {w}", sc.name);
+    }
     let o = execute(
         &sc.name,
         &sc.road,

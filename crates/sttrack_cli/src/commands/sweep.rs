@@ -193,7 +193,10 @@ impl ScenarioRunner {
         let (road, target) = match &self.fixed {
             Some((r, t)) => (r, t),
             None => {
-                planned = sc.plan_target(src.base_dir()).map_err(|x| e(&x))?;
+                // planned within the vehicle's limits, as `simulate` does
+                planned = sc
+                    .plan_target_for(src.base_dir(), setup.controller_model())
+                    .map_err(|x| e(&x))?;
                 (&planned.0, &planned.1)
             }
         };

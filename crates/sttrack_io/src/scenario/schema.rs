@@ -6,6 +6,7 @@ use crate::quantity::*;
 use crate::road::{RoadFormat, RoadOptions};
 use serde::{Deserialize, Deserializer, Serialize};
 use std::path::{Path, PathBuf};
+use sttrack::planning::vehicle_limits::{self, LimitWarning};
 use sttrack::planning::{self, DecelStart, PlanSettings, Sampling, SpeedNoise, SpeedZone};
 use sttrack::road::{Alignment, ElementSpec};
 use sttrack::trajectory::Trajectory;
@@ -470,6 +471,31 @@ impl Scenario {
                 file: self.display_name("scenario").to_string(),
                 message,
             })
+    }
+
+    /// [`Self::plan_target`] for a simulation of `vehicle`: the profile's acceleration,
+    /// braking and lateral limits capped by the vehicle's
+    /// ([`sttrack::planning::vehicle_limits`]), a recorded target checked against them. The
+    /// warnings name each limit that was beyond the vehicle's.
+    pub fn plan_target_for(
+        &self,
+        base_dir: Option<&Path>,
+        vehicle: &sttrack::vehicle::VehicleParams,
+    ) -> Result<(Alignment, Trajectory, Vec<LimitWarning>), ScenarioError> {
+        if self.target.is_some() {
+            let (road, target) = self.plan_target(base_dir)?;
+            let w = vehicle_limits::check_target(&target, vehicle);
+            return Ok((road, target, w));
+        }
+        let road = self.load_road(base_dir)?;
+        let sampling = self.sampling()?;
+        let (settings, w) = vehicle_limits::cap_to_vehicle(&self.profile.plan_settings(), vehicle);
+        let target =
+            planning::plan(&road, &settings, sampling).map_err(|source| ScenarioError::Plan {
+                file: self.display_name("scenario").to_string(),
+                source,
+            })?;
+        Ok((road, target, w))
     }
 
     /// Loads the road and plans the target trajectory (or reads the recorded one, see
