@@ -171,15 +171,16 @@ fn simulate_measures_envelopes_that_check_accepts() {
         e["max_lag_m"].as_f64().unwrap(),
         e["max_lateral_m"].as_f64().unwrap(),
     );
-    // Independent lower bound on the lead: `merge simulate` uses the real-vehicle localisation
-    // (50 ms latency). The station loop drives the *measured* Δp to 0, so in steady cruise the
-    // true car leads by v·latency = 27.78 m/s · 0.05 s = 1.39 m on the mainline (allow 5 %).
-    assert!(lead >= 0.95 * 27.78 * 0.05, "max lead {lead}");
-    // regression detectors, +3 % over the values measured with this code (seed 0): lead
-    // 2.085 m, lag 0.362 m, lateral 0.113 m
-    assert!(lead <= 2.085 * 1.03, "max lead {lead}");
-    assert!(lag <= 0.362 * 1.03 && lag > 0.0, "max lag {lag}");
-    assert!(lat <= 0.113 * 1.03, "max lateral {lat}");
+    // `merge simulate` uses the real-vehicle localisation (50 ms latency). Without latency
+    // compensation the station loop drove the *measured* Δp to 0, so the true car led by
+    // v·latency = 27.78 m/s · 0.05 s = 1.39 m on the mainline (measured 2.085 m). With the
+    // measurement predicted to the present the lead must stay well below that (issue 12:
+    // ≤ 0.6 m). Regression detectors, +3 % over the values measured with this code (seed 0):
+    // lead 0.385 m, lag 0.425 m, lateral 0.101 m (before: 2.085, 0.362, 0.113)
+    assert!(lead <= 0.6 && lead < 27.78 * 0.05, "max lead {lead}");
+    assert!(lead <= 0.385 * 1.03, "max lead {lead}");
+    assert!(lag <= 0.425 * 1.03 && lag > 0.0, "max lag {lag}");
+    assert!(lat <= 0.101 * 1.03, "max lateral {lat}");
     // the measured envelopes feed straight into `merge check`
     sttrack()
         .args(["merge", "check", "--plans"])
