@@ -177,7 +177,7 @@ fn simulate_measures_envelopes_that_check_accepts() {
     // measurement predicted to the present the lead must stay well below that (issue 12:
     // ≤ 0.6 m). Regression detectors, +3 % over the values measured with this code (seed 0):
     // lead 0.385 m, lag 0.425 m, lateral 0.101 m (before: 2.085, 0.362, 0.113)
-    assert!(lead <= 0.6 && lead < 27.78 * 0.05, "max lead {lead}");
+    assert!(lead <= 0.6, "max lead {lead}");
     assert!(lead <= 0.385 * 1.03, "max lead {lead}");
     assert!(lag <= 0.425 * 1.03 && lag > 0.0, "max lag {lag}");
     assert!(lat <= 0.101 * 1.03, "max lateral {lat}");
