@@ -25,6 +25,11 @@ pub struct Loaded {
     pub target: Trajectory,
     /// Vehicle, controller and simulation settings.
     pub setup: RunSetup,
+    /// Limits of the requested profile (capped) or of the recorded target beyond the
+    /// vehicle's.
+    pub warnings: Vec<sttrack::planning::vehicle_limits::LimitWarning>,
+    /// Whether the target is a recorded one (checked) rather than planned (capped).
+    pub recorded: bool,
 }
 
 /// Opens a scenario (built-in name or TOML file), sets `controller` and `vehicle` (preset
@@ -51,12 +56,14 @@ pub fn load<S: AsRef<str>>(
     src.set_all(sets)?;
     let sc = src.parse()?;
     let setup = sc.run_setup()?;
-    let (road, target) = sc.plan_target(src.base_dir())?;
+    let (road, target, warnings) = sc.plan_target_for(src.base_dir(), setup.controller_model())?;
     Ok(Loaded {
         name: sc.display_name(&src.name).to_string(),
         road,
         target,
         setup,
+        warnings,
+        recorded: sc.target.is_some(),
     })
 }
 

@@ -157,7 +157,11 @@ impl ScenarioRunner {
         let (road, target) = match &self.fixed {
             Some((r, t)) => (r, t),
             None => {
-                planned = sc.plan_target(src.base_dir()).map_err(|x| e(&x))?;
+                // planned within the vehicle's limits, as `simulate` does
+                let (r, t, _) = sc
+                    .plan_target_for(src.base_dir(), setup.controller_model())
+                    .map_err(|x| e(&x))?;
+                planned = (r, t);
                 (&planned.0, &planned.1)
             }
         };

@@ -38,6 +38,10 @@ pub struct Args {
     /// Skip the figures (run.png/svg, spatiotemporal.png/svg) and report.html.
     #[arg(long)]
     pub no_plots: bool,
+    /// Make a target beyond the vehicle's limits (acceleration after driving resistance,
+    /// braking, lateral μ·g) an error instead of a warning.
+    #[arg(long)]
+    pub strict: bool,
 }
 
 /// Everything one finished run produced.
@@ -159,6 +163,19 @@ pub fn run(args: Args, global: Global) -> Result<()> {
         &args.set,
     )?;
     let setup = &sc.setup;
+    let what = if sc.warnings.is_empty() {
+        ""
+    } else if sc.recorded {
+        "recorded target"
+    } else {
+        "requested profile (capped)"
+    };
+    for w in &sc.warnings {
+        if args.strict {
+            bail!("{}: {what}: {w}", sc.name);
+        }
+        eprintln!("warning: {}: {what}: {w}", sc.name);
+    }
     let o = execute(
         &sc.name,
         &sc.road,
