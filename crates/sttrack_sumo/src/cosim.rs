@@ -20,8 +20,8 @@ use std::path::{Path, PathBuf};
 use sttrack::closed_loop::{Stepper, StepperSettings};
 use sttrack::control::ControllerConfig;
 use sttrack::merging::{
-    Coordinator, CoordinatorSettings, MergeGeometry, MergeLane, Observation, SlotSettings,
-    SlotStatus, TaperedLane, VehicleSpec,
+    Coordinator, CoordinatorSettings, GuardSettings, LeaderGap, MergeGeometry, MergeLane,
+    Observation, SlotSettings, SlotStatus, TaperedLane, VehicleSpec,
 };
 use sttrack::road::ReferencePath;
 use sttrack::time::step_time;
@@ -215,6 +215,11 @@ pub struct CosimRun {
     pub infeasible_kept: u32,
     /// Connected vehicles whose closed loop diverged.
     pub diverged: u32,
+    /// Times a ramp vehicle without a safe slot was held (stopped before the taper).
+    pub held: u32,
+    /// Times the following guard started braking a controlled vehicle (one per episode of
+    /// consecutive steps it acted in).
+    pub guard_actions: u32,
     /// Station of the throughput section, m.
     pub section_station_m: f64,
     /// SUMO's identification.
@@ -441,6 +446,9 @@ struct Loop<'a> {
     no_safe_slot: u32,
     infeasible_kept: u32,
     diverged: u32,
+    held: u32,
+    guard_actions: u32,
+    guarding: std::collections::BTreeSet<String>,
     heading: f64,
     origin: [f64; 2],
     origin_s: f64,
@@ -461,6 +469,13 @@ impl<'a> Loop<'a> {
                 road_end_m: mainline.end_station(),
             },
             horizon_s: s.horizon_s,
+            ramp_end_m: net
+                .lanes
+                .get(&net.accel_lane)
+                .zip(net.net.lanes.get(&net.accel_lane))
+                .map_or(s.merge_station_m, |(i, l)| i.start_station_m + l.length_m),
+            zone_start_m: net.zone_start_m,
+            guard: GuardSettings::default(),
         });
         #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
         let verify_every = ((s.verify_every_s / s.step_s).round() as usize).max(1);
@@ -478,6 +493,9 @@ impl<'a> Loop<'a> {
             no_safe_slot: 0,
             infeasible_kept: 0,
             diverged: 0,
+            held: 0,
+            guard_actions: 0,
+            guarding: std::collections::BTreeSet::new(),
             heading: p.heading,
             origin: [p.x, p.y],
             origin_s: p.s,
@@ -617,9 +635,63 @@ impl<'a> Loop<'a> {
             if k.is_multiple_of(self.verify_every) {
                 self.verify(t, &all, sumo)?;
             }
+            self.guard(t, &all);
         }
         self.drive(t, sumo);
         Ok(())
+    }
+
+    /// Lateral offset from the mainline lane centre, m: controlled vehicles where sttrack has
+    /// them, the others by their lane.
+    fn lateral_of(&self, o: &Observation) -> f64 {
+        match self.seen.get(&o.id).and_then(|v| v.controlled.as_ref()) {
+            Some(c) => {
+                let f = self.front_of(c);
+                c.lane.frame(f[0], f[1]).1
+            }
+            None => match o.lane {
+                MergeLane::Mainline => 0.0,
+                MergeLane::Ramp => self.net.ramp_offset_m,
+            },
+        }
+    }
+
+    /// The following guard of every controlled vehicle against the vehicle ahead in its lane
+    /// (lateral bands within a vehicle width plus 0.6 m of each other).
+    fn guard(&mut self, t: f64, all: &[Observation]) {
+        let lat: Vec<f64> = all.iter().map(|o| self.lateral_of(o)).collect();
+        let near = self.s.spec.width_m + 0.6;
+        let length = self.s.spec.length_m;
+        for (i, me) in all.iter().enumerate() {
+            if !self
+                .seen
+                .get(&me.id)
+                .is_some_and(|v| v.controlled.is_some())
+            {
+                continue;
+            }
+            let n_me = lat.get(i).copied().unwrap_or(0.0);
+            let leader = all
+                .iter()
+                .zip(&lat)
+                .filter(|(o, n)| o.id != me.id && o.s_m > me.s_m && (**n - n_me).abs() < near)
+                .min_by(|a, b| a.0.s_m.total_cmp(&b.0.s_m))
+                .map(|(o, _)| LeaderGap {
+                    gap_m: o.s_m - length - me.s_m,
+                    v_mps: o.v_mps,
+                });
+            let acted = self
+                .coord
+                .guard(&me.id, t, me.v_mps, leader)
+                .unwrap_or(false);
+            if acted {
+                if self.guarding.insert(me.id.clone()) {
+                    self.guard_actions += 1;
+                }
+            } else {
+                self.guarding.remove(&me.id);
+            }
+        }
     }
 
     fn record_histories(&mut self, t: f64, obs: &[(Observation, LaneKind)]) {
@@ -701,6 +773,9 @@ impl<'a> Loop<'a> {
                 self.no_safe_slot += 1;
                 self.hand_back(&who.id, Handover::NoSafeSlot, sumo);
                 continue;
+            }
+            if status == SlotStatus::Held {
+                self.held += 1;
             }
             self.take_over(&who, sumo)?;
         }
@@ -804,6 +879,11 @@ impl<'a> Loop<'a> {
             }
             match st {
                 SlotStatus::Assigned => {}
+                SlotStatus::Held => {
+                    if !backup.slot(&who.id).is_some_and(|s| s.held) {
+                        self.held += 1;
+                    }
+                }
                 SlotStatus::Replanned => {
                     self.replans += 1;
                     if let (Some(rec), Some(slot)) =
@@ -912,6 +992,8 @@ impl<'a> Loop<'a> {
             no_safe_slot: self.no_safe_slot,
             infeasible_kept: self.infeasible_kept,
             diverged: self.diverged,
+            held: self.held,
+            guard_actions: self.guard_actions,
             section_station_m: self.section_m,
             sumo_version: String::new(),
             wall_s: 0.0,

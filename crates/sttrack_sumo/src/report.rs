@@ -61,6 +61,11 @@ pub struct CosimSummary {
     pub infeasible_kept: u32,
     /// Connected vehicles whose closed loop diverged.
     pub diverged: u32,
+    /// Times a ramp vehicle without a safe slot was held (stopped before the taper, re-planned
+    /// at every check) instead of being released into traffic.
+    pub held: u32,
+    /// Times the following guard started braking a controlled vehicle.
+    pub guard_actions: u32,
     /// Vehicles inserted.
     pub vehicles: usize,
     /// Vehicles that arrived.
@@ -172,6 +177,8 @@ pub fn summarize(
         no_safe_slot: run.no_safe_slot,
         infeasible_kept: run.infeasible_kept,
         diverged: run.diverged,
+        held: run.held,
+        guard_actions: run.guard_actions,
         vehicles: run.vehicles.len(),
         arrived: trips.values().filter(|t| t.arrival_s.is_some()).count(),
         delay_mean_s: mean,

@@ -3,16 +3,27 @@
 //! vehicles actually do, re-planned when a slot becomes infeasible.
 //!
 //! Pure logic: the caller observes the vehicles (station of the front in the merge frame,
-//! lateral offset, speed) and asks for targets. Vehicles without a slot (human drivers,
-//! vehicles outside the zone) are predicted at constant speed on their lane. Mainline
-//! connected vehicles get a constant-speed slot at their entry speed (mainline priority:
-//! their plans are kept); a ramp vehicle gets the earliest safe merge slot of [`plan_merge`]
-//! against the predictions and the slots already given, so no slot is ever assigned whose
-//! planned gap is below the required one (the safe spatiotemporal distance).
+//! lateral offset, speed) and asks for targets. Vehicles without a slot are predicted on their
+//! lane: mainline vehicles at constant speed, vehicles on the acceleration lane at constant
+//! speed until they stop at its end ([`lane_end_track`]) *and*, as a second prediction, merged
+//! into the mainline lane at constant speed (they may do either). Mainline connected vehicles
+//! get a slot at their entry speed, or at the highest lower speed that keeps every ramp slot
+//! already given safe; a ramp vehicle gets the earliest safe merge slot of [`plan_merge`]
+//! against the predictions and the slots already given (with the merge speed lowered to what it
+//! can still reach), so no slot is ever assigned whose planned gap is below the required one
+//! (the safe spatiotemporal distance). A ramp vehicle without a safe slot is *held*: it stops
+//! before the taper on the acceleration lane ([`hold_profile`]) and is re-planned at every
+//! check. The following guard ([`Coordinator::guard`]) re-bases a slot to brake behind a
+//! vehicle that came too close.
 
+use super::guard::{
+    GuardSettings, LeaderGap, brake_profile, guard_speed, hold_profile, lane_end_track,
+    ramp_offset_at, reachable_speed, sample_profile,
+};
 use super::{
     JerkProfile, LaneTrack, MergeAnalysis, MergeError, MergeGeometry, PlannedVehicle, ProfileState,
-    RampArrival, SlotOutcome, SlotSettings, VehicleSpec, analyze_merge, plan_merge, taper_offset,
+    RampArrival, SlotOutcome, SlotSettings, SpeedChange, VehicleSpec, analyze_merge, plan_merge,
+    taper_offset,
 };
 use std::collections::BTreeMap;
 
@@ -52,7 +63,22 @@ pub struct CoordinatorSettings {
     /// How far ahead vehicles without a slot are predicted, s. 30–40 s covers a ramp vehicle's
     /// approach and the mainline vehicles behind it.
     pub horizon_s: f64,
+    /// Station of the acceleration lane's end in the merge frame, m (where an unplanned ramp
+    /// vehicle is predicted to stop).
+    pub ramp_end_m: f64,
+    /// Station where the control zone starts, m: unplanned vehicles on the acceleration lane
+    /// from here on may change into the mainline lane (and are predicted there too).
+    pub zone_start_m: f64,
+    /// The following guard's braking.
+    pub guard: GuardSettings,
 }
+
+/// Held ramp vehicles stop this far before the start of the taper, m.
+pub const HOLD_BEFORE_TAPER_M: f64 = 2.0;
+
+/// Lowest merge speed offered to a ramp vehicle that cannot reach the settings' one, as a share
+/// of what it can reach (room for a cruise).
+const REACHABLE_SHARE: f64 = 0.9;
 
 /// A space-time slot: the plan a connected vehicle follows.
 #[derive(Debug, Clone, PartialEq)]
@@ -75,6 +101,8 @@ pub struct Slot {
     pub first_merge_time_s: Option<f64>,
     /// Number of re-plans.
     pub replans: u32,
+    /// A held ramp vehicle (no safe slot yet): it stops before the taper on the ramp lane.
+    pub held: bool,
 }
 
 /// A target point of a slot.
@@ -95,6 +123,9 @@ pub enum SlotStatus {
     Replanned,
     /// No safe slot exists (the vehicle keeps none; the caller hands it back).
     NoSafeSlot,
+    /// No safe slot exists: the ramp vehicle is held (stops before the taper) and re-planned
+    /// at every check.
+    Held,
 }
 
 /// The coordinator: the slots given so far.
@@ -129,6 +160,7 @@ impl Coordinator {
         let p = slot.profile.state_at(t);
         let offset = match slot.lane {
             MergeLane::Mainline => [0.0; 3],
+            MergeLane::Ramp if slot.held => [self.settings.slot.ramp_offset_m, 0.0, 0.0],
             MergeLane::Ramp => taper_offset(
                 self.settings.geometry.merge_station_m - p.s,
                 self.settings.slot.taper_length_m,
@@ -147,14 +179,7 @@ impl Coordinator {
     ) -> Result<SlotStatus, MergeError> {
         match who.lane {
             MergeLane::Mainline => {
-                let profile = JerkProfile {
-                    t0: t,
-                    s0: who.s_m,
-                    v0: who.v_mps,
-                    a0: 0.0,
-                    segments: Vec::new(),
-                };
-                let plan = self.constant_speed(t, who)?;
+                let (profile, plan) = self.mainline_slot(t, who, others)?;
                 self.slots.insert(
                     who.id.clone(),
                     Slot {
@@ -167,12 +192,247 @@ impl Coordinator {
                         analysis: None,
                         first_merge_time_s: None,
                         replans: 0,
+                        held: false,
                     },
                 );
                 Ok(SlotStatus::Assigned)
             }
-            MergeLane::Ramp => self.plan_ramp(t, who, others, None),
+            // a plan the merge check cannot judge counts as no safe slot
+            MergeLane::Ramp => match self.plan_ramp(t, who, others, None) {
+                Ok(SlotStatus::NoSafeSlot) | Err(_) => self.hold(t, who, None),
+                st => st,
+            },
         }
+    }
+
+    /// The mainline slot of `who`: its entry speed, or the highest speed below it (steps of
+    /// 0.5 m/s, reached with the slot settings' S-curve) that keeps every ramp slot given so far
+    /// safe; the lowest tried when none does (the guard then protects it).
+    fn mainline_slot(
+        &self,
+        t: f64,
+        who: &Observation,
+        others: &[Observation],
+    ) -> Result<(JerkProfile, PlannedVehicle), MergeError> {
+        let st = &self.settings.slot;
+        let v0 = who.v_mps.max(0.0);
+        let ramps: Vec<&Slot> = self
+            .slots
+            .values()
+            .filter(|s| {
+                s.lane == MergeLane::Ramp && !s.held && s.merge_time_s.is_some_and(|m| m > t)
+            })
+            .collect();
+        let mut k = 0u32;
+        let mut first = None;
+        loop {
+            let v = (v0 - 0.5 * f64::from(k)).max(st.speed_min_mps.min(v0));
+            let change = SpeedChange::new(v0, v, st.accel_max_mps2, st.jerk_max_mps3);
+            let profile = JerkProfile {
+                t0: t,
+                s0: who.s_m,
+                v0,
+                a0: 0.0,
+                segments: change.segments,
+            };
+            let plan = PlannedVehicle {
+                id: who.id.clone(),
+                spec: who.spec,
+                track: sample_profile(
+                    &who.id,
+                    &profile,
+                    t,
+                    t + self.settings.horizon_s.max(2.0 * st.dt_s),
+                    st.dt_s,
+                    |_| 0.0,
+                )?,
+            };
+            if ramps.is_empty() || self.keeps_ramp_slots(t, &who.id, &plan, &ramps, others)? {
+                return Ok((profile, plan));
+            }
+            if first.is_none() {
+                first = Some((profile, plan));
+            }
+            if v <= st.speed_min_mps.min(v0) {
+                // no speed helps: the entry speed (the guard protects it)
+                return first.ok_or(MergeError::InvalidValue {
+                    vehicle: who.id.clone(),
+                    field: "v_mps",
+                    value: v0,
+                });
+            }
+            k += 1;
+        }
+    }
+
+    /// Whether every ramp slot in `ramps` stays safe with `plan` for vehicle `id`.
+    fn keeps_ramp_slots(
+        &self,
+        t: f64,
+        id: &str,
+        plan: &PlannedVehicle,
+        ramps: &[&Slot],
+        others: &[Observation],
+    ) -> Result<bool, MergeError> {
+        let check = |mainline: &[PlannedVehicle], r: &Slot| {
+            match analyze_merge(
+                &r.plan,
+                mainline,
+                &self.settings.geometry,
+                &self.settings.slot.spacing,
+                self.settings.slot.dt_s,
+            ) {
+                Ok(a) => a.safe,
+                // a plan the check cannot judge does not constrain this vehicle
+                Err(_) => true,
+            }
+        };
+        for r in ramps {
+            let mut mainline = self.predictions(t, &r.id, others)?;
+            mainline.retain(|p| p.id != id);
+            // only slots this vehicle can spoil (safe without it)
+            if !check(&mainline, r) {
+                continue;
+            }
+            mainline.push(plan.clone());
+            if !check(&mainline, r) {
+                return Ok(false);
+            }
+        }
+        Ok(true)
+    }
+
+    /// Station where held ramp vehicles stop, m: [`HOLD_BEFORE_TAPER_M`] before the taper, or
+    /// further upstream when that is too short to reach the merge speed from rest again (the
+    /// S-curve of [`SpeedChange`] with the slot limits, plus 5 m).
+    pub fn hold_station_m(&self) -> f64 {
+        let st = &self.settings.slot;
+        let restart =
+            SpeedChange::new(0.0, st.merge_speed_mps, st.accel_max_mps2, st.jerk_max_mps3)
+                .distance_m
+                + 5.0;
+        self.settings.geometry.merge_station_m
+            - (st.taper_length_m + HOLD_BEFORE_TAPER_M).max(restart)
+    }
+
+    /// Where `who` must stop behind the held ramp vehicles ahead of it (their stop minus a
+    /// length and 3 m), if there are any.
+    fn held_ahead(&self, who: &Observation) -> Option<f64> {
+        self.slots
+            .values()
+            .filter(|s| s.held && s.id != who.id && s.profile.s0 > who.s_m)
+            .map(|s| s.profile.state_at(s.profile.end_time()).s)
+            .filter(|&s_stop| s_stop > who.s_m)
+            .map(|s_stop| s_stop - who.spec.length_m - 3.0)
+            .min_by(f64::total_cmp)
+    }
+
+    /// Holds the ramp vehicle `who` (see [`hold_profile`]).
+    fn hold(
+        &mut self,
+        t: f64,
+        who: &Observation,
+        previous: Option<&Slot>,
+    ) -> Result<SlotStatus, MergeError> {
+        let st = &self.settings.slot;
+        let profile = hold_profile(
+            t,
+            who.s_m,
+            who.v_mps,
+            self.held_ahead(who)
+                .map_or(self.hold_station_m(), |s| s.min(self.hold_station_m()))
+                .max(who.s_m),
+            st.accel_max_mps2,
+            st.jerk_max_mps3,
+            &self.settings.guard,
+        );
+        let n = st.ramp_offset_m;
+        let track = sample_profile(
+            &who.id,
+            &profile,
+            t,
+            t + self.settings.horizon_s.max(2.0 * st.dt_s),
+            st.dt_s,
+            |_| n,
+        )?;
+        self.slots.insert(
+            who.id.clone(),
+            Slot {
+                id: who.id.clone(),
+                lane: MergeLane::Ramp,
+                assigned_at_s: t,
+                profile,
+                plan: PlannedVehicle {
+                    id: who.id.clone(),
+                    spec: who.spec,
+                    track,
+                },
+                merge_time_s: None,
+                analysis: None,
+                first_merge_time_s: previous.and_then(|p| p.first_merge_time_s),
+                replans: previous.map_or(0, |p| p.replans),
+                held: true,
+            },
+        );
+        Ok(SlotStatus::Held)
+    }
+
+    /// The following guard of the sttrack-driven vehicle `id` at `t`: when `leader` (the
+    /// vehicle ahead in its lane, observed or predicted) is closer than the spacing rule's gap,
+    /// the slot is re-based on a braking profile ([`brake_profile`], the guard's deceleration
+    /// and jerk) from the slot's own state at `t` to [`guard_speed`], and its plan re-sampled.
+    /// Returns whether the guard acted. A ramp slot so re-based is re-checked (and re-planned)
+    /// by [`verify`](Self::verify).
+    pub fn guard(
+        &mut self,
+        id: &str,
+        t: f64,
+        v_observed_mps: f64,
+        leader: Option<LeaderGap>,
+    ) -> Result<bool, MergeError> {
+        let Some(leader) = leader else {
+            return Ok(false);
+        };
+        let settings = self.settings;
+        let Some(slot) = self.slots.get_mut(id) else {
+            return Ok(false);
+        };
+        let now = slot.profile.state_at(t);
+        let v = now.v.max(v_observed_mps);
+        let Some(v_to) = guard_speed(&settings.slot.spacing, &settings.guard, v, &leader) else {
+            return Ok(false);
+        };
+        let Some(profile) = brake_profile(
+            &now,
+            v_to,
+            settings.guard.brake_mps2,
+            settings.guard.jerk_mps3,
+        ) else {
+            return Ok(false);
+        };
+        let st = &settings.slot;
+        let (lane, held) = (slot.lane, slot.held);
+        let merge = settings.geometry.merge_station_m;
+        let track = sample_profile(
+            id,
+            &profile,
+            t,
+            t + settings.horizon_s.max(2.0 * st.dt_s),
+            st.dt_s,
+            |s| match lane {
+                MergeLane::Mainline => 0.0,
+                MergeLane::Ramp if held => st.ramp_offset_m,
+                MergeLane::Ramp => ramp_offset_at(s, merge, st.taper_length_m, st.ramp_offset_m),
+            },
+        )?;
+        if lane == MergeLane::Ramp && !held {
+            slot.merge_time_s = track
+                .time_at_station(merge)
+                .or(Some(t + settings.horizon_s));
+        }
+        slot.profile = profile;
+        slot.plan.track = track;
+        Ok(true)
     }
 
     /// Re-checks the slot of the ramp vehicle `who` at `t` against the current predictions of
@@ -186,6 +446,18 @@ impl Coordinator {
         let Some(slot) = self.slots.get(&who.id) else {
             return Ok(SlotStatus::NoSafeSlot);
         };
+        if slot.held {
+            let previous = self.slots.remove(&who.id);
+            return match self.plan_ramp(t, who, others, previous.as_ref()) {
+                Ok(SlotStatus::Assigned) => Ok(SlotStatus::Replanned),
+                _ => {
+                    if let Some(p) = previous {
+                        self.slots.insert(who.id.clone(), p);
+                    }
+                    Ok(SlotStatus::Held)
+                }
+            };
+        }
         let Some(t_merge) = slot.merge_time_s else {
             return Ok(SlotStatus::Assigned);
         };
@@ -210,7 +482,25 @@ impl Coordinator {
         let previous = self.slots.remove(&who.id);
         match self.plan_ramp(t, who, others, previous.as_ref())? {
             SlotStatus::Assigned => Ok(SlotStatus::Replanned),
-            other => Ok(other),
+            // still before the hold station with room to stop: hold it
+            _ if who.s_m
+                + SpeedChange::new(
+                    who.v_mps.max(0.0),
+                    0.0,
+                    self.settings.guard.brake_mps2,
+                    self.settings.guard.jerk_mps3,
+                )
+                .distance_m
+                <= self.hold_station_m() =>
+            {
+                self.hold(t, who, previous.as_ref())
+            }
+            other => {
+                if let Some(p) = previous {
+                    self.slots.insert(who.id.clone(), p);
+                }
+                Ok(other)
+            }
         }
     }
 
@@ -221,6 +511,9 @@ impl Coordinator {
         others: &[Observation],
         previous: Option<&Slot>,
     ) -> Result<SlotStatus, MergeError> {
+        if self.held_ahead(who).is_some() {
+            return Ok(SlotStatus::NoSafeSlot);
+        }
         let mainline = self.predictions(t, &who.id, others)?;
         let arrival = RampArrival {
             id: who.id.clone(),
@@ -229,12 +522,18 @@ impl Coordinator {
             distance_to_merge_m: (self.settings.geometry.merge_station_m - who.s_m).max(0.0),
             v_mps: who.v_mps.max(0.0),
         };
-        let outcome = plan_merge(
-            &arrival,
-            &mainline,
-            &self.settings.geometry,
-            &self.settings.slot,
-        )?;
+        let mut slot_settings = self.settings.slot;
+        let reach = reachable_speed(
+            arrival.v_mps,
+            arrival.distance_to_merge_m,
+            slot_settings.accel_max_mps2,
+            slot_settings.jerk_max_mps3,
+            slot_settings.merge_speed_mps,
+        );
+        if reach < slot_settings.merge_speed_mps {
+            slot_settings.merge_speed_mps = (REACHABLE_SHARE * reach).max(arrival.v_mps).max(0.1);
+        }
+        let outcome = plan_merge(&arrival, &mainline, &self.settings.geometry, &slot_settings)?;
         let SlotOutcome::Planned(plan) = outcome else {
             return Ok(SlotStatus::NoSafeSlot);
         };
@@ -253,6 +552,7 @@ impl Coordinator {
                 analysis: Some(plan.analysis.clone()),
                 first_merge_time_s: Some(first),
                 replans: previous.map_or(0, |p| p.replans + 1),
+                held: false,
             },
         );
         Ok(SlotStatus::Assigned)
@@ -279,7 +579,40 @@ impl Coordinator {
         })
     }
 
-    /// Everybody but `except`: slotted vehicles by their plans, the others at constant speed.
+    /// An unplanned vehicle on the acceleration lane: stopping at the lane's end, and merged
+    /// into the mainline lane at constant speed (id `<id>~merged`).
+    fn unplanned_ramp(&self, t: f64, o: &Observation) -> Result<[PlannedVehicle; 2], MergeError> {
+        let dt = self.settings.slot.dt_s;
+        let t1 = t + self.settings.horizon_s.max(2.0 * dt);
+        let stay = lane_end_track(
+            &o.id,
+            t,
+            t1,
+            dt,
+            o.s_m,
+            o.v_mps,
+            self.settings.ramp_end_m,
+            self.settings.slot.ramp_offset_m,
+        )?;
+        let merged_id = format!("{}~merged", o.id);
+        let merged =
+            LaneTrack::constant_speed(&merged_id, t, t1, dt, o.s_m, o.v_mps.max(0.0), 0.0)?;
+        Ok([
+            PlannedVehicle {
+                id: o.id.clone(),
+                spec: o.spec,
+                track: stay,
+            },
+            PlannedVehicle {
+                id: merged_id,
+                spec: o.spec,
+                track: merged,
+            },
+        ])
+    }
+
+    /// Everybody but `except`: slotted vehicles by their plans (held ones left out), unplanned
+    /// ramp vehicles by [`Self::unplanned_ramp`], the others at constant speed.
     fn predictions(
         &self,
         t: f64,
@@ -289,7 +622,13 @@ impl Coordinator {
         let mut out = Vec::with_capacity(others.len());
         for o in others.iter().filter(|o| o.id != except) {
             match self.slots.get(&o.id) {
+                // held vehicles stay on the ramp lane before the taper (the guard keeps the
+                // ones behind them apart)
+                Some(s) if s.held => {}
                 Some(s) if s.plan.track.end() > t => out.push(s.plan.clone()),
+                _ if o.lane == MergeLane::Ramp && o.s_m >= self.settings.zone_start_m => {
+                    out.extend(self.unplanned_ramp(t, o)?);
+                }
                 _ => out.push(self.constant_speed(t, o)?),
             }
         }
@@ -328,6 +667,9 @@ mod tests {
                 road_end_m: 2000.0,
             },
             horizon_s: 30.0,
+            ramp_end_m: 300.0,
+            zone_start_m: 0.0,
+            guard: GuardSettings::default(),
         }
     }
 

@@ -26,6 +26,7 @@
 mod analysis;
 mod coordinator;
 mod error;
+mod guard;
 mod lane_path;
 mod on_road;
 mod profile;
@@ -39,10 +40,15 @@ pub use analysis::{
     MergeAnalysis, MergeGeometry, PairAnalysis, PairSide, PlannedVehicle, analyze_merge,
     lane_capacity_veh_h,
 };
+pub use coordinator::HOLD_BEFORE_TAPER_M;
 pub use coordinator::{
     Coordinator, CoordinatorSettings, MergeLane, Observation, Slot, SlotStatus, SlotTarget,
 };
 pub use error::MergeError;
+pub use guard::{
+    GUARD_RESPONSE_S, GuardSettings, LeaderGap, brake_profile, guard_gap_m, guard_speed,
+    hold_profile, lane_end_track, reachable_speed, sample_profile,
+};
 pub use lane_path::TaperedLane;
 pub use on_road::{MergeRoads, UNPROJECTED_RAMP_OFFSET_M, lane_trajectory};
 pub use profile::{JerkProfile, JerkSegment, ProfileState, SpeedChange};

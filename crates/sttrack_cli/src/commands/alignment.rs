@@ -10,9 +10,9 @@ use sttrack::road::{Alignment, ReferencePath};
 use sttrack_io::commonroad::{CommonRoad, is_commonroad, lanelet::centre_line};
 use sttrack_io::output::write_file_atomic;
 use sttrack_io::road::{
-    CsvPathOptions, OpenDrive, RoadFormat, RoadOptions, checked_stakeout_stations,
-    curve_table_csv, curve_table_json, decode_text, element_table_csv, element_table_json,
-    format_station, load_road, load_road_with, parse_jd_table, parse_station, stakeout_csv,
+    CsvPathOptions, OpenDrive, RoadFormat, RoadOptions, checked_stakeout_stations, curve_table_csv,
+    curve_table_json, decode_text, element_table_csv, element_table_json, format_station,
+    load_road, load_road_with, parse_jd_table, parse_station, stakeout_csv,
 };
 use sttrack_io::units::LengthUnit;
 
