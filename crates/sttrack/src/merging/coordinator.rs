@@ -315,12 +315,12 @@ impl Coordinator {
             - (st.taper_length_m + HOLD_BEFORE_TAPER_M).max(restart)
     }
 
-    /// Where `who` must stop behind the held ramp vehicles ahead of it (their stop minus a
-    /// length and 3 m), if there are any.
-    fn held_ahead(&self, who: &Observation) -> Option<f64> {
+    /// Where `who` must stop behind the held ramp vehicles ahead of it at `t` (their stop
+    /// minus a length and 3 m), if there are any.
+    fn held_ahead(&self, t: f64, who: &Observation) -> Option<f64> {
         self.slots
             .values()
-            .filter(|s| s.held && s.id != who.id && s.profile.s0 > who.s_m)
+            .filter(|s| s.held && s.id != who.id && s.profile.state_at(t).s > who.s_m)
             .map(|s| s.profile.state_at(s.profile.end_time()).s)
             .filter(|&s_stop| s_stop > who.s_m)
             .map(|s_stop| s_stop - who.spec.length_m - 3.0)
@@ -339,7 +339,7 @@ impl Coordinator {
             t,
             who.s_m,
             who.v_mps,
-            self.held_ahead(who)
+            self.held_ahead(t, who)
                 .map_or(self.hold_station_m(), |s| s.min(self.hold_station_m()))
                 .max(who.s_m),
             st.accel_max_mps2,
@@ -511,7 +511,7 @@ impl Coordinator {
         others: &[Observation],
         previous: Option<&Slot>,
     ) -> Result<SlotStatus, MergeError> {
-        if self.held_ahead(who).is_some() {
+        if self.held_ahead(t, who).is_some() {
             return Ok(SlotStatus::NoSafeSlot);
         }
         let mainline = self.predictions(t, &who.id, others)?;
@@ -728,5 +728,101 @@ mod tests {
         let tg = c.target("m", 4.5).unwrap();
         assert!((tg.profile.s - 60.0).abs() < 1e-12);
         assert_eq!(tg.offset, [0.0; 3]);
+    }
+
+    #[test]
+    fn guard_brakes_a_mainline_slot_to_the_scaled_leader_speed() {
+        let mut c = Coordinator::new(settings());
+        c.admit(0.0, &obs("m", MergeLane::Mainline, 10.0, 25.0), &[])
+            .unwrap();
+        // 47 m needed behind a 20 m/s leader (2 + 0.3·25 + 225/6): at 47 m nothing happens
+        let far = LeaderGap { gap_m: 47.0, v_mps: 20.0 };
+        assert!(!c.guard("m", 0.0, 25.0, Some(far)).unwrap());
+        assert!(!c.guard("m", 0.0, 25.0, None).unwrap());
+        // at 23.5 m: brake to 20 · 23.5 / 47 = 10 m/s; 0.4 s + 3.35 s at −4 m/s² + 0.4 s,
+        // mean 17.5 m/s over 4.15 s = 72.625 m, then 10 m/s
+        let near = LeaderGap { gap_m: 23.5, v_mps: 20.0 };
+        assert!(c.guard("m", 0.0, 25.0, Some(near)).unwrap());
+        let e = c.target("m", 4.15).unwrap().profile;
+        assert!((e.v - 10.0).abs() < 1e-9 && e.a.abs() < 1e-9, "{e:?}");
+        let tg = c.target("m", 10.0).unwrap().profile;
+        assert!((tg.s - (10.0 + 72.625 + 10.0 * 5.85)).abs() < 1e-9, "{tg:?}");
+        // the plan others are predicted with follows the new profile
+        let p = c.slot("m").unwrap().plan.track.at(10.0).unwrap();
+        assert!((p.s - tg.s).abs() < 1e-9);
+    }
+
+    /// Mainline vehicles 20 m apart at 25 m/s: no gap for a ramp vehicle anywhere.
+    fn dense_mainline() -> Vec<Observation> {
+        (0..100)
+            .map(|i| {
+                let s = -1000.0 + 20.0 * f64::from(i);
+                obs(&format!("m{i:03}"), MergeLane::Mainline, s, 25.0)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn ramp_vehicles_without_a_safe_slot_are_held_in_a_queue_and_released_when_a_gap_opens() {
+        let mut c = Coordinator::new(settings());
+        let main = dense_mainline();
+        let r1 = obs("r1", MergeLane::Ramp, 0.0, 14.0);
+        assert_eq!(c.admit(0.0, &r1, &main).unwrap(), SlotStatus::Held);
+        // restart from rest to 25 m/s with 2 m/s², 1.5 m/s³ takes 12.5 · (12.5 + 4/3) m;
+        // plus 5 m that is longer than taper + 2 m = 102 m
+        let stop = 250.0 - (12.5 * (12.5 + 4.0 / 3.0) + 5.0);
+        assert!((c.hold_station_m() - stop).abs() < 1e-9);
+        let tg = c.target("r1", 60.0).unwrap();
+        assert!((tg.profile.s - stop).abs() < 1e-9 && tg.profile.v.abs() < 1e-9);
+        assert_eq!(tg.offset, [-3.0, 0.0, 0.0]);
+        // the next ramp vehicle queues a length and 3 m behind it
+        let r2 = obs("r2", MergeLane::Ramp, -30.0, 14.0);
+        assert_eq!(c.admit(0.0, &r2, &main).unwrap(), SlotStatus::Held);
+        let t2 = c.target("r2", 60.0).unwrap().profile;
+        assert!((t2.s - (stop - 4.8 - 3.0)).abs() < 1e-9, "{t2:?}");
+        // r2 cannot be planned while r1 is held ahead of it
+        let r2_stopped = obs("r2", MergeLane::Ramp, stop - 7.8, 0.0);
+        let lone = [obs("m", MergeLane::Mainline, 2000.0, 25.0)];
+        assert_eq!(c.verify(30.0, &r2_stopped, &lone).unwrap(), SlotStatus::Held);
+        // the mainline clears: r1 gets a safe slot from rest, at the full merge speed
+        let r1_stopped = obs("r1", MergeLane::Ramp, stop, 0.0);
+        assert_eq!(c.verify(30.0, &r1_stopped, &lone).unwrap(), SlotStatus::Replanned);
+        let s1 = c.slot("r1").unwrap();
+        assert!(!s1.held && s1.analysis.as_ref().unwrap().safe);
+        let at = c.target("r1", s1.merge_time_s.unwrap()).unwrap().profile;
+        assert!((at.s - 250.0).abs() < 1e-6 && (at.v - 25.0).abs() < 1e-6, "{at:?}");
+    }
+
+    #[test]
+    fn mainline_slot_slows_down_rather_than_spoil_a_ramp_slot() {
+        let mut c = Coordinator::new(settings());
+        let m1 = obs("m1", MergeLane::Mainline, 1000.0, 25.0);
+        let r = obs("r", MergeLane::Ramp, 0.0, 25.0);
+        assert_eq!(c.admit(0.0, &r, std::slice::from_ref(&m1)).unwrap(), SlotStatus::Assigned);
+        let t_m = c.slot("r").unwrap().merge_time_s.unwrap();
+        // a mainline vehicle at 25 m/s that would be 10 m behind r's rear at the merge
+        let s0 = 250.0 - 4.8 - 10.0 - 25.0 * t_m;
+        let m2 = obs("m2", MergeLane::Mainline, s0, 25.0);
+        c.admit(0.0, &m2, &[r.clone(), m1]).unwrap();
+        let p = c.target("m2", t_m).unwrap().profile;
+        // required behind r: lag 1.0 + lead 0.5 + 2 m + 1 s · v(m2)
+        let gap = 250.0 - 4.8 - p.s;
+        assert!(gap >= 3.5 + p.v - 1e-6, "gap {gap} at {p:?}");
+        // at its entry speed it would have had 10 m < 3.5 + 25 m: it slowed down
+        assert!(p.v < 25.0);
+    }
+
+    #[test]
+    fn unplanned_ramp_vehicles_are_predicted_stopping_at_the_lane_end_and_merged() {
+        let c = Coordinator::new(settings());
+        let h = obs("h", MergeLane::Ramp, 200.0, 20.0);
+        let p = c.predictions(0.0, "x", &[h]).unwrap();
+        assert_eq!(p.len(), 2);
+        let stay = p[0].track.at(10.0).unwrap();
+        assert!((stay.s - 300.0).abs() < 1e-9 && stay.v == 0.0 && stay.n == -3.0);
+        assert!((p[0].track.at(3.0).unwrap().s - 260.0).abs() < 1e-9);
+        let merged = p[1].track.at(10.0).unwrap();
+        assert_eq!(p[1].id, "h~merged");
+        assert!((merged.s - 400.0).abs() < 1e-9 && merged.n == 0.0);
     }
 }
