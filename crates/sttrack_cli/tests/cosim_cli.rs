@@ -63,6 +63,9 @@ fn three_minutes_at_1500_plus_400_merge_plan_safe_slots_and_repeat_exactly() {
     assert!(s["merges"].as_u64().unwrap() >= 1, "{s}");
     assert!(s["coordinated_merges"].as_u64().unwrap() >= 1, "{s}");
     assert_eq!(s["diverged"], 0, "{s}");
+    // issue 15's done-when: no collision, no merge pair below the spacing rule's gap
+    assert_eq!(s["collisions"], 0, "{s}");
+    assert_eq!(s["gaps_below_required"], 0, "{s}");
     for f in ["sumo-fcd.xml", "sumo-ssm.xml", "vehicles.csv", "merges.csv"] {
         assert!(a.join(f).is_file(), "{f} missing");
     }
@@ -86,6 +89,24 @@ fn three_minutes_at_1500_plus_400_merge_plan_safe_slots_and_repeat_exactly() {
         std::fs::read(a.join("summary.json")).unwrap(),
         std::fs::read(b.join("summary.json")).unwrap()
     );
+}
+
+#[test]
+fn ninety_seconds_at_1500_plus_400_are_safe_with_guard_and_hold_acting() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("r");
+    let o = cosim(&out, &tmp.path().join("cache"), "90s", "7");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = json(&out.join("summary.json"));
+    assert_eq!(s["collisions"], 0, "{s}");
+    assert_eq!(s["gaps_below_required"], 0, "{s}");
+    assert!(s["merges"].as_u64().unwrap() >= 1, "{s}");
+    // the safety mechanisms were exercised, not bypassed: ramp vehicles were held and the
+    // following guard braked
+    assert!(s["held"].as_u64().unwrap() >= 1, "{s}");
+    assert!(s["guard_actions"].as_u64().unwrap() >= 1, "{s}");
+    // nobody was released into traffic without a safe slot
+    assert_eq!(s["no_safe_slot"], 0, "{s}");
 }
 
 #[test]

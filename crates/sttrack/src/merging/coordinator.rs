@@ -736,17 +736,26 @@ mod tests {
         c.admit(0.0, &obs("m", MergeLane::Mainline, 10.0, 25.0), &[])
             .unwrap();
         // 47 m needed behind a 20 m/s leader (2 + 0.3·25 + 225/6): at 47 m nothing happens
-        let far = LeaderGap { gap_m: 47.0, v_mps: 20.0 };
+        let far = LeaderGap {
+            gap_m: 47.0,
+            v_mps: 20.0,
+        };
         assert!(!c.guard("m", 0.0, 25.0, Some(far)).unwrap());
         assert!(!c.guard("m", 0.0, 25.0, None).unwrap());
         // at 23.5 m: brake to 20 · 23.5 / 47 = 10 m/s; 0.4 s + 3.35 s at −4 m/s² + 0.4 s,
         // mean 17.5 m/s over 4.15 s = 72.625 m, then 10 m/s
-        let near = LeaderGap { gap_m: 23.5, v_mps: 20.0 };
+        let near = LeaderGap {
+            gap_m: 23.5,
+            v_mps: 20.0,
+        };
         assert!(c.guard("m", 0.0, 25.0, Some(near)).unwrap());
         let e = c.target("m", 4.15).unwrap().profile;
         assert!((e.v - 10.0).abs() < 1e-9 && e.a.abs() < 1e-9, "{e:?}");
         let tg = c.target("m", 10.0).unwrap().profile;
-        assert!((tg.s - (10.0 + 72.625 + 10.0 * 5.85)).abs() < 1e-9, "{tg:?}");
+        assert!(
+            (tg.s - (10.0 + 72.625 + 10.0 * 5.85)).abs() < 1e-9,
+            "{tg:?}"
+        );
         // the plan others are predicted with follows the new profile
         let p = c.slot("m").unwrap().plan.track.at(10.0).unwrap();
         assert!((p.s - tg.s).abs() < 1e-9);
@@ -783,14 +792,23 @@ mod tests {
         // r2 cannot be planned while r1 is held ahead of it
         let r2_stopped = obs("r2", MergeLane::Ramp, stop - 7.8, 0.0);
         let lone = [obs("m", MergeLane::Mainline, 2000.0, 25.0)];
-        assert_eq!(c.verify(30.0, &r2_stopped, &lone).unwrap(), SlotStatus::Held);
+        assert_eq!(
+            c.verify(30.0, &r2_stopped, &lone).unwrap(),
+            SlotStatus::Held
+        );
         // the mainline clears: r1 gets a safe slot from rest, at the full merge speed
         let r1_stopped = obs("r1", MergeLane::Ramp, stop, 0.0);
-        assert_eq!(c.verify(30.0, &r1_stopped, &lone).unwrap(), SlotStatus::Replanned);
+        assert_eq!(
+            c.verify(30.0, &r1_stopped, &lone).unwrap(),
+            SlotStatus::Replanned
+        );
         let s1 = c.slot("r1").unwrap();
         assert!(!s1.held && s1.analysis.as_ref().unwrap().safe);
         let at = c.target("r1", s1.merge_time_s.unwrap()).unwrap().profile;
-        assert!((at.s - 250.0).abs() < 1e-6 && (at.v - 25.0).abs() < 1e-6, "{at:?}");
+        assert!(
+            (at.s - 250.0).abs() < 1e-6 && (at.v - 25.0).abs() < 1e-6,
+            "{at:?}"
+        );
     }
 
     #[test]
@@ -798,7 +816,10 @@ mod tests {
         let mut c = Coordinator::new(settings());
         let m1 = obs("m1", MergeLane::Mainline, 1000.0, 25.0);
         let r = obs("r", MergeLane::Ramp, 0.0, 25.0);
-        assert_eq!(c.admit(0.0, &r, std::slice::from_ref(&m1)).unwrap(), SlotStatus::Assigned);
+        assert_eq!(
+            c.admit(0.0, &r, std::slice::from_ref(&m1)).unwrap(),
+            SlotStatus::Assigned
+        );
         let t_m = c.slot("r").unwrap().merge_time_s.unwrap();
         // a mainline vehicle at 25 m/s that would be 10 m behind r's rear at the merge
         let s0 = 250.0 - 4.8 - 10.0 - 25.0 * t_m;
