@@ -42,8 +42,7 @@ fn highway_case(c: &Case) -> Result<Summary, String> {
         .parse()
         .and_then(|s| s.run_setup())
         .map_err(|e| e.to_string())?;
-    let run = closed_loop::run_setup(&h.target, &h.road, &setup)
-    .map_err(|e| e.to_string())?;
+    let run = closed_loop::run_setup(&h.target, &h.road, &setup).map_err(|e| e.to_string())?;
     let actual = run.trajectory(&h.target).map_err(|e| e.to_string())?;
     Ok(Summary::from_deviations(
         &evaluate(&h.target, &actual, &JudgementSettings::default()).deviations,

@@ -106,8 +106,7 @@ pub fn simulate(
     target: &Trajectory,
     setup: &RunSetup,
 ) -> Result<Simulation, SimulateError> {
-    let run = closed_loop::run_setup(target, path, setup)
-        .map_err(SimulateError::Start)?;
+    let run = closed_loop::run_setup(target, path, setup).map_err(SimulateError::Start)?;
     let actual = run.trajectory(target).map_err(SimulateError::Actual)?;
     let settings = JudgementSettings::default();
     let ev = judgement::evaluate(target, &actual, &settings);

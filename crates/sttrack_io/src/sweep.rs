@@ -165,8 +165,7 @@ impl ScenarioRunner {
                 (&planned.0, &planned.1)
             }
         };
-        let run = closed_loop::run_setup(target, road, &setup)
-            .map_err(|x| e(&x))?;
+        let run = closed_loop::run_setup(target, road, &setup).map_err(|x| e(&x))?;
         if run.status != RunStatus::Completed {
             return Err(run.status.to_string());
         }
