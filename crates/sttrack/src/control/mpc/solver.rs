@@ -25,21 +25,21 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum MpcStatus {
-    /// No MPC ran this step (another law is configured) [0].
+    /// No MPC ran this step (another law is configured) (code 0).
     #[default]
     NotRun,
-    /// The unconstrained minimiser satisfied every constraint: it is the solution [1].
+    /// The unconstrained minimiser satisfied every constraint: it is the solution (code 1).
     Unconstrained,
-    /// Solved by Clarabel to full accuracy [2].
+    /// Solved by Clarabel to full accuracy (code 2).
     Solved,
-    /// Solved by Clarabel to its reduced accuracy; the solution is used [3].
+    /// Solved by Clarabel to its reduced accuracy; the solution is used (code 3).
     AlmostSolved,
-    /// The constraints cannot all hold (primal infeasible); fallback law used [4].
+    /// The constraints cannot all hold (primal infeasible); fallback law used (code 4).
     Infeasible,
-    /// The iteration limit was reached; fallback law used [5].
+    /// The iteration limit was reached; fallback law used (code 5).
     MaxIterations,
     /// A numerical failure (KKT factorisation, lack of progress, non-finite data or
-    /// solution, a solver that could not be built); fallback law used [6].
+    /// solution, a solver that could not be built); fallback law used (code 6).
     NumericalError,
 }
 
