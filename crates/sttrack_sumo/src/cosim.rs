@@ -663,11 +663,7 @@ impl<'a> Loop<'a> {
         let near = self.s.spec.width_m + 0.6;
         let length = self.s.spec.length_m;
         for (i, me) in all.iter().enumerate() {
-            if !self
-                .seen
-                .get(&me.id)
-                .is_some_and(|v| v.controlled.is_some())
-            {
+            if self.seen.get(&me.id).is_none_or(|v| v.controlled.is_none()) {
                 continue;
             }
             let n_me = lat.get(i).copied().unwrap_or(0.0);

@@ -207,10 +207,11 @@ pub fn hold_profile(
         a: 0.0,
         j: 0.0,
     };
-    if v0 > 0.0 && stop.distance_m > room {
-        if let Some(p) = brake_profile(&from, 0.0, guard.brake_mps2, guard.jerk_mps3) {
-            return p;
-        }
+    if v0 > 0.0
+        && stop.distance_m > room
+        && let Some(p) = brake_profile(&from, 0.0, guard.brake_mps2, guard.jerk_mps3)
+    {
+        return p;
     }
     let cruise = if v0 > 0.0 {
         ((room - stop.distance_m) / v0).max(0.0)
