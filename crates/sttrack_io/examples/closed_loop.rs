@@ -1,6 +1,7 @@
-//! Simulate the paper's closed loop on `highway100` and judge it: the planned target, the
+//! Simulate the closed loop on `highway100` and judge it: the planned target, the
 //! dynamic single-track plant with its actuators, the `paper` controller (LQR + dual PID +
-//! eq. 7 compensation), then the lead–lag judgement of the true vehicle against the target.
+//! eq. 7 compensation) and the `mpc`, then the lead–lag judgement of the true vehicle against
+//! the target.
 //!
 //! `cargo run --release -p sttrack_io --example closed_loop`
 
@@ -24,7 +25,7 @@ fn simulate(controller: &str) -> Result<(RunStatus, Summary), Box<dyn Error>> {
 }
 
 fn main() -> Result<(), Box<dyn Error>> {
-    for controller in ["paper", "speed-pid"] {
+    for controller in ["paper", "speed-pid", "mpc"] {
         let (status, s) = simulate(controller)?;
         let (dp, dn) = (
             s.lead_lag.map_or(f64::NAN, |x| x.max_abs),
@@ -36,13 +37,18 @@ fn main() -> Result<(), Box<dyn Error>> {
 }
 
 #[test]
-fn the_station_loop_keeps_the_vehicle_on_time() {
+fn both_controllers_track_where_and_when() {
+    // the done-when bounds of the fidelity and MPC issues on highway100 (default car, ideal
+    // sensing): `paper` max |Δp| ≤ 0.15 m and |Δn| ≤ 0.01 m, `mpc` ≤ 0.05 m and ≤ 0.01 m, both
+    // inside the paper's 0.5 m dead band, and the MPC the closer in time
     let (status, paper) = simulate("paper").unwrap();
     assert_eq!(status, RunStatus::Completed);
-    let (_, speed_only) = simulate("speed-pid").unwrap();
-    // the station loop keeps |Δp| inside the paper's 0.5 m dead band; a speed loop alone
-    // falls behind by more than that during the launch
-    assert!(paper.lead_lag.unwrap().max_abs < 0.5);
-    assert!(speed_only.lead_lag.unwrap().max_abs > 0.5);
-    assert!(paper.lateral.unwrap().max_abs < 0.01);
+    let (status, mpc) = simulate("mpc").unwrap();
+    assert_eq!(status, RunStatus::Completed);
+    let (p, m) = (
+        paper.lead_lag.unwrap().max_abs,
+        mpc.lead_lag.unwrap().max_abs,
+    );
+    assert!(p <= 0.15 && m <= 0.05 && m < p, "paper {p} m, mpc {m} m");
+    assert!(paper.lateral.unwrap().max_abs <= 0.01 && mpc.lateral.unwrap().max_abs <= 0.01);
 }
