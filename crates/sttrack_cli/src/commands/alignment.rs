@@ -5,7 +5,6 @@ use crate::Global;
 use anyhow::Context;
 use std::fmt::Write as _;
 use std::path::PathBuf;
-use sttrack::road::FitOptions;
 use sttrack::road::{Alignment, ReferencePath};
 use sttrack_io::commonroad::{CommonRoad, is_commonroad, lanelet::centre_line};
 use sttrack_io::output::write_file_atomic;
@@ -86,15 +85,12 @@ pub struct PathFitArgs {
 impl PathFitArgs {
     /// The path-CSV options.
     pub fn options(&self) -> CsvPathOptions {
-        let d = FitOptions::default();
-        CsvPathOptions {
-            fit: FitOptions {
-                knot_spacing_m: self.knot_spacing.unwrap_or(d.knot_spacing_m),
-                smoothing: self.smoothing.unwrap_or(d.smoothing),
-                closed: self.closed,
-            },
-            length_unit: self.length_unit,
-        }
+        CsvPathOptions::new(
+            self.length_unit,
+            self.knot_spacing,
+            self.smoothing,
+            self.closed,
+        )
     }
 }
 

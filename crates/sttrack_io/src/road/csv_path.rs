@@ -20,6 +20,27 @@ pub struct CsvPathOptions {
     pub length_unit: LengthUnit,
 }
 
+impl CsvPathOptions {
+    /// The options of a `[road]` section or the command line: the fit's defaults where
+    /// `knot_spacing_m` (m) or `smoothing` are not given.
+    pub fn new(
+        length_unit: LengthUnit,
+        knot_spacing_m: Option<f64>,
+        smoothing: Option<f64>,
+        closed: bool,
+    ) -> Self {
+        let d = FitOptions::default();
+        Self {
+            fit: FitOptions {
+                knot_spacing_m: knot_spacing_m.unwrap_or(d.knot_spacing_m),
+                smoothing: smoothing.unwrap_or(d.smoothing),
+                closed,
+            },
+            length_unit,
+        }
+    }
+}
+
 const X_NAMES: &[&str] = &["x", "x_m", "east", "easting", "east_m"];
 const Y_NAMES: &[&str] = &["y", "y_m", "north", "northing", "north_m"];
 

@@ -9,7 +9,7 @@ use serde::{Deserialize, Deserializer, Serialize};
 use std::path::{Path, PathBuf};
 use sttrack::planning::vehicle_limits::{self, LimitWarning};
 use sttrack::planning::{self, DecelStart, PlanSettings, Sampling, SpeedNoise, SpeedZone};
-use sttrack::road::{Alignment, ElementSpec, FitOptions};
+use sttrack::road::{Alignment, ElementSpec};
 use sttrack::trajectory::Trajectory;
 
 /// A scenario: road, speed profile and sampling (plus the closed-loop sections).
@@ -155,15 +155,12 @@ pub struct RoadSection {
 impl RoadSection {
     /// The path-CSV reading and fit options of this section.
     pub fn path_options(&self) -> CsvPathOptions {
-        let d = FitOptions::default();
-        CsvPathOptions {
-            fit: FitOptions {
-                knot_spacing_m: self.knot_spacing.unwrap_or(d.knot_spacing_m),
-                smoothing: self.smoothing.unwrap_or(d.smoothing),
-                closed: self.closed,
-            },
-            length_unit: self.length_unit.unwrap_or_default(),
-        }
+        CsvPathOptions::new(
+            self.length_unit.unwrap_or_default(),
+            self.knot_spacing,
+            self.smoothing,
+            self.closed,
+        )
     }
 }
 
