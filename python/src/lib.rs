@@ -12,6 +12,14 @@ mod sweep;
 
 use pyo3::prelude::*;
 
+/// The allocator of the extension's Rust code: mimalloc keeps the memory a call freed and
+/// hands it to the next one, where the system allocator returns large blocks to the kernel
+/// and every call pays page faults on fresh pages again (the 10⁶-sample `evaluate` builds and
+/// drops about 400 MB). The arrays handed to numpy are freed through it too (rust-numpy drops
+/// the Rust vector).
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 /// The extension module `sttrack._native`.
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -34,29 +34,67 @@ impl Stats {
         let values = values.into_iter();
         // one allocation of the largest size the input can have (no regrowing for 10⁶ values)
         let (lower, upper) = values.size_hint();
-        let mut abs = Vec::with_capacity(upper.unwrap_or(lower));
-        let (mut min, mut max, mut sum, mut sum2) = (f64::INFINITY, f64::NEG_INFINITY, 0.0, 0.0);
-        for v in values.filter(|v| v.is_finite()) {
-            min = min.min(v);
-            max = max.max(v);
-            sum += v;
-            sum2 += v * v;
-            abs.push(v.abs());
+        let mut acc = StatsAccumulator::with_capacity(upper.unwrap_or(lower));
+        for v in values {
+            acc.push(v);
         }
-        let count = abs.len();
+        acc.finish()
+    }
+}
+
+/// [`Stats`] built one value at a time, so that several series can be gathered in one pass
+/// over their records (the summary of 10⁶ judged samples reads them once, not once per error).
+/// Non-finite values are skipped. The result equals [`Stats::from_values`] of the same values
+/// bit for bit.
+#[derive(Debug, Clone, Default)]
+pub struct StatsAccumulator {
+    abs: Vec<f64>,
+    min: f64,
+    max: f64,
+    sum: f64,
+    sum2: f64,
+}
+
+impl StatsAccumulator {
+    /// An empty accumulator with room for `capacity` values.
+    pub fn with_capacity(capacity: usize) -> Self {
+        Self {
+            abs: Vec::with_capacity(capacity),
+            min: f64::INFINITY,
+            max: f64::NEG_INFINITY,
+            sum: 0.0,
+            sum2: 0.0,
+        }
+    }
+
+    /// Adds one value (skipped unless finite).
+    #[inline]
+    pub fn push(&mut self, v: f64) {
+        if v.is_finite() {
+            self.min = self.min.min(v);
+            self.max = self.max.max(v);
+            self.sum += v;
+            self.sum2 += v * v;
+            self.abs.push(v.abs());
+        }
+    }
+
+    /// The statistics of the values pushed; `None` when there is none.
+    pub fn finish(mut self) -> Option<Stats> {
+        let count = self.abs.len();
         if count == 0 {
             return None;
         }
         #[allow(clippy::cast_precision_loss)]
         let n = count as f64;
-        Some(Self {
+        Some(Stats {
             count,
-            min,
-            max,
-            mean: sum / n,
-            rms: (sum2 / n).sqrt(),
-            p95_abs: quantile(&mut abs, 0.95),
-            max_abs: min.abs().max(max.abs()),
+            min: self.min,
+            max: self.max,
+            mean: self.sum / n,
+            rms: (self.sum2 / n).sqrt(),
+            p95_abs: quantile(&mut self.abs, 0.95),
+            max_abs: self.min.abs().max(self.max.abs()),
         })
     }
 }
@@ -169,18 +207,44 @@ impl Summary {
                 0.0
             };
         }
-        let stat =
-            |f: &dyn Fn(&Deviation) -> Option<f64>| Stats::from_values(d.iter().filter_map(f));
+        // the seven series in one pass over the records
+        let mut acc: [StatsAccumulator; 7] =
+            std::array::from_fn(|_| StatsAccumulator::with_capacity(n));
+        for dev in d {
+            let values = [
+                Some(dev.lead_lag),
+                Some(dev.lateral),
+                Some(dev.speed_error),
+                Some(dev.heading_error),
+                dev.lead_lag_time,
+                dev.cross_track,
+                dev.arrival_time_error,
+            ];
+            for (a, v) in acc.iter_mut().zip(values) {
+                if let Some(v) = v {
+                    a.push(v);
+                }
+            }
+        }
+        let [
+            lead_lag,
+            lateral,
+            speed_error,
+            heading_error,
+            lead_lag_time,
+            cross_track,
+            arrival_time_error,
+        ] = acc.map(StatsAccumulator::finish);
         Self {
             samples: n,
             duration_s,
-            lead_lag: stat(&|x| Some(x.lead_lag)),
-            lateral: stat(&|x| Some(x.lateral)),
-            speed_error: stat(&|x| Some(x.speed_error)),
-            heading_error: stat(&|x| Some(x.heading_error)),
-            lead_lag_time: stat(&|x| x.lead_lag_time),
-            cross_track: stat(&|x| x.cross_track),
-            arrival_time_error: stat(&|x| x.arrival_time_error),
+            lead_lag,
+            lateral,
+            speed_error,
+            heading_error,
+            lead_lag_time,
+            cross_track,
+            arrival_time_error,
             lead: lon[0],
             lag: lon[1],
             on_time: lon[2],
@@ -211,5 +275,52 @@ mod tests {
         assert!((s.rms - (12.5f64).sqrt()).abs() < 1e-12);
         assert_eq!(s.max_abs, 4.0);
         assert!(Stats::from_values([]).is_none());
+    }
+
+    /// The one-pass summary against a hand-worked case: three records 1 s apart, one
+    /// without the optional errors.
+    #[test]
+    fn summary_of_three_records() {
+        let rec = |t: f64, lead_lag: f64, lateral: f64, opt: Option<f64>| Deviation {
+            t,
+            x_target: 0.0,
+            y_target: 0.0,
+            x: 0.0,
+            y: 0.0,
+            lead_lag,
+            lateral,
+            speed_error: -lateral,
+            heading_error: 0.0,
+            lead_lag_time: opt,
+            cross_track: opt.map(|v| 2.0 * v),
+            arrival_time_error: None,
+            longitudinal: if lead_lag > 0.5 {
+                LongitudinalClass::Lead
+            } else {
+                LongitudinalClass::OnTime
+            },
+            lateral_class: LateralClass::OnLine,
+        };
+        let d = [
+            rec(0.0, 1.0, 0.1, Some(0.05)),
+            rec(1.0, -0.2, -0.3, None),
+            rec(2.0, 0.3, 0.2, Some(-0.1)),
+        ];
+        let s = Summary::from_deviations(&d);
+        let ll = s.lead_lag.unwrap();
+        assert_eq!((ll.count, ll.min, ll.max, ll.max_abs), (3, -0.2, 1.0, 1.0));
+        assert!((ll.mean - 1.1 / 3.0).abs() < 1e-15);
+        assert!((ll.rms - (1.13f64 / 3.0).sqrt()).abs() < 1e-15);
+        // |Δp| sorted 0.2, 0.3, 1.0: type 7 at h = 2·0.95 = 1.9 → 0.3 + 0.9·0.7
+        assert!((ll.p95_abs - 0.93).abs() < 1e-12);
+        let sp = s.speed_error.unwrap();
+        assert_eq!((sp.min, sp.max), (-0.2, 0.3));
+        let lt = s.lead_lag_time.unwrap();
+        assert_eq!((lt.count, lt.min, lt.max), (2, -0.1, 0.05));
+        assert_eq!(s.cross_track.unwrap().max_abs, 0.2);
+        assert!(s.arrival_time_error.is_none());
+        // time shares: the first record stands for 0.5 s of 2 s
+        assert_eq!((s.lead.count, s.lead.time_s, s.lead.share), (1, 0.5, 0.25));
+        assert_eq!((s.samples, s.duration_s), (3, 2.0));
     }
 }

@@ -289,6 +289,80 @@ fn bad_settings_fail_before_anything_runs() {
     }
 }
 
+/// `simulate --road FILE --speed` without a scenario file: esmini's straight 500 m road, lane −1
+/// (3.07 m wide, so its centre line is y = −1.535 m), at 60 km/h; the same as the scenario file
+/// holding those keys, byte for byte.
+#[test]
+fn simulate_a_road_file_without_a_scenario() {
+    let tmp = tempfile::tempdir().unwrap();
+    let road = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../sttrack_io/tests/fixtures/esmini/straight_500m.xodr");
+    let road = road.to_str().unwrap();
+    sttrack(tmp.path())
+        .args([
+            "-q",
+            "simulate",
+            "--road",
+            road,
+            "--road-id",
+            "1",
+            "--lane",
+            "-1",
+        ])
+        .args(["--speed", "60km/h", "--out", "cli", "--no-plots"])
+        .assert()
+        .success();
+    let target = tmp.path().join("cli/target.csv");
+    let (x, y, v) = (
+        column(&target, "x"),
+        column(&target, "y"),
+        column(&target, "v"),
+    );
+    assert!(
+        y.iter().all(|y| (y + 1.535).abs() < 1e-9),
+        "{:?}",
+        y.first()
+    );
+    assert!((x.last().unwrap() - 500.0).abs() < 1e-6, "{:?}", x.last());
+    let vmax = v.iter().copied().fold(0.0, f64::max);
+    assert!((vmax - 60.0 / 3.6).abs() < 1e-9, "{vmax}");
+    let toml = format!(
+        "[road]\nfile = {road:?}\nroad = \"1\"\nlane = -1\n\n[profile]\ndesired_speed = \"60km/h\"\n"
+    );
+    fs::write(tmp.path().join("s.toml"), toml).unwrap();
+    sttrack(tmp.path())
+        .args([
+            "-q",
+            "simulate",
+            "--scenario",
+            "s.toml",
+            "--out",
+            "file",
+            "--no-plots",
+        ])
+        .assert()
+        .success();
+    for f in ["target.csv", "actual.csv", "errors.csv"] {
+        assert_eq!(
+            fs::read(tmp.path().join("cli").join(f)).unwrap(),
+            fs::read(tmp.path().join("file").join(f)).unwrap(),
+            "{f}"
+        );
+    }
+    // a road without a speed, and neither a road nor a scenario, are one-line errors
+    sttrack(tmp.path())
+        .args(["simulate", "--road", road, "--out", "x"])
+        .assert()
+        .failure()
+        .stderr(contains("--road needs --speed"));
+    sttrack(tmp.path())
+        .args(["simulate", "--out", "x"])
+        .assert()
+        .failure()
+        .stderr(contains("--scenario"));
+    assert!(!tmp.path().join("x").exists());
+}
+
 #[test]
 fn scenario_file_sections() {
     let tmp = tempfile::tempdir().unwrap();

@@ -274,3 +274,59 @@ fn recorded_drive_as_is_and_resampled() {
     let vmax = r.iter().map(|x| x[3]).fold(0.0, f64::max);
     assert!(vmax < 18.5 / 3.6, "{vmax}");
 }
+
+/// A waypoint recording without a time column (Autoware Mini's Tartu waypoints: x, y, yaw in
+/// degrees, velocity) as the target, its time rebuilt from distance and speed: each step is
+/// 2·ds/(vᵢ + vᵢ₊₁) with the speeds floored at 0.5 m/s, summed here from the file itself.
+#[test]
+fn recorded_waypoints_with_time_from_speed() {
+    let tmp = tempfile::tempdir().unwrap();
+    let rec = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../sttrack_io/tests/fixtures/autoware_mini_tartu/waypoints_erm_utm_1m.csv");
+    let rec = rec.to_str().unwrap();
+    // without a time column and without the option: a one-line error naming the way out
+    sttrack(tmp.path())
+        .args(["plan", "--recorded", rec, "--out", "no.csv"])
+        .assert()
+        .failure()
+        .stderr(contains("reconstruct time from speed"));
+    assert!(!tmp.path().join("no.csv").exists());
+    sttrack(tmp.path())
+        .args(["plan", "--recorded", rec, "--time-from-speed", "0.5m/s"])
+        .args(["--out", "wp.csv"])
+        .assert()
+        .success()
+        .stdout(contains("716 samples"));
+    let raw = rows(&fs::read_to_string(rec).unwrap());
+    let mut expect = vec![0.0];
+    for w in raw.windows(2) {
+        let ds = (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]);
+        let last = *expect.last().unwrap();
+        expect.push(last + 2.0 * ds / (w[0][4].max(0.5) + w[1][4].max(0.5)));
+    }
+    // the output's time column (the optional columns are empty: the file has none)
+    let text = fs::read_to_string(tmp.path().join("wp.csv")).unwrap();
+    let t: Vec<f64> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(t.len(), expect.len());
+    for (t, e) in t.iter().zip(&expect) {
+        // the CSV prints times to the nanosecond
+        assert!((t - e).abs() < 1e-6, "{t} vs {e}");
+    }
+    // a floor that is not a positive speed is refused
+    sttrack(tmp.path())
+        .args([
+            "plan",
+            "--recorded",
+            rec,
+            "--set",
+            "target.time_from_speed=0",
+        ])
+        .args(["--out", "zero.csv"])
+        .assert()
+        .failure()
+        .stderr(contains("time_from_speed must be a positive speed"));
+}

@@ -84,30 +84,53 @@ pub fn control_columns(run: &ClosedLoopRun) -> Columns {
     )
 }
 
+/// One block of rows of the `errors` columns: a slice of each float column, then of the two
+/// class-code columns.
+type RowBlock<'a> = (Vec<&'a mut [f64]>, &'a mut [u8], &'a mut [u8]);
+
 /// The columns of `errors.csv` ([`ERRORS_HEADER`]): the float columns, then the codes of the
 /// longitudinal and lateral classes (indices into
 /// [`crate::evaluation::LONGITUDINAL_CLASSES`] and [`crate::evaluation::LATERAL_CLASSES`]).
 pub fn errors_columns(d: &[Deviation]) -> (Columns, Vec<u8>, Vec<u8>) {
-    let floats: Vec<&str> = ERRORS_HEADER.split(',').take(12).collect();
-    let cols = build(
-        &floats.join(","),
-        d.iter().map(|r| {
-            let (v, o) = deviation_row(r);
-            let mut row = [f64::NAN; 11];
-            for (slot, x) in row
-                .iter_mut()
-                .zip(v.into_iter().chain(o.map(|x| x.unwrap_or(f64::NAN))))
-            {
-                *slot = x;
-            }
-            (r.t, row)
-        }),
-    );
-    let lon = d
-        .iter()
-        .map(|r| longitudinal_code(r.longitudinal))
+    use rayon::prelude::*;
+    // rows in blocks of 2¹⁶ filled in parallel: each value is a function of its own record,
+    // so the columns are the same on any number of threads
+    const BLOCK: usize = 1 << 16;
+    let n = d.len();
+    let names: Vec<&str> = ERRORS_HEADER.split(',').take(12).collect();
+    let mut cols: Vec<Vec<f64>> = names.iter().map(|_| vec![0.0; n]).collect();
+    let (mut lon, mut lat) = (vec![0u8; n], vec![0u8; n]);
+    let mut blocks: Vec<RowBlock<'_>> = lon
+        .chunks_mut(BLOCK)
+        .zip(lat.chunks_mut(BLOCK))
+        .map(|(a, b)| (Vec::with_capacity(names.len()), a, b))
         .collect();
-    let lat = d.iter().map(|r| lateral_code(r.lateral_class)).collect();
+    for c in &mut cols {
+        for (b, part) in blocks.iter_mut().zip(c.chunks_mut(BLOCK)) {
+            b.0.push(part);
+        }
+    }
+    blocks
+        .into_par_iter()
+        .zip(d.par_chunks(BLOCK))
+        .for_each(|((mut parts, lon, lat), rows)| {
+            for (j, r) in rows.iter().enumerate() {
+                let (v, o) = deviation_row(r);
+                let values = std::iter::once(csv_time(r.t))
+                    .chain(v)
+                    .chain(o.map(|x| x.unwrap_or(f64::NAN)));
+                for (c, x) in parts.iter_mut().zip(values) {
+                    if let Some(slot) = c.get_mut(j) {
+                        *slot = x;
+                    }
+                }
+                if let (Some(a), Some(b)) = (lon.get_mut(j), lat.get_mut(j)) {
+                    *a = longitudinal_code(r.longitudinal);
+                    *b = lateral_code(r.lateral_class);
+                }
+            }
+        });
+    let cols = names.into_iter().map(String::from).zip(cols).collect();
     (cols, lon, lat)
 }
 
@@ -221,22 +244,23 @@ pub fn trajectory_from_arrays(
             });
         }
     };
-    let mut times = Vec::with_capacity(n);
-    for (row, &t) in a.t.iter().enumerate() {
-        times.push(
-            Timestamp::from_secs_f64(t).ok_or_else(|| ArraysError::Time {
-                name: name.to_string(),
-                row,
-                t,
-            })?,
-        );
-    }
-    let epoch = times.first().copied().unwrap_or_default();
+    let stamp = |row: usize, t: f64| {
+        Timestamp::from_secs_f64(t).ok_or_else(|| ArraysError::Time {
+            name: name.to_string(),
+            row,
+            t,
+        })
+    };
+    let epoch = match a.t.first() {
+        Some(&t) => stamp(0, t)?,
+        None => Timestamp::default(),
+    };
     let opt =
         |c: Option<&[f64]>, i: usize| c.and_then(|c| c.get(i).copied()).filter(|v| !v.is_nan());
-    let samples: Vec<Sample> = (0..n)
-        .map(|i| Sample {
-            t: times.get(i).map_or(0.0, |ts| ts.secs_since(epoch)),
+    let mut samples: Vec<Sample> = Vec::with_capacity(n);
+    for (i, &t) in a.t.iter().enumerate() {
+        samples.push(Sample {
+            t: stamp(i, t)?.secs_since(epoch),
             x: a.x.get(i).copied().unwrap_or(f64::NAN),
             y: a.y.get(i).copied().unwrap_or(f64::NAN),
             v: given.and_then(|(v, _)| v.get(i).copied()).unwrap_or(0.0),
@@ -244,8 +268,8 @@ pub fn trajectory_from_arrays(
             accel: opt(a.acceleration, i),
             curvature: opt(a.curvature, i),
             s: opt(a.s, i),
-        })
-        .collect();
+        });
+    }
     let traj = if given.is_some() {
         Trajectory::new(epoch, samples)
     } else {

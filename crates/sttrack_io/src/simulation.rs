@@ -46,7 +46,17 @@ pub fn load<S: AsRef<str>>(
     vehicle: Option<&str>,
     sets: &[S],
 ) -> Result<Loaded, ScenarioError> {
-    let mut src = ScenarioSource::open(scenario)?;
+    load_source(ScenarioSource::open(scenario)?, controller, vehicle, sets)
+}
+
+/// [`load`] of a scenario source already opened (a file, a built-in, or one built from
+/// command-line options with [`ScenarioSource::from_text`]).
+pub fn load_source<S: AsRef<str>>(
+    mut src: ScenarioSource,
+    controller: Option<&str>,
+    vehicle: Option<&str>,
+    sets: &[S],
+) -> Result<Loaded, ScenarioError> {
     if let Some(c) = controller {
         src.set("controller", c)?;
     }

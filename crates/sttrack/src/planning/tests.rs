@@ -587,3 +587,30 @@ fn recorded_drive_resampled_onto_path() {
         Err(PlanError::OffPath { index: 3, .. })
     ));
 }
+
+/// A recorded first sample a rounding error before the start of the path fitted through it (the
+/// 36 µm of a real recording) is taken as the path's start; 5 mm before it is no foot point.
+#[test]
+fn recorded_sample_a_rounding_error_before_the_path_start() {
+    use crate::road::{Alignment, ElementSpec};
+    let road = Alignment::from_elements(0.0, 0.0, 0.0, 0.0, &[ElementSpec::Line { length: 100.0 }])
+        .unwrap();
+    let rec = |x0: f64| {
+        let s: Vec<Sample> = (0..=10)
+            .map(|k| {
+                let x = if k == 0 { x0 } else { 5.0 * f64::from(k) };
+                Sample::new(f64::from(k), x, 0.0, 5.0, 0.0)
+            })
+            .collect();
+        Trajectory::new(Timestamp(0), s).unwrap()
+    };
+    let out = resample_recorded(&rec(-36e-6), &road, 0.0, Sampling::Time { dt: 0.5 }).unwrap();
+    let first = out.samples()[0];
+    assert_eq!((first.x, first.s), (0.0, Some(0.0)));
+    // 0..50 m at the recorded 5 m/s: 10 s
+    assert!((out.duration() - 10.0).abs() < 1e-9, "{}", out.duration());
+    assert!(matches!(
+        resample_recorded(&rec(-5e-3), &road, 0.0, Sampling::Time { dt: 0.5 }),
+        Err(PlanError::OffPath { index: 0, .. })
+    ));
+}

@@ -21,30 +21,9 @@ pub struct Args {
     /// Scenario file or built-in name (see `sttrack scenarios`).
     #[arg(long, conflicts_with = "road")]
     pub scenario: Option<String>,
-    /// Road file (.JD, .ICD, LandXML, OpenDRIVE, path CSV), instead of a scenario.
-    #[arg(long)]
-    pub road: Option<PathBuf>,
-    /// Road file format when the extension does not tell: jd, icd, landxml, xodr, csv.
-    #[arg(long = "road-format")]
-    pub format: Option<String>,
-    /// OpenDRIVE road id or LandXML alignment name.
-    #[arg(long = "road-id")]
-    pub road_id: Option<String>,
-    /// OpenDRIVE lane id to follow (positive left).
-    #[arg(long, allow_hyphen_values = true)]
-    pub lane: Option<i32>,
-    /// OpenDRIVE route: comma-separated road ids in travel order.
-    #[arg(long, value_delimiter = ',')]
-    pub route: Option<Vec<String>>,
-    /// Keep the road from this station (`5000`, `5km`).
-    #[arg(long, value_parser = units::length)]
-    pub from: Option<f64>,
-    /// Keep the road up to this station.
-    #[arg(long, value_parser = units::length)]
-    pub to: Option<f64>,
-    /// Desired speed (`100km/h`, `27.8m/s`).
-    #[arg(long, value_parser = units::speed)]
-    pub speed: Option<f64>,
+    /// The road and desired speed, instead of a scenario.
+    #[command(flatten)]
+    pub road: RoadArgs,
     /// Initial speed (default 0).
     #[arg(long, value_parser = units::speed)]
     pub v0: Option<f64>,
@@ -91,6 +70,10 @@ pub struct Args {
     /// The obstacle whose trajectory is the target when --recorded is a CommonRoad scenario.
     #[arg(long, requires = "recorded")]
     pub obstacle: Option<String>,
+    /// A recorded CSV without a time column (waypoints): reconstruct time from distance and
+    /// speed, speeds floored at this value (`0.5m/s`); `[target] time_from_speed`.
+    #[arg(long = "time-from-speed", value_parser = units::speed, requires = "recorded")]
+    pub time_from_speed: Option<f64>,
     /// Speed smoothing window along the road when resampling (`5m`).
     #[arg(long, value_parser = units::length, requires = "resample")]
     pub smoothing: Option<f64>,
@@ -100,6 +83,84 @@ pub struct Args {
     /// Output CSV (`t,x,y,v,heading,acceleration,curvature,s`).
     #[arg(long)]
     pub out: PathBuf,
+}
+
+/// A road file and a desired speed given on the command line instead of a scenario (shared by
+/// `plan` and `simulate`): the `[road]` keys and `profile.desired_speed`.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct RoadArgs {
+    /// Road file (.JD, .ICD, LandXML, OpenDRIVE, path CSV), instead of a scenario.
+    #[arg(long)]
+    pub road: Option<PathBuf>,
+    /// Road file format when the extension does not tell: jd, icd, landxml, xodr, csv.
+    #[arg(long = "road-format")]
+    pub format: Option<String>,
+    /// OpenDRIVE road id or LandXML alignment name.
+    #[arg(long = "road-id")]
+    pub road_id: Option<String>,
+    /// OpenDRIVE lane id to follow (positive left).
+    #[arg(long, allow_hyphen_values = true)]
+    pub lane: Option<i32>,
+    /// OpenDRIVE route: comma-separated road ids in travel order.
+    #[arg(long, value_delimiter = ',')]
+    pub route: Option<Vec<String>>,
+    /// Keep the road from this station (`5000`, `5km`).
+    #[arg(long, value_parser = units::length)]
+    pub from: Option<f64>,
+    /// Keep the road up to this station.
+    #[arg(long, value_parser = units::length)]
+    pub to: Option<f64>,
+    /// Desired speed (`100km/h`, `27.8m/s`).
+    #[arg(long, value_parser = units::speed)]
+    pub speed: Option<f64>,
+}
+
+impl RoadArgs {
+    /// Sets the road file (absolute), its selection keys and the desired speed on `src`.
+    /// `--road` needs `--speed` unless `recorded` gives the pace.
+    pub fn apply(&self, src: &mut ScenarioSource, recorded: bool) -> Result<()> {
+        if let Some(road) = &self.road {
+            if self.speed.is_none() && !recorded {
+                bail!("--road needs --speed (the desired speed, for example --speed 100km/h)");
+            }
+            for k in ["road.builtin", "road.elements", "road.file"] {
+                remove_key(&mut src.table, k);
+            }
+            let abs = std::path::absolute(road).unwrap_or_else(|_| road.clone());
+            src.set_typed("road.file", s(&abs.to_string_lossy()))?;
+        }
+        for (k, v) in self.typed() {
+            src.set_typed(k, v)?;
+        }
+        Ok(())
+    }
+
+    /// The road selection and desired speed as typed scenario values.
+    fn typed(&self) -> Vec<(&'static str, toml::Value)> {
+        let mut typed: Vec<(&'static str, toml::Value)> = Vec::new();
+        if let Some(v) = &self.format {
+            typed.push(("road.format", s(&v.to_ascii_lowercase())));
+        }
+        if let Some(v) = &self.road_id {
+            typed.push(("road.road", s(v)));
+        }
+        if let Some(v) = self.lane {
+            typed.push(("road.lane", toml::Value::Integer(i64::from(v))));
+        }
+        if let Some(v) = &self.route {
+            typed.push((
+                "road.route",
+                toml::Value::Array(v.iter().map(|r| s(r)).collect()),
+            ));
+        }
+        let opt_f = [
+            ("road.from_station", self.from),
+            ("road.to_station", self.to),
+            ("profile.desired_speed", self.speed),
+        ];
+        typed.extend(opt_f.into_iter().filter_map(|(k, v)| v.map(|v| (k, f(v)))));
+        typed
+    }
 }
 
 fn f(v: f64) -> toml::Value {
@@ -112,7 +173,7 @@ fn s(v: &str) -> toml::Value {
 
 /// Builds the scenario source from the arguments.
 pub fn source(args: &Args) -> Result<ScenarioSource> {
-    let mut src = match (&args.scenario, &args.road) {
+    let mut src = match (&args.scenario, &args.road.road) {
         (Some(name), _) => ScenarioSource::open(name)?,
         (None, Some(_)) => ScenarioSource::from_text("", "command line", Origin::CommandLine)?,
         (None, None) if args.recorded.is_some() => {
@@ -122,7 +183,8 @@ pub fn source(args: &Args) -> Result<ScenarioSource> {
             bail!("give --scenario FILE|NAME, --road FILE with --speed, or --recorded FILE")
         }
     };
-    set_paths(&mut src, args)?;
+    set_recorded(&mut src, args)?;
+    args.road.apply(&mut src, args.recorded.is_some())?;
     for (k, v) in typed_settings(args) {
         src.set_typed(k, v)?;
     }
@@ -131,11 +193,10 @@ pub fn source(args: &Args) -> Result<ScenarioSource> {
     Ok(src)
 }
 
-/// `--recorded` and `--road`: the files, as absolute paths.
-fn set_paths(src: &mut ScenarioSource, args: &Args) -> Result<()> {
-    let abs = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+/// `--recorded` (as an absolute path) and its options.
+fn set_recorded(src: &mut ScenarioSource, args: &Args) -> Result<()> {
     if let Some(rec) = &args.recorded {
-        let rec = abs(rec);
+        let rec = std::path::absolute(rec).unwrap_or_else(|_| rec.clone());
         src.set_typed("target.recorded", s(&rec.to_string_lossy()))?;
         if args.resample {
             src.set_typed("target.resample", toml::Value::Boolean(true))?;
@@ -146,48 +207,24 @@ fn set_paths(src: &mut ScenarioSource, args: &Args) -> Result<()> {
         if let Some(o) = &args.obstacle {
             src.set_typed("target.obstacle", s(o))?;
         }
+        if let Some(v) = args.time_from_speed {
+            src.set_typed("target.time_from_speed", f(v))?;
+        }
         // a recorded CSV is also its own road; an MCAP log or a CommonRoad obstacle drives
         // the path fitted to its positions (the scenario's rule for a target without a road)
         let csv = !(sttrack_io::trajectory_file::is_mcap(&rec)
             || sttrack_io::trajectory_file::is_xml(&rec));
-        if args.scenario.is_none() && args.road.is_none() && csv {
+        if args.scenario.is_none() && args.road.road.is_none() && csv {
             src.set_typed("road.file", s(&rec.to_string_lossy()))?;
         }
-    }
-    if let Some(road) = &args.road {
-        if args.speed.is_none() && args.recorded.is_none() {
-            bail!("--road needs --speed (the desired speed, for example --speed 100km/h)");
-        }
-        for k in ["road.builtin", "road.elements", "road.file"] {
-            remove_key(&mut src.table, k);
-        }
-        src.set_typed("road.file", s(&abs(road).to_string_lossy()))?;
     }
     Ok(())
 }
 
-/// The road and profile settings given as plain options, as typed scenario values.
+/// The profile settings given as plain options, as typed scenario values.
 fn typed_settings(args: &Args) -> Vec<(&'static str, toml::Value)> {
     let mut typed: Vec<(&'static str, toml::Value)> = Vec::new();
-    if let Some(v) = &args.format {
-        typed.push(("road.format", s(&v.to_ascii_lowercase())));
-    }
-    if let Some(v) = &args.road_id {
-        typed.push(("road.road", s(v)));
-    }
-    if let Some(v) = args.lane {
-        typed.push(("road.lane", toml::Value::Integer(i64::from(v))));
-    }
-    if let Some(v) = &args.route {
-        typed.push((
-            "road.route",
-            toml::Value::Array(v.iter().map(|r| s(r)).collect()),
-        ));
-    }
     let opt_f = [
-        ("road.from_station", args.from),
-        ("road.to_station", args.to),
-        ("profile.desired_speed", args.speed),
         ("profile.initial_speed", args.v0),
         ("profile.final_speed", args.vf),
         ("profile.max_accel", args.accel),

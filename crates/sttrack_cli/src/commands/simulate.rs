@@ -14,6 +14,7 @@ use sttrack::metrics::Summary;
 use sttrack::road::ReferencePath;
 use sttrack::trajectory::Trajectory;
 use sttrack_io::output::StagedDir;
+use sttrack_io::scenario::{Origin, ScenarioSource};
 use sttrack_io::simulation;
 use sttrack_plot::{RunData, RunMeta};
 
@@ -21,8 +22,13 @@ use sttrack_plot::{RunData, RunMeta};
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Built-in scenario name (e.g. `highway100`) or a scenario TOML file.
-    #[arg(long)]
-    pub scenario: String,
+    #[arg(long, required_unless_present = "road", conflicts_with = "road")]
+    pub scenario: Option<String>,
+    /// A road and desired speed instead of a scenario: `--road FILE [--road-id R --lane L
+    /// --route R,R] --speed 100km/h` (the other scenario keys by `--set`, e.g.
+    /// `--set profile.max_accel=1.5m/s2`).
+    #[command(flatten)]
+    pub road: crate::commands::plan::RoadArgs,
     /// Controller configuration: paper, dual-pid, speed-pid, speed-pid+comp, stanley, pure-pursuit, mpc.
     #[arg(long)]
     pub controller: Option<String>,
@@ -156,8 +162,13 @@ pub fn table_header() -> String {
 
 /// Runs the command.
 pub fn run(args: Args, global: Global) -> Result<()> {
-    let sc = load(
-        &args.scenario,
+    let mut src = match &args.scenario {
+        Some(name) => ScenarioSource::open(name)?,
+        None => ScenarioSource::from_text("", "command line", Origin::CommandLine)?,
+    };
+    args.road.apply(&mut src, false)?;
+    let sc = simulation::load_source(
+        src,
         args.controller.as_deref(),
         args.vehicle.as_deref(),
         &args.set,

@@ -77,6 +77,13 @@ pub struct TargetSection {
     #[serde(default = "default_smoothing", deserialize_with = "de_length")]
     #[schemars(extend("unit" = "m"))]
     pub smoothing: f64,
+    /// A recorded CSV without a time column (a waypoint recording): reconstruct its time from
+    /// distance and speed, `dt = 2·ds / (vᵢ + vᵢ₊₁)`, with speeds floored at this value, m/s
+    /// (default: none, a CSV without `t` is an error). 0.5 m/s suits drives that stop; a
+    /// higher floor shortens stops that the recording's speed column shows as near zero.
+    #[serde(default, deserialize_with = "de_opt_speed")]
+    #[schemars(extend("unit" = "m/s"))]
+    pub time_from_speed: Option<f64>,
 }
 
 fn default_smoothing() -> f64 {
@@ -619,15 +626,23 @@ impl Scenario {
             obstacle: t.obstacle.as_deref(),
             obstacle_option: "[target] obstacle (plan: --obstacle)",
         };
-        crate::trajectory_file::read_trajectory_file(
-            &path,
-            &source,
-            &crate::trajectory_csv::CsvOptions::default(),
-        )
-        .map(|(rec, _)| rec)
-        .map_err(|source| ScenarioError::Recorded {
-            file: self.display_name("scenario").to_string(),
-            source,
-        })
+        if let Some(v) = t.time_from_speed.filter(|v| !(v.is_finite() && *v > 0.0)) {
+            return Err(ScenarioError::Invalid {
+                file: self.display_name("scenario").to_string(),
+                message: format!(
+                    "[target] time_from_speed must be a positive speed (the floor of the speeds time is reconstructed from), got {v}"
+                ),
+            });
+        }
+        let csv = crate::trajectory_csv::CsvOptions {
+            time_from_speed_min_mps: t.time_from_speed,
+            ..Default::default()
+        };
+        crate::trajectory_file::read_trajectory_file(&path, &source, &csv)
+            .map(|(rec, _)| rec)
+            .map_err(|source| ScenarioError::Recorded {
+                file: self.display_name("scenario").to_string(),
+                source,
+            })
     }
 }
