@@ -205,3 +205,109 @@ fn table_as_csv_and_json() {
         "{err}"
     );
 }
+
+/// `alignment routes`: every route from a road and lane, one a line; `--format json`.
+#[test]
+fn routes_lists_every_reachable_route() {
+    let file = fx("asam_qc_opendrive/Ex_Entry_Exit.xodr");
+    let out = sttrack()
+        .args(["alignment", "routes", &file, "--road-id", "300", "--lane", "-3"])
+        .assert()
+        .success();
+    let text = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 3, "{text}");
+    assert_eq!(lines[0], format!("{file}: 2 routes from road 300 lane -3"));
+    // junction 2 lists the exit (road 308) first; the driving lane goes on along road 305 first
+    assert!(
+        lines[1].starts_with("1: road 300 lane -3 (fwd, ")
+            && lines[1].contains(" → road 305 lane -3 (fwd, ")
+            && lines[1].ends_with("(ends: road 305 has no link at its end)"),
+        "{}",
+        lines[1]
+    );
+    assert!(
+        lines[2].starts_with("2: road 300 lane -3 (fwd, ")
+            && lines[2].contains(" → road 308 lane -1 (fwd, ")
+            && lines[2].ends_with("(ends: road 308 has no link at its end)"),
+        "{}",
+        lines[2]
+    );
+    let out = sttrack()
+        .args(["alignment", "routes"])
+        .arg(fx("carla/Town06.xodr"))
+        .args(["--road-id", "40", "--lane=-5", "--format", "json"])
+        .assert()
+        .success();
+    let v: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+    assert_eq!(v["complete"], true);
+    let routes = v["routes"].as_array().unwrap();
+    assert_eq!(routes.len(), 2);
+    let roads = |i: usize| -> Vec<String> {
+        routes[i]["steps"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| s["road"].as_str().unwrap().to_string())
+            .collect()
+    };
+    // both through junction 838: on along the carriageway (888 → 39 → 1190), or off onto
+    // road 33 (863) and round the turning loop of junction 747 back to it
+    assert_eq!(roads(0)[25..], ["19", "888", "39", "1190"]);
+    assert_eq!(
+        roads(1)[25..],
+        ["19", "863", "33", "749", "26", "64", "62", "754"]
+    );
+    assert_eq!(roads(0)[0], "40");
+    // the text totals are the JSON lengths
+    let len0 = routes[0]["length_m"].as_f64().unwrap();
+    let out = sttrack()
+        .args(["alignment", "routes"])
+        .arg(fx("carla/Town06.xodr"))
+        .args(["--road-id", "40", "--lane=-5"])
+        .assert()
+        .success();
+    let text = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    assert!(text.contains(&format!("; {len0:.3} m (ends: road 40 is already on the route)")), "{text}");
+    // an unknown road is one error line
+    let bad = sttrack()
+        .args(["alignment", "routes", &file, "--road-id", "999"])
+        .assert()
+        .failure();
+    let err = String::from_utf8(bad.get_output().stderr.clone()).unwrap();
+    assert!(err.contains("no road with id \"999\""), "{err}");
+}
+
+/// A followed route prints the roads it took, the ways not taken and the joints above
+/// 1 mm / 0.1° to stderr (not with -q).
+#[test]
+fn followed_route_notes_on_stderr() {
+    let file = fx("asam_qc_opendrive/Ex_Entry_Exit.xodr");
+    let run = |quiet: bool, route: &str, lane: &str| {
+        let mut c = sttrack();
+        if quiet {
+            c.arg("-q");
+        }
+        let out = c
+            .args(["alignment", "table", &file, "--format", "csv", "--route", route])
+            .arg(format!("--lane={lane}"))
+            .assert()
+            .success();
+        String::from_utf8(out.get_output().stderr.clone()).unwrap()
+    };
+    let err = run(false, "300", "-3");
+    let lines: Vec<&str> = err.lines().collect();
+    assert_eq!(lines.len(), 3, "{err}");
+    assert!(lines[0].starts_with(&format!("{file}: route: road 300 lane -3 (fwd, ")));
+    assert_eq!(
+        lines[1],
+        "  junction 2 after road 300: took road 305 lane -3; not taken: road 308 lane -1"
+    );
+    assert_eq!(lines[2], "  route ends: road 305 has no link at its end");
+    let err = run(false, "292", "-1");
+    assert!(
+        err.contains("  joint road 292 → road 313: gap 19.7 mm, kink 0.00°\n"),
+        "{err}"
+    );
+    assert_eq!(run(true, "292", "-1"), "");
+}

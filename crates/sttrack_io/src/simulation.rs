@@ -30,6 +30,9 @@ pub struct Loaded {
     pub warnings: Vec<sttrack::planning::vehicle_limits::LimitWarning>,
     /// Whether the target is a recorded one (checked) rather than planned (capped).
     pub recorded: bool,
+    /// What reading the road noticed (the route an OpenDRIVE route took, its joints; see
+    /// [`crate::scenario::Scenario::road_notes`]).
+    pub road_notes: Vec<String>,
 }
 
 /// Opens a scenario (built-in name or TOML file), sets `controller` and `vehicle` (preset
@@ -64,6 +67,7 @@ pub fn load<S: AsRef<str>>(
         setup,
         warnings,
         recorded: sc.target.is_some(),
+        road_notes: sc.road_notes(src.base_dir()),
     })
 }
 

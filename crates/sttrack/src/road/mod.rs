@@ -14,8 +14,8 @@ mod offset;
 mod path;
 
 pub use alignment::{
-    Alignment, AlignmentError, ElementRow, ElementSpec, MAX_CURVATURE, MAX_ELEMENT_LENGTH,
-    MAX_TURNING,
+    Alignment, AlignmentError, ElementRow, ElementSpec, JOINT_GAP_REPORT_M, JOINT_KINK_REPORT_RAD,
+    Joint, MAX_CURVATURE, MAX_ELEMENT_LENGTH, MAX_TURNING,
 };
 pub use element::{Element, ElementPose, Geometry, PRange, ParamCurve, clothoid_delta};
 pub use fit::{

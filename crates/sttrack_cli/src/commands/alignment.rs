@@ -1,5 +1,5 @@
-//! `sttrack alignment stakeout|table|info`: road alignments from PI tables, element lists,
-//! LandXML, OpenDRIVE and recorded paths.
+//! `sttrack alignment stakeout|table|info|routes`: road alignments from PI tables, element
+//! lists, LandXML, OpenDRIVE and recorded paths.
 
 use crate::Global;
 use anyhow::Context;
@@ -9,9 +9,9 @@ use sttrack::road::{Alignment, ReferencePath};
 use sttrack_io::commonroad::{CommonRoad, is_commonroad, lanelet::centre_line};
 use sttrack_io::output::write_file_atomic;
 use sttrack_io::road::{
-    CsvPathOptions, OpenDrive, RoadFormat, RoadOptions, checked_stakeout_stations, curve_table_csv,
+    CsvPathOptions, MAX_REACHABLE_ROUTES, OpenDrive, RoadFormat, RoadOptions, checked_stakeout_stations, curve_table_csv,
     curve_table_json, decode_text, element_table_csv, element_table_json, format_station,
-    load_road, load_road_with, parse_jd_table, parse_station, stakeout_csv,
+    describe_steps, load_road, load_road_with, parse_jd_table, parse_station, stakeout_csv,
 };
 use sttrack_io::units::LengthUnit;
 
@@ -30,6 +30,9 @@ enum Sub {
     Table(TableArgs),
     /// List the roads, lanes and lengths of an OpenDRIVE file (or summarise any road file).
     Info(InfoArgs),
+    /// List every route reachable from an OpenDRIVE road and lane through all junction
+    /// branches, one a line with its roads, lanes and length.
+    Routes(RoutesArgs),
 }
 
 /// Which road of a file, and which stretch.
@@ -119,6 +122,21 @@ struct InfoArgs {
 }
 
 #[derive(Debug, clap::Args)]
+struct RoutesArgs {
+    /// OpenDRIVE file (.xodr).
+    input: PathBuf,
+    /// Start road id.
+    #[arg(long = "road-id")]
+    road_id: String,
+    /// Lane id on the start road (negative right, positive left; default: the reference line).
+    #[arg(long, allow_hyphen_values = true)]
+    lane: Option<i32>,
+    /// Output: `text` (one route a line) or `json` (every field).
+    #[arg(long, default_value = "text", value_parser = ["text", "json"])]
+    format: String,
+}
+
+#[derive(Debug, clap::Args)]
 struct TableArgs {
     #[command(flatten)]
     select: Select,
@@ -154,9 +172,7 @@ impl Select {
     fn load(&self, global: Global) -> anyhow::Result<Alignment> {
         let r = load_road_with(&self.input, &self.options(), &self.path.options())?;
         if !global.quiet {
-            for n in &r.notes {
-                eprint!("{n}{}", if n.ends_with('\n') { "" } else { "\n" });
-            }
+            crate::commands::print_notes(&r.notes);
         }
         Ok(r.alignment)
     }
@@ -178,7 +194,46 @@ pub fn run(args: Args, global: Global) -> anyhow::Result<()> {
             print!("{}", info(&a)?);
             Ok(())
         }
+        Sub::Routes(a) => {
+            print!("{}", routes(&a)?);
+            Ok(())
+        }
     }
+}
+
+/// `alignment routes`: every route reachable from a road and lane.
+fn routes(a: &RoutesArgs) -> anyhow::Result<String> {
+    let name = a.input.display().to_string();
+    let bytes = std::fs::read(&a.input).with_context(|| name.clone())?;
+    let od = OpenDrive::parse(&decode_text(&bytes), &name)?;
+    let lane = a.lane.unwrap_or(0);
+    let found = od.reachable_routes(&a.road_id, lane)?;
+    if a.format == "json" {
+        return Ok(serde_json::to_string_pretty(&found)? + "\n");
+    }
+    let mut out = String::new();
+    let start = match a.lane {
+        Some(l) => format!("road {} lane {l}", a.road_id),
+        None => format!("road {}", a.road_id),
+    };
+    let _ = writeln!(
+        out,
+        "{name}: {} routes from {start}",
+        found.routes.len()
+    );
+    for (i, r) in found.routes.iter().enumerate() {
+        let _ = writeln!(
+            out,
+            "{}: {} (ends: {})",
+            i + 1,
+            describe_steps(&r.steps, &r.lengths_m),
+            r.end
+        );
+    }
+    if !found.complete {
+        let _ = writeln!(out, "(stopped after {MAX_REACHABLE_ROUTES} routes)");
+    }
+    Ok(out)
 }
 
 fn stakeout(a: StakeoutArgs, global: Global) -> anyhow::Result<()> {

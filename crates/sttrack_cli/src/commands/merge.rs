@@ -277,6 +277,9 @@ fn print_analysis(a: &MergeAnalysis) {
 
 fn plan(a: PlanArgs, global: Global) -> Result<()> {
     let mut loaded = mio::read_scenario(&a.scenario)?;
+    if !global.quiet {
+        crate::commands::print_notes(&loaded.notes);
+    }
     if let Some(e) = &a.envelopes {
         loaded.envelopes = mio::read_envelopes(e)?;
     }

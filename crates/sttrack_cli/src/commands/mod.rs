@@ -12,6 +12,14 @@ pub mod scenarios;
 pub mod settings;
 pub mod simulate;
 
+/// Prints the notes of reading a road (the route an OpenDRIVE route took, joints, path-fit
+/// warnings) to stderr, one a line.
+pub fn print_notes(notes: &[String]) {
+    for n in notes {
+        eprint!("{n}{}", if n.ends_with('\n') { "" } else { "\n" });
+    }
+}
+
 /// Renders a run's figures and its `report.html` into a staged output directory.
 pub fn write_figures(
     stage: &sttrack_io::output::StagedDir,

@@ -273,6 +273,9 @@ pub fn run(args: Args, global: Global) -> Result<()> {
     let src = source(&args)?;
     let scenario = src.parse()?;
     let (road, target) = scenario.plan_target(src.base_dir())?;
+    if !global.quiet {
+        crate::commands::print_notes(&scenario.road_notes(src.base_dir()));
+    }
     let csv = trajectory_csv::trajectory_to_csv(&target);
     write_atomically(&args.out, &csv)?;
     if !global.quiet {

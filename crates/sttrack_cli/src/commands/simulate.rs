@@ -163,6 +163,9 @@ pub fn run(args: Args, global: Global) -> Result<()> {
         &args.set,
     )?;
     let setup = &sc.setup;
+    if !global.quiet {
+        crate::commands::print_notes(&sc.road_notes);
+    }
     let what = if sc.warnings.is_empty() {
         ""
     } else if sc.recorded {

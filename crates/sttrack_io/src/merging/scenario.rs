@@ -259,16 +259,28 @@ pub struct LoadedScenario {
     pub ramp: Alignment,
     /// Envelopes.
     pub envelopes: Envelopes,
+    /// What reading an OpenDRIVE `[road] xodr` noticed (each route taken with its lengths,
+    /// joints above 1 mm / 0.1°), each line prefixed `mainline:` or `ramp:`; empty for
+    /// inline alignments.
+    pub notes: Vec<String>,
 }
 
-/// The mainline and ramp alignments of `road` (inline or from OpenDRIVE), not yet extended.
-fn build_roads(path: &Path, road: &ScenarioRoad) -> Result<(Alignment, Alignment), MergeFileError> {
+/// The mainline and ramp alignments of `road` (inline or from OpenDRIVE), not yet extended,
+/// and the notes of reading them.
+fn build_roads(
+    path: &Path,
+    road: &ScenarioRoad,
+) -> Result<(Alignment, Alignment, Vec<String>), MergeFileError> {
     match (&road.mainline, &road.ramp, &road.xodr) {
-        (Some(m), Some(r), None) => Ok((m.build(path, "mainline")?, r.build(path, "ramp")?)),
+        (Some(m), Some(r), None) => Ok((
+            m.build(path, "mainline")?,
+            r.build(path, "ramp")?,
+            Vec::new(),
+        )),
         (None, None, Some(x)) => {
             let file = path.parent().unwrap_or(Path::new(".")).join(&x.file);
             let load = |route: &[String], lane: i32| {
-                crate::road::load_road(
+                crate::road::load_road_with(
                     &file,
                     &crate::road::RoadOptions {
                         format: Some(crate::road::RoadFormat::Xodr),
@@ -278,13 +290,16 @@ fn build_roads(path: &Path, road: &ScenarioRoad) -> Result<(Alignment, Alignment
                         from_station: None,
                         to_station: None,
                     },
+                    &crate::road::CsvPathOptions::default(),
                 )
                 .map_err(|e| syntax(path, e))
             };
-            Ok((
-                load(&x.mainline_route, x.mainline_lane)?,
-                load(&x.ramp_route, x.ramp_lane)?,
-            ))
+            let main = load(&x.mainline_route, x.mainline_lane)?;
+            let ramp = load(&x.ramp_route, x.ramp_lane)?;
+            let notes = (main.notes.iter().map(|n| format!("mainline: {n}")))
+                .chain(ramp.notes.iter().map(|n| format!("ramp: {n}")))
+                .collect();
+            Ok((main.alignment, ramp.alignment, notes))
         }
         _ => Err(syntax(
             path,
@@ -366,7 +381,7 @@ pub fn read_scenario(path: &Path) -> Result<LoadedScenario, MergeFileError> {
             source,
         }
     };
-    let (mainline, ramp) = build_roads(path, road)?;
+    let (mainline, ramp, notes) = build_roads(path, road)?;
     if !(road.extend_m.is_finite() && road.extend_m >= 0.0) {
         return Err(syntax(
             path,
@@ -384,6 +399,7 @@ pub fn read_scenario(path: &Path) -> Result<LoadedScenario, MergeFileError> {
         mainline,
         ramp,
         envelopes,
+        notes,
     })
 }
 

@@ -35,7 +35,11 @@ pub use tables::{
     TableError, curve_table_csv, curve_table_json, element_table_csv, element_table_json,
 };
 pub use text::{decode_text, format_station, parse_station};
-pub use xodr::{LaneInfo, OpenDrive, RoadInfo, RouteStep};
+pub use xodr::{
+    FollowedRoute, LaneInfo, MAX_REACHABLE_ROUTES, MAX_ROUTE_ROADS, OpenDrive, ReachableRoute,
+    ReachableRoutes, RoadInfo, RouteBranch, RouteOption, RouteStep, describe_branch,
+    describe_steps,
+};
 
 use std::path::Path;
 use sttrack::road::{Alignment, AlignmentError, ReferencePath};
@@ -248,7 +252,9 @@ pub fn parse_road_with(
         RoadFormat::LandXml => landxml::parse_landxml(&text, name, opts.road.as_deref())?,
         RoadFormat::Xodr => {
             let od = OpenDrive::parse(&text, name)?;
-            od.alignment(opts)?
+            let (a, route) = od.alignment_with_notes(opts)?;
+            notes.extend(route);
+            a
         }
         RoadFormat::Csv => {
             let (a, report) = csv_path::fit_path_report(&text, name, path_opts)?;

@@ -401,6 +401,16 @@ pub fn load_road_section(
     base_dir: Option<&Path>,
     scenario: &str,
 ) -> Result<Alignment, ScenarioError> {
+    Ok(load_road_section_with(road, base_dir, scenario)?.alignment)
+}
+
+/// [`load_road_section`] with the notes of reading the road (the route an OpenDRIVE route
+/// took, joints, path-fit warnings; see [`crate::road::LoadedRoad`]).
+pub fn load_road_section_with(
+    road: &RoadSection,
+    base_dir: Option<&Path>,
+    scenario: &str,
+) -> Result<crate::road::LoadedRoad, ScenarioError> {
     let invalid = |message: String| ScenarioError::Invalid {
         file: scenario.to_string(),
         message,
@@ -441,7 +451,8 @@ pub fn load_road_section(
                     known.join(", ")
                 ))
             })?;
-        return crate::road::parse_road(b.bytes, b.file, &opts).map_err(road_err);
+        return crate::road::parse_road_with(b.bytes, b.file, &opts, &road.path_options())
+            .map_err(road_err);
     }
     if let Some(file) = &road.file {
         let p = Path::new(file);
@@ -449,9 +460,7 @@ pub fn load_road_section(
             Some(d) if p.is_relative() => d.join(p),
             _ => p.to_path_buf(),
         };
-        return crate::road::load_road_with(&path, &opts, &road.path_options())
-            .map(|r| r.alignment)
-            .map_err(road_err);
+        return crate::road::load_road_with(&path, &opts, &road.path_options()).map_err(road_err);
     }
     let specs = road.elements.as_deref().unwrap_or_default();
     let geo = |source| ScenarioError::Geometry {
@@ -466,13 +475,18 @@ pub fn load_road_section(
         specs,
     )
     .map_err(geo)?;
-    if road.from_station.is_some() || road.to_station.is_some() {
+    let a = if road.from_station.is_some() || road.to_station.is_some() {
         use sttrack::road::ReferencePath;
         let from = road.from_station.unwrap_or(a.start_station());
         let to = road.to_station.unwrap_or(a.end_station());
-        return a.sub(from, to).map_err(geo);
-    }
-    Ok(a)
+        a.sub(from, to).map_err(geo)?
+    } else {
+        a
+    };
+    Ok(crate::road::LoadedRoad {
+        alignment: a,
+        notes: Vec::new(),
+    })
 }
 
 impl Scenario {
@@ -500,6 +514,19 @@ impl Scenario {
     /// The name to show: `name` if given, else `fallback`.
     pub fn display_name<'a>(&'a self, fallback: &'a str) -> &'a str {
         self.name.as_deref().unwrap_or(fallback)
+    }
+
+    /// The notes of reading a `[road]` that follows an OpenDRIVE route (`route`): the roads
+    /// taken with lanes and lengths, the ways not taken at branches, joints above 1 mm /
+    /// 0.1°. Empty without a route, or when the road cannot be read (loading it reports
+    /// that).
+    pub fn road_notes(&self, base_dir: Option<&Path>) -> Vec<String> {
+        if self.road.route.is_none() {
+            return Vec::new();
+        }
+        load_road_section_with(&self.road, base_dir, self.display_name("scenario"))
+            .map(|r| r.notes)
+            .unwrap_or_default()
     }
 
     /// Loads the road (file names relative to `base_dir`), driven `[profile] laps` times.

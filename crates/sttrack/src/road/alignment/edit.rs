@@ -2,7 +2,7 @@
 //! and the element table.
 
 use super::piece::{OffsetMap, Piece};
-use super::{Alignment, AlignmentError, ElementRow};
+use super::{Alignment, AlignmentError, ElementRow, Joint};
 use crate::road::element::{Geometry, gl8};
 use crate::road::offset::LateralOffset;
 use crate::road::path::ReferencePath;
@@ -109,6 +109,26 @@ impl Alignment {
             return Err(AlignmentError::Empty);
         }
         Ok(Self::from_pieces(start_station, pieces))
+    }
+
+    /// The joints between consecutive `parts` of a route: for each pair, the distance from the
+    /// end of one part to the start of the next and the heading change there (see [`Joint`]).
+    /// [`Alignment::concat`] joins the parts whatever these are; a joint above
+    /// [`JOINT_GAP_REPORT_M`] or [`JOINT_KINK_REPORT_RAD`] is worth reporting.
+    pub fn joints(parts: &[Alignment]) -> Vec<Joint> {
+        parts
+            .windows(2)
+            .enumerate()
+            .map(|(index, w)| {
+                let a = w[0].pose_at(w[0].end_station());
+                let b = w[1].pose_at(w[1].start_station());
+                Joint {
+                    index,
+                    gap_m: (b.x - a.x).hypot(b.y - a.y),
+                    kink_rad: crate::angle::wrap_pi(b.heading - a.heading),
+                }
+            })
+            .collect()
     }
 
     /// `n` laps of a closed track (one alignment driven `n` times, stations continuing from

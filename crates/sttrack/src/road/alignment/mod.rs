@@ -188,6 +188,29 @@ impl PartialEq for Alignment {
     }
 }
 
+/// Position gap above which a route joint is reported, m (1 mm).
+pub const JOINT_GAP_REPORT_M: f64 = 1e-3;
+/// Heading kink above which a route joint is reported, rad (0.1°).
+pub const JOINT_KINK_REPORT_RAD: f64 = 0.1 * std::f64::consts::PI / 180.0;
+
+/// Where one part of a route meets the next (see [`Alignment::joints`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Joint {
+    /// Index of the part that ends here (the next one starts here), from 0.
+    pub index: usize,
+    /// Distance from the end of part `index` to the start of part `index + 1`, m.
+    pub gap_m: f64,
+    /// Heading of the next part's start minus heading of this part's end, rad in (−π, π].
+    pub kink_rad: f64,
+}
+
+impl Joint {
+    /// Whether the gap exceeds [`JOINT_GAP_REPORT_M`] or the kink [`JOINT_KINK_REPORT_RAD`].
+    pub fn worth_reporting(&self) -> bool {
+        self.gap_m > JOINT_GAP_REPORT_M || self.kink_rad.abs() > JOINT_KINK_REPORT_RAD
+    }
+}
+
 /// Longest accepted element, m (real roads: a few km; this bounds the work on absurd input).
 pub const MAX_ELEMENT_LENGTH: f64 = 1e6;
 /// Largest accepted curvature, 1/m (radius 1 mm).

@@ -220,3 +220,31 @@ fn spec_from_toml_like_json() {
         serde_json::from_str::<ElementSpec>(r#"{"kind":"line","length":10,"radius":3}"#).is_err()
     );
 }
+
+#[test]
+fn joints_measure_gap_and_kink() {
+    // a 10 m line east from the origin, then one starting 20 mm north of its end turned 1° left,
+    // then one continuing that exactly
+    let line = |x: f64, y: f64, h: f64| {
+        Alignment::from_elements(x, y, h, 0.0, &[ElementSpec::Line { length: 10.0 }]).unwrap()
+    };
+    let h = 1f64.to_radians();
+    let a = line(0.0, 0.0, 0.0);
+    let b = line(10.0, 0.02, h);
+    let c = line(10.0 + 10.0 * h.cos(), 0.02 + 10.0 * h.sin(), h);
+    let j = Alignment::joints(&[a, b, c]);
+    assert_eq!(j.len(), 2);
+    assert_eq!(j[0].index, 0);
+    assert!((j[0].gap_m - 0.02).abs() < 1e-12, "{}", j[0].gap_m);
+    assert!((j[0].kink_rad - h).abs() < 1e-12);
+    assert!(j[0].worth_reporting());
+    assert!(j[1].gap_m < 1e-12 && j[1].kink_rad.abs() < 1e-12);
+    assert!(!j[1].worth_reporting());
+    // 0.9 mm and 0.09° stay below the report thresholds
+    let small = Joint {
+        index: 0,
+        gap_m: 0.9e-3,
+        kink_rad: 0.09f64.to_radians(),
+    };
+    assert!(!small.worth_reporting());
+}

@@ -28,9 +28,17 @@
 //! assert!((same.length() - ramp.length()).abs() < 1e-9);
 //! ```
 
+mod follow;
 mod lanes;
 mod parse;
+mod report;
 mod route;
+
+pub use follow::{
+    FollowedRoute, MAX_REACHABLE_ROUTES, MAX_ROUTE_ROADS, ReachableRoute, ReachableRoutes,
+    RouteBranch, RouteOption,
+};
+pub use report::{describe_branch, describe_steps};
 
 use super::{RoadError, RoadOptions, geometry_err};
 use sttrack::road::{Alignment, CubicRecord, Element};
@@ -40,6 +48,8 @@ use sttrack::road::{Alignment, CubicRecord, Element};
 struct Link {
     junction: bool,
     id: String,
+    /// `contactPoint`: `Some(true)` = the linked road's start, `Some(false)` = its end.
+    at_start: Option<bool>,
 }
 
 /// A lane of one lane section.
@@ -65,6 +75,8 @@ struct Road {
     length: f64,
     junction: String,
     lht: bool,
+    /// Road types (`motorway`, `town`, …) from `<type s=.. type=..>`, sorted by station.
+    types: Vec<(f64, String)>,
     predecessor: Option<Link>,
     successor: Option<Link>,
     geometry: Vec<Element>,
@@ -210,13 +222,17 @@ impl OpenDrive {
     /// out only in a file of one road), or a reference line (`opts.road`, default the first
     /// road).
     pub fn alignment(&self, opts: &RoadOptions) -> Result<Alignment, RoadError> {
+        Ok(self.alignment_with_notes(opts)?.0)
+    }
+
+    /// [`Self::alignment`] with the notes of a route (see [`Self::route_with_notes`]; none for
+    /// a single lane or reference line).
+    pub fn alignment_with_notes(
+        &self,
+        opts: &RoadOptions,
+    ) -> Result<(Alignment, Vec<String>), RoadError> {
         if let Some(route) = &opts.route {
-            let steps = if route.len() == 1 {
-                self.find_route(&route[0], opts.lane.unwrap_or(0))?
-            } else {
-                self.route_steps(route, opts.lane)?
-            };
-            return self.route_alignment(&steps);
+            return self.route_with_notes(route, opts.lane);
         }
         let id = match (&opts.road, opts.lane) {
             (Some(id), _) => id.clone(),
@@ -233,13 +249,14 @@ impl OpenDrive {
             }
             (None, _) => self.roads.first().map(|r| r.id.clone()).unwrap_or_default(),
         };
-        match opts.lane {
-            None => self.reference_line(&id),
+        let a = match opts.lane {
+            None => self.reference_line(&id)?,
             Some(l) => {
                 let r = self.road(&id)?;
                 let rev = Self::default_reversed(r, l);
-                self.lane_piece(r, l, rev, false)
+                self.lane_piece(r, l, rev, false)?
             }
-        }
+        };
+        Ok((a, Vec::new()))
     }
 }

@@ -49,6 +49,11 @@ fn parse_link(n: Option<Node>) -> Option<Link> {
     Some(Link {
         junction: n.attribute("elementType") == Some("junction"),
         id,
+        at_start: match n.attribute("contactPoint") {
+            Some("start") => Some(true),
+            Some("end") => Some(false),
+            _ => None,
+        },
     })
 }
 
@@ -105,12 +110,24 @@ fn parse_road(cx: &Ctx, rn: Node, ri: usize) -> Result<Road, RoadError> {
         None => (Vec::new(), Vec::new()),
     };
     lane_offset.sort_by(|a, b| a.s.total_cmp(&b.s));
+    let mut types = Vec::new();
+    for (ti, t) in children(rn, "type").enumerate() {
+        let tp = format!("{path}/type[{}]", ti + 1);
+        let s = if t.attribute("s").is_some() {
+            cx.num(t, &tp, "s")?
+        } else {
+            0.0
+        };
+        types.push((s, t.attribute("type").unwrap_or("unknown").to_string()));
+    }
+    types.sort_by(|a, b| a.0.total_cmp(&b.0));
     Ok(Road {
         id,
         name: rn.attribute("name").unwrap_or("").to_string(),
         length,
         junction: rn.attribute("junction").unwrap_or("-1").to_string(),
         lht: rn.attribute("rule") == Some("LHT"),
+        types,
         predecessor: parse_link(link.and_then(|l| child(l, "predecessor"))),
         successor: parse_link(link.and_then(|l| child(l, "successor"))),
         geometry,

@@ -7,7 +7,7 @@ use sttrack::road::{Alignment, ReferencePath};
 
 impl OpenDrive {
     /// Lane id at the exit of road `r` (last section if forward, first if reversed).
-    fn exit_lane(
+    pub(super) fn exit_lane(
         &self,
         r: &Road,
         entry: i32,
@@ -34,7 +34,7 @@ impl OpenDrive {
     }
 
     /// The routes' next road from `r` (exit link) towards `next` and the lane on it.
-    fn next_lane(
+    pub(super) fn next_lane(
         &self,
         r: &Road,
         exit_id: i32,
@@ -118,69 +118,20 @@ impl OpenDrive {
     }
 
     /// Finds the route from road `start` and lane `lane` by following links to the end (or
-    /// until a road repeats): at junctions the first connection (in file order) with a lane
-    /// link from the current lane is taken.
+    /// until a road repeats), at each junction taking the best way on (see
+    /// [`Self::follow_route`], which also reports the ways not taken).
     pub fn find_route(&self, start: &str, lane: i32) -> Result<Vec<RouteStep>, RoadError> {
-        let mut r = self.road(start)?;
-        let mut reversed = Self::default_reversed(r, lane);
-        let mut lane = lane;
-        let mut steps = vec![RouteStep {
-            road: r.id.clone(),
-            lane: (lane != 0).then_some(lane),
-            reversed,
-        }];
-        for _ in 0..10_000 {
-            let (exit_id, exit_link) = self.exit_lane(r, lane, reversed)?;
-            let link = if reversed {
-                &r.predecessor
-            } else {
-                &r.successor
-            };
-            let Some(link) = link else { break };
-            let next_id = if link.junction {
-                let cand = self
-                    .junctions
-                    .iter()
-                    .filter(|j| j.id == link.id)
-                    .flat_map(|j| j.connections.iter())
-                    .find(|c| {
-                        c.incoming == r.id
-                            && (exit_id == 0 || c.lane_links.iter().any(|(f, _)| *f == exit_id))
-                    });
-                match cand {
-                    Some(c) => c.connecting.clone(),
-                    None => break,
-                }
-            } else {
-                link.id.clone()
-            };
-            let next = self.road(&next_id)?;
-            if steps.iter().any(|s| s.road == next.id) {
-                break;
-            }
-            let next_lane = self.next_lane(r, exit_id, exit_link, reversed, next)?;
-            let end = self.piece_end(r, lane, reversed)?;
-            let next_rev = self.choose_direction(next, next_lane, end)?;
-            steps.push(RouteStep {
-                road: next.id.clone(),
-                lane: (next_lane != 0).then_some(next_lane),
-                reversed: next_rev,
-            });
-            r = next;
-            lane = next_lane;
-            reversed = next_rev;
-        }
-        Ok(steps)
+        Ok(self.follow_route(start, lane)?.steps)
     }
 
-    fn piece_end(&self, r: &Road, lane: i32, reversed: bool) -> Result<(f64, f64), RoadError> {
+    pub(super) fn piece_end(&self, r: &Road, lane: i32, reversed: bool) -> Result<(f64, f64), RoadError> {
         let a = self.lane_piece(r, lane, reversed, true)?;
         let p = a.pose_at(a.end_station());
         Ok((p.x, p.y))
     }
 
     /// Whether `next` must be reversed so that it starts near `end`.
-    fn choose_direction(&self, next: &Road, lane: i32, end: (f64, f64)) -> Result<bool, RoadError> {
+    pub(super) fn choose_direction(&self, next: &Road, lane: i32, end: (f64, f64)) -> Result<bool, RoadError> {
         let reference =
             Alignment::from_placed(0.0, next.geometry.clone()).map_err(geometry_err(&self.file))?;
         let (a, b) = (
@@ -247,11 +198,7 @@ impl OpenDrive {
 
     /// The alignment of a resolved route (stations from 0).
     pub fn route_alignment(&self, steps: &[RouteStep]) -> Result<Alignment, RoadError> {
-        let mut parts = Vec::with_capacity(steps.len());
-        for st in steps {
-            let r = self.road(&st.road)?;
-            parts.push(self.lane_piece(r, st.lane.unwrap_or(0), st.reversed, true)?);
-        }
+        let parts = self.route_pieces(steps)?;
         Alignment::concat(&parts, 0.0).map_err(geometry_err(&self.file))
     }
 }
