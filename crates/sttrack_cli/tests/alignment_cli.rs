@@ -211,7 +211,15 @@ fn table_as_csv_and_json() {
 fn routes_lists_every_reachable_route() {
     let file = fx("asam_qc_opendrive/Ex_Entry_Exit.xodr");
     let out = sttrack()
-        .args(["alignment", "routes", &file, "--road-id", "300", "--lane", "-3"])
+        .args([
+            "alignment",
+            "routes",
+            &file,
+            "--road-id",
+            "300",
+            "--lane",
+            "-3",
+        ])
         .assert()
         .success();
     let text = String::from_utf8(out.get_output().stdout.clone()).unwrap();
@@ -268,7 +276,12 @@ fn routes_lists_every_reachable_route() {
         .assert()
         .success();
     let text = String::from_utf8(out.get_output().stdout.clone()).unwrap();
-    assert!(text.contains(&format!("; {len0:.3} m (ends: road 40 is already on the route)")), "{text}");
+    assert!(
+        text.contains(&format!(
+            "; {len0:.3} m (ends: road 40 is already on the route)"
+        )),
+        "{text}"
+    );
     // an unknown road is one error line
     let bad = sttrack()
         .args(["alignment", "routes", &file, "--road-id", "999"])
@@ -289,7 +302,15 @@ fn followed_route_notes_on_stderr() {
             c.arg("-q");
         }
         let out = c
-            .args(["alignment", "table", &file, "--format", "csv", "--route", route])
+            .args([
+                "alignment",
+                "table",
+                &file,
+                "--format",
+                "csv",
+                "--route",
+                route,
+            ])
             .arg(format!("--lane={lane}"))
             .assert()
             .success();

@@ -274,3 +274,45 @@ fn recorded_drive_as_is_and_resampled() {
     let vmax = r.iter().map(|x| x[3]).fold(0.0, f64::max);
     assert!(vmax < 18.5 / 3.6, "{vmax}");
 }
+
+/// `plan` along a followed OpenDRIVE route prints the route taken, the way not taken at the
+/// exit junction and nothing with -q.
+#[test]
+fn plan_prints_the_route_it_follows() {
+    let tmp = tempfile::tempdir().unwrap();
+    let xodr = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../sttrack_io/tests/fixtures/asam_qc_opendrive/Ex_Entry_Exit.xodr");
+    let run = |quiet: bool| {
+        let mut c = sttrack(tmp.path());
+        if quiet {
+            c.arg("-q");
+        }
+        let out = c
+            .arg("plan")
+            .arg("--road")
+            .arg(&xodr)
+            .args([
+                "--route",
+                "300",
+                "--lane=-3",
+                "--speed",
+                "80km/h",
+                "--out",
+                "t.csv",
+            ])
+            .assert()
+            .success();
+        String::from_utf8(out.get_output().stderr.clone()).unwrap()
+    };
+    let err = run(false);
+    let lines: Vec<&str> = err.lines().collect();
+    assert_eq!(lines.len(), 3, "{err}");
+    assert!(lines[0].ends_with(
+        "route: road 300 lane -3 (fwd, 407.022 m) → road 305 lane -3 (fwd, 293.928 m); 700.950 m"
+    ));
+    assert_eq!(
+        lines[1],
+        "  junction 2 after road 300: took road 305 lane -3; not taken: road 308 lane -1"
+    );
+    assert_eq!(run(true), "");
+}

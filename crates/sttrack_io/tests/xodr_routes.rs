@@ -2,11 +2,12 @@
 //! every reachable route, and the gaps and kinks at route joints — on CARLA's Town06 and
 //! ASAM's Ex_Entry_Exit.
 
+// geometry and width records are quoted digit for digit as the file writes them
+#![allow(clippy::excessive_precision)]
+
 use std::path::PathBuf;
 use sttrack::road::{Alignment, ReferencePath};
-use sttrack_io::road::{
-    CsvPathOptions, OpenDrive, RoadOptions, RouteOption, parse_road_with,
-};
+use sttrack_io::road::{CsvPathOptions, OpenDrive, RoadOptions, RouteOption, parse_road_with};
 
 fn fx(p: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -58,7 +59,10 @@ fn town06_highway_lane_stays_on_the_carriageway() {
     let f = od.follow_route("40", -5).unwrap();
     assert_eq!(ids(&f.steps), TOWN06_40_M5);
     let lanes: Vec<Option<i32>> = f.steps.iter().map(|s| s.lane).collect();
-    assert_eq!(&lanes[24..], [Some(-5), Some(-4), Some(-1), Some(-4), Some(-4)]);
+    assert_eq!(
+        &lanes[24..],
+        [Some(-5), Some(-4), Some(-1), Some(-4), Some(-4)]
+    );
     assert_eq!(f.end, "road 40 is already on the route");
     assert_eq!(f.branches.len(), 1);
     let b = &f.branches[0];
@@ -122,7 +126,11 @@ fn ex_entry_exit_driving_lane_keeps_off_the_exit() {
     let b = &f.branches[0];
     assert_eq!(b.junction, "2");
     assert_eq!(
-        (b.taken.road.as_str(), b.taken.lane, b.taken.onward.as_deref()),
+        (
+            b.taken.road.as_str(),
+            b.taken.lane,
+            b.taken.onward.as_deref()
+        ),
         ("305", Some(-3), None)
     );
     assert_eq!(b.alternatives.len(), 1);
@@ -190,12 +198,20 @@ fn ex_entry_exit_joints_are_reported() {
     let (h308, k308, o) = (2.8512737477512875, -5.0163029847002754e-04, -6.15);
     let slope: f64 = -(2.3333333333333324e-02 - 0.5 * 9.9999999999999933e-03);
     let kink = (h308 - end.2) + slope.atan2(1.0 - k308 * o);
-    assert!((kink.to_degrees() + 1.0536).abs() < 1e-3, "{}", kink.to_degrees());
+    assert!(
+        (kink.to_degrees() + 1.0536).abs() < 1e-3,
+        "{}",
+        kink.to_degrees()
+    );
     let steps = od.find_route("300", -4).unwrap();
     assert_eq!(ids(&steps), ["300", "308"]);
     let j = Alignment::joints(&od.route_pieces(&steps).unwrap());
     assert!(j[0].gap_m < 1e-4, "{}", j[0].gap_m);
-    assert!((j[0].kink_rad - kink).abs() < 0.01f64.to_radians(), "{}", j[0].kink_rad);
+    assert!(
+        (j[0].kink_rad - kink).abs() < 0.01f64.to_radians(),
+        "{}",
+        j[0].kink_rad
+    );
     let n = notes("asam_qc_opendrive/Ex_Entry_Exit.xodr", &["300", "308"], -4);
     assert!(
         n.contains(&"  joint road 300 → road 308: gap 0.0 mm, kink 1.05°".to_string()),
@@ -281,12 +297,13 @@ fn motorway_stays_on_the_motorway() {
     // straight lines: each lane centre is as long as its road
     assert_eq!(
         got,
-        [
-            (vec!["1", "12", "2"], 310.0),
-            (vec!["1", "11", "3"], 160.0)
-        ]
+        [(vec!["1", "12", "2"], 310.0), (vec!["1", "11", "3"], 160.0)]
     );
-    assert!(r.routes.iter().all(|r| r.end.ends_with("has no link at its end")));
+    assert!(
+        r.routes
+            .iter()
+            .all(|r| r.end.ends_with("has no link at its end"))
+    );
     // with the road types gone, file order decides
     let untyped = SPLIT
         .replace("<type s=\"0\" type=\"motorway\"/>", "")

@@ -9,9 +9,10 @@ use sttrack::road::{Alignment, ReferencePath};
 use sttrack_io::commonroad::{CommonRoad, is_commonroad, lanelet::centre_line};
 use sttrack_io::output::write_file_atomic;
 use sttrack_io::road::{
-    CsvPathOptions, MAX_REACHABLE_ROUTES, OpenDrive, RoadFormat, RoadOptions, checked_stakeout_stations, curve_table_csv,
-    curve_table_json, decode_text, element_table_csv, element_table_json, format_station,
-    describe_steps, load_road, load_road_with, parse_jd_table, parse_station, stakeout_csv,
+    CsvPathOptions, MAX_REACHABLE_ROUTES, OpenDrive, RoadFormat, RoadOptions,
+    checked_stakeout_stations, curve_table_csv, curve_table_json, decode_text, describe_steps,
+    element_table_csv, element_table_json, format_station, load_road, load_road_with,
+    parse_jd_table, parse_station, stakeout_csv,
 };
 use sttrack_io::units::LengthUnit;
 
@@ -216,11 +217,7 @@ fn routes(a: &RoutesArgs) -> anyhow::Result<String> {
         Some(l) => format!("road {} lane {l}", a.road_id),
         None => format!("road {}", a.road_id),
     };
-    let _ = writeln!(
-        out,
-        "{name}: {} routes from {start}",
-        found.routes.len()
-    );
+    let _ = writeln!(out, "{name}: {} routes from {start}", found.routes.len());
     for (i, r) in found.routes.iter().enumerate() {
         let _ = writeln!(
             out,

@@ -114,7 +114,8 @@ impl Alignment {
     /// The joints between consecutive `parts` of a route: for each pair, the distance from the
     /// end of one part to the start of the next and the heading change there (see [`Joint`]).
     /// [`Alignment::concat`] joins the parts whatever these are; a joint above
-    /// [`JOINT_GAP_REPORT_M`] or [`JOINT_KINK_REPORT_RAD`] is worth reporting.
+    /// [`JOINT_GAP_REPORT_M`](crate::road::JOINT_GAP_REPORT_M) or
+    /// [`JOINT_KINK_REPORT_RAD`](crate::road::JOINT_KINK_REPORT_RAD) is worth reporting.
     pub fn joints(parts: &[Alignment]) -> Vec<Joint> {
         parts
             .windows(2)

@@ -15,8 +15,8 @@
 
 use super::{Lane, OpenDrive, Road, RouteStep};
 use crate::road::RoadError;
-use sttrack::road::ReferencePath;
 use std::collections::HashMap;
+use sttrack::road::ReferencePath;
 
 /// Most roads one route is followed through.
 pub const MAX_ROUTE_ROADS: usize = 10_000;
@@ -82,6 +82,9 @@ pub struct ReachableRoutes {
     pub complete: bool,
 }
 
+/// End point (x, y, m) and length (m) of a lane piece.
+type PieceEnd = ((f64, f64), f64);
+
 /// Depth-first work: a partial route to extend, or a finished one to list.
 enum Frame {
     Expand(Vec<RouteStep>, Vec<f64>),
@@ -117,7 +120,7 @@ fn type_at(r: &Road, s: f64) -> Option<&str> {
         .map(|(_, t)| t.as_str())
 }
 
-fn lane_in<'a>(r: &'a Road, section: usize, id: i32) -> Option<&'a Lane> {
+fn lane_in(r: &Road, section: usize, id: i32) -> Option<&Lane> {
     r.sections
         .get(section)
         .and_then(|s| s.lanes.iter().find(|l| l.id == id))
@@ -258,18 +261,32 @@ impl OpenDrive {
     fn dead_end(&self, r: &Road, lane: i32, reversed: bool) -> Result<String, RoadError> {
         let (exit_id, _) = self.exit_lane(r, lane, reversed)?;
         let end = if reversed { "start" } else { "end" };
-        Ok(match if reversed { &r.predecessor } else { &r.successor } {
-            None => format!("road {} has no link at its {end}", r.id),
-            Some(l) => format!(
-                "junction {} has no connection from lane {exit_id} of road {}",
-                l.id, r.id
-            ),
-        })
+        Ok(
+            match if reversed {
+                &r.predecessor
+            } else {
+                &r.successor
+            } {
+                None => format!("road {} has no link at its {end}", r.id),
+                Some(l) => format!(
+                    "junction {} has no connection from lane {exit_id} of road {}",
+                    l.id, r.id
+                ),
+            },
+        )
     }
 
     /// Follows links from road `start`, lane `lane` (0 = the reference line) to the end, or
-    /// until a road would repeat, taking at each junction the best way on (see the module
-    /// docs) and recording the ways not taken.
+    /// until a road would repeat, taking at each junction the best way on and recording the
+    /// ways not taken. Ways on are ranked, best first, by
+    /// 1. the lane entered on the connecting road has the lane type of the current lane
+    ///    (`driving` stays `driving`);
+    /// 2. the road the connecting road leads on to has the road type the current road has at
+    ///    its exit (a motorway stays on the motorway; no type records on both counts as the
+    ///    same);
+    /// 3. that onward road has more lanes of the current lane's type on the side travelled (a
+    ///    carriageway goes on along the carriageway rather than into a street or a ramp);
+    /// 4. file order.
     pub fn follow_route(&self, start: &str, lane: i32) -> Result<FollowedRoute, RoadError> {
         let mut r = self.road(start)?;
         let mut reversed = Self::default_reversed(r, lane);
@@ -322,8 +339,8 @@ impl OpenDrive {
     pub fn reachable_routes(&self, start: &str, lane: i32) -> Result<ReachableRoutes, RoadError> {
         let r0 = self.road(start)?;
         let rev0 = Self::default_reversed(r0, lane);
-        let mut cache: HashMap<(String, i32, bool), ((f64, f64), f64)> = HashMap::new();
-        let mut piece = |r: &Road, lane: i32, rev: bool| -> Result<((f64, f64), f64), RoadError> {
+        let mut cache: HashMap<(String, i32, bool), PieceEnd> = HashMap::new();
+        let mut piece = |r: &Road, lane: i32, rev: bool| -> Result<PieceEnd, RoadError> {
             let key = (r.id.clone(), lane, rev);
             if let Some(v) = cache.get(&key) {
                 return Ok(*v);
@@ -365,7 +382,10 @@ impl OpenDrive {
                 Err(e) => ends.push(e.to_string()),
                 Ok(ways) if ways.is_empty() => ends.push(self.dead_end(r, lane, rev)?),
                 Ok(ways) if steps.len() >= MAX_ROUTE_ROADS => {
-                    ends.push(format!("stopped after {MAX_ROUTE_ROADS} roads ({} ways on)", ways.len()));
+                    ends.push(format!(
+                        "stopped after {MAX_ROUTE_ROADS} roads ({} ways on)",
+                        ways.len()
+                    ));
                 }
                 Ok(ways) => {
                     for (k, w) in ways.iter().enumerate() {

@@ -8,7 +8,12 @@
 //!
 //! Routes follow road-level `successor` / `predecessor` links, lane links and junction
 //! `connection` / `laneLink` records; each road is traversed forwards or backwards as its
-//! geometry requires. For example the esmini `highway_merge.xodr` on-ramp (road 1, lane −1)
+//! geometry requires. Where a junction offers several ways on, a followed route takes the one
+//! that keeps the lane type, then the road type, then the larger carriageway, then file order
+//! (see [`OpenDrive::follow_route`] and the rule in full in `follow.rs`), and reports the others
+//! ([`RouteBranch`]); [`OpenDrive::reachable_routes`] lists every route through all branches.
+//! [`OpenDrive::route_with_notes`] describes a route for the user, including joints whose gap
+//! or kink exceeds 1 mm / 0.1° ([`sttrack::road::Alignment::joints`]). For example the esmini `highway_merge.xodr` on-ramp (road 1, lane −1)
 //! through the junction (connecting road 4) into the mainline's merge lane (road 2, lane −3):
 //!
 //! ```

@@ -124,14 +124,24 @@ impl OpenDrive {
         Ok(self.follow_route(start, lane)?.steps)
     }
 
-    pub(super) fn piece_end(&self, r: &Road, lane: i32, reversed: bool) -> Result<(f64, f64), RoadError> {
+    pub(super) fn piece_end(
+        &self,
+        r: &Road,
+        lane: i32,
+        reversed: bool,
+    ) -> Result<(f64, f64), RoadError> {
         let a = self.lane_piece(r, lane, reversed, true)?;
         let p = a.pose_at(a.end_station());
         Ok((p.x, p.y))
     }
 
     /// Whether `next` must be reversed so that it starts near `end`.
-    pub(super) fn choose_direction(&self, next: &Road, lane: i32, end: (f64, f64)) -> Result<bool, RoadError> {
+    pub(super) fn choose_direction(
+        &self,
+        next: &Road,
+        lane: i32,
+        end: (f64, f64),
+    ) -> Result<bool, RoadError> {
         let reference =
             Alignment::from_placed(0.0, next.geometry.clone()).map_err(geometry_err(&self.file))?;
         let (a, b) = (
