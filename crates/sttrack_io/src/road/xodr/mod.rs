@@ -8,7 +8,12 @@
 //!
 //! Routes follow road-level `successor` / `predecessor` links, lane links and junction
 //! `connection` / `laneLink` records; each road is traversed forwards or backwards as its
-//! geometry requires. For example the esmini `highway_merge.xodr` on-ramp (road 1, lane −1)
+//! geometry requires. Where a junction offers several ways on, a followed route takes the one
+//! that keeps the lane type, then the road type, then the larger carriageway, then file order
+//! (see [`OpenDrive::follow_route`] and the rule in full in `follow.rs`), and reports the others
+//! ([`RouteBranch`]); [`OpenDrive::reachable_routes`] lists every route through all branches.
+//! [`OpenDrive::route_with_notes`] describes a route for the user, including joints whose gap
+//! or kink exceeds 1 mm / 0.1° ([`sttrack::road::Alignment::joints`]). For example the esmini `highway_merge.xodr` on-ramp (road 1, lane −1)
 //! through the junction (connecting road 4) into the mainline's merge lane (road 2, lane −3):
 //!
 //! ```
@@ -28,9 +33,17 @@
 //! assert!((same.length() - ramp.length()).abs() < 1e-9);
 //! ```
 
+mod follow;
 mod lanes;
 mod parse;
+mod report;
 mod route;
+
+pub use follow::{
+    FollowedRoute, MAX_REACHABLE_ROUTES, MAX_ROUTE_ROADS, ReachableRoute, ReachableRoutes,
+    RouteBranch, RouteOption,
+};
+pub use report::{describe_branch, describe_steps};
 
 use super::{RoadError, RoadOptions, geometry_err};
 use sttrack::road::{Alignment, CubicRecord, Element};
@@ -40,6 +53,8 @@ use sttrack::road::{Alignment, CubicRecord, Element};
 struct Link {
     junction: bool,
     id: String,
+    /// `contactPoint`: `Some(true)` = the linked road's start, `Some(false)` = its end.
+    at_start: Option<bool>,
 }
 
 /// A lane of one lane section.
@@ -65,6 +80,8 @@ struct Road {
     length: f64,
     junction: String,
     lht: bool,
+    /// Road types (`motorway`, `town`, …) from `<type s=.. type=..>`, sorted by station.
+    types: Vec<(f64, String)>,
     predecessor: Option<Link>,
     successor: Option<Link>,
     geometry: Vec<Element>,
@@ -210,13 +227,17 @@ impl OpenDrive {
     /// out only in a file of one road), or a reference line (`opts.road`, default the first
     /// road).
     pub fn alignment(&self, opts: &RoadOptions) -> Result<Alignment, RoadError> {
+        Ok(self.alignment_with_notes(opts)?.0)
+    }
+
+    /// [`Self::alignment`] with the notes of a route (see [`Self::route_with_notes`]; none for
+    /// a single lane or reference line).
+    pub fn alignment_with_notes(
+        &self,
+        opts: &RoadOptions,
+    ) -> Result<(Alignment, Vec<String>), RoadError> {
         if let Some(route) = &opts.route {
-            let steps = if route.len() == 1 {
-                self.find_route(&route[0], opts.lane.unwrap_or(0))?
-            } else {
-                self.route_steps(route, opts.lane)?
-            };
-            return self.route_alignment(&steps);
+            return self.route_with_notes(route, opts.lane);
         }
         let id = match (&opts.road, opts.lane) {
             (Some(id), _) => id.clone(),
@@ -233,13 +254,14 @@ impl OpenDrive {
             }
             (None, _) => self.roads.first().map(|r| r.id.clone()).unwrap_or_default(),
         };
-        match opts.lane {
-            None => self.reference_line(&id),
+        let a = match opts.lane {
+            None => self.reference_line(&id)?,
             Some(l) => {
                 let r = self.road(&id)?;
                 let rev = Self::default_reversed(r, l);
-                self.lane_piece(r, l, rev, false)
+                self.lane_piece(r, l, rev, false)?
             }
-        }
+        };
+        Ok((a, Vec::new()))
     }
 }
