@@ -106,6 +106,9 @@ impl Vehicle {
     /// Time constant that pulls the body velocities onto the kinematic manifold at low
     /// speed, s.
     pub const KINEMATIC_RELAX_S: f64 = 0.05;
+    /// Below this forward speed the kinematic part's forward rate is the tractive
+    /// acceleration alone (the work of its constraints, divided by the speed, is not formed), m/s.
+    pub const KINEMATIC_MIN_SPEED_MPS: f64 = 1e-3;
 
     /// A vehicle in `state` (its `steer` and `accel` are held until the first delayed command
     /// arrives). Parameters are assumed validated ([`VehicleParams::validate`]).
@@ -170,7 +173,7 @@ impl Vehicle {
     pub fn step(&mut self, t: f64, dt: f64, cmd: Commands) {
         self.steer_queue.push_back((t, cmd.steer_rad));
         self.accel_queue.push_back((t, cmd.accel_mps2));
-        let n = (dt / self.max_substep_s).ceil().max(1.0);
+        let n = (dt / self.substep_s()).ceil().max(1.0);
         let h = dt / n;
         #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
         let n = n as usize;
@@ -189,6 +192,17 @@ impl Vehicle {
             );
             self.rk4(h, us, ua);
         }
+    }
+
+    /// The RK4 sub-step used: the configured largest one, but no longer than the shortest
+    /// time constant of the model (the steering and acceleration lags, the kinematic
+    /// relaxation). RK4 on a lag `τ` is unstable beyond `h = 2.79·τ`; at `h ≤ τ` it settles on
+    /// the command and follows the exponential to better than 1 % of the step.
+    pub fn substep_s(&self) -> f64 {
+        self.max_substep_s
+            .min(self.p.steer_tau_s)
+            .min(self.p.accel_tau_s)
+            .min(Self::KINEMATIC_RELAX_S)
     }
 
     fn rk4(&mut self, h: f64, us: f64, ua: f64) {
@@ -229,6 +243,15 @@ impl Vehicle {
         let r_k = vx * tan_d / l;
         let dr_k = dr_man + (r_k - r) / Self::KINEMATIC_RELAX_S;
         let dvy_k = p.lr_m * dr_man + (p.lr_m * r_k - vy) / Self::KINEMATIC_RELAX_S;
+        // the kinematic constraints do no work: the lateral and yaw motion they impose is paid
+        // for by the forward speed, so that the kinetic energy ½m(vx² + vy²) + ½Iz·r² changes
+        // only by the tractive power m·a·vx (a forward rate of plain `a` would make energy
+        // whenever steering turns the car, and the dynamic part's `vy·r` would feed on it)
+        let dvx_k = if vx > Self::KINEMATIC_MIN_SPEED_MPS {
+            dvx_k - (vy * dvy_k + p.yaw_inertia_kgm2 / p.mass_kg * r * dr_k) / vx
+        } else {
+            dvx_k
+        };
         let w = match self.kind {
             ModelKind::Kinematic => 0.0,
             ModelKind::Dynamic => {
@@ -362,19 +385,127 @@ mod tests {
     fn kinematic_circle_radius() {
         let p = VehicleParams::ideal();
         let d: f64 = 0.1;
-        let veh = run(
+        // fine sub-steps: the energy balance below holds for the model, not for its RK4
+        // truncation at 10 ms (3·10⁻⁴ m/s off in the 10 ms steering-lag transient)
+        let mut veh = Vehicle::new(
             p.clone(),
             ModelKind::Kinematic,
-            3.0,
-            Commands {
-                steer_rad: d,
-                accel_mps2: 0.0,
+            VehicleState {
+                vx: 3.0,
+                ..Default::default()
             },
-            5.0,
-            0.01,
-        );
-        let r_expected = 3.0 * d.tan() / p.wheelbase_m();
-        assert!((veh.state().yaw_rate - r_expected).abs() < 1e-6);
+        )
+        .with_max_substep(1e-4);
+        let cmd = Commands {
+            steer_rad: d,
+            accel_mps2: 0.0,
+        };
+        for k in 0..500 {
+            veh.step(crate::time::step_time(k, 0.01), 0.01, cmd);
+        }
+        let s = veh.state();
+        let k = d.tan() / p.wheelbase_m();
+        assert!((s.yaw_rate - s.vx * k).abs() < 1e-6);
+        assert!((s.vy - p.lr_m * s.yaw_rate).abs() < 1e-6);
+        // no work without traction: ½m·3² = ½m(vx² + vy²) + ½Iz·r² with vy = lr·r, r = vx·k
+        let vx = 3.0 / (1.0 + k * k * (p.lr_m * p.lr_m + p.yaw_inertia_kgm2 / p.mass_kg)).sqrt();
+        assert!((s.vx - vx).abs() < 1e-6, "{} vs {vx}", s.vx);
+    }
+
+    /// Kinetic energy, J.
+    fn energy(p: &VehicleParams, s: &VehicleState) -> f64 {
+        0.5 * p.mass_kg * (s.vx * s.vx + s.vy * s.vy)
+            + 0.5 * p.yaw_inertia_kgm2 * s.yaw_rate.powi(2)
+    }
+
+    /// In the 2–5 m/s blend, with no traction and no driving resistance, a held 0.3 rad of
+    /// steering may only take energy (the tyres slip); issue 12 measured the car speeding up
+    /// from 3.0 to 3.21 m/s in 10 s and from 2.5 to 4.6 m/s in 120 s before the fix.
+    #[test]
+    fn the_blend_makes_no_energy() {
+        let p = VehicleParams {
+            drag_n_per_mps2: 0.0,
+            rolling_resistance: 0.0,
+            ..VehicleParams::default()
+        };
+        let cmd = Commands {
+            steer_rad: 0.3,
+            accel_mps2: 0.0,
+        };
+        for (v0, secs) in [(3.0, 10.0), (2.5, 120.0), (4.5, 30.0)] {
+            let mut veh = Vehicle::new(
+                p.clone(),
+                ModelKind::Dynamic,
+                VehicleState {
+                    vx: v0,
+                    ..Default::default()
+                },
+            );
+            let mut e = energy(&p, veh.state());
+            let e0 = e;
+            #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+            for k in 0..(secs / 0.01) as usize {
+                veh.step(crate::time::step_time(k, 0.01), 0.01, cmd);
+                let next = energy(&p, veh.state());
+                assert!(
+                    next <= e * (1.0 + 1e-9),
+                    "{v0} m/s, step {k}: {e} → {next} J"
+                );
+                e = next;
+            }
+            let s = veh.state();
+            assert!(s.vx.hypot(s.vy) <= v0, "{v0} m/s → {}", s.vx.hypot(s.vy));
+            assert!(e < e0);
+        }
+    }
+
+    /// Lags down to the 1 ms the validation accepts, with the default 10 ms step: the
+    /// sub-step follows the shortest time constant. The acceleration follows
+    /// `1 − exp(−t/τ)`; a 1.5 ms steering lag settles on the command (issue 12 measured it
+    /// settling 3 % short, and acceleration lags of 1–3.5 ms going to NaN within 2 s, with the
+    /// fixed 10 ms sub-step).
+    #[test]
+    fn short_lags_are_stable_and_settle() {
+        for tau in [1e-3, 2e-3, 3.5e-3] {
+            let p = VehicleParams {
+                accel_tau_s: tau,
+                steer_tau_s: 1.5e-3,
+                accel_delay_s: 0.0,
+                steer_delay_s: 0.0,
+                ..VehicleParams::default()
+            };
+            let mut veh = Vehicle::new(
+                p,
+                ModelKind::Dynamic,
+                VehicleState {
+                    vx: 10.0,
+                    ..Default::default()
+                },
+            );
+            assert!(veh.substep_s() <= tau);
+            let cmd = Commands {
+                steer_rad: 0.02,
+                accel_mps2: 1.0,
+            };
+            for k in 0..200 {
+                veh.step(crate::time::step_time(k, 0.01), 0.01, cmd);
+                let s = veh.state();
+                assert!(s.is_finite(), "τ = {tau}: step {k}");
+                #[allow(clippy::cast_precision_loss)]
+                let t = 0.01 * (k + 1) as f64;
+                let exact = 1.0 - (-t / tau).exp();
+                assert!(
+                    (s.accel - exact).abs() < 1e-3,
+                    "τ = {tau}, t = {t}: {}",
+                    s.accel
+                );
+            }
+            assert!(
+                (veh.state().steer - 0.02).abs() < 1e-12,
+                "{}",
+                veh.state().steer
+            );
+        }
     }
 
     #[test]
