@@ -143,8 +143,10 @@ impl Vehicle {
     /// Puts `cmd`, issued at time `t` (before the next [`Self::step`]'s time), in the delay
     /// lines without integrating: a command sent before a restart that is still in the pipe.
     pub fn preload(&mut self, t: f64, cmd: Commands) {
-        self.steer_queue.push_back((t, cmd.steer_rad));
-        self.accel_queue.push_back((t, cmd.accel_mps2));
+        self.steer_queue
+            .push_back((t, self.p.executed_steer(cmd.steer_rad)));
+        self.accel_queue
+            .push_back((t, self.p.executed_accel(cmd.accel_mps2)));
     }
 
     /// Current state.
@@ -171,8 +173,11 @@ impl Vehicle {
     /// maximum sub-step. The delayed commands seen at each sub-step are those issued at or
     /// before `t_sub − delay` (zero-order hold).
     pub fn step(&mut self, t: f64, dt: f64, cmd: Commands) {
-        self.steer_queue.push_back((t, cmd.steer_rad));
-        self.accel_queue.push_back((t, cmd.accel_mps2));
+        // what the actuators execute: dead band and resolution act on the command as sent
+        self.steer_queue
+            .push_back((t, self.p.executed_steer(cmd.steer_rad)));
+        self.accel_queue
+            .push_back((t, self.p.executed_accel(cmd.accel_mps2)));
         let n = (dt / self.substep_s()).ceil().max(1.0);
         let h = dt / n;
         #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
@@ -571,6 +576,45 @@ mod tests {
         );
         assert!(veh.state().steer <= p.max_steer_rad + 1e-12);
         assert!(veh.state().steer > p.max_steer_rad - 1e-3);
+    }
+
+    #[test]
+    fn dead_band_and_resolution_act_on_the_command() {
+        let p = VehicleParams {
+            steer_deadband_rad: 1e-3,
+            steer_quantum_rad: 1e-3,
+            accel_deadband_mps2: 0.05,
+            accel_quantum_mps2: 0.1,
+            ..VehicleParams::default()
+        };
+        let go = |p: &VehicleParams, steer_rad: f64, accel_mps2: f64| {
+            run(
+                p.clone(),
+                ModelKind::Dynamic,
+                10.0,
+                Commands {
+                    steer_rad,
+                    accel_mps2,
+                },
+                3.0,
+                0.01,
+            )
+        };
+        // inside both dead bands the car behaves exactly as with no command at all
+        let held = go(&p, 0.9e-3, 0.04);
+        let none = go(&p, 0.0, 0.0);
+        assert_eq!(held.state(), none.state());
+        assert_eq!(held.state().steer, 0.0);
+        assert_eq!(held.state().accel, 0.0);
+        assert_eq!(held.state().yaw_rate, 0.0);
+        // outside them, the nearest multiple of the resolution is what acts: 1.6 mrad → 2 mrad
+        // (3 s ≫ delay + lag, so the wheel angle has settled on it), 0.26 → 0.3 m/s²
+        let rounded = go(&p, 1.6e-3, 0.26);
+        let exact = go(&VehicleParams::default(), 2e-3, 0.1 * 3.0);
+        // first-order lag τ = 0.2 s after the 0.1 s delay: 2 mrad · exp(−2.9 / 0.2) = 1.0e-9 rad short
+        let short = 2e-3 * (-2.9_f64 / 0.2).exp();
+        assert!((2e-3 - rounded.state().steer - short).abs() < 1e-11, "{:?}", rounded.state());
+        assert_eq!(rounded.state(), exact.state());
     }
 
     #[test]

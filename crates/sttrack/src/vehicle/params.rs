@@ -57,6 +57,21 @@ pub struct VehicleParams {
     pub blend_low_mps: f64,
     /// Above this forward speed the dynamic model is used alone, m/s (linear blend between).
     pub blend_high_mps: f64,
+    /// Steering actuator dead band, rad (default 0: none): a steering command closer than this
+    /// to straight ahead is not executed (the actuator holds 0), one outside it is executed as
+    /// given. Electric power steering with friction ignores corrections of about 1 mrad; the
+    /// lateral loop then settles into a small limit cycle instead of on the line.
+    pub steer_deadband_rad: f64,
+    /// Steering actuator resolution, rad (default 0: continuous): the executed command is the
+    /// nearest multiple. By-wire steering interfaces resolve 0.1–1 mrad of road-wheel angle.
+    pub steer_quantum_rad: f64,
+    /// Acceleration actuator dead band, m/s² (default 0: none): a command closer than this to
+    /// zero is not executed (neither throttle nor brake acts), one outside it is executed as
+    /// given. The switch between throttle and brake of a real car has about 0.05–0.1 m/s².
+    pub accel_deadband_mps2: f64,
+    /// Acceleration actuator resolution, m/s² (default 0: continuous): the executed command is
+    /// the nearest multiple.
+    pub accel_quantum_mps2: f64,
 }
 
 impl Default for VehicleParams {
@@ -65,6 +80,20 @@ impl Default for VehicleParams {
         Self::midsize()
     }
 }
+
+/// What an actuator with dead band `deadband` and resolution `quantum` executes for `u`.
+fn executed(u: f64, deadband: f64, quantum: f64) -> f64 {
+    if u.abs() < deadband {
+        0.0
+    } else if quantum > 0.0 {
+        quantum * (u / quantum).round()
+    } else {
+        u
+    }
+}
+
+/// One range check: the field, its value, whether it is valid, and what is expected.
+type Check = (&'static str, f64, bool, &'static str);
 
 /// A physically meaningless parameter.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -113,6 +142,10 @@ impl VehicleParams {
             friction_mu: 1.0,
             blend_low_mps: 2.0,
             blend_high_mps: 5.0,
+            steer_deadband_rad: 0.0,
+            steer_quantum_rad: 0.0,
+            accel_deadband_mps2: 0.0,
+            accel_quantum_mps2: 0.0,
         }
     }
 
@@ -208,6 +241,17 @@ impl VehicleParams {
         roll + self.drag_n_per_mps2 * v * v / self.mass_kg
     }
 
+    /// The steering command the actuator executes for the command `u`, rad: 0 inside the
+    /// dead band, else the nearest multiple of the resolution (or `u` itself).
+    pub fn executed_steer(&self, u: f64) -> f64 {
+        executed(u, self.steer_deadband_rad, self.steer_quantum_rad)
+    }
+
+    /// The acceleration command the actuator executes for the command `u`, m/s².
+    pub fn executed_accel(&self, u: f64) -> f64 {
+        executed(u, self.accel_deadband_mps2, self.accel_quantum_mps2)
+    }
+
     /// Wheelbase l_f + l_r, m.
     pub fn wheelbase_m(&self) -> f64 {
         self.lf_m + self.lr_m
@@ -223,7 +267,22 @@ impl VehicleParams {
 
     /// Checks that every parameter is physically meaningful.
     pub fn validate(&self) -> Result<(), ParamError> {
-        let checks: [(&'static str, f64, bool, &'static str); 19] = [
+        let checks = self.body_checks().into_iter().chain(self.actuator_checks());
+        for (field, value, ok, expected) in checks {
+            if !ok || !value.is_finite() {
+                return Err(ParamError::OutOfRange {
+                    field,
+                    value,
+                    expected,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Range checks of the body, tyre and resistance parameters: (field, value, valid, expected).
+    fn body_checks(&self) -> [Check; 11] {
+        [
             (
                 "friction_mu",
                 self.friction_mu,
@@ -251,6 +310,36 @@ impl VehicleParams {
                 self.cr_n_per_rad > 0.0,
                 "must be > 0",
             ),
+            (
+                "drag_n_per_mps2",
+                self.drag_n_per_mps2,
+                self.drag_n_per_mps2 >= 0.0,
+                "must be ≥ 0",
+            ),
+            (
+                "rolling_resistance",
+                self.rolling_resistance,
+                (0.0..0.5).contains(&self.rolling_resistance),
+                "must be in [0, 0.5)",
+            ),
+            (
+                "blend_low_mps",
+                self.blend_low_mps,
+                self.blend_low_mps >= 0.1,
+                "must be ≥ 0.1 m/s",
+            ),
+            (
+                "blend_high_mps",
+                self.blend_high_mps,
+                self.blend_high_mps > self.blend_low_mps,
+                "must exceed blend_low_mps",
+            ),
+        ]
+    }
+
+    /// Range checks of the actuator parameters: (field, value, valid, expected).
+    fn actuator_checks(&self) -> [Check; 12] {
+        [
             (
                 "max_steer_rad",
                 self.max_steer_rad,
@@ -300,40 +389,30 @@ impl VehicleParams {
                 "must be < 0",
             ),
             (
-                "drag_n_per_mps2",
-                self.drag_n_per_mps2,
-                self.drag_n_per_mps2 >= 0.0,
+                "steer_deadband_rad",
+                self.steer_deadband_rad,
+                self.steer_deadband_rad >= 0.0,
                 "must be ≥ 0",
             ),
             (
-                "rolling_resistance",
-                self.rolling_resistance,
-                (0.0..0.5).contains(&self.rolling_resistance),
-                "must be in [0, 0.5)",
+                "steer_quantum_rad",
+                self.steer_quantum_rad,
+                self.steer_quantum_rad >= 0.0,
+                "must be ≥ 0",
             ),
             (
-                "blend_low_mps",
-                self.blend_low_mps,
-                self.blend_low_mps >= 0.1,
-                "must be ≥ 0.1 m/s",
+                "accel_deadband_mps2",
+                self.accel_deadband_mps2,
+                self.accel_deadband_mps2 >= 0.0,
+                "must be ≥ 0",
             ),
             (
-                "blend_high_mps",
-                self.blend_high_mps,
-                self.blend_high_mps > self.blend_low_mps,
-                "must exceed blend_low_mps",
+                "accel_quantum_mps2",
+                self.accel_quantum_mps2,
+                self.accel_quantum_mps2 >= 0.0,
+                "must be ≥ 0",
             ),
-        ];
-        for (field, value, ok, expected) in checks {
-            if !ok || !value.is_finite() {
-                return Err(ParamError::OutOfRange {
-                    field,
-                    value,
-                    expected,
-                });
-            }
-        }
-        Ok(())
+        ]
     }
 }
 
@@ -374,5 +453,24 @@ mod tests {
             ..VehicleParams::default()
         };
         assert!(p.validate().is_err());
+        let p = VehicleParams {
+            accel_quantum_mps2: -0.1,
+            ..VehicleParams::default()
+        };
+        let e = p.validate().unwrap_err().to_string();
+        assert!(e.contains("accel_quantum_mps2") && e.contains("≥ 0"), "{e}");
+    }
+
+    #[test]
+    fn executed_command_by_hand() {
+        // band 0.05, resolution 0.1: 0.049 → 0, −0.049 → 0, 0.05 → 0.1 (0.5 rounds away
+        // from zero), 0.26 → 0.3, −0.34 → −0.3; no resolution: the command itself
+        let cases = [(0.049, 0.0), (-0.049, 0.0), (0.05, 0.1), (0.26, 0.3), (-0.34, -0.3)];
+        for (u, want) in cases {
+            let got = executed(u, 0.05, 0.1);
+            assert!((got - want).abs() < 1e-15, "{u} → {got}, want {want}");
+        }
+        assert_eq!(executed(0.26, 0.05, 0.0), 0.26);
+        assert_eq!(executed(0.26, 0.0, 0.0), 0.26);
     }
 }
