@@ -613,7 +613,11 @@ mod tests {
         let exact = go(&VehicleParams::default(), 2e-3, 0.1 * 3.0);
         // first-order lag τ = 0.2 s after the 0.1 s delay: 2 mrad · exp(−2.9 / 0.2) = 1.0e-9 rad short
         let short = 2e-3 * (-2.9_f64 / 0.2).exp();
-        assert!((2e-3 - rounded.state().steer - short).abs() < 1e-11, "{:?}", rounded.state());
+        assert!(
+            (2e-3 - rounded.state().steer - short).abs() < 1e-11,
+            "{:?}",
+            rounded.state()
+        );
         assert_eq!(rounded.state(), exact.state());
     }
 

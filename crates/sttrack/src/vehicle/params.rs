@@ -465,7 +465,13 @@ mod tests {
     fn executed_command_by_hand() {
         // band 0.05, resolution 0.1: 0.049 → 0, −0.049 → 0, 0.05 → 0.1 (0.5 rounds away
         // from zero), 0.26 → 0.3, −0.34 → −0.3; no resolution: the command itself
-        let cases = [(0.049, 0.0), (-0.049, 0.0), (0.05, 0.1), (0.26, 0.3), (-0.34, -0.3)];
+        let cases = [
+            (0.049, 0.0),
+            (-0.049, 0.0),
+            (0.05, 0.1),
+            (0.26, 0.3),
+            (-0.34, -0.3),
+        ];
         for (u, want) in cases {
             let got = executed(u, 0.05, 0.1);
             assert!((got - want).abs() < 1e-15, "{u} → {got}, want {want}");
