@@ -371,14 +371,22 @@ fn same_seed_same_bits_with_noise_on() {
     let c = go(&setup);
     assert_ne!(a.actual, c.actual);
     // noise is realistic: still tracks well. Regression detectors (+5 %) over the values
-    // measured with this code and seed 7: lateral RMS 28.3 mm (the car follows the 2 cm,
-    // 0.5 s-correlated position noise it cannot tell from the truth), max 105.9 mm
-    let act = a.trajectory(&tg).unwrap();
-    let s =
-        Summary::from_deviations(&evaluate(&tg, &act, &JudgementSettings::default()).deviations);
-    let lat = s.lateral.unwrap();
-    regression(lat.rms, 0.0283, 0.05, "lateral RMS with noise");
-    regression(lat.max_abs, 0.1059, 0.05, "max |lateral| with noise");
+    // measured with this code and seed 7: lateral RMS 16.7 mm (the car follows the 2 cm,
+    // 0.5 s-correlated position noise it cannot tell from the truth), max 53.7 mm
+    let lateral = |r: &sttrack::closed_loop::ClosedLoopRun| {
+        let act = r.trajectory(&tg).unwrap();
+        Summary::from_deviations(&evaluate(&tg, &act, &JudgementSettings::default()).deviations)
+            .lateral
+            .unwrap()
+    };
+    let lat = lateral(&a);
+    regression(lat.rms, 0.0167, 0.05, "lateral RMS with noise");
+    regression(lat.max_abs, 0.0537, 0.05, "max |lateral| with noise");
+    // the heading filter is what halves it: off, the same noise gives 28.4 mm RMS
+    setup.sim.seed = 7;
+    setup.controller.heading_filter_s = Some(0.0);
+    let off = lateral(&go(&setup));
+    assert!(off.rms > 1.5 * lat.rms, "{} vs {}", off.rms, lat.rms);
 }
 
 #[test]
@@ -801,6 +809,41 @@ fn reruns_are_bit_identical() {
         assert_eq!(x.steer_cmd.to_bits(), y.steer_cmd.to_bits());
         assert_eq!(x.accel_cmd.to_bits(), y.accel_cmd.to_bits());
     }
+}
+
+/// A 10 Hz GNSS: fixes every 0.1 s, 80 ms late plus a uniform jitter of up to 30 ms, held
+/// between arrivals. Noise-free, with the model equal to the plant, each held fix is stamped
+/// with its epoch, so predicting it to the present with the commands sent reconstructs the
+/// present state just as for a fix every step: the run must track as with immediate
+/// localisation, max |Δp| and max |Δn| within 1 % (+0.1 mm) of the zero-latency run.
+#[test]
+fn ten_hertz_jittered_fixes_recover_the_zero_latency_run() {
+    let road = road();
+    let tg = target(&road, 0.0);
+    let sim0 = SimSettings::default();
+    let (_, sum0, _) = judge(&tg, "paper", sim0, &road);
+    let mut sim = sim0;
+    sim.localisation.rate_hz = 10.0;
+    sim.localisation.latency_s = 0.08;
+    sim.localisation.latency_jitter_s = 0.03;
+    let (s1, sum1, _) = judge(&tg, "paper", sim, &road);
+    assert_eq!(s1, RunStatus::Completed);
+    let (dp0, dn0) = (
+        sum0.lead_lag.unwrap().max_abs,
+        sum0.lateral.unwrap().max_abs,
+    );
+    let (dp1, dn1) = (
+        sum1.lead_lag.unwrap().max_abs,
+        sum1.lateral.unwrap().max_abs,
+    );
+    assert!(
+        (dp1 - dp0).abs() <= 0.01 * dp0 + 1e-4,
+        "max |Δp| {dp1} vs {dp0}"
+    );
+    assert!(
+        (dn1 - dn0).abs() <= 0.01 * dn0 + 1e-4,
+        "max |Δn| {dn1} vs {dn0}"
+    );
 }
 
 /// Latency compensation. With the model equal to the plant and noise-free stamped

@@ -487,7 +487,8 @@ fn demo_writes_everything_under_sttrack_demo() {
 /// |---|---|---|---|
 /// | ideal sensing | 0.0843 | 0.0013 | ≤ 0.15 / ≤ 0.01 |
 /// | `localisation.latency_s=0.1` | 0.0843 | 0.0013 | ≤ 0.30 / ≤ 0.05 |
-/// | `localisation=real-vehicle` | 0.205 | 0.0978 | ≤ 0.40 / ≤ 0.06 (Δn not reached) |
+/// | `localisation=real-vehicle` | 0.205 | 0.0698 | ≤ 0.40 / ≤ 0.06 (Δn not reached; 0.0978 without the heading filter) |
+/// | the same with a 10 Hz GNSS 83 ms late, 20 ms jitter | 0.136 | 0.0598 | |
 /// | plant C −30 %, 1800 kg, steer delay 0.15 s, accel lag 0.45 s, model `default` | 0.191 | 0.0355 | ≤ 0.5 / ≤ 0.10 |
 #[test]
 fn highway100_done_when_cases() {
@@ -500,10 +501,17 @@ fn highway100_done_when_cases() {
         "vehicle.accel_tau_s=0.45",
         "controller.model=default",
     ];
-    let cases: [(&str, &[&str], f64, f64); 4] = [
+    let gnss = [
+        "localisation=real-vehicle",
+        "localisation.rate_hz=10",
+        "localisation.latency_s=83ms",
+        "localisation.latency_jitter_s=20ms",
+    ];
+    let cases: [(&str, &[&str], f64, f64); 5] = [
         ("ideal", &[], 0.0843, 0.0013),
         ("latency", &["localisation.latency_s=0.1"], 0.0843, 0.0013),
-        ("real", &["localisation=real-vehicle"], 0.205, 0.0978),
+        ("real", &["localisation=real-vehicle"], 0.205, 0.0698),
+        ("gnss", &gnss, 0.136, 0.0598),
         ("model", &plant, 0.191, 0.0355),
     ];
     for (name, sets, dp, dn) in cases {

@@ -268,6 +268,18 @@ pub(crate) fn check_sim(sim: &SimSettings) -> Result<(), SetupError> {
         (0.0..=10.0).contains(&l.latency_s),
         "must be in [0, 10] s",
     )?;
+    setting(
+        "simulation.localisation.latency_jitter_s",
+        l.latency_jitter_s,
+        (0.0..=10.0).contains(&l.latency_jitter_s),
+        "must be in [0, 10] s",
+    )?;
+    setting(
+        "simulation.localisation.rate_hz",
+        l.rate_hz,
+        l.rate_hz >= 0.0 && l.rate_hz * sim.dt_s <= 1.0 + 1e-9,
+        "must be 0 (a fix every control step) or in (0, 1 / simulation.dt_s] Hz",
+    )?;
     for (field, v) in [
         (
             "simulation.localisation.position_sigma_m",
@@ -331,20 +343,17 @@ pub fn run_setup(
     )
 }
 
-/// Runs `controller`, designed for the vehicle `model`, on the plant `vehicle` along `target`
-/// ([`run`] is this with the model equal to the plant).
-pub fn run_with_model(
+/// Checks the plant, the model and the simulation settings of a run along `target`: each
+/// delay must be shorter than the target's duration.
+fn check_run(
     target: &Trajectory,
-    path: &dyn ReferencePath,
     vehicle: &VehicleParams,
     model: &VehicleParams,
-    controller: &ControllerConfig,
     sim: &SimSettings,
-) -> Result<ClosedLoopRun, SetupError> {
+) -> Result<(), SetupError> {
     vehicle.validate()?;
     model.validate()?;
     check_sim(sim)?;
-    let horizon = target.duration();
     for (field, d) in [
         ("vehicle.steer_delay_s", vehicle.steer_delay_s),
         ("vehicle.accel_delay_s", vehicle.accel_delay_s),
@@ -356,21 +365,18 @@ pub fn run_with_model(
         setting(
             field,
             d,
-            d < horizon,
+            d < target.duration(),
             "delay must be shorter than the target's duration",
         )?;
     }
-    let mut ctrl = Controller::new(controller, model, sim.dt_s)?.with_nominal_latency(
-        controller
-            .nominal_latency_s
-            .unwrap_or(sim.localisation.latency_s),
-    );
+    Ok(())
+}
 
-    let t0 = target.start();
-    let first = target.state_at(t0)?;
+/// The plant's start: the target's first state moved by the initial offset (station and
+/// lateral along the target's heading, heading and speed added), at rest in yaw and steering.
+fn initial_state(first: &crate::trajectory::State, off: &InitialOffset) -> VehicleState {
     let (sh, ch) = first.heading.sin_cos();
-    let off = sim.initial;
-    let x0 = VehicleState {
+    VehicleState {
         x: first.x + off.station_m * ch - off.lateral_m * sh,
         y: first.y + off.station_m * sh + off.lateral_m * ch,
         yaw: first.heading + off.heading_rad,
@@ -379,7 +385,25 @@ pub fn run_with_model(
         yaw_rate: 0.0,
         steer: 0.0,
         accel: 0.0,
-    };
+    }
+}
+
+/// Runs `controller`, designed for the vehicle `model`, on the plant `vehicle` along `target`
+/// ([`run`] is this with the model equal to the plant).
+pub fn run_with_model(
+    target: &Trajectory,
+    path: &dyn ReferencePath,
+    vehicle: &VehicleParams,
+    model: &VehicleParams,
+    controller: &ControllerConfig,
+    sim: &SimSettings,
+) -> Result<ClosedLoopRun, SetupError> {
+    check_run(target, vehicle, model, sim)?;
+    let horizon = target.duration();
+    let mut ctrl = Controller::new(&controller.resolved_for(&sim.localisation), model, sim.dt_s)?;
+    let t0 = target.start();
+    let first = target.state_at(t0)?;
+    let x0 = initial_state(&first, &sim.initial);
     let mut plant =
         Vehicle::new(vehicle.clone(), sim.model, x0).with_max_substep(sim.max_substep_s);
     let mut loc = Localisation::new(sim.localisation, sim.dt_s, sim.seed);

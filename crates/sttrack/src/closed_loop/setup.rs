@@ -138,9 +138,13 @@ impl From<RunSetupRepr> for RunSetup {
     fn from(r: RunSetupRepr) -> Self {
         let model = (r.controller.model != r.vehicle).then_some(r.controller.model);
         let mut controller = r.controller.config;
-        if controller.nominal_latency_s == Some(r.simulation.localisation.latency_s) {
-            // told the latency the localisation has: follows it
+        // a setting equal to its default from the localisation follows the localisation
+        let derived = ControllerConfig::default().resolved_for(&r.simulation.localisation);
+        if controller.nominal_latency_s == derived.nominal_latency_s {
             controller.nominal_latency_s = None;
+        }
+        if controller.heading_filter_s == derived.heading_filter_s {
+            controller.heading_filter_s = None;
         }
         Self {
             presets: Presets::default(),
@@ -155,12 +159,7 @@ impl From<RunSetupRepr> for RunSetup {
 impl From<RunSetup> for RunSetupRepr {
     fn from(s: RunSetup) -> Self {
         let model = s.model.unwrap_or_else(|| s.vehicle.clone());
-        let mut config = s.controller;
-        config.nominal_latency_s = Some(
-            config
-                .nominal_latency_s
-                .unwrap_or(s.sim.localisation.latency_s),
-        );
+        let config = s.controller.resolved_for(&s.sim.localisation);
         Self {
             vehicle: s.vehicle,
             controller: ControllerSection { config, model },

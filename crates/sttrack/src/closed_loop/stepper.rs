@@ -75,11 +75,11 @@ impl Stepper {
         Ok(Self {
             plant: Vehicle::new(vehicle.clone(), settings.model, x0)
                 .with_max_substep(settings.max_substep_s),
-            ctrl: Controller::new(controller, vehicle, settings.dt_s)?.with_nominal_latency(
-                controller
-                    .nominal_latency_s
-                    .unwrap_or(settings.localisation.latency_s),
-            ),
+            ctrl: Controller::new(
+                &controller.resolved_for(&settings.localisation),
+                vehicle,
+                settings.dt_s,
+            )?,
             loc: Localisation::new(settings.localisation, settings.dt_s, settings.seed),
             hint: None,
             dt: settings.dt_s,

@@ -212,7 +212,19 @@ pub struct ControllerConfig {
     /// `simulation.localisation.latency_s`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub nominal_latency_s: Option<f64>,
+    /// Time constant of the heading filter, s (`HeadingFilter`, used with
+    /// `latency_compensation`): the measured heading is smoothed over it, carried between
+    /// fixes by the measured yaw rate. 0 = off. Default (unset): 10 s when the run's
+    /// localisation has heading noise, else 0. Longer smooths more (a heading error of
+    /// correlation time T_c shrinks to about √(T_c/(T_c + T))) but trusts the gyro longer (a
+    /// bias b gives a heading bias b·T).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub heading_filter_s: Option<f64>,
 }
+
+/// Heading filter time constant used when the localisation has heading noise and
+/// `heading_filter_s` is unset, s.
+pub const DEFAULT_HEADING_FILTER_S: f64 = 10.0;
 
 impl Default for ControllerConfig {
     /// The `paper` configuration.
@@ -228,11 +240,38 @@ impl Default for ControllerConfig {
             latency_compensation: true,
             steer_anti_windup: true,
             nominal_latency_s: None,
+            heading_filter_s: None,
         }
     }
 }
 
 impl ControllerConfig {
+    /// This configuration with the settings that default from the run's localisation
+    /// filled in: `nominal_latency_s` (its latency) and `heading_filter_s` (10 s when it has
+    /// heading noise, else 0). Set fields are kept.
+    ///
+    /// ```
+    /// use sttrack::control::ControllerConfig;
+    /// use sttrack::vehicle::LocalisationSettings;
+    /// let c = ControllerConfig::default().resolved_for(&LocalisationSettings::real_vehicle());
+    /// assert_eq!((c.nominal_latency_s, c.heading_filter_s), (Some(0.05), Some(10.0)));
+    /// let c = ControllerConfig::default().resolved_for(&LocalisationSettings::default());
+    /// assert_eq!((c.nominal_latency_s, c.heading_filter_s), (Some(0.0), Some(0.0)));
+    /// ```
+    #[must_use]
+    pub fn resolved_for(&self, loc: &crate::vehicle::LocalisationSettings) -> Self {
+        let noisy = loc.heading_sigma_rad > 0.0;
+        Self {
+            nominal_latency_s: Some(self.nominal_latency_s.unwrap_or(loc.latency_s)),
+            heading_filter_s: Some(self.heading_filter_s.unwrap_or(if noisy {
+                DEFAULT_HEADING_FILTER_S
+            } else {
+                0.0
+            })),
+            ..*self
+        }
+    }
+
     /// A named configuration (see the module table).
     ///
     /// ```
@@ -290,44 +329,9 @@ impl ControllerConfig {
     /// (`controller.lqr.r`).
     pub fn validate(&self) -> Result<(), ControlError> {
         self.mpc.validate()?;
-        let c = &self.compensation;
-        check(
-            "controller.compensation.t_omega_s",
-            c.t_omega_s,
-            c.t_omega_s > 0.0,
-            "must be > 0",
-        )?;
-        check(
-            "controller.compensation.threshold_m",
-            c.threshold_m,
-            c.threshold_m >= 0.0,
-            "must be ≥ 0",
-        )?;
-        if let Some(l) = self.nominal_latency_s {
-            check(
-                "controller.nominal_latency_s",
-                l,
-                (0.0..=10.0).contains(&l),
-                "must be in [0, 10] s",
-            )?;
-        }
-        let l = &self.longitudinal;
-        check_pid(&l.station, PID_KEYS_STATION)?;
-        check_pid(&l.speed, PID_KEYS_SPEED)?;
-        check(
-            "controller.longitudinal.lag_speedup",
-            l.lag_speedup,
-            (1.0..=10.0).contains(&l.lag_speedup),
-            "must be in [1, 10]",
-        )?;
-        check(
-            "controller.longitudinal.feedforward_gain",
-            l.feedforward_gain,
-            l.feedforward_gain.is_finite(),
-            "must be finite",
-        )?;
-        let s = &self.lqr;
-        for q in s.q {
+        check_pid(&self.longitudinal.station, PID_KEYS_STATION)?;
+        check_pid(&self.longitudinal.speed, PID_KEYS_SPEED)?;
+        for q in self.lqr.q {
             check(
                 "controller.lqr.q",
                 q,
@@ -335,71 +339,133 @@ impl ControllerConfig {
                 "must be finite and ≥ 0",
             )?;
         }
-        check(
-            "controller.lqr.q_steer",
-            s.q_steer,
-            s.q_steer >= 0.0 && s.q_steer.is_finite(),
-            "must be finite and ≥ 0",
-        )?;
-        check(
-            "controller.lqr.r",
-            s.r,
-            s.r > 0.0 && s.r.is_finite(),
-            "must be finite and > 0",
-        )?;
-        check(
-            "controller.lqr.lookahead_time_s",
-            s.lookahead_time_s,
-            (0.0..=10.0).contains(&s.lookahead_time_s),
-            "must be in [0, 10] s",
-        )?;
-        check(
-            "controller.lqr.lowpass_hz",
-            s.lowpass_hz,
-            s.lowpass_hz >= 0.0 && s.lowpass_hz.is_finite(),
-            "must be finite and ≥ 0",
-        )?;
-        let s = &self.stanley;
-        check(
-            "controller.stanley.k",
-            s.k,
-            s.k > 0.0 && s.k.is_finite(),
-            "must be finite and > 0",
-        )?;
-        check(
-            "controller.stanley.k_soft_mps",
-            s.k_soft_mps,
-            s.k_soft_mps > 0.0 && s.k_soft_mps.is_finite(),
-            "must be finite and > 0",
-        )?;
-        check(
-            "controller.stanley.k_heading",
-            s.k_heading,
-            s.k_heading.is_finite(),
-            "must be finite",
-        )?;
-        let s = &self.pure_pursuit;
-        check(
-            "controller.pure_pursuit.lookahead_time_s",
-            s.lookahead_time_s,
-            (0.0..=10.0).contains(&s.lookahead_time_s),
-            "must be in [0, 10] s",
-        )?;
-        check(
-            "controller.pure_pursuit.min_lookahead_m",
-            s.min_lookahead_m,
-            s.min_lookahead_m > 0.0 && s.min_lookahead_m.is_finite(),
-            "must be finite and > 0",
-        )?;
-        check(
-            "controller.pure_pursuit.max_lookahead_m",
-            s.max_lookahead_m,
-            s.max_lookahead_m >= s.min_lookahead_m && s.max_lookahead_m.is_finite(),
-            "must be finite and ≥ min_lookahead_m",
-        )?;
+        for (key, v, ok, expected) in self
+            .general_checks()
+            .into_iter()
+            .chain(self.lateral_checks())
+        {
+            check(key, v, ok, expected)?;
+        }
         Ok(())
     }
+
+    /// Range checks of the compensation, latency, filter and longitudinal settings.
+    fn general_checks(&self) -> Vec<Check> {
+        let (c, l) = (&self.compensation, &self.longitudinal);
+        let latency = self.nominal_latency_s.unwrap_or(0.0);
+        let filter = self.heading_filter_s.unwrap_or(0.0);
+        vec![
+            (
+                "controller.compensation.t_omega_s",
+                c.t_omega_s,
+                c.t_omega_s > 0.0,
+                "must be > 0",
+            ),
+            (
+                "controller.compensation.threshold_m",
+                c.threshold_m,
+                c.threshold_m >= 0.0,
+                "must be ≥ 0",
+            ),
+            (
+                "controller.nominal_latency_s",
+                latency,
+                (0.0..=10.0).contains(&latency),
+                "must be in [0, 10] s",
+            ),
+            (
+                "controller.heading_filter_s",
+                filter,
+                (0.0..=100.0).contains(&filter),
+                "must be in [0, 100] s",
+            ),
+            (
+                "controller.longitudinal.lag_speedup",
+                l.lag_speedup,
+                (1.0..=10.0).contains(&l.lag_speedup),
+                "must be in [1, 10]",
+            ),
+            (
+                "controller.longitudinal.feedforward_gain",
+                l.feedforward_gain,
+                l.feedforward_gain.is_finite(),
+                "must be finite",
+            ),
+        ]
+    }
+
+    /// Range checks of the lateral laws' settings (LQR, Stanley, pure pursuit).
+    fn lateral_checks(&self) -> Vec<Check> {
+        let (q, st, pp) = (&self.lqr, &self.stanley, &self.pure_pursuit);
+        let finite_pos = |v: f64| v > 0.0 && v.is_finite();
+        let finite_nonneg = |v: f64| v >= 0.0 && v.is_finite();
+        vec![
+            (
+                "controller.lqr.q_steer",
+                q.q_steer,
+                finite_nonneg(q.q_steer),
+                "must be finite and ≥ 0",
+            ),
+            (
+                "controller.lqr.r",
+                q.r,
+                finite_pos(q.r),
+                "must be finite and > 0",
+            ),
+            (
+                "controller.lqr.lookahead_time_s",
+                q.lookahead_time_s,
+                (0.0..=10.0).contains(&q.lookahead_time_s),
+                "must be in [0, 10] s",
+            ),
+            (
+                "controller.lqr.lowpass_hz",
+                q.lowpass_hz,
+                finite_nonneg(q.lowpass_hz),
+                "must be finite and ≥ 0",
+            ),
+            (
+                "controller.stanley.k",
+                st.k,
+                finite_pos(st.k),
+                "must be finite and > 0",
+            ),
+            (
+                "controller.stanley.k_soft_mps",
+                st.k_soft_mps,
+                finite_pos(st.k_soft_mps),
+                "must be finite and > 0",
+            ),
+            (
+                "controller.stanley.k_heading",
+                st.k_heading,
+                st.k_heading.is_finite(),
+                "must be finite",
+            ),
+            (
+                "controller.pure_pursuit.lookahead_time_s",
+                pp.lookahead_time_s,
+                (0.0..=10.0).contains(&pp.lookahead_time_s),
+                "must be in [0, 10] s",
+            ),
+            (
+                "controller.pure_pursuit.min_lookahead_m",
+                pp.min_lookahead_m,
+                finite_pos(pp.min_lookahead_m),
+                "must be finite and > 0",
+            ),
+            (
+                "controller.pure_pursuit.max_lookahead_m",
+                pp.max_lookahead_m,
+                pp.max_lookahead_m >= pp.min_lookahead_m && pp.max_lookahead_m.is_finite(),
+                "must be finite and ≥ min_lookahead_m",
+            ),
+        ]
+    }
 }
+
+/// One range check: the dotted key, its value, whether it is valid, and what is expected.
+type Check = (&'static str, f64, bool, &'static str);
 
 /// Dotted keys of the PID fields in [`check_pid`]'s order.
 type PidKeys = [&'static str; 5];

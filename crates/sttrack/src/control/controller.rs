@@ -152,6 +152,7 @@ pub struct Controller {
     mpc: Option<Mpc>,
     predictor: Predictor,
     nominal_latency_s: f64,
+    heading_filter: super::HeadingFilter,
     steer_when_acting: f64,
 }
 
@@ -221,12 +222,13 @@ impl Controller {
             predictor: Predictor::new(p, dt),
             steer_when_acting: 0.0,
             nominal_latency_s: cfg.nominal_latency_s.unwrap_or(0.0),
+            heading_filter: super::HeadingFilter::new(cfg.heading_filter_s.unwrap_or(0.0), dt),
         })
     }
 
     /// Sets the localisation latency the controller assumes for unstamped measurements, s
-    /// (the runners pass `controller.nominal_latency_s`, or the localisation's latency when
-    /// that is unset).
+    /// (overrides `nominal_latency_s`; the runners resolve that with
+    /// [`ControllerConfig::resolved_for`] instead).
     #[must_use]
     pub fn with_nominal_latency(mut self, latency_s: f64) -> Self {
         self.nominal_latency_s = latency_s;
@@ -261,17 +263,19 @@ impl Controller {
     }
 
     /// One control step: commands and every internal term. With latency compensation the
-    /// measurement is first predicted from its stamp to `inp.t` and projected on the path
-    /// again (warm-started at the measured projection).
+    /// measurement's heading is first smoothed (when `heading_filter_s` > 0), predicted
+    /// from its stamp to `inp.t` and projected on the path again (warm-started at the measured
+    /// projection).
     pub fn step(&mut self, inp: &ControlInput<'_>) -> (Commands, ControlTerms) {
         let mut terms = ControlTerms {
             t: inp.t,
             ..ControlTerms::default()
         };
         let predicted = self.cfg.latency_compensation.then(|| {
+            let filtered = self.heading_filter.filter(&inp.meas);
             let meas = self
                 .predictor
-                .predict(&inp.meas, inp.t, self.nominal_latency_s);
+                .predict(&filtered, inp.t, self.nominal_latency_s);
             let matched = crate::closed_loop::project_extended(
                 inp.path,
                 meas.x,

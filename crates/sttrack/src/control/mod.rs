@@ -18,6 +18,7 @@ pub mod compensation;
 mod config;
 mod controller;
 pub mod dare;
+pub mod heading_filter;
 pub mod lqr;
 pub mod mpc;
 pub mod pid;
@@ -28,6 +29,7 @@ pub use config::{
     PurePursuitSettings, StanleySettings,
 };
 pub use controller::{ControlFaults, ControlInput, ControlTerms, Controller, steady_turn};
+pub use heading_filter::HeadingFilter;
 
 #[cfg(test)]
 mod tests {

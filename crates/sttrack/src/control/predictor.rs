@@ -165,16 +165,7 @@ impl Predictor {
             _ => {}
         }
         let st = self.sim.state();
-        Measured {
-            stamp_s: now,
-            x: st.x,
-            y: st.y,
-            yaw: st.yaw,
-            vx: st.vx,
-            vy: st.vy,
-            yaw_rate: st.yaw_rate,
-            steer: st.steer,
-        }
+        Measured::from_state(now, st)
     }
 }
 

@@ -264,9 +264,9 @@ fn render_highway(s: &mut String, m: &[Measured]) {
         let cause = if prof == "ideal" {
             "without measurement latency the station loop keeps the vehicle close to the target"
         } else {
-            "with 50 ms localisation latency at 27.8 m/s the controller sees the vehicle ≈ 1.4 m \
-             behind where it is, so the true vehicle leads by about that much while the measured \
-             lead/lag stays inside the 0.5 m dead band and the compensation never acts"
+            "the controller predicts the 50 ms old measurement to the present (latency \
+             compensation), so what the ideal run does not have is the localisation noise, mostly \
+             its 0.05 m/s speed error, which the station loop follows"
         };
         let _ = writeln!(
             s,
