@@ -25,7 +25,7 @@ fix="$root/crates/sttrack_io/tests/fixtures"
 cd "$here"
 
 all=(jd icd xodr landxml csv_path trajectory_csv mcap_log scenario merge_scenario merge_envelopes
-    merge_track_csv sweep_grid commonroad sumo_fcd)
+    merge_track_csv sweep_grid commonroad sumo_fcd replan_schedule)
 budget=()
 budget_text=""
 targets=()
@@ -106,6 +106,9 @@ seed_text merge_track_csv r1.track.csv 't,s,n,v
 0.1,101.39,-3.49,13.95
 0.15,102.09,-3.4,14
 '
+mkdir -p corpus/replan_schedule # the seed holds a NUL byte, which $(...) would drop
+printf 'arrives_s,epoch_s,target\n1.1,1.0,p1.csv\n2.1,2.0,p2.csv\n\0t,x,y\n0,10,0\n1,30,0\n2,50,0\n' \
+    >corpus/replan_schedule/replan.txt
 seed_text sweep_grid grid.txt 'noise_m=0,0.1; delay_s=0:0.05:0.1; speed_mps=5,20; seed=1..3; duration_s=2'
 seed_text sweep_grid grid2.txt 'controller="paper","speed-pid"; comp.enabled=true,false; speed=10km/h,1e1; x=-1_000..1_000'
 for t in "${targets[@]}"; do regressions "$t"; done

@@ -2,13 +2,16 @@
 //! and R = 800 m arcs in both directions) at 100 km/h with the default car (steering delay
 //! 0.1 s, steering lag 0.2 s, acceleration lag 0.3 s, drag and rolling resistance).
 
-use sttrack::closed_loop::{InitialOffset, RunSetup, RunStatus, SimSettings, run, run_with_model};
+use sttrack::closed_loop::{
+    InitialOffset, Replan, RunSetup, RunStatus, SimSettings, TargetSchedule, run, run_schedule,
+    run_with_model,
+};
 use sttrack::control::ControllerConfig;
 use sttrack::judgement::{JudgementSettings, evaluate};
 use sttrack::metrics::Summary;
 use sttrack::planning::{PlanSettings, Sampling, SpeedNoise, plan};
 use sttrack::road::{Alignment, ElementSpec};
-use sttrack::trajectory::Trajectory;
+use sttrack::trajectory::{Sample, Trajectory};
 use sttrack::vehicle::{LocalisationSettings, VehicleParams};
 
 fn road() -> Alignment {
@@ -888,4 +891,135 @@ fn latency_compensation_recovers_the_zero_latency_run() {
         "without compensation: {:?}",
         r.status
     );
+}
+
+/// Re-plans while driving (issue 12 item 7). A coordinator re-plans every 1 s; each message is
+/// made at k s with its time origin restarting at 0 there (epoch = k s, sample times t − k) and
+/// arrives 0.1 s late. When every re-plan describes the motion the first target already had,
+/// the run must be the single-target run: same status, positions and commands within 1 µm /
+/// 1e-9 (only the rounding of t − k + k differs), and the same judged errors against the
+/// composite target in force. Read without their epochs (every re-plan's t = 0 taken as the
+/// run's t = 0: Autoware's temporal-mode bug), the same messages put the reference k seconds
+/// ahead, and the car ends up far behind the motion it was meant to follow (> 10 m).
+#[test]
+fn consistent_replans_delivered_late_leave_the_run_unchanged() {
+    let road = road();
+    let tg = target(&road, 0.0);
+    let replan = |k: u32, own_origin: bool| {
+        let made = f64::from(k);
+        let samples: Vec<Sample> = tg
+            .samples()
+            .iter()
+            .filter(|s| s.t >= made - 1e-9)
+            .map(|s| Sample {
+                t: s.t - made,
+                ..*s
+            })
+            .collect();
+        let epoch = if own_origin {
+            tg.epoch().offset_secs(made)
+        } else {
+            tg.epoch()
+        };
+        Replan {
+            arrives_s: made + 0.1,
+            target: Trajectory::new(epoch, samples).unwrap(),
+        }
+    };
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let last = (tg.end() - 1.0).floor() as u32;
+    let p = VehicleParams::default();
+    let cfg = ControllerConfig::named("paper").unwrap();
+    let sim = SimSettings::default();
+    let single = run(&tg, &road, &p, &cfg, &sim).unwrap();
+    let schedule =
+        TargetSchedule::new(tg.clone(), (1..=last).map(|k| replan(k, true)).collect()).unwrap();
+    assert_eq!(schedule.len(), 1 + last as usize);
+    let replanned = run_schedule(&schedule, &road, &p, &p, &cfg, &sim).unwrap();
+    assert_eq!(replanned.status, single.status);
+    assert_eq!(replanned.actual.len(), single.actual.len());
+    for (a, b) in replanned.actual.iter().zip(&single.actual) {
+        assert!(
+            (a.x - b.x).abs() < 1e-6 && (a.y - b.y).abs() < 1e-6,
+            "t {}",
+            a.t
+        );
+        assert!((a.accel_cmd - b.accel_cmd).abs() < 1e-9, "t {}", a.t);
+        assert!((a.steer_cmd - b.steer_cmd).abs() < 1e-9, "t {}", a.t);
+    }
+    let judged = |r: &sttrack::closed_loop::ClosedLoopRun, against: &Trajectory| {
+        let act = r.trajectory(against).unwrap();
+        Summary::from_deviations(&evaluate(against, &act, &JudgementSettings::default()).deviations)
+    };
+    let composite = schedule.composite(sim.dt_s).unwrap();
+    let (a, b) = (judged(&replanned, &composite), judged(&single, &tg));
+    let (da, db) = (a.lead_lag.unwrap().max_abs, b.lead_lag.unwrap().max_abs);
+    assert!((da - db).abs() < 1e-6, "max |Δp| {da} vs {db}");
+    // the epoch-blind reading
+    let blind =
+        TargetSchedule::new(tg.clone(), (1..=last).map(|k| replan(k, false)).collect()).unwrap();
+    let r = run_schedule(&blind, &road, &p, &p, &cfg, &sim).unwrap();
+    let lag = judged(&r, &tg).lead_lag.unwrap().max_abs;
+    eprintln!(
+        "replanned max |Δp| {da}, epoch-blind {lag} ({:?})",
+        r.status
+    );
+    assert!(lag > 10.0, "epoch-blind max |Δp| {lag}");
+}
+
+/// A slot that moves: the re-plan at 30 s (arriving 30.1 s) is the first target 0.2 s later
+/// (the same path, 5.6 m behind at 100 km/h). Judged against the target in force, the car
+/// leads by about v·0.2 s just after the switch and then recovers; the commands stay within
+/// the car's limits and the run completes.
+#[test]
+fn a_moved_slot_is_judged_against_the_plan_in_force() {
+    let road = road();
+    let tg = target(&road, 0.0);
+    let later: Vec<Sample> = tg
+        .samples()
+        .iter()
+        .map(|s| Sample { t: s.t + 0.2, ..*s })
+        .collect();
+    let schedule = TargetSchedule::new(
+        tg.clone(),
+        vec![Replan {
+            arrives_s: 30.1,
+            target: Trajectory::new(tg.epoch(), later).unwrap(),
+        }],
+    )
+    .unwrap();
+    let p = VehicleParams::default();
+    let cfg = ControllerConfig::named("paper").unwrap();
+    let sim = SimSettings::default();
+    let r = run_schedule(&schedule, &road, &p, &p, &cfg, &sim).unwrap();
+    assert_eq!(r.status, RunStatus::Completed);
+    let composite = schedule.composite(sim.dt_s).unwrap();
+    let act = r.trajectory(&composite).unwrap();
+    let ev = evaluate(&composite, &act, &JudgementSettings::default());
+    let at = |t: f64| {
+        ev.deviations
+            .iter()
+            .find(|d| (d.t - t).abs() < 5e-3)
+            .unwrap()
+            .lead_lag
+    };
+    let v = composite.state_at(30.1).unwrap().v;
+    eprintln!(
+        "Δp at 29.9 / 30.1 / 60 s: {} / {} / {} (v·0.2 s = {})",
+        at(29.9),
+        at(30.1),
+        at(60.0),
+        0.2 * v
+    );
+    assert!(at(29.9).abs() < 0.2, "before the switch {}", at(29.9));
+    assert!(
+        (at(30.1) - 0.2 * v).abs() < 0.3,
+        "just after {} vs v·0.2 s = {}",
+        at(30.1),
+        0.2 * v
+    );
+    assert!(at(60.0).abs() < 0.3, "recovered {}", at(60.0));
+    for a in &r.actual {
+        assert!(a.accel_cmd <= p.max_accel_mps2 + 1e-9 && a.accel_cmd >= p.min_accel_mps2 - 1e-9);
+    }
 }

@@ -534,3 +534,65 @@ fn highway100_done_when_cases() {
         );
     }
 }
+
+/// `simulate --replan`: the planned highway100 target re-sent every 10 s, each message made at
+/// k·10 s with its times restarting at 0 (`epoch_s` = k·10) and arriving 0.1 s later. It
+/// describes the motion the first target had, so the run and its judgement must be the plain
+/// run's (max |Δp|, max |Δn| within 1e-6 m). A schedule whose arrival times go back is a
+/// one-line error naming the file and the re-plan, with nothing written.
+#[test]
+fn simulate_replan_schedule_of_the_same_motion_changes_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    sttrack(tmp.path())
+        .args(["-q", "simulate", "--scenario", "highway100", "--no-plots"])
+        .args(["--out", "plain"])
+        .assert()
+        .success();
+    let text = fs::read_to_string(tmp.path().join("plain/target.csv")).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap();
+    let rows: Vec<(f64, &str)> = lines
+        .map(|l| {
+            let (t, rest) = l.split_once(',').unwrap();
+            (t.parse::<f64>().unwrap(), rest)
+        })
+        .collect();
+    let mut schedule = String::from("arrives_s,epoch_s,target\n");
+    for k in 1..9u32 {
+        let made = f64::from(10 * k);
+        let mut f = format!("{header}\n");
+        for (t, rest) in rows.iter().filter(|(t, _)| *t >= made - 1e-9) {
+            f.push_str(&format!("{},{rest}\n", t - made));
+        }
+        let name = format!("plan-{k}.csv");
+        fs::write(tmp.path().join(&name), f).unwrap();
+        schedule.push_str(&format!("{},{made},{name}\n", made + 0.1));
+    }
+    fs::write(tmp.path().join("replan.csv"), &schedule).unwrap();
+    sttrack(tmp.path())
+        .args(["-q", "simulate", "--scenario", "highway100", "--no-plots"])
+        .args(["--replan", "replan.csv", "--out", "replanned"])
+        .assert()
+        .success();
+    let (a, b) = (
+        summary(&tmp.path().join("plain")),
+        summary(&tmp.path().join("replanned")),
+    );
+    for series in ["lead_lag", "lateral"] {
+        let (x, y) = (
+            a[series]["max_abs"].as_f64().unwrap(),
+            b[series]["max_abs"].as_f64().unwrap(),
+        );
+        assert!((x - y).abs() < 1e-6, "{series}: {x} plain, {y} re-planned");
+    }
+    // arrival times that go back
+    let bad = schedule.replacen("20.1,20,", "5,20,", 1);
+    fs::write(tmp.path().join("bad.csv"), bad).unwrap();
+    sttrack(tmp.path())
+        .args(["-q", "simulate", "--scenario", "highway100", "--no-plots"])
+        .args(["--replan", "bad.csv", "--out", "bad"])
+        .assert()
+        .failure()
+        .stderr(contains("bad.csv: re-plan 1: arrival time 5 s"));
+    assert!(!tmp.path().join("bad").exists());
+}

@@ -34,6 +34,7 @@ pub mod mcap_log;
 pub mod merging;
 pub mod output;
 pub mod quantity;
+pub mod replan_schedule;
 pub mod results;
 pub mod road;
 pub mod run_dir;

@@ -7,7 +7,7 @@ use crate::output::{OutputError, StagedDir};
 use crate::run_dir;
 use crate::scenario::{ScenarioError, ScenarioSource};
 use crate::trajectory_csv::trajectory_to_csv;
-use sttrack::closed_loop::{self, ClosedLoopRun, RunSetup, SetupError};
+use sttrack::closed_loop::{self, ClosedLoopRun, RunSetup, SetupError, TargetSchedule};
 use sttrack::judgement::{self, Evaluation, JudgementSettings};
 use sttrack::metrics::Summary;
 use sttrack::road::{Alignment, ReferencePath};
@@ -121,6 +121,42 @@ pub fn simulate(
     setup: &RunSetup,
 ) -> Result<Simulation, SimulateError> {
     let run = closed_loop::run_setup(target, path, setup).map_err(SimulateError::Start)?;
+    judge(scenario_name, target, run, setup)
+}
+
+/// [`simulate`] with a target re-planned while driving: runs
+/// [`closed_loop::run_schedule`] and judges the drive against the target in force at each
+/// instant ([`TargetSchedule::composite`] on the control grid), which it returns with the
+/// simulation (write it as the run's `target.csv`).
+pub fn simulate_schedule(
+    scenario_name: &str,
+    path: &dyn ReferencePath,
+    schedule: &TargetSchedule,
+    setup: &RunSetup,
+) -> Result<(Trajectory, Simulation), SimulateError> {
+    let run = closed_loop::run_schedule(
+        schedule,
+        path,
+        &setup.vehicle,
+        setup.controller_model(),
+        &setup.controller,
+        &setup.sim,
+    )
+    .map_err(SimulateError::Start)?;
+    let target = schedule
+        .composite(setup.sim.dt_s)
+        .map_err(|e| SimulateError::Start(SetupError::Target(e)))?;
+    let sim = judge(scenario_name, &target, run, setup)?;
+    Ok((target, sim))
+}
+
+/// Judges a finished run against `target` (default settings) and builds its report.
+fn judge(
+    scenario_name: &str,
+    target: &Trajectory,
+    run: ClosedLoopRun,
+    setup: &RunSetup,
+) -> Result<Simulation, SimulateError> {
     let actual = run.trajectory(target).map_err(SimulateError::Actual)?;
     let settings = JudgementSettings::default();
     let ev = judgement::evaluate(target, &actual, &settings);

@@ -14,9 +14,11 @@
 //! beyond [`SimSettings::max_lateral_error_m`], the vehicle leaving the path); divergence is a
 //! typed [`RunStatus`], and everything up to it is returned.
 
+mod replan;
 mod setup;
 mod stepper;
 
+pub use replan::{Replan, TargetSchedule};
 pub use setup::{
     LOCALISATION_PROFILES, MODEL_IS_PLANT, MODEL_PRESETS, PresetError, Presets, RunSetup,
 };
@@ -106,6 +108,16 @@ pub enum SetupError {
     /// The target trajectory could not be evaluated at its start.
     #[error("target trajectory: {0}")]
     Target(#[from] TrajectoryError),
+    /// A re-plan whose arrival time is not finite or not later than the previous one's.
+    #[error(
+        "re-plan {index}: arrival time {arrives_s} s must be finite and later than the previous re-plan's"
+    )]
+    Replan {
+        /// Index of the re-plan (0 = the first after the initial target).
+        index: usize,
+        /// Its arrival time, s.
+        arrives_s: f64,
+    },
 }
 
 /// Why a run stopped early.
@@ -398,15 +410,40 @@ pub fn run_with_model(
     controller: &ControllerConfig,
     sim: &SimSettings,
 ) -> Result<ClosedLoopRun, SetupError> {
+    run_schedule(
+        &TargetSchedule::single(target.clone()),
+        path,
+        vehicle,
+        model,
+        controller,
+        sim,
+    )
+}
+
+/// Runs `controller` (designed for `model`) on the plant `vehicle` along a target that is
+/// re-planned while driving: at each control time the plan in force is the last one arrived
+/// ([`TargetSchedule`]), read on the first target's time base; the controller's state carries
+/// over a switch. The run starts at the first target's start and ends at the schedule's
+/// [`TargetSchedule::end`]; judge it against [`TargetSchedule::composite`].
+pub fn run_schedule(
+    schedule: &TargetSchedule,
+    path: &dyn ReferencePath,
+    vehicle: &VehicleParams,
+    model: &VehicleParams,
+    controller: &ControllerConfig,
+    sim: &SimSettings,
+) -> Result<ClosedLoopRun, SetupError> {
+    let target = schedule.first();
     check_run(target, vehicle, model, sim)?;
-    let horizon = target.duration();
     let mut ctrl = Controller::new(&controller.resolved_for(&sim.localisation), model, sim.dt_s)?;
     let t0 = target.start();
+    let horizon = schedule.end() - t0;
     let first = target.state_at(t0)?;
     let x0 = initial_state(&first, &sim.initial);
     let mut plant =
         Vehicle::new(vehicle.clone(), sim.model, x0).with_max_substep(sim.max_substep_s);
     let mut loc = Localisation::new(sim.localisation, sim.dt_s, sim.seed);
+    let mut active = 0;
     let mut cursor = target.cursor();
     let mut ahead = target.cursor();
     #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
@@ -469,6 +506,13 @@ pub fn run_with_model(
             actual.push(sample);
             break;
         }
+        let now = schedule.index_at(t);
+        if now != active {
+            active = now;
+            cursor = schedule.plan(now).cursor();
+            ahead = schedule.plan(now).cursor();
+        }
+        let target = schedule.plan(active);
         let tgt = cursor.state_at(t, OutOfSpan::Clamp)?;
         let target_ahead = match ctrl.preview_s() {
             h if h > 0.0 => Some(ahead.state_at(t + h, OutOfSpan::Clamp)?),

@@ -9,7 +9,7 @@ use crate::Global;
 use anyhow::{Result, bail};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use sttrack::closed_loop::{ClosedLoopRun, RunSetup, RunStatus};
+use sttrack::closed_loop::{ClosedLoopRun, RunSetup, RunStatus, TargetSchedule};
 use sttrack::metrics::Summary;
 use sttrack::road::ReferencePath;
 use sttrack::trajectory::Trajectory;
@@ -48,6 +48,12 @@ pub struct Args {
     /// braking, lateral μ·g) an error instead of a warning.
     #[arg(long)]
     pub strict: bool,
+    /// Re-plan schedule: a CSV `arrives_s,epoch_s,target` (one row per re-plan, `target` a
+    /// trajectory CSV relative to it); each plan is in force from its arrival, its times are
+    /// the file's plus `epoch_s`. The run is judged against the target in force, which is
+    /// written as `target.csv`.
+    #[arg(long, value_name = "FILE")]
+    pub replan: Option<PathBuf>,
 }
 
 /// Everything one finished run produced.
@@ -83,6 +89,32 @@ pub fn execute(
     plots: bool,
 ) -> Result<Outcome> {
     let sim = simulation::simulate(scenario_name, path, target, setup)?;
+    finish(scenario_name, target, setup, sim, out, plots)
+}
+
+/// [`execute`] along a target re-planned by `schedule`: judged against, and writing as
+/// `target.csv`, the target in force at each instant.
+pub fn execute_schedule(
+    scenario_name: &str,
+    path: &dyn ReferencePath,
+    schedule: &TargetSchedule,
+    setup: &RunSetup,
+    out: &Path,
+    plots: bool,
+) -> Result<Outcome> {
+    let (target, sim) = simulation::simulate_schedule(scenario_name, path, schedule, setup)?;
+    finish(scenario_name, &target, setup, sim, out, plots)
+}
+
+/// Writes a simulated run's files (and figures when `plots`) into `out`, staged.
+fn finish(
+    scenario_name: &str,
+    target: &Trajectory,
+    setup: &RunSetup,
+    sim: simulation::Simulation,
+    out: &Path,
+    plots: bool,
+) -> Result<Outcome> {
     let stage = StagedDir::new(out)?;
     simulation::write_run_files(&stage, scenario_name, target, setup, &sim)?;
     let simulation::Simulation {
@@ -190,14 +222,29 @@ pub fn run(args: Args, global: Global) -> Result<()> {
         }
         eprintln!("warning: {}: {what}: {w}", sc.name);
     }
-    let o = execute(
-        &sc.name,
-        &sc.road,
-        &sc.target,
-        setup,
-        &args.out,
-        !args.no_plots,
-    )?;
+    let o = match &args.replan {
+        Some(file) => {
+            let replans = sttrack_io::replan_schedule::read_schedule(file, sc.target.epoch())?;
+            let schedule = TargetSchedule::new(sc.target.clone(), replans)
+                .map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
+            execute_schedule(
+                &sc.name,
+                &sc.road,
+                &schedule,
+                setup,
+                &args.out,
+                !args.no_plots,
+            )?
+        }
+        None => execute(
+            &sc.name,
+            &sc.road,
+            &sc.target,
+            setup,
+            &args.out,
+            !args.no_plots,
+        )?,
+    };
     if !global.quiet {
         println!("{}", table_header());
         println!("{}", table_row(&setup.presets.controller, &o));
