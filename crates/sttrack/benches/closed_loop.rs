@@ -93,33 +93,12 @@ fn cruise(n: usize) -> (Alignment, Trajectory) {
     (r, Trajectory::new(sttrack::Timestamp(0), samples).unwrap())
 }
 
+/// One `paper` control step at t = 40 s, the vehicle 5 cm east of the target and slightly off
+/// in heading and speed.
 #[divan::bench]
 fn control_step(b: divan::Bencher) {
-    let (road, target) = &*SHORT;
-    let p = VehicleParams::default();
-    let mut c = Controller::new(&ControllerConfig::named("paper").unwrap(), &p, 0.01).unwrap();
-    let st = target.state_at(40.0).unwrap();
-    let matched = road.project(st.x + 0.05, st.y, st.s).unwrap();
-    let meas = Measured {
-        stamp_s: 40.0,
-        x: st.x + 0.05,
-        y: st.y,
-        yaw: st.heading + 0.001,
-        vx: st.v - 0.2,
-        vy: 0.01,
-        yaw_rate: 0.02,
-        steer: 0.003,
-    };
-    let inp = ControlInput {
-        t: 40.0,
-        meas,
-        target: st,
-        matched,
-        path: road,
-        preview: Some(target),
-        target_ahead: None,
-    };
-    b.bench_local(|| c.step(divan::black_box(&inp)));
+    let cfg = ControllerConfig::named("paper").unwrap();
+    bench_step(b, &cfg, 40.0, |st| (st.x + 0.05, st.y));
 }
 
 #[divan::bench]
@@ -254,18 +233,28 @@ fn mpc_config(screen: bool) -> ControllerConfig {
     c
 }
 
-/// One MPC step at t = 20 s (in the first curve at 100 km/h), the vehicle `offset_m` left of
-/// the target and slightly off in heading and speed.
-fn bench_step(b: divan::Bencher, cfg: &ControllerConfig, offset_m: f64) {
+/// The position `offset_m` left of the target state `st`.
+fn left_of(st: &sttrack::trajectory::State, offset_m: f64) -> (f64, f64) {
+    let (sh, ch) = st.heading.sin_cos();
+    (st.x - offset_m * sh, st.y + offset_m * ch)
+}
+
+/// One control step at time `t` (s; 20 s is in the first curve at 100 km/h), the vehicle at
+/// `at(target state)` and slightly off in heading and speed.
+fn bench_step(
+    b: divan::Bencher,
+    cfg: &ControllerConfig,
+    t: f64,
+    at: impl Fn(&sttrack::trajectory::State) -> (f64, f64),
+) {
     let (road, target) = &*SHORT;
     let p = VehicleParams::default();
     let mut c = Controller::new(cfg, &p, 0.01).unwrap();
-    let st = target.state_at(20.0).unwrap();
-    let (sh, ch) = st.heading.sin_cos();
-    let (x, y) = (st.x - offset_m * sh, st.y + offset_m * ch);
+    let st = target.state_at(t).unwrap();
+    let (x, y) = at(&st);
     let matched = road.project(x, y, st.s).unwrap();
     let meas = Measured {
-        stamp_s: 20.0,
+        stamp_s: t,
         x,
         y,
         yaw: st.heading + 0.001,
@@ -275,7 +264,7 @@ fn bench_step(b: divan::Bencher, cfg: &ControllerConfig, offset_m: f64) {
         steer: 0.003,
     };
     let inp = ControlInput {
-        t: 20.0,
+        t,
         meas,
         target: st,
         matched,
@@ -290,19 +279,19 @@ fn bench_step(b: divan::Bencher, cfg: &ControllerConfig, offset_m: f64) {
 /// solution.
 #[divan::bench]
 fn mpc_step(b: divan::Bencher) {
-    bench_step(b, &mpc_config(true), 0.05);
+    bench_step(b, &mpc_config(true), 20.0, |st| left_of(st, 0.05));
 }
 
 /// The same step with Clarabel solving it (screening off).
 #[divan::bench]
 fn mpc_step_clarabel(b: divan::Bencher) {
-    bench_step(b, &mpc_config(false), 0.05);
+    bench_step(b, &mpc_config(false), 20.0, |st| left_of(st, 0.05));
 }
 
 /// A step 1.5 m off the target: the steering-rate limit binds and Clarabel solves it.
 #[divan::bench]
 fn mpc_step_rate_limit_binding(b: divan::Bencher) {
-    bench_step(b, &mpc_config(true), 1.5);
+    bench_step(b, &mpc_config(true), 20.0, |st| left_of(st, 1.5));
 }
 
 /// The whole 1.594 km, 100 km/h run at 100 Hz with `mpc`.
