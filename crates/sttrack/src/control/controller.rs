@@ -276,14 +276,20 @@ impl Controller {
             let meas = self
                 .predictor
                 .predict(&filtered, inp.t, self.nominal_latency_s);
-            let matched = crate::closed_loop::project_extended(
-                inp.path,
-                meas.x,
-                meas.y,
-                Some(inp.matched.pose.s),
-                f64::INFINITY,
-            )
-            .unwrap_or(inp.matched);
+            // a measurement that is current (no latency) keeps the runner's projection
+            let moved = meas.x != inp.meas.x || meas.y != inp.meas.y;
+            let matched = if moved {
+                crate::closed_loop::project_extended(
+                    inp.path,
+                    meas.x,
+                    meas.y,
+                    Some(inp.matched.pose.s),
+                    f64::INFINITY,
+                )
+                .unwrap_or(inp.matched)
+            } else {
+                inp.matched
+            };
             ControlInput {
                 meas,
                 matched,
