@@ -291,6 +291,22 @@ impl Trajectory {
         self
     }
 
+    /// The same samples counted from another `epoch` (sample times unchanged, so every
+    /// absolute time moves by `epoch − self.epoch()`): a file whose time origin is given
+    /// separately.
+    ///
+    /// ```
+    /// use sttrack::{Timestamp, trajectory::{Sample, Trajectory}};
+    /// let t = Trajectory::new(Timestamp(0), vec![Sample::new(0.0, 0.0, 0.0, 1.0, 0.0), Sample::new(1.0, 1.0, 0.0, 1.0, 0.0)]).unwrap();
+    /// let moved = t.clone().with_origin(Timestamp(2_000_000_000));
+    /// assert_eq!((moved.epoch(), moved.samples()), (Timestamp(2_000_000_000), t.samples()));
+    /// ```
+    #[must_use]
+    pub fn with_origin(mut self, epoch: Timestamp) -> Self {
+        self.epoch = epoch;
+        self
+    }
+
     /// The state at time `t` (s since epoch); an error outside the span.
     pub fn state_at(&self, t: f64) -> Result<State, TrajectoryError> {
         self.state_at_with(t, OutOfSpan::Error)

@@ -969,8 +969,8 @@ fn consistent_replans_delivered_late_leave_the_run_unchanged() {
 
 /// A slot that moves: the re-plan at 30 s (arriving 30.1 s) is the first target 0.2 s later
 /// (the same path, 5.6 m behind at 100 km/h). Judged against the target in force, the car
-/// leads by about v·0.2 s just after the switch and then recovers; the commands stay within
-/// the car's limits and the run completes.
+/// leads by about v·0.2 s just after the switch and then recovers, and the run completes. (The
+/// last loop only restates that the controller clamps its command to the model's limits.)
 #[test]
 fn a_moved_slot_is_judged_against_the_plan_in_force() {
     let road = road();

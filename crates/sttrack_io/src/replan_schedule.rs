@@ -27,11 +27,11 @@
 //! assert_eq!(r[0].target.epoch(), sttrack::Timestamp(1_000_000_000));
 //! ```
 
-use crate::trajectory_csv::{CsvError, CsvOptions, parse_trajectory, read_trajectory};
+use crate::trajectory_csv::{CsvError, CsvInfo, CsvOptions, parse_trajectory, read_trajectory};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
-use sttrack::Timestamp;
 use sttrack::closed_loop::Replan;
+use sttrack::{Timestamp, Trajectory};
 use thiserror::Error;
 
 /// Why a re-plan schedule could not be read.
@@ -93,14 +93,26 @@ pub fn read_schedule(path: &Path, base: Timestamp) -> Result<Vec<Replan>, Schedu
     })?;
     let dir = path.parent().unwrap_or_else(|| Path::new("."));
     parse_schedule(&bytes, path, base, |line, file| {
-        read_trajectory(&dir.join(file), &CsvOptions::default())
-            .map(|(t, _)| t)
-            .map_err(|source| ScheduleError::Target {
-                schedule: path.into(),
-                line,
-                source,
-            })
+        target_of(
+            path,
+            line,
+            read_trajectory(&dir.join(file), &CsvOptions::default()),
+        )
     })
+}
+
+/// A target CSV's trajectory, or its error attributed to `line` of the schedule `path`.
+fn target_of(
+    path: &Path,
+    line: u64,
+    read: Result<(Trajectory, CsvInfo), CsvError>,
+) -> Result<Trajectory, ScheduleError> {
+    read.map(|(t, _)| t)
+        .map_err(|source| ScheduleError::Target {
+            schedule: path.into(),
+            line,
+            source,
+        })
 }
 
 /// Parses schedule text; `path` names it in messages and `target(line, file)` reads the
@@ -110,34 +122,34 @@ pub fn parse_schedule(
     bytes: &[u8],
     path: &Path,
     base: Timestamp,
-    mut target: impl FnMut(u64, &str) -> Result<sttrack::Trajectory, ScheduleError>,
+    mut target: impl FnMut(u64, &str) -> Result<Trajectory, ScheduleError>,
 ) -> Result<Vec<Replan>, ScheduleError> {
     let mut rdr = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
         .from_reader(bytes);
+    let bad = |line: u64, message: String| ScheduleError::Row {
+        path: path.into(),
+        line,
+        message,
+    };
+    let headers = rdr.headers().map_err(|e| bad(1, e.to_string()))?.clone();
     let mut out = Vec::new();
-    for rec in rdr.deserialize::<Row>() {
-        let bad = |line: u64, message: String| ScheduleError::Row {
-            path: path.into(),
-            line,
-            message,
-        };
-        let row = rec.map_err(|e| {
-            let line = e.position().map_or(1, csv::Position::line);
-            bad(line, e.to_string())
-        })?;
-        let line = out.len() as u64 + 2;
+    for rec in rdr.records() {
+        let line_of = |p: Option<&csv::Position>| p.map_or(1, csv::Position::line);
+        let rec = rec.map_err(|e| bad(line_of(e.position()), e.to_string()))?;
+        let line = line_of(rec.position());
+        let row: Row = rec
+            .deserialize(Some(&headers))
+            .map_err(|e| bad(line, e.to_string()))?;
         if !(row.arrives_s.is_finite() && row.epoch_s.is_finite()) {
             return Err(bad(line, "arrives_s and epoch_s must be finite".into()));
         }
         let plan = target(line, &row.target)?;
-        // the file's time τ is run time τ + epoch_s: same samples, epoch moved
+        // the file's time τ is run time τ + epoch_s: same samples, origin moved
         let epoch = Timestamp(base.0.saturating_add(plan.epoch().0)).offset_secs(row.epoch_s);
-        let moved = sttrack::Trajectory::new(epoch, plan.samples().to_vec())
-            .map_err(|e| bad(line, format!("target {}: {e}", row.target)))?;
         out.push(Replan {
             arrives_s: row.arrives_s,
-            target: moved,
+            target: plan.with_origin(epoch),
         });
     }
     if out.is_empty() {
@@ -151,12 +163,10 @@ pub fn parse_schedule(
 pub fn parse_schedule_in_memory(bytes: &[u8], target: &[u8]) -> Result<Vec<Replan>, ScheduleError> {
     let path = Path::new("replan.csv");
     parse_schedule(bytes, path, Timestamp(0), |line, name| {
-        parse_trajectory(target, Path::new(name), &CsvOptions::default())
-            .map(|(t, _)| t)
-            .map_err(|source| ScheduleError::Target {
-                schedule: path.into(),
-                line,
-                source,
-            })
+        target_of(
+            path,
+            line,
+            parse_trajectory(target, Path::new(name), &CsvOptions::default()),
+        )
     })
 }

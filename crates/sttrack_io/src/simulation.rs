@@ -131,7 +131,7 @@ pub fn simulate(
 pub fn simulate_schedule(
     scenario_name: &str,
     path: &dyn ReferencePath,
-    schedule: &TargetSchedule,
+    schedule: &TargetSchedule<'_>,
     setup: &RunSetup,
 ) -> Result<(Trajectory, Simulation), SimulateError> {
     let run = closed_loop::run_schedule(

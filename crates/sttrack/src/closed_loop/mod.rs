@@ -411,7 +411,7 @@ pub fn run_with_model(
     sim: &SimSettings,
 ) -> Result<ClosedLoopRun, SetupError> {
     run_schedule(
-        &TargetSchedule::single(target.clone()),
+        &TargetSchedule::single(target),
         path,
         vehicle,
         model,
@@ -426,7 +426,7 @@ pub fn run_with_model(
 /// over a switch. The run starts at the first target's start and ends at the schedule's
 /// [`TargetSchedule::end`]; judge it against [`TargetSchedule::composite`].
 pub fn run_schedule(
-    schedule: &TargetSchedule,
+    schedule: &TargetSchedule<'_>,
     path: &dyn ReferencePath,
     vehicle: &VehicleParams,
     model: &VehicleParams,

@@ -32,6 +32,7 @@
 use super::SetupError;
 use crate::time::step_time;
 use crate::trajectory::{OutOfSpan, Sample, Trajectory, TrajectoryError};
+use std::borrow::Cow;
 
 /// One re-planned target and when it reaches the vehicle.
 #[derive(Debug, Clone, PartialEq)]
@@ -45,16 +46,16 @@ pub struct Replan {
 
 /// The first target and its re-plans, all on the first target's time base.
 #[derive(Debug, Clone, PartialEq)]
-pub struct TargetSchedule {
+pub struct TargetSchedule<'a> {
     /// `(in force from, s; target)`, the first from −∞, arrival times strictly increasing.
-    plans: Vec<(f64, Trajectory)>,
+    plans: Vec<(f64, Cow<'a, Trajectory>)>,
 }
 
-impl TargetSchedule {
-    /// A schedule of one target that never changes.
-    pub fn single(target: Trajectory) -> Self {
+impl<'a> TargetSchedule<'a> {
+    /// A schedule of one target that never changes (borrowed, not copied).
+    pub fn single(target: &'a Trajectory) -> Self {
         Self {
-            plans: vec![(f64::NEG_INFINITY, target)],
+            plans: vec![(f64::NEG_INFINITY, Cow::Borrowed(target))],
         }
     }
 
@@ -63,7 +64,7 @@ impl TargetSchedule {
     /// previous one (named by its index).
     pub fn new(first: Trajectory, replans: Vec<Replan>) -> Result<Self, SetupError> {
         let epoch = first.epoch();
-        let mut plans = vec![(f64::NEG_INFINITY, first)];
+        let mut plans = vec![(f64::NEG_INFINITY, Cow::Owned(first))];
         for (i, r) in replans.into_iter().enumerate() {
             let last = plans.last().map_or(f64::NEG_INFINITY, |p| p.0);
             if !(r.arrives_s.is_finite() && r.arrives_s > last) {
@@ -72,7 +73,7 @@ impl TargetSchedule {
                     arrives_s: r.arrives_s,
                 });
             }
-            plans.push((r.arrives_s, r.target.with_epoch(epoch)));
+            plans.push((r.arrives_s, Cow::Owned(r.target.with_epoch(epoch))));
         }
         Ok(Self { plans })
     }

@@ -224,7 +224,7 @@ pub struct ControllerConfig {
 
 /// Heading filter time constant used when the localisation has heading noise and
 /// `heading_filter_s` is unset, s.
-pub const DEFAULT_HEADING_FILTER_S: f64 = 10.0;
+const DEFAULT_HEADING_FILTER_S: f64 = 10.0;
 
 impl Default for ControllerConfig {
     /// The `paper` configuration.

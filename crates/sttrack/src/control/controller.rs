@@ -226,15 +226,6 @@ impl Controller {
         })
     }
 
-    /// Sets the localisation latency the controller assumes for unstamped measurements, s
-    /// (overrides `nominal_latency_s`; the runners resolve that with
-    /// [`ControllerConfig::resolved_for`] instead).
-    #[must_use]
-    pub fn with_nominal_latency(mut self, latency_s: f64) -> Self {
-        self.nominal_latency_s = latency_s;
-        self
-    }
-
     /// How far ahead of the control time the longitudinal loop wants the target
     /// ([`ControlInput::target_ahead`]), s: the model's acceleration delay plus lag when the
     /// loop is actuator-aware, else 0.
@@ -276,7 +267,7 @@ impl Controller {
             let meas = self
                 .predictor
                 .predict(&filtered, inp.t, self.nominal_latency_s);
-            // a measurement that is current (no latency) keeps the runner's projection
+            // predicted to where it was measured (no latency): the runner's projection holds
             let moved = meas.x != inp.meas.x || meas.y != inp.meas.y;
             let matched = if moved {
                 crate::closed_loop::project_extended(

@@ -136,9 +136,9 @@ pub struct Localisation {
     s: LocalisationSettings,
     rng: ChaCha8Rng,
     err: [f64; 4],
-    /// Fixes taken and not yet arrived, in epoch order.
+    /// Fixes taken and not yet arrived, in epoch order (until one arrives, the first is the
+    /// first epoch's).
     pending: std::collections::VecDeque<Fix>,
-    first: Option<Fix>,
     /// Last output and the epoch of its fix (`None` during start-up).
     held: Option<(Measured, Option<usize>)>,
     /// One more than the step of the last output (0 before the first): the error process
@@ -172,7 +172,6 @@ impl Localisation {
             rng: ChaCha8Rng::seed_from_u64(seed),
             err: [0.0; 4],
             pending: std::collections::VecDeque::with_capacity(lag_steps / period_steps + 2),
-            first: None,
             held: None,
             after_output: 0,
             step: 0,
@@ -200,9 +199,10 @@ impl Localisation {
                 arrives: k + self.lag_steps + extra,
                 state: *truth,
             };
-            self.first.get_or_insert(fix);
             self.pending.push_back(fix);
         }
+        // before any fix has arrived (held epoch `None`), the oldest pending one is the first
+        let start_up = self.pending.front().copied();
         let mut newest: Option<Fix> = None;
         self.pending.retain(|f| {
             if f.arrives > k {
@@ -217,7 +217,7 @@ impl Localisation {
         let out = match newest {
             Some(f) if held_epoch.is_none_or(|e| f.epoch > e) => Some((f, Some(f.epoch))),
             _ if held_epoch.is_none() && k.is_multiple_of(self.period_steps) => {
-                self.first.map(|f| (f, None))
+                start_up.map(|f| (f, None))
             }
             _ => None,
         };

@@ -97,7 +97,7 @@ pub fn execute(
 pub fn execute_schedule(
     scenario_name: &str,
     path: &dyn ReferencePath,
-    schedule: &TargetSchedule,
+    schedule: &TargetSchedule<'_>,
     setup: &RunSetup,
     out: &Path,
     plots: bool,
