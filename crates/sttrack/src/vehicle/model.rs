@@ -1,6 +1,7 @@
 //! The plant: single-track model, actuators, RK4 integration.
 
 use super::params::VehicleParams;
+use super::tyre::{TyreModel, axle_loads, fiala_force, lateral_mu};
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 
@@ -12,7 +13,8 @@ use std::collections::VecDeque;
 pub enum ModelKind {
     /// Kinematic bicycle: no tyre slip, yaw rate `v·tan δ / L`.
     Kinematic,
-    /// Dynamic bicycle with linear tyres, blended linearly into the kinematic model between
+    /// Dynamic bicycle with the tyres of [`VehicleParams::tyre_model`] (linear by default),
+    /// blended linearly into the kinematic model between
     /// [`VehicleParams::blend_high_mps`] and [`VehicleParams::blend_low_mps`], so that standstill
     /// is well-posed (the slip angles divide by the forward speed).
     #[default]
@@ -159,10 +161,10 @@ impl Vehicle {
         &self.p
     }
 
-    /// Net longitudinal acceleration of the current state (powertrain minus drag and rolling
-    /// resistance), m/s².
+    /// Net longitudinal acceleration of the current state (powertrain, capped at μ·g with
+    /// Fiala tyres, minus drag and rolling resistance), m/s².
     pub fn net_accel(&self) -> f64 {
-        self.state.accel - self.resistance(self.state.vx)
+        Tyres::new(&self.p, self.state.accel, self.resistance(self.state.vx)).a_long
     }
 
     fn resistance(&self, vx: f64) -> f64 {
@@ -240,7 +242,8 @@ impl Vehicle {
             ((uc - delta) / p.steer_tau_s).clamp(-p.max_steer_rate_radps, p.max_steer_rate_radps);
         let ac = ua.clamp(p.min_accel_mps2, p.max_accel_mps2);
         let da = (ac - a) / p.accel_tau_s;
-        let a_long = a - self.resistance(vx);
+        let tyres = Tyres::new(p, a, self.resistance(vx));
+        let a_long = tyres.a_long;
         // kinematic part
         let (tan_d, cos_d) = (delta.tan(), delta.cos());
         let dvx_k = a_long;
@@ -268,8 +271,7 @@ impl Vehicle {
             let vxs = vx.max(p.blend_low_mps);
             let af = delta - (vy + p.lf_m * r).atan2(vxs);
             let ar = -(vy - p.lr_m * r).atan2(vxs);
-            let fyf = p.cf_n_per_rad * af;
-            let fyr = p.cr_n_per_rad * ar;
+            let (fyf, fyr) = tyres.lateral(af, ar);
             let dvy_d = (fyf * cos_d + fyr) / p.mass_kg - vx * r;
             let dr_d = (p.lf_m * fyf * cos_d - p.lr_m * fyr) / p.yaw_inertia_kgm2;
             let dvx_d = a_long + vy * r - fyf * delta.sin() / p.mass_kg;
@@ -291,6 +293,57 @@ impl Vehicle {
             ddelta,
             da,
         ]
+    }
+}
+
+/// The axles at one instant: the longitudinal acceleration the tyres transmit, the loads it
+/// leaves on each axle and the grip left for lateral force.
+struct Tyres {
+    /// Net longitudinal acceleration (transmitted tractive acceleration minus resistances), m/s².
+    a_long: f64,
+    /// Front and rear cornering stiffness at the current loads, N/rad.
+    c: (f64, f64),
+    /// Front and rear lateral friction limits, N (Fiala only).
+    peak: (f64, f64),
+    model: TyreModel,
+}
+
+impl Tyres {
+    /// The axles of `p` when the actuators ask for the tractive acceleration `a` against the
+    /// driving resistance `resistance` (both m/s²).
+    fn new(p: &VehicleParams, a: f64, resistance: f64) -> Self {
+        let mu_g = p.friction_mu * super::G;
+        let a_t = match p.tyre_model {
+            TyreModel::Linear => a,
+            TyreModel::Fiala => a.clamp(-mu_g, mu_g),
+        };
+        let a_long = a_t - resistance;
+        let (fzf, fzr) = axle_loads(p.mass_kg, p.lf_m, p.lr_m, p.cg_height_m, a_long);
+        let c = if p.cg_height_m > 0.0 {
+            // the stiffnesses are given at the static loads; they scale with the load
+            let (sf, sr) = axle_loads(p.mass_kg, p.lf_m, p.lr_m, 0.0, 0.0);
+            (p.cf_n_per_rad * fzf / sf, p.cr_n_per_rad * fzr / sr)
+        } else {
+            (p.cf_n_per_rad, p.cr_n_per_rad)
+        };
+        let mu_y = lateral_mu(p.friction_mu, a_t);
+        Self {
+            a_long,
+            c,
+            peak: (mu_y * fzf, mu_y * fzr),
+            model: p.tyre_model,
+        }
+    }
+
+    /// Front and rear lateral axle forces at the slip angles `af`, `ar` (rad), N.
+    fn lateral(&self, af: f64, ar: f64) -> (f64, f64) {
+        match self.model {
+            TyreModel::Linear => (self.c.0 * af, self.c.1 * ar),
+            TyreModel::Fiala => (
+                fiala_force(self.c.0, self.peak.0, af),
+                fiala_force(self.c.1, self.peak.1, ar),
+            ),
+        }
     }
 }
 
@@ -619,6 +672,107 @@ mod tests {
             rounded.state()
         );
         assert_eq!(rounded.state(), exact.state());
+    }
+
+    /// The ideal car (no resistances, 10 ms lags, no delays) on Fiala tyres with grip `mu`.
+    fn on_fiala(mu: f64) -> VehicleParams {
+        VehicleParams {
+            tyre_model: TyreModel::Fiala,
+            friction_mu: mu,
+            ..VehicleParams::ideal()
+        }
+    }
+
+    /// Largest acceleration of the centre of gravity in the world frame over `secs` of `cmd`
+    /// from `v0`, m/s² (finite differences of the world velocity over 1 ms steps).
+    fn peak_acceleration(p: VehicleParams, v0: f64, cmd: Commands, secs: f64) -> f64 {
+        let dt = 1e-3;
+        let mut veh = Vehicle::new(
+            p,
+            ModelKind::Dynamic,
+            VehicleState {
+                vx: v0,
+                ..Default::default()
+            },
+        );
+        let world = |s: &VehicleState| {
+            let (sy, cy) = s.yaw.sin_cos();
+            (s.vx * cy - s.vy * sy, s.vx * sy + s.vy * cy)
+        };
+        let mut peak: f64 = 0.0;
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+        for k in 0..(secs / dt).round() as usize {
+            let before = world(veh.state());
+            veh.step(crate::time::step_time(k, dt), dt, cmd);
+            let after = world(veh.state());
+            peak = peak.max((after.0 - before.0).hypot(after.1 - before.1) / dt);
+        }
+        peak
+    }
+
+    /// A 0.1 rad steering step at 25 m/s asks for 14.8 m/s² of the linear tyres (the steady
+    /// turn v²·δ/(L + K_V·v²)); each Fiala axle gives at most μ times its load, so the two
+    /// together accelerate the car by at most μ·g, and the step takes all of it.
+    #[test]
+    fn fiala_tyres_hold_the_friction_limit() {
+        let cmd = Commands {
+            steer_rad: 0.1,
+            accel_mps2: 0.0,
+        };
+        let mu = 0.8;
+        let limit = mu * crate::vehicle::G;
+        let fiala = peak_acceleration(on_fiala(mu), 25.0, cmd, 3.0);
+        assert!(fiala <= limit * (1.0 + 1e-4), "{fiala} > {limit}");
+        assert!(fiala > 0.97 * limit, "{fiala}");
+        let p = VehicleParams::ideal();
+        let linear = peak_acceleration(p.clone(), 25.0, cmd, 3.0);
+        let steady = 25.0 * 25.0 * 0.1 / (p.wheelbase_m() + p.understeer_gradient() * 625.0);
+        assert!(
+            (linear - steady).abs() < 0.02 * steady,
+            "{linear} vs {steady}"
+        );
+    }
+
+    /// Braking at −6 m/s² on μ = 0.5: the tyres transmit at most μ·g = 4.903 m/s². The
+    /// actuator follows `−6·(1 − e^(−t/τ))` (τ = 10 ms) until it reaches that cap at
+    /// `t₁ = −τ·ln(1 − μg/6)`, so after 2 s the speed has lost `μg·2 − ∫₀^t₁ (μg − |a|) dt`.
+    #[test]
+    fn fiala_caps_braking_at_the_friction_limit() {
+        let (mu, tau, a) = (0.5, 0.01, -6.0);
+        let veh = run(
+            on_fiala(mu),
+            ModelKind::Dynamic,
+            25.0,
+            Commands {
+                steer_rad: 0.0,
+                accel_mps2: a,
+            },
+            2.0,
+            0.001,
+        );
+        let mg = mu * crate::vehicle::G;
+        let t1 = -tau * (1.0 - mg / -a).ln();
+        let missing = mg * t1 + a * (t1 - tau * (1.0 - (-t1 / tau).exp()));
+        let expected = 25.0 - (mg * 2.0 - missing);
+        assert!(
+            (veh.state().vx - expected).abs() < 1e-4,
+            "{} vs {expected}",
+            veh.state().vx
+        );
+        // linear tyres brake at the full 6 m/s²
+        let lin = run(
+            VehicleParams::ideal(),
+            ModelKind::Dynamic,
+            25.0,
+            Commands {
+                steer_rad: 0.0,
+                accel_mps2: a,
+            },
+            2.0,
+            0.001,
+        );
+        let full = 25.0 + a * (2.0 - tau * (1.0 - (-2.0_f64 / tau).exp()));
+        assert!((lin.state().vx - full).abs() < 1e-4, "{}", lin.state().vx);
     }
 
     #[test]

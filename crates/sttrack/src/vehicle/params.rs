@@ -1,5 +1,6 @@
 //! Vehicle parameter sets.
 
+use super::tyre::TyreModel;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -49,10 +50,24 @@ pub struct VehicleParams {
     pub drag_n_per_mps2: f64,
     /// Rolling resistance coefficient (force = c_rr·m·g while moving); 0 disables it.
     pub rolling_resistance: f64,
-    /// Tyre–road friction coefficient μ: the lateral acceleration a target may ask of this
-    /// vehicle is μ·g (the plant's tyres are linear and do not saturate; targets are planned
-    /// within it). 1.0 for a dry road.
+    /// Tyre–road friction coefficient μ (default 1.0, a dry road; 0.5 wet, 0.1–0.2 ice): the
+    /// lateral acceleration a target may ask of this vehicle is μ·g, and with `fiala` tyres
+    /// (`tyre_model`) the plant's axles saturate at μ times their load.
     pub friction_mu: f64,
+    /// How the plant's tyres turn slip into force (default `linear`, which never saturates;
+    /// `fiala` saturates at `friction_mu` times the axle load, shares the grip with the
+    /// longitudinal force and caps acceleration and braking at μ·g). Choose `fiala` to see what
+    /// happens near the limit (a hairpin, an evasive manoeuvre, a wet road). At equal slip the
+    /// linear tyre gives 3.5 % more force than Fiala's at a tenth of the friction limit and
+    /// 24 % more at half of it, so the controller (which believes linear tyres) steers a
+    /// little short in brisk corners.
+    pub tyre_model: TyreModel,
+    /// Height of the centre of gravity above the road, m (default 0: no load transfer). With
+    /// a height, acceleration moves load from the front axle to the rear
+    /// (`ΔF_z = m·a_x·h/L`) and each axle's cornering stiffness and grip scale with its load, as
+    /// in CommonRoad's single-track model; typical cars 0.5–0.6 m (CommonRoad's BMW 320i:
+    /// 0.614 m).
+    pub cg_height_m: f64,
     /// Below this forward speed the kinematic model is used alone, m/s.
     pub blend_low_mps: f64,
     /// Above this forward speed the dynamic model is used alone, m/s (linear blend between).
@@ -140,6 +155,8 @@ impl VehicleParams {
             drag_n_per_mps2: 0.5 * 1.2 * 0.30 * 2.2,
             rolling_resistance: 0.012,
             friction_mu: 1.0,
+            tyre_model: TyreModel::Linear,
+            cg_height_m: 0.0,
             blend_low_mps: 2.0,
             blend_high_mps: 5.0,
             steer_deadband_rad: 0.0,
@@ -281,8 +298,14 @@ impl VehicleParams {
     }
 
     /// Range checks of the body, tyre and resistance parameters: (field, value, valid, expected).
-    fn body_checks(&self) -> [Check; 11] {
+    fn body_checks(&self) -> [Check; 12] {
         [
+            (
+                "cg_height_m",
+                self.cg_height_m,
+                (0.0..=2.0).contains(&self.cg_height_m),
+                "must be in [0, 2] m",
+            ),
             (
                 "friction_mu",
                 self.friction_mu,
