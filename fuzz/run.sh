@@ -25,7 +25,7 @@ fix="$root/crates/sttrack_io/tests/fixtures"
 cd "$here"
 
 all=(jd icd xodr landxml csv_path trajectory_csv mcap_log scenario merge_scenario merge_envelopes
-    merge_track_csv sweep_grid commonroad sumo_fcd replan_schedule)
+    merge_track_csv sweep_grid commonroad sumo_fcd replan_schedule sqx)
 budget=()
 budget_text=""
 targets=()
@@ -59,6 +59,7 @@ regressions() { # target: keep the minimised crashers in the corpus too
 }
 seed jd "$fix"/cn_alignment_srbpy/*.JD
 seed icd "$fix"/cn_alignment_srbpy/*.ICD
+seed sqx "$fix"/cn_alignment_srbpy/*.SQX
 seed xodr "$fix"/esmini/*.xodr "$fix"/asam_qc_opendrive/*.xodr
 seed csv_path "$fix"/autoware_mini_tartu/*.csv
 seed trajectory_csv "$fix"/autoware_mini_tartu/*.csv "$fix"/comma2k19/*.csv

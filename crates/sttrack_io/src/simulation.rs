@@ -69,7 +69,11 @@ pub fn load_source<S: AsRef<str>>(
     src.set_all(sets)?;
     let sc = src.parse()?;
     let setup = sc.run_setup()?;
-    let (road, target, warnings) = sc.plan_target_for(src.base_dir(), setup.controller_model())?;
+    let (road, target, warnings) = sc.plan_target_for(
+        src.base_dir(),
+        setup.controller_model(),
+        setup.sim.road_grade,
+    )?;
     Ok(Loaded {
         name: sc.display_name(&src.name).to_string(),
         road,

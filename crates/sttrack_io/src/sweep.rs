@@ -159,7 +159,11 @@ impl ScenarioRunner {
             None => {
                 // planned within the vehicle's limits, as `simulate` does
                 let (r, t, _) = sc
-                    .plan_target_for(src.base_dir(), setup.controller_model())
+                    .plan_target_for(
+                        src.base_dir(),
+                        setup.controller_model(),
+                        setup.sim.road_grade,
+                    )
                     .map_err(|x| e(&x))?;
                 planned = (r, t);
                 (&planned.0, &planned.1)

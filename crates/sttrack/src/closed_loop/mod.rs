@@ -70,6 +70,10 @@ pub struct SimSettings {
     pub seed: u64,
     /// Divergence bound on the lateral error, m.
     pub max_lateral_error_m: f64,
+    /// The plant feels the road's grade where the road has a vertical profile (an OpenDRIVE
+    /// `elevationProfile`, a `.SQX` beside a `.JD`/`.ICD`): gravity pulls it back by
+    /// `g·sin θ` at its true position (default true). `false` drives every road flat.
+    pub road_grade: bool,
 }
 
 impl Default for SimSettings {
@@ -82,6 +86,7 @@ impl Default for SimSettings {
             localisation: LocalisationSettings::default(),
             seed: 0,
             max_lateral_error_m: 5.0,
+            road_grade: true,
         }
     }
 }
@@ -435,7 +440,10 @@ pub fn run_schedule(
 ) -> Result<ClosedLoopRun, SetupError> {
     let target = schedule.first();
     check_run(target, vehicle, model, sim)?;
-    let mut ctrl = Controller::new(&controller.resolved_for(&sim.localisation), model, sim.dt_s)?;
+    let mut cfg = controller.resolved_for(&sim.localisation);
+    // a road driven flat has no grade to feed forward
+    cfg.longitudinal.grade_feedforward &= sim.road_grade;
+    let mut ctrl = Controller::new(&cfg, model, sim.dt_s)?;
     let t0 = target.start();
     let horizon = schedule.end() - t0;
     let first = target.state_at(t0)?;
@@ -532,6 +540,9 @@ pub fn run_schedule(
         last_cmd = cmd;
         actual.push(sample);
         log.push(terms);
+        if sim.road_grade {
+            feel_grade(&mut plant, path, matched.pose.s);
+        }
         plant.step(t, sim.dt_s, cmd);
     }
     Ok(ClosedLoopRun {
@@ -540,6 +551,19 @@ pub fn run_schedule(
         status,
         faults: ctrl.faults(),
     })
+}
+
+/// Gives `plant` the grade of `path` at its true position (projected near `hint`, the
+/// measured station), where the path has a vertical profile.
+pub(crate) fn feel_grade(plant: &mut Vehicle, path: &dyn ReferencePath, hint: f64) {
+    if !path.has_grade() {
+        return;
+    }
+    let truth = plant.state();
+    let s = path
+        .project(truth.x, truth.y, Some(hint))
+        .map_or(hint, |p| p.pose.s);
+    plant.set_grade(path.grade_at(s));
 }
 
 /// Projection on the path, or — where the point lies beyond either end (the vehicle overruns

@@ -158,6 +158,7 @@ impl Stepper {
             target_ahead: None,
         });
         self.last = cmd;
+        super::feel_grade(&mut self.plant, path, matched.pose.s);
         self.plant.step(t, self.dt, cmd);
         Ok(cmd)
     }

@@ -13,7 +13,7 @@ use crate::angle::wrap_pi;
 use crate::judgement::lead_lag;
 use crate::road::{Projection, ReferencePath};
 use crate::trajectory::{State, Trajectory};
-use crate::vehicle::{Commands, Measured, VehicleParams};
+use crate::vehicle::{Commands, Measured, VehicleParams, grade_decel_mps2};
 use serde::{Deserialize, Serialize};
 
 /// What the controller sees at one step.
@@ -584,7 +584,7 @@ struct Ahead {
     v_target: f64,
     /// Target acceleration, m/s².
     a_target: f64,
-    /// Driving resistance fed forward, m/s².
+    /// Driving resistance (and the pull of the grade) fed forward, m/s².
     resistance: f64,
 }
 
@@ -607,7 +607,12 @@ impl Controller {
             };
         }
         let h = self.preview_s();
-        let a = self.predictor.accel_estimate() - self.p.resistance_mps2(m.vx);
+        let grade = if self.cfg.longitudinal.grade_feedforward && inp.path.has_grade() {
+            grade_decel_mps2(inp.path.grade_at(inp.matched.pose.s))
+        } else {
+            0.0
+        };
+        let a = self.predictor.accel_estimate() - self.p.resistance_mps2(m.vx) - grade;
         let v = (m.vx + a * h).max(0.0);
         let later = inp.target_ahead.unwrap_or(*tgt);
         Ahead {
@@ -615,7 +620,7 @@ impl Controller {
             v,
             v_target: later.v,
             a_target: later.accel.unwrap_or(0.0),
-            resistance: self.p.resistance_mps2(v),
+            resistance: self.p.resistance_mps2(v) + grade,
         }
     }
 }

@@ -1,12 +1,14 @@
 //! Targets the car can follow: the planner's limits capped by the vehicle's, and recorded
 //! targets checked against them.
 //!
-//! - Acceleration: what the powertrain command limit leaves after driving resistance,
-//!   `a_avail(v) = max_accel_mps2 − c_rr·g − ½ρc_dA·v²/m` (the road has no grade in this
-//!   model). The planner's acceleration limit is one constant, so it is capped by the smallest
-//!   value over the profile's speeds, `a_avail` at its highest speed (resistance grows with
-//!   speed): every speed of the plan then has at least that much available.
-//! - Braking: `−min_accel_mps2` (resistance helps braking and is not counted: conservative).
+//! - Acceleration: what the powertrain command limit leaves after driving resistance and the
+//!   steepest climb of the road, `a_avail(v) = max_accel_mps2 − c_rr·g − ½ρc_dA·v²/m −
+//!   g·sin θ_climb`. The planner's acceleration limit is one constant, so it is capped by the
+//!   smallest value over the profile's speeds, `a_avail` at its highest speed (resistance
+//!   grows with speed): every speed and station of the plan then has at least that much
+//!   available.
+//! - Braking: `−min_accel_mps2` less the pull of the steepest descent `g·sin θ_descent`
+//!   (resistance helps braking and is not counted: conservative).
 //! - Lateral: tyre friction, `μ·g` with μ = `friction_mu`.
 //!
 //! A requested limit beyond the vehicle's is capped and reported as a [`LimitWarning`]
@@ -25,9 +27,10 @@
 //! ```
 
 use super::PlanSettings;
+use crate::road::ReferencePath;
 use crate::trajectory::Trajectory;
-use crate::vehicle::G;
 use crate::vehicle::VehicleParams;
+use crate::vehicle::{G, grade_decel_mps2};
 use serde::{Deserialize, Serialize};
 
 /// A requested or recorded limit beyond what the vehicle can do.
@@ -67,14 +70,56 @@ pub struct VehicleLimits {
 }
 
 impl VehicleLimits {
-    /// The limits of `p` over the speeds up to `v_top_mps`.
+    /// The limits of `p` over the speeds up to `v_top_mps` on a flat road.
     pub fn of(p: &VehicleParams, v_top_mps: f64) -> Self {
+        Self::on(p, v_top_mps, Grades::FLAT)
+    }
+
+    /// The limits of `p` over the speeds up to `v_top_mps` on a road with `grades`.
+    pub fn on(p: &VehicleParams, v_top_mps: f64, grades: Grades) -> Self {
         Self {
-            accel_mps2: p.max_accel_mps2 - p.resistance_mps2(v_top_mps),
-            decel_mps2: -p.min_accel_mps2,
+            accel_mps2: p.max_accel_mps2
+                - p.resistance_mps2(v_top_mps)
+                - grade_decel_mps2(grades.climb.max(0.0)),
+            decel_mps2: -p.min_accel_mps2 + grade_decel_mps2(grades.descent.min(0.0)),
             lateral_mps2: p.friction_mu * G,
             v_top_mps,
         }
+    }
+}
+
+/// The steepest climb and descent of a road, dz/ds in the direction of travel.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Grades {
+    /// Steepest climb (≥ 0 where the road climbs anywhere).
+    pub climb: f64,
+    /// Steepest descent (≤ 0 where the road falls anywhere).
+    pub descent: f64,
+}
+
+impl Grades {
+    /// A flat road.
+    pub const FLAT: Grades = Grades {
+        climb: 0.0,
+        descent: 0.0,
+    };
+
+    /// The steepest grades of `path`, sampled every metre (flat without a vertical profile).
+    pub fn of(path: &dyn ReferencePath) -> Grades {
+        if !path.has_grade() {
+            return Self::FLAT;
+        }
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+        let n = path.length().ceil().max(1.0) as usize;
+        let mut g = Self::FLAT;
+        for i in 0..=n {
+            #[allow(clippy::cast_precision_loss)]
+            let s = path.start_station() + path.length() * i as f64 / n as f64;
+            let x = path.grade_at(s);
+            g.climb = g.climb.max(x);
+            g.descent = g.descent.min(x);
+        }
+        g
     }
 }
 
@@ -84,15 +129,30 @@ pub fn cap_to_vehicle(
     settings: &PlanSettings,
     p: &VehicleParams,
 ) -> (PlanSettings, Vec<LimitWarning>) {
+    cap_to_vehicle_on(settings, p, Grades::FLAT)
+}
+
+/// [`cap_to_vehicle`] on a road with `grades` ([`Grades::of`] the road): the steepest climb
+/// takes its pull off the acceleration, the steepest descent off the braking.
+pub fn cap_to_vehicle_on(
+    settings: &PlanSettings,
+    p: &VehicleParams,
+    grades: Grades,
+) -> (PlanSettings, Vec<LimitWarning>) {
     let v_top = settings
         .desired_speed
         .max(settings.initial_speed)
         .max(settings.final_speed);
-    let lim = VehicleLimits::of(p, v_top);
+    let lim = VehicleLimits::on(p, v_top, grades);
     let mut out = settings.clone();
     let mut warnings = Vec::new();
+    let climb = if grades.climb > 0.0 {
+        format!(" and the {:.2} % climb", 100.0 * grades.climb)
+    } else {
+        String::new()
+    };
     let accel_src = format!(
-        "max_accel_mps2 {} minus driving resistance at {:.2} m/s",
+        "max_accel_mps2 {} minus driving resistance at {:.2} m/s{climb}",
         p.max_accel_mps2, v_top
     );
     if out.max_accel > lim.accel_mps2 {
@@ -105,7 +165,15 @@ pub fn cap_to_vehicle(
         out.max_accel = lim.accel_mps2.max(1e-3);
     }
     if out.max_decel > lim.decel_mps2 {
-        let src = format!("min_accel_mps2 {}", p.min_accel_mps2);
+        let src = if grades.descent < 0.0 {
+            format!(
+                "min_accel_mps2 {} on the {:.2} % descent",
+                p.min_accel_mps2,
+                100.0 * grades.descent
+            )
+        } else {
+            format!("min_accel_mps2 {}", p.min_accel_mps2)
+        };
         warnings.push(warning("braking", out.max_decel, lim.decel_mps2, src));
         out.max_decel = lim.decel_mps2;
     }
@@ -186,6 +254,74 @@ mod tests {
     use super::*;
     use crate::planning::{Sampling, plan};
     use crate::road::{Alignment, ElementSpec};
+
+    /// Hand-computed on a road with a 5 % climb and an 8 % descent: the default car at 30 m/s
+    /// keeps 2.644720 − 9.80665·0.05/√1.0025 = 2.154999 m/s² of acceleration, and brakes with
+    /// 6 − 9.80665·0.08/√1.0064 = 5.217967 m/s²; the warnings name the grades. The grades of a
+    /// road come from its profile: a 4 % climb then a 2 % descent, sampled every metre.
+    #[test]
+    fn grades_take_their_pull_off_acceleration_and_braking() {
+        let p = VehicleParams::default();
+        let asked = PlanSettings {
+            desired_speed: 30.0,
+            max_accel: 4.0,
+            max_decel: 7.0,
+            ..PlanSettings::default()
+        };
+        let g = Grades {
+            climb: 0.05,
+            descent: -0.08,
+        };
+        let (capped, w) = cap_to_vehicle_on(&asked, &p, g);
+        assert!(
+            (capped.max_accel - 2.154_999).abs() < 1e-6,
+            "{}",
+            capped.max_accel
+        );
+        assert!(
+            (capped.max_decel - 5.217_967).abs() < 1e-6,
+            "{}",
+            capped.max_decel
+        );
+        assert!(w[0].to_string().contains("the 5.00 % climb"), "{}", w[0]);
+        assert!(
+            w[1].to_string().contains("on the -8.00 % descent"),
+            "{}",
+            w[1]
+        );
+        let road =
+            Alignment::from_elements(0.0, 0.0, 0.0, 0.0, &[ElementSpec::Line { length: 400.0 }])
+                .unwrap()
+                .with_elevation(crate::road::CubicProfile {
+                    records: vec![
+                        crate::road::CubicRecord {
+                            s: 0.0,
+                            a: 0.0,
+                            b: 0.04,
+                            c: 0.0,
+                            d: 0.0,
+                        },
+                        crate::road::CubicRecord {
+                            s: 200.0,
+                            a: 8.0,
+                            b: -0.02,
+                            c: 0.0,
+                            d: 0.0,
+                        },
+                    ],
+                    factor: 1.0,
+                })
+                .unwrap();
+        let got = Grades::of(&road);
+        assert!(
+            (got.climb - 0.04).abs() < 1e-9 && (got.descent + 0.02).abs() < 1e-9,
+            "{got:?}"
+        );
+        let flat =
+            Alignment::from_elements(0.0, 0.0, 0.0, 0.0, &[ElementSpec::Line { length: 400.0 }])
+                .unwrap();
+        assert_eq!(Grades::of(&flat), Grades::FLAT);
+    }
 
     /// Hand-computed: the default car at 30 m/s has rolling resistance 0.012·9.80665 =
     /// 0.117680 m/s² and drag ½·1.2·0.30·2.2·900/1500 = 0.237600 m/s², so 3 − 0.355280 =

@@ -49,4 +49,15 @@ pub trait ReferencePath {
     fn end_station(&self) -> f64 {
         self.start_station() + self.length()
     }
+
+    /// `true` when the path has a vertical profile (the default: none, a flat road).
+    fn has_grade(&self) -> bool {
+        false
+    }
+
+    /// Grade in the direction of travel at station `s`, dz/ds (0.04 is a 4 % climb); the
+    /// default is a flat road.
+    fn grade_at(&self, _s: f64) -> f64 {
+        0.0
+    }
 }

@@ -19,7 +19,7 @@ mod params;
 pub mod sensor;
 mod tyre;
 
-pub use model::{Commands, ModelKind, Vehicle, VehicleState};
+pub use model::{Commands, ModelKind, Vehicle, VehicleState, grade_decel_mps2};
 pub use params::{G, PRESET_NAMES, ParamError, VehicleParams};
 pub use sensor::{Localisation, LocalisationSettings, Measured};
 pub use tyre::{TyreModel, axle_loads, fiala_force, lateral_mu};

@@ -97,6 +97,7 @@ pub struct Vehicle {
     steer_queue: VecDeque<(f64, f64)>,
     accel_queue: VecDeque<(f64, f64)>,
     initial: (f64, f64),
+    grade: f64,
 }
 
 /// Derivative of the integrated state (x, y, yaw, vx, vy, r, steer, accel).
@@ -123,7 +124,21 @@ impl Vehicle {
             max_substep_s: Self::DEFAULT_MAX_SUBSTEP_S,
             steer_queue: VecDeque::new(),
             accel_queue: VecDeque::new(),
+            grade: 0.0,
         }
+    }
+
+    /// Sets the grade of the road under the car, dz/ds in the direction of travel (0.04 is a
+    /// 4 % climb; default 0), held until set again: gravity then pulls the car back by
+    /// `g·sin θ` with `tan θ` the grade. The closed loop sets it every control period from the
+    /// road's vertical profile at the car's true position.
+    pub fn set_grade(&mut self, grade: f64) {
+        self.grade = if grade.is_finite() { grade } else { 0.0 };
+    }
+
+    /// The grade last set, dz/ds.
+    pub fn grade(&self) -> f64 {
+        self.grade
     }
 
     /// Sets the largest RK4 sub-step (clamped to ≥ 0.1 ms).
@@ -162,13 +177,19 @@ impl Vehicle {
     }
 
     /// Net longitudinal acceleration of the current state (powertrain, capped at μ·g with
-    /// Fiala tyres, minus drag and rolling resistance), m/s².
+    /// Fiala tyres, minus drag, rolling resistance and the pull of the grade), m/s².
     pub fn net_accel(&self) -> f64 {
         Tyres::new(&self.p, self.state.accel, self.resistance(self.state.vx)).a_long
     }
 
+    /// Driving resistance and the pull of the grade, m/s².
     fn resistance(&self, vx: f64) -> f64 {
-        self.p.resistance_mps2(vx)
+        let r = self.p.resistance_mps2(vx);
+        if self.grade == 0.0 {
+            r
+        } else {
+            r + grade_decel_mps2(self.grade)
+        }
     }
 
     /// Issues `cmd` at time `t` and integrates to `t + dt` with RK4 sub-steps of at most the
@@ -294,6 +315,17 @@ impl Vehicle {
             da,
         ]
     }
+}
+
+/// The deceleration gravity causes on a road of grade `grade` (dz/ds; tan of the slope
+/// angle θ), m/s²: `g·sin θ = g·grade/√(1 + grade²)`, negative downhill.
+///
+/// ```
+/// let a = sttrack::vehicle::grade_decel_mps2(0.05);
+/// assert!((a - sttrack::vehicle::G * 0.05 / 1.0025_f64.sqrt()).abs() < 1e-12);
+/// ```
+pub fn grade_decel_mps2(grade: f64) -> f64 {
+    super::G * grade / grade.mul_add(grade, 1.0).sqrt()
 }
 
 /// The axles at one instant: the longitudinal acceleration the tyres transmit, the loads it
@@ -773,6 +805,33 @@ mod tests {
         );
         let full = 25.0 + a * (2.0 - tau * (1.0 - (-2.0_f64 / tau).exp()));
         assert!((lin.state().vx - full).abs() < 1e-4, "{}", lin.state().vx);
+    }
+
+    /// Coasting up a 5 % grade (no resistances, no command): gravity alone decelerates the car
+    /// by g·sin(atan 0.05) = 0.48973 m/s², so after 4 s it has lost 1.95892 m/s and covered
+    /// 20·4 − ½·0.48973·16 m; down the grade it gains the same.
+    #[test]
+    fn a_grade_pulls_by_g_sin_theta() {
+        for grade in [0.05, -0.05] {
+            let mut veh = Vehicle::new(
+                VehicleParams::ideal(),
+                ModelKind::Dynamic,
+                VehicleState {
+                    vx: 20.0,
+                    ..Default::default()
+                },
+            );
+            veh.set_grade(grade);
+            for k in 0..400 {
+                veh.step(crate::time::step_time(k, 0.01), 0.01, Commands::default());
+            }
+            let a = 9.806_65 * grade / (1.0_f64 + grade * grade).sqrt();
+            assert!((a.abs() - 0.489_73).abs() < 1e-5);
+            let s = veh.state();
+            assert!((s.vx - (20.0 - 4.0 * a)).abs() < 1e-9, "{}", s.vx);
+            assert!((s.x - (80.0 - 8.0 * a)).abs() < 1e-9, "{}", s.x);
+            assert!((veh.net_accel() + a).abs() < 1e-12);
+        }
     }
 
     #[test]

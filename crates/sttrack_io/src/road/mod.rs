@@ -19,6 +19,7 @@ pub(crate) mod csv_path;
 mod icd;
 mod jd;
 mod landxml;
+mod sqx;
 mod stakeout;
 mod tables;
 mod text;
@@ -27,6 +28,7 @@ mod xodr;
 
 pub use csv_path::{CsvPathOptions, fit_path, fit_path_report};
 pub use jd::{CurveRow, PiTable, parse_jd_table};
+pub use sqx::{VerticalProfile, parse_sqx};
 pub use stakeout::{
     STAKEOUT_MERGE_M, StakeoutError, boundary_curvatures, checked_stakeout_stations, stakeout_csv,
     stakeout_stations,
@@ -194,18 +196,49 @@ pub struct LoadedRoad {
     pub notes: Vec<String>,
 }
 
-/// Reads a road file with path-CSV options (see [`parse_road_with`]).
+/// Reads a road file with path-CSV options (see [`parse_road_with`]). A `.JD` or `.ICD` file
+/// with an `.SQX` of the same stem beside it gets that vertical profile (see [`parse_sqx`]).
 pub fn load_road_with(
     path: &Path,
     opts: &RoadOptions,
     path_opts: &CsvPathOptions,
 ) -> Result<LoadedRoad, RoadError> {
     let name = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|cause| RoadError::Io {
-        file: name.clone(),
-        cause,
-    })?;
-    parse_road_with(&bytes, &name, opts, path_opts)
+    let read = |p: &Path, name: &str| {
+        std::fs::read(p).map_err(|cause| RoadError::Io {
+            file: name.to_string(),
+            cause,
+        })
+    };
+    let bytes = read(path, &name)?;
+    let (mut a, format, mut notes) = parse_uncut(&bytes, &name, opts, path_opts)?;
+    let pi_file = matches!(format, RoadFormat::Jd | RoadFormat::Icd);
+    if let Some(sqx) = sibling_sqx(path).filter(|_| pi_file) {
+        let sqx_name = sqx.display().to_string();
+        let v = sqx::parse_sqx(&decode_text(&read(&sqx, &sqx_name)?), &sqx_name)?;
+        a = a
+            .with_elevation(v.profile)
+            .map_err(geometry_err(&sqx_name))?;
+        notes.push(format!(
+            "{sqx_name}: vertical profile of {} PVIs, grades {:+.2} % to {:+.2} %",
+            v.pvis,
+            100.0 * v.grade_range.0,
+            100.0 * v.grade_range.1
+        ));
+    }
+    Ok(LoadedRoad {
+        alignment: cut(a, &name, opts)?,
+        notes,
+    })
+}
+
+/// The `.SQX` vertical profile beside a `.JD`/`.ICD` file (same stem, extension in either
+/// case), if there is one.
+fn sibling_sqx(path: &Path) -> Option<std::path::PathBuf> {
+    ["SQX", "sqx"]
+        .iter()
+        .map(|ext| path.with_extension(ext))
+        .find(|p| p.is_file())
 }
 
 /// Parses road data `text_bytes` (UTF-8 or GBK) named `name` (used for error messages and, when
@@ -243,6 +276,20 @@ pub fn parse_road_with(
     opts: &RoadOptions,
     path_opts: &CsvPathOptions,
 ) -> Result<LoadedRoad, RoadError> {
+    let (a, _, notes) = parse_uncut(text_bytes, name, opts, path_opts)?;
+    Ok(LoadedRoad {
+        alignment: cut(a, name, opts)?,
+        notes,
+    })
+}
+
+/// The road of `text_bytes` before the station cut, its format and the notes.
+fn parse_uncut(
+    text_bytes: &[u8],
+    name: &str,
+    opts: &RoadOptions,
+    path_opts: &CsvPathOptions,
+) -> Result<(Alignment, RoadFormat, Vec<String>), RoadError> {
     let text = decode_text(text_bytes);
     let format = detect_format(&text, name, opts)?;
     let mut notes = Vec::new();
@@ -272,10 +319,7 @@ pub fn parse_road_with(
             a
         }
     };
-    Ok(LoadedRoad {
-        alignment: cut(a, name, opts)?,
-        notes,
-    })
+    Ok((a, format, notes))
 }
 
 /// The lanelet (`opts.road`) or lanelet route (`opts.route`) of a CommonRoad scenario.

@@ -525,10 +525,14 @@ impl Scenario {
 
     /// The notes of reading a `[road]` that follows an OpenDRIVE route (`route`): the roads
     /// taken with lanes and lengths, the ways not taken at branches, joints above 1 mm /
-    /// 0.1°. Empty without a route, or when the road cannot be read (loading it reports
-    /// that).
+    /// 0.1°; and of a `.JD`/`.ICD` file, the `.SQX` vertical profile found beside it. Empty
+    /// otherwise, or when the road cannot be read (loading it reports that).
     pub fn road_notes(&self, base_dir: Option<&Path>) -> Vec<String> {
-        if self.road.route.is_none() {
+        let pi_file = self.road.file.as_deref().is_some_and(|f| {
+            let format = self.road.format.or_else(|| RoadFormat::from_name(f));
+            matches!(format, Some(RoadFormat::Jd | RoadFormat::Icd))
+        });
+        if self.road.route.is_none() && !pi_file {
             return Vec::new();
         }
         load_road_section_with(&self.road, base_dir, self.display_name("scenario"))
@@ -574,11 +578,13 @@ impl Scenario {
     /// [`Self::plan_target`] for a simulation of `vehicle`: the profile's acceleration,
     /// braking and lateral limits capped by the vehicle's
     /// ([`sttrack::planning::vehicle_limits`]), a recorded target checked against them. The
-    /// warnings name each limit that was beyond the vehicle's.
+    /// warnings name each limit that was beyond the vehicle's. With `road_grade` the road's
+    /// steepest climb and descent count against acceleration and braking.
     pub fn plan_target_for(
         &self,
         base_dir: Option<&Path>,
         vehicle: &sttrack::vehicle::VehicleParams,
+        road_grade: bool,
     ) -> Result<(Alignment, Trajectory, Vec<LimitWarning>), ScenarioError> {
         if self.target.is_some() {
             let (road, target) = self.plan_target(base_dir)?;
@@ -587,7 +593,13 @@ impl Scenario {
         }
         let road = self.load_road(base_dir)?;
         let sampling = self.sampling()?;
-        let (settings, w) = vehicle_limits::cap_to_vehicle(&self.profile.plan_settings(), vehicle);
+        let grades = if road_grade {
+            vehicle_limits::Grades::of(&road)
+        } else {
+            vehicle_limits::Grades::FLAT
+        };
+        let (settings, w) =
+            vehicle_limits::cap_to_vehicle_on(&self.profile.plan_settings(), vehicle, grades);
         let target =
             planning::plan(&road, &settings, sampling).map_err(|source| ScenarioError::Plan {
                 file: self.display_name("scenario").to_string(),

@@ -2,13 +2,15 @@
 //!
 //! Built from elements ([`Alignment::from_elements`], [`Alignment::from_placed`]); edited into
 //! lane centre lines, reversed, concatenated and cut (`edit`); projected onto and sampled
-//! (`project`). The pieces it is made of are in `piece`.
+//! (`project`). The pieces it is made of are in `piece`; the vertical profile (elevation and
+//! grade along the road) in `vertical`.
 
 mod edit;
 mod piece;
 mod project;
 #[cfg(test)]
 mod tests;
+mod vertical;
 
 use super::element::{Element, Geometry};
 use piece::{Chain, Piece};
@@ -80,6 +82,20 @@ pub enum AlignmentError {
         s: f64,
         /// Offset, m.
         offset: f64,
+    },
+    /// [`Alignment::with_elevation`] of an alignment that is already offset, reversed, cut or
+    /// concatenated (give the reference line its profile first, then edit it).
+    #[error(
+        "only a plain reference alignment can be given a vertical profile (this one is offset, reversed, cut or concatenated)"
+    )]
+    ElevationOfComposite,
+    /// A vertical profile record with a non-finite value or out of station order.
+    #[error("vertical profile record {index}: {what}")]
+    BadElevation {
+        /// 0-based record index.
+        index: usize,
+        /// What is wrong.
+        what: &'static str,
     },
 }
 
@@ -335,6 +351,7 @@ impl Alignment {
             length: s,
             fresnel,
             start_sin_cos,
+            elevation: None,
         });
         Ok(Self::from_pieces(
             start_station,

@@ -3,7 +3,7 @@
 //! map) and reversed.
 
 use crate::road::element::{Element, FresnelStart, gl8};
-use crate::road::offset::LateralOffset;
+use crate::road::offset::{CubicProfile, LateralOffset};
 use std::sync::Arc;
 
 /// A chain of placed elements; reference station 0 at the first element's start.
@@ -17,6 +17,9 @@ pub(super) struct Chain {
     pub(super) fresnel: Vec<Option<FresnelStart>>,
     /// `(sin, cos)` of each element's start heading.
     pub(super) start_sin_cos: Vec<(f64, f64)>,
+    /// Elevation of the reference line over its reference station (m), if the road has a
+    /// vertical profile.
+    pub(super) elevation: Option<CubicProfile>,
 }
 
 /// Pose on the reference chain (heading unwrapped) with curvature rate.

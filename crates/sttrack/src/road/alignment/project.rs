@@ -258,6 +258,14 @@ impl ReferencePath for Alignment {
         self.start_station
     }
 
+    fn has_grade(&self) -> bool {
+        self.has_elevation()
+    }
+
+    fn grade_at(&self, s: f64) -> f64 {
+        Alignment::grade_at(self, s)
+    }
+
     fn length(&self) -> f64 {
         self.length
     }

@@ -248,3 +248,57 @@ fn joints_measure_gap_and_kink() {
     };
     assert!(!small.worth_reporting());
 }
+
+/// A 4 % climb from K1+000 on a left arc of radius 100 m: the reference line climbs at
+/// 0.04; a lane centre 5 m to the left (inside the turn) covers 1 − κ·n = 0.95 m per metre of
+/// reference line, so it climbs at 0.04/0.95; driven backwards, the grade is negative.
+#[test]
+fn grade_follows_lane_and_direction() {
+    use crate::road::{CubicProfile, CubicRecord};
+    let arc = Alignment::from_elements(
+        0.0,
+        0.0,
+        0.0,
+        1000.0,
+        &[ElementSpec::Arc {
+            length: 150.0,
+            curvature: 0.01,
+        }],
+    )
+    .unwrap();
+    let profile = CubicProfile {
+        records: vec![CubicRecord {
+            s: 1000.0,
+            a: 50.0,
+            b: 0.04,
+            c: 0.0,
+            d: 0.0,
+        }],
+        factor: 1.0,
+    };
+    let road = arc.clone().with_elevation(profile.clone()).unwrap();
+    assert!(road.has_elevation() && road.has_grade() && !arc.has_grade());
+    assert!((road.grade_at(1075.0) - 0.04).abs() < 1e-9);
+    assert!((road.elevation_at(1075.0).unwrap() - 53.0).abs() < 1e-9);
+    assert_eq!(arc.elevation_at(1075.0), None);
+    assert_eq!(arc.grade_at(1075.0), 0.0);
+    let lane = road.offset(LateralOffset::constant(5.0), 0.0).unwrap();
+    assert!((lane.length() - 0.95 * 150.0).abs() < 1e-6);
+    assert!(
+        (lane.grade_at(70.0) - 0.04 / 0.95).abs() < 1e-7,
+        "{}",
+        lane.grade_at(70.0)
+    );
+    // the lane's end lies at the reference line's end elevation
+    assert!((lane.elevation_at(lane.end_station()).unwrap() - 56.0).abs() < 1e-6);
+    let back = road.reversed(0.0);
+    assert!((back.grade_at(20.0) + 0.04).abs() < 1e-9);
+    assert!((back.elevation_at(0.0).unwrap() - 56.0).abs() < 1e-9);
+    // a cut keeps the profile; an edited alignment takes none
+    let cut = road.sub(1050.0, 1100.0).unwrap();
+    assert!((cut.elevation_at(1050.0).unwrap() - 52.0).abs() < 1e-9);
+    assert_eq!(
+        lane.with_elevation(profile),
+        Err(AlignmentError::ElevationOfComposite)
+    );
+}

@@ -137,8 +137,7 @@ impl OpenDrive {
         reversed: bool,
         strict: bool,
     ) -> Result<Alignment, RoadError> {
-        let reference =
-            Alignment::from_placed(0.0, r.geometry.clone()).map_err(geometry_err(&self.file))?;
+        let reference = self.reference_of(r)?;
         if lane == 0 && r.lane_offset.is_empty() {
             return Ok(if reversed {
                 reference.reversed(0.0)

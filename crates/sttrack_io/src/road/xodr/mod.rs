@@ -46,7 +46,7 @@ pub use follow::{
 pub use report::{describe_branch, describe_steps};
 
 use super::{RoadError, RoadOptions, geometry_err};
-use sttrack::road::{Alignment, CubicRecord, Element};
+use sttrack::road::{Alignment, CubicProfile, CubicRecord, Element};
 
 /// A road-level link.
 #[derive(Debug, Clone, PartialEq)]
@@ -86,6 +86,8 @@ struct Road {
     successor: Option<Link>,
     geometry: Vec<Element>,
     lane_offset: Vec<CubicRecord>,
+    /// `<elevationProfile>` records, sorted by station.
+    elevation: Vec<CubicRecord>,
     sections: Vec<Section>,
     path: String,
 }
@@ -216,10 +218,24 @@ impl OpenDrive {
         Ok(self.road(id)?.geometry.clone())
     }
 
-    /// The reference line of road `id` (stations = road `s`, from 0).
+    /// The reference line of road `id` (stations = road `s`, from 0), with the road's
+    /// `elevationProfile` as its vertical profile when it has one.
     pub fn reference_line(&self, id: &str) -> Result<Alignment, RoadError> {
-        let r = self.road(id)?;
-        Alignment::from_placed(0.0, r.geometry.clone()).map_err(geometry_err(&self.file))
+        self.reference_of(self.road(id)?)
+    }
+
+    /// The reference line of `r` with its vertical profile.
+    fn reference_of(&self, r: &Road) -> Result<Alignment, RoadError> {
+        let a =
+            Alignment::from_placed(0.0, r.geometry.clone()).map_err(geometry_err(&self.file))?;
+        if r.elevation.is_empty() {
+            return Ok(a);
+        }
+        a.with_elevation(CubicProfile {
+            records: r.elevation.clone(),
+            factor: 1.0,
+        })
+        .map_err(geometry_err(&self.file))
     }
 
     /// The alignment selected by `opts`: a route (`opts.route`, several ids, or one id to follow

@@ -110,6 +110,14 @@ fn parse_road(cx: &Ctx, rn: Node, ri: usize) -> Result<Road, RoadError> {
         None => (Vec::new(), Vec::new()),
     };
     lane_offset.sort_by(|a, b| a.s.total_cmp(&b.s));
+    let mut elevation = Vec::new();
+    if let Some(ep) = child(rn, "elevationProfile") {
+        for (ei, e) in children(ep, "elevation").enumerate() {
+            let p = format!("{path}/elevationProfile/elevation[{}]", ei + 1);
+            elevation.push(cx.cubic(e, &p, 0.0, "s")?);
+        }
+    }
+    elevation.sort_by(|a, b| a.s.total_cmp(&b.s));
     let mut types = Vec::new();
     for (ti, t) in children(rn, "type").enumerate() {
         let tp = format!("{path}/type[{}]", ti + 1);
@@ -132,6 +140,7 @@ fn parse_road(cx: &Ctx, rn: Node, ri: usize) -> Result<Road, RoadError> {
         successor: parse_link(link.and_then(|l| child(l, "successor"))),
         geometry,
         lane_offset,
+        elevation,
         sections,
         path,
     })
