@@ -2,7 +2,7 @@
 """CommonRoad's single-track model (`vehicle_dynamics_st`, package commonroad-vehicle-models
 3.0.2, BSD-3) on its BMW 320i parameters (`parameters_vehicle2`), integrated by scipy's
 solve_ivp (RK45, rtol 1e-10) — an integration independent of sttrack's plant, run live by
-crates/sttrack/tests/commonroad_st.rs.
+crates/sttrack/tests/commonroad_models.rs.
 
 Usage: commonroad_st.py V0 DELTA ACCEL SECONDS
 Holds the steering angle DELTA (rad, steering velocity 0) and the longitudinal acceleration
