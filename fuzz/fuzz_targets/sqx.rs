@@ -12,7 +12,10 @@ fuzz_target!(|data: &[u8]| {
     let Ok(v) = parse_sqx(&text, "fuzz.SQX") else {
         return;
     };
-    let (Some(first), Some(last)) = (v.profile.records.first(), v.profile.records.last()) else {
+    let (Some(first), Some(last)) = (
+        v.profile.records.first().copied(),
+        v.profile.records.last().copied(),
+    ) else {
         panic!("an accepted profile has records");
     };
     let length = (last.s - first.s).clamp(1.0, 1e6);

@@ -262,3 +262,22 @@ fn scenario_target_from_a_commonroad_obstacle() {
     let e = sc.plan_target(None).unwrap_err().to_string();
     assert!(e.contains("[target] obstacle") && e.contains("363"), "{e}");
 }
+
+/// `curvature_at` is bit for bit `pose_at(..).curvature` on a fitted path (`paramPoly3`
+/// elements): the Norisring centre line, every 0.5 m.
+#[test]
+fn curvature_at_matches_pose_at_on_a_fitted_track() {
+    let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures/tumftm_racetrack/Norisring.csv");
+    let road =
+        sttrack_io::road::load_road(&file, &sttrack_io::road::RoadOptions::default()).unwrap();
+    let n = (road.length() / 0.5) as usize;
+    for i in 0..=n {
+        let s = road.start_station() + 0.5 * i as f64;
+        assert_eq!(
+            road.curvature_at(s).to_bits(),
+            road.pose_at(s).curvature.to_bits(),
+            "{s}"
+        );
+    }
+}

@@ -434,7 +434,7 @@ impl Controller {
                 0.0
             };
         let mut kappa = if ahead_s > 0.0 {
-            inp.path.pose_at(pose.s + v * ahead_s).curvature
+            inp.path.curvature_at(pose.s + v * ahead_s)
         } else {
             pose.curvature
         };
@@ -660,7 +660,7 @@ fn rate_feasible_curvature(
     let rho = FEASIBLE_RATE_SHARE * p.max_steer_rate_radps;
     let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
     for t in FEASIBLE_AHEAD_S {
-        let d = gain * path.pose_at(s0 + v * t).curvature;
+        let d = gain * path.curvature_at(s0 + v * t);
         lo = lo.max(d - rho * t);
         hi = hi.min(d + rho * t);
     }

@@ -510,6 +510,28 @@ impl Element {
         }
     }
 
+    /// Curvature at distance `ds` (m) from the element's start (clamped to `[0, length]`),
+    /// 1/m: the `curvature` of [`Self::pose_at`] without the position.
+    pub fn curvature_at(&self, ds: f64) -> f64 {
+        let ds = ds.clamp(0.0, self.length);
+        match &self.geometry {
+            Geometry::Line => 0.0,
+            Geometry::Arc { curvature } => *curvature,
+            Geometry::Clothoid {
+                curvature_start,
+                curvature_end,
+            } => {
+                let c = if self.length > 0.0 {
+                    (curvature_end - curvature_start) / self.length
+                } else {
+                    0.0
+                };
+                curvature_start + c * ds
+            }
+            Geometry::Poly3(pc) | Geometry::ParamPoly3(pc) => pc.local(ds).3,
+        }
+    }
+
     /// Pose at the element's end.
     pub fn end_pose(&self) -> ElementPose {
         self.pose_at(self.length)

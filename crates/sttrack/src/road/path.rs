@@ -50,6 +50,12 @@ pub trait ReferencePath {
         self.start_station() + self.length()
     }
 
+    /// Curvature at station `s` (clamped), 1/m: `pose_at(s).curvature`, which an
+    /// implementation may compute without the position.
+    fn curvature_at(&self, s: f64) -> f64 {
+        self.pose_at(s).curvature
+    }
+
     /// `true` when the path has a vertical profile (the default: none, a flat road).
     fn has_grade(&self) -> bool {
         false

@@ -256,7 +256,6 @@ impl Vehicle {
     fn deriv(&self, s: &[f64; 8], us: f64, ua: f64) -> Deriv {
         let p = &self.p;
         let [_, _, yaw, vx, vy, r, delta, a] = *s;
-        let l = p.lf_m + p.lr_m;
         // actuators
         let uc = us.clamp(-p.max_steer_rad, p.max_steer_rad);
         let ddelta =
@@ -264,42 +263,28 @@ impl Vehicle {
         let ac = ua.clamp(p.min_accel_mps2, p.max_accel_mps2);
         let da = (ac - a) / p.accel_tau_s;
         let tyres = Tyres::new(p, a, self.resistance(vx));
-        let a_long = tyres.a_long;
-        // kinematic part
-        let (tan_d, cos_d) = (delta.tan(), delta.cos());
-        let dvx_k = a_long;
-        let dr_man = (dvx_k * tan_d + vx * ddelta / (cos_d * cos_d)) / l;
-        let r_k = vx * tan_d / l;
-        let dr_k = dr_man + (r_k - r) / Self::KINEMATIC_RELAX_S;
-        let dvy_k = p.lr_m * dr_man + (p.lr_m * r_k - vy) / Self::KINEMATIC_RELAX_S;
-        // the kinematic constraints do no work: the lateral and yaw motion they impose is paid
-        // for by the forward speed, so that the kinetic energy ½m(vx² + vy²) + ½Iz·r² changes
-        // only by the tractive power m·a·vx (a forward rate of plain `a` would make energy
-        // whenever steering turns the car, and the dynamic part's `vy·r` would feed on it)
-        let dvx_k = if vx > Self::KINEMATIC_MIN_SPEED_MPS {
-            dvx_k - (vy * dvy_k + p.yaw_inertia_kgm2 / p.mass_kg * r * dr_k) / vx
-        } else {
-            dvx_k
-        };
         let w = match self.kind {
             ModelKind::Kinematic => 0.0,
             ModelKind::Dynamic => {
                 ((vx - p.blend_low_mps) / (p.blend_high_mps - p.blend_low_mps)).clamp(0.0, 1.0)
             }
         };
-        let (mut dvx, mut dvy, mut dr) = (dvx_k, dvy_k, dr_k);
-        if w > 0.0 {
-            let vxs = vx.max(p.blend_low_mps);
-            let af = delta - (vy + p.lf_m * r).atan2(vxs);
-            let ar = -(vy - p.lr_m * r).atan2(vxs);
-            let (fyf, fyr) = tyres.lateral(af, ar);
-            let dvy_d = (fyf * cos_d + fyr) / p.mass_kg - vx * r;
-            let dr_d = (p.lf_m * fyf * cos_d - p.lr_m * fyr) / p.yaw_inertia_kgm2;
-            let dvx_d = a_long + vy * r - fyf * delta.sin() / p.mass_kg;
-            dvx = w * dvx_d + (1.0 - w) * dvx_k;
-            dvy = w * dvy_d + (1.0 - w) * dvy_k;
-            dr = w * dr_d + (1.0 - w) * dr_k;
-        }
+        // the kinematic part only where it has weight, the dynamic part likewise
+        let (mut dvx, dvy, dr) = if w >= 1.0 {
+            self.dynamic_rates(s, &tyres)
+        } else {
+            let k = self.kinematic_rates(s, ddelta, tyres.a_long);
+            if w > 0.0 {
+                let d = self.dynamic_rates(s, &tyres);
+                (
+                    w * d.0 + (1.0 - w) * k.0,
+                    w * d.1 + (1.0 - w) * k.1,
+                    w * d.2 + (1.0 - w) * k.2,
+                )
+            } else {
+                k
+            }
+        };
         if vx <= 0.0 && dvx < 0.0 {
             dvx = 0.0;
         }
@@ -314,6 +299,45 @@ impl Vehicle {
             ddelta,
             da,
         ]
+    }
+
+    /// Forward, lateral and yaw rates of the kinematic bicycle pulled onto its manifold
+    /// (`r = vx·tan δ/L`, `vy = l_r·r`), with the steering rate `ddelta` and the net
+    /// longitudinal acceleration `a_long`.
+    fn kinematic_rates(&self, s: &[f64; 8], ddelta: f64, a_long: f64) -> (f64, f64, f64) {
+        let p = &self.p;
+        let [_, _, _, vx, vy, r, delta, _] = *s;
+        let l = p.lf_m + p.lr_m;
+        let (tan_d, cos_d) = (delta.tan(), delta.cos());
+        let dr_man = (a_long * tan_d + vx * ddelta / (cos_d * cos_d)) / l;
+        let r_k = vx * tan_d / l;
+        let dr_k = dr_man + (r_k - r) / Self::KINEMATIC_RELAX_S;
+        let dvy_k = p.lr_m * dr_man + (p.lr_m * r_k - vy) / Self::KINEMATIC_RELAX_S;
+        // the kinematic constraints do no work: the lateral and yaw motion they impose is paid
+        // for by the forward speed, so that the kinetic energy ½m(vx² + vy²) + ½Iz·r² changes
+        // only by the tractive power m·a·vx (a forward rate of plain `a` would make energy
+        // whenever steering turns the car, and the dynamic part's `vy·r` would feed on it)
+        let dvx_k = if vx > Self::KINEMATIC_MIN_SPEED_MPS {
+            a_long - (vy * dvy_k + p.yaw_inertia_kgm2 / p.mass_kg * r * dr_k) / vx
+        } else {
+            a_long
+        };
+        (dvx_k, dvy_k, dr_k)
+    }
+
+    /// Forward, lateral and yaw rates of the dynamic bicycle with `tyres`.
+    fn dynamic_rates(&self, s: &[f64; 8], tyres: &Tyres) -> (f64, f64, f64) {
+        let p = &self.p;
+        let [_, _, _, vx, vy, r, delta, _] = *s;
+        let cos_d = delta.cos();
+        let vxs = vx.max(p.blend_low_mps);
+        let af = delta - (vy + p.lf_m * r).atan2(vxs);
+        let ar = -(vy - p.lr_m * r).atan2(vxs);
+        let (fyf, fyr) = tyres.lateral(af, ar);
+        let dvy_d = (fyf * cos_d + fyr) / p.mass_kg - vx * r;
+        let dr_d = (p.lf_m * fyf * cos_d - p.lr_m * fyr) / p.yaw_inertia_kgm2;
+        let dvx_d = tyres.a_long + vy * r - fyf * delta.sin() / p.mass_kg;
+        (dvx_d, dvy_d, dr_d)
     }
 }
 
@@ -350,6 +374,15 @@ impl Tyres {
             TyreModel::Fiala => a.clamp(-mu_g, mu_g),
         };
         let a_long = a_t - resistance;
+        if p.cg_height_m == 0.0 && p.tyre_model == TyreModel::Linear {
+            // linear tyres at static loads: nothing depends on the load
+            return Self {
+                a_long,
+                c: (p.cf_n_per_rad, p.cr_n_per_rad),
+                peak: (f64::INFINITY, f64::INFINITY),
+                model: p.tyre_model,
+            };
+        }
         let (fzf, fzr) = axle_loads(p.mass_kg, p.lf_m, p.lr_m, p.cg_height_m, a_long);
         let c = if p.cg_height_m > 0.0 {
             // the stiffnesses are given at the static loads; they scale with the load

@@ -70,6 +70,17 @@ impl Chain {
     }
 }
 
+impl Chain {
+    /// Curvature at reference station `s`, 1/m (as [`Chain::pose`] gives it).
+    pub(super) fn curvature(&self, s: f64) -> f64 {
+        let i = self.index_at(s);
+        match (self.elements.get(i), self.starts.get(i)) {
+            (Some(e), Some(&s0)) => e.curvature_at(s - s0),
+            _ => 0.0,
+        }
+    }
+}
+
 /// Arc-length map of a laterally offset piece.
 #[derive(Debug, Clone, PartialEq)]
 pub(super) struct OffsetMap {
@@ -199,6 +210,18 @@ impl Piece {
         } else {
             (x, y, h, k)
         }
+    }
+
+    /// Curvature at arc length `sig` of the piece, 1/m (as [`Piece::pose`] gives it; an
+    /// offset piece takes the whole pose).
+    pub(super) fn curvature(&self, sig: f64) -> f64 {
+        if self.offset.is_some() {
+            return self.pose(sig).3;
+        }
+        let k = self
+            .chain
+            .curvature(self.ref_station(sig.clamp(0.0, self.length)));
+        if self.reversed { -k } else { k }
     }
 
     /// A projection sample at reference station `s`: an exact point of the piece and its

@@ -262,6 +262,11 @@ impl ReferencePath for Alignment {
         self.has_elevation()
     }
 
+    fn curvature_at(&self, s: f64) -> f64 {
+        let (i, sig) = self.locate(s);
+        self.pieces.get(i).map_or(0.0, |p| p.curvature(sig))
+    }
+
     fn grade_at(&self, s: f64) -> f64 {
         Alignment::grade_at(self, s)
     }

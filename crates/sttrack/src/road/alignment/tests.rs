@@ -302,3 +302,29 @@ fn grade_follows_lane_and_direction() {
         Err(AlignmentError::ElevationOfComposite)
     );
 }
+
+/// `curvature_at` (the controller's look-ahead, without the position) is bit for bit the
+/// curvature of `pose_at`, on the plain road, its reversal, a lane offset from it, a cut and
+/// two laps, at every 0.37 m and beyond both ends.
+#[test]
+fn curvature_at_is_the_curvature_of_pose_at() {
+    let a = test_road();
+    let roads = [
+        a.clone(),
+        a.reversed(0.0),
+        a.offset(LateralOffset::constant(-3.5), 0.0).unwrap(),
+        a.sub(5050.0, 5400.0).unwrap(),
+        a.laps(2).unwrap(),
+    ];
+    for r in &roads {
+        let (s0, l) = (r.start_station(), r.length());
+        for i in -10..=((l / 0.37) as i64 + 10) {
+            let s = s0 + 0.37 * i as f64;
+            assert_eq!(
+                r.curvature_at(s).to_bits(),
+                r.pose_at(s).curvature.to_bits(),
+                "s = {s}"
+            );
+        }
+    }
+}
