@@ -73,6 +73,7 @@ pub fn read_trajectory<'py>(
         topic: topic.as_deref(),
         obstacle: obstacle.as_deref(),
         obstacle_option: "obstacle",
+        ..Default::default()
     };
     let (traj, used) = py
         .detach(|| sttrack_io::trajectory_file::read_trajectory_file(&path, &source, &csv))

@@ -187,3 +187,99 @@ fn sumo_dying_mid_run_is_a_one_line_error_and_the_output_is_marked_incomplete() 
     assert!(out.join("INCOMPLETE").is_file());
     assert!(!out.join("summary.json").exists());
 }
+
+/// `evaluate` judges any SUMO run: 40 s of SUMO's own drivers (`--cav-share 0`), the target one
+/// mainline vehicle of the FCD output and the actual another. Where the target drives straight
+/// (the mainline), the lead–lag and lateral deviations are the other car's offset resolved along
+/// and across the target's heading at the same instant: `Δp = d·(cos h, sin h)`,
+/// `Δn = d·(−sin h, cos h)` with `d` = actual − target position; checked against that for every
+/// judged sample. Without a vehicle the error lists the file's vehicles.
+#[test]
+fn evaluate_judges_sumo_fcd_output() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("cs");
+    let o = Command::cargo_bin("sttrack")
+        .unwrap()
+        .args(["merge", "cosim", "--scenario"])
+        .arg(scenario())
+        .args([
+            "--duration",
+            "40s",
+            "--demand",
+            "mainline=1500/h,ramp=400/h",
+        ])
+        .args(["--cav-share", "0", "--seed", "7", "--out"])
+        .arg(&out)
+        .arg("--cache")
+        .arg(tmp.path().join("cache"))
+        .args(sumo_args())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let fcd = out.join("sumo-fcd.xml");
+    let (lead, follow) = ("mainline_human.1", "mainline_human.2");
+    let ev = tmp.path().join("ev");
+    Command::cargo_bin("sttrack")
+        .unwrap()
+        .arg("evaluate")
+        .arg("--target")
+        .arg(&fcd)
+        .args(["--target-vehicle", lead, "--actual"])
+        .arg(&fcd)
+        .args(["--actual-vehicle", follow, "--no-plots", "--out"])
+        .arg(&ev)
+        .assert()
+        .success();
+    let target = sttrack_io::sumo_fcd::read_fcd(&fcd, lead, [0.0, 0.0]).unwrap();
+    let actual = sttrack_io::sumo_fcd::read_fcd(&fcd, follow, [0.0, 0.0]).unwrap();
+    let at = |tr: &sttrack::Trajectory, t: f64| {
+        tr.samples()
+            .iter()
+            .find(|s| (s.t - t).abs() < 1e-9)
+            .copied()
+    };
+    let errors = std::fs::read_to_string(ev.join("errors.csv")).unwrap();
+    let mut checked = 0;
+    for line in errors.lines().skip(1) {
+        let c: Vec<&str> = line.split(',').collect();
+        let t: f64 = c[0].parse().unwrap();
+        let (Some(g), Some(a)) = (at(&target, t), at(&actual, t)) else {
+            continue;
+        };
+        // straight driving: the target's heading is the same a step before and after
+        let straight = [t - 0.5, t + 0.5]
+            .iter()
+            .all(|&u| at(&target, u).is_some_and(|n| (n.heading - g.heading).abs() < 1e-12));
+        if !straight {
+            continue;
+        }
+        let (dx, dy) = (a.x - g.x, a.y - g.y);
+        let (sh, ch) = g.heading.sin_cos();
+        let dp: f64 = c[5].parse().unwrap();
+        let dn: f64 = c[6].parse().unwrap();
+        assert!((dp - (dx * ch + dy * sh)).abs() < 1e-6, "{line}");
+        assert!((dn - (-dx * sh + dy * ch)).abs() < 1e-6, "{line}");
+        checked += 1;
+    }
+    assert!(checked >= 20, "{checked} straight samples");
+    // no vehicle chosen: a one-line error listing the vehicles
+    let o = Command::cargo_bin("sttrack")
+        .unwrap()
+        .arg("evaluate")
+        .arg("--target")
+        .arg(&fcd)
+        .arg("--actual")
+        .arg(&fcd)
+        .arg("--out")
+        .arg(tmp.path().join("none"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(
+        err.contains("choose a vehicle with --target-vehicle ID (vehicles: mainline_human.0, "),
+        "{err}"
+    );
+    assert!(!tmp.path().join("none").exists());
+}

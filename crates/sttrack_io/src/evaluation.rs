@@ -331,6 +331,12 @@ pub struct InputOptions {
     pub target_obstacle: Option<String>,
     /// Obstacle id when the actual trajectory is a CommonRoad scenario.
     pub actual_obstacle: Option<String>,
+    /// Vehicle id when the target is SUMO FCD output.
+    pub target_vehicle: Option<String>,
+    /// Vehicle id when the actual trajectory is SUMO FCD output.
+    pub actual_vehicle: Option<String>,
+    /// SUMO network offset subtracted from FCD positions, m (`[0, 0]`: SUMO's frame).
+    pub fcd_offset_m: [f64; 2],
 }
 
 impl InputOptions {
@@ -339,6 +345,9 @@ impl InputOptions {
             topic: self.target_topic.as_deref(),
             obstacle: self.target_obstacle.as_deref(),
             obstacle_option: "--target-obstacle",
+            vehicle: self.target_vehicle.as_deref(),
+            vehicle_option: "--target-vehicle",
+            fcd_offset_m: self.fcd_offset_m,
         }
     }
     fn actual_source(&self) -> Source<'_> {
@@ -346,6 +355,9 @@ impl InputOptions {
             topic: self.actual_topic.as_deref(),
             obstacle: self.actual_obstacle.as_deref(),
             obstacle_option: "--actual-obstacle",
+            vehicle: self.actual_vehicle.as_deref(),
+            vehicle_option: "--actual-vehicle",
+            fcd_offset_m: self.fcd_offset_m,
         }
     }
 }

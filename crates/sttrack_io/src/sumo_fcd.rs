@@ -24,6 +24,29 @@ pub fn is_fcd(text: &str) -> bool {
     roxmltree::Document::parse(text).is_ok_and(|d| d.root_element().has_tag_name("fcd-export"))
 }
 
+/// The first `max` distinct vehicle ids of an FCD document, in order of appearance, with `…`
+/// appended when there are more (empty when `text` is not XML).
+pub fn fcd_vehicle_ids(text: &str, max: usize) -> Vec<String> {
+    let Ok(doc) = roxmltree::Document::parse(text) else {
+        return Vec::new();
+    };
+    let mut ids: Vec<String> = Vec::new();
+    let all = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("vehicle"))
+        .filter_map(|n| n.attribute("id"));
+    for id in all {
+        if !ids.iter().any(|x| x == id) {
+            if ids.len() == max {
+                ids.push("…".into());
+                break;
+            }
+            ids.push(id.to_string());
+        }
+    }
+    ids
+}
+
 /// The trajectory of vehicle `vehicle` in an FCD document; positions minus `offset`.
 pub fn parse_fcd(
     text: &str,
@@ -118,6 +141,13 @@ mod tests {
         assert!(s[0].heading.abs() < 1e-12);
         assert_eq!((s[1].t, s[1].x, s[1].y, s[1].v), (0.5, 5.0, 50.0, 10.0));
         assert!(is_fcd(FCD));
+    }
+
+    #[test]
+    fn vehicle_ids_in_order_of_appearance() {
+        assert_eq!(fcd_vehicle_ids(FCD, 20), ["a", "b"]);
+        assert_eq!(fcd_vehicle_ids(FCD, 1), ["a", "…"]);
+        assert!(fcd_vehicle_ids("<not xml", 5).is_empty());
     }
 
     #[test]

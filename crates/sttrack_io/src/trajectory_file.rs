@@ -1,9 +1,11 @@
 //! One entry point for every trajectory file sttrack reads: trajectory CSV, ROS 2 MCAP logs
-//! (`.mcap`) and CommonRoad scenarios (`.xml` whose root is `<commonRoad>`, one obstacle).
+//! (`.mcap`), CommonRoad scenarios (`.xml` whose root is `<commonRoad>`, one obstacle) and SUMO
+//! FCD output (`.xml` whose root is `<fcd-export>`, one vehicle).
 
 use crate::commonroad::{CommonRoad, is_commonroad};
 use crate::mcap_log::{McapError, read_mcap_trajectory};
 use crate::road::RoadError;
+use crate::sumo_fcd::{FcdError, fcd_vehicle_ids, is_fcd, parse_fcd};
 use crate::trajectory_csv::{self, CsvError, CsvOptions, GeoOrigin};
 use std::path::Path;
 use sttrack::Trajectory;
@@ -41,6 +43,27 @@ pub enum InputError {
         /// The option given.
         option: &'static str,
     },
+    /// A SUMO FCD file.
+    #[error(transparent)]
+    Fcd(#[from] FcdError),
+    /// A SUMO FCD file without a vehicle chosen.
+    #[error("{file}: SUMO FCD output: choose a vehicle with {option} ID (vehicles: {ids})")]
+    NeedsVehicle {
+        /// File.
+        file: String,
+        /// The command-line option that chooses it.
+        option: &'static str,
+        /// The first vehicle ids of the file.
+        ids: String,
+    },
+    /// A vehicle chosen for a file that is not SUMO FCD output.
+    #[error("{file}: {option} is only for SUMO FCD output (.xml with an <fcd-export> root)")]
+    NotFcd {
+        /// File.
+        file: String,
+        /// The option given.
+        option: &'static str,
+    },
     /// Latitude/longitude input that cannot be placed in the other file's ENU frame.
     #[error(
         "{0}: latitude/longitude positions need the ENU origin of the target's x/y frame: give --origin LAT,LON[,H]"
@@ -57,6 +80,13 @@ pub struct Source<'a> {
     pub obstacle: Option<&'a str>,
     /// Name of the option that chooses the obstacle, for messages (`--obstacle`).
     pub obstacle_option: &'static str,
+    /// SUMO vehicle id (required for an FCD file).
+    pub vehicle: Option<&'a str>,
+    /// Name of the option that chooses the vehicle, for messages (`--target-vehicle`).
+    pub vehicle_option: &'static str,
+    /// SUMO's network offset (`netOffset` of the `.net.xml`, m) subtracted from FCD positions,
+    /// which puts them in the scenario's frame; `[0, 0]` leaves SUMO's frame.
+    pub fcd_offset_m: [f64; 2],
 }
 
 /// Whether a path names a ROS 2 MCAP log (by its extension).
@@ -88,6 +118,22 @@ pub fn read_trajectory_file(
             cause,
         })?;
         let text = crate::road::decode_text(&bytes);
+        if is_fcd(&text) {
+            if src.obstacle.is_some() {
+                return Err(InputError::NotCommonRoad {
+                    file,
+                    option: src.obstacle_option,
+                });
+            }
+            let Some(id) = src.vehicle else {
+                return Err(InputError::NeedsVehicle {
+                    file,
+                    option: src.vehicle_option,
+                    ids: fcd_vehicle_ids(&text, 20).join(", "),
+                });
+            };
+            return Ok((parse_fcd(&text, path, id, src.fcd_offset_m)?, None));
+        }
         if is_commonroad(&text) {
             let cr = CommonRoad::parse(&text, &file)?;
             let Some(id) = src.obstacle else {
@@ -104,6 +150,12 @@ pub fn read_trajectory_file(
         return Err(InputError::NotCommonRoad {
             file,
             option: src.obstacle_option,
+        });
+    }
+    if src.vehicle.is_some() {
+        return Err(InputError::NotFcd {
+            file,
+            option: src.vehicle_option,
         });
     }
     let (t, info) = trajectory_csv::read_trajectory(path, csv)?;

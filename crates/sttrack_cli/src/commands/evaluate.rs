@@ -1,6 +1,6 @@
 //! `sttrack evaluate`: judge an actual trajectory against its target.
 
-use crate::Global;
+use crate::{Global, units};
 use anyhow::{Context, Result};
 use clap::ValueEnum;
 use std::path::PathBuf;
@@ -67,6 +67,18 @@ pub struct Args {
     /// Obstacle id of a CommonRoad actual trajectory.
     #[arg(long)]
     pub actual_obstacle: Option<String>,
+    /// Vehicle id of a SUMO FCD target (`--fcd-output` of any SUMO run, positions of the front
+    /// bumper).
+    #[arg(long)]
+    pub target_vehicle: Option<String>,
+    /// Vehicle id of a SUMO FCD actual trajectory.
+    #[arg(long)]
+    pub actual_vehicle: Option<String>,
+    /// SUMO's network offset `X,Y` (m, the `netOffset` of the `.net.xml`), subtracted from FCD
+    /// positions to put them in the road's frame; default 0,0 (SUMO's frame, enough when both
+    /// files are FCD).
+    #[arg(long, value_parser = parse_offset, default_value = "0,0")]
+    pub fcd_offset: [f64; 2],
     /// Output directory for errors.csv and summary.json.
     #[arg(long)]
     pub out: PathBuf,
@@ -206,6 +218,15 @@ impl Args {
     }
 }
 
+/// `X,Y` in metres (each with an optional length unit, `12.5m`).
+fn parse_offset(s: &str) -> std::result::Result<[f64; 2], String> {
+    let parts: Vec<&str> = s.split(',').collect();
+    let [x, y] = parts.as_slice() else {
+        return Err(format!("expected X,Y in metres, got {s:?}"));
+    };
+    Ok([units::length(x.trim())?, units::length(y.trim())?])
+}
+
 /// Runs the command.
 pub fn run(args: Args, global: Global) -> Result<()> {
     let settings = evaluation::judgement_settings(args.threshold)?;
@@ -216,6 +237,9 @@ pub fn run(args: Args, global: Global) -> Result<()> {
         actual_topic: args.actual_topic.clone(),
         target_obstacle: args.target_obstacle.clone(),
         actual_obstacle: args.actual_obstacle.clone(),
+        target_vehicle: args.target_vehicle.clone(),
+        actual_vehicle: args.actual_vehicle.clone(),
+        fcd_offset_m: args.fcd_offset,
     };
     let FileEvaluation {
         target,

@@ -664,6 +664,7 @@ impl Scenario {
             topic: None,
             obstacle: t.obstacle.as_deref(),
             obstacle_option: "[target] obstacle (plan: --obstacle)",
+            ..Default::default()
         };
         if let Some(v) = t.time_from_speed.filter(|v| !(v.is_finite() && *v > 0.0)) {
             return Err(ScenarioError::Invalid {
