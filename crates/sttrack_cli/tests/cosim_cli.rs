@@ -66,9 +66,25 @@ fn three_minutes_at_1500_plus_400_merge_plan_safe_slots_and_repeat_exactly() {
     // issue 15's done-when: no collision, no merge pair below the spacing rule's gap
     assert_eq!(s["collisions"], 0, "{s}");
     assert_eq!(s["gaps_below_required"], 0, "{s}");
-    for f in ["sumo-fcd.xml", "sumo-ssm.xml", "vehicles.csv", "merges.csv"] {
+    for f in [
+        "sumo-fcd.xml",
+        "sumo-ssm.xml",
+        "vehicles.csv",
+        "merges.csv",
+        "time-space.svg",
+        "time-space.png",
+        "report.html",
+    ] {
         assert!(a.join(f).is_file(), "{f} missing");
     }
+    // the report carries the summary's figures and the time–space figure
+    let html = std::fs::read_to_string(a.join("report.html")).unwrap();
+    assert!(
+        html.contains("<td>collisions</td><td>0</td>"),
+        "report.html"
+    );
+    assert!(html.contains(&format!("<td>merges</td><td>{}</td>", s["merges"])));
+    assert!(html.contains("<svg") && html.contains("merge station"));
     // every coordinated merge pair was planned with at least the safe distance
     let merges = std::fs::read_to_string(a.join("merges.csv")).unwrap();
     let mut rows = 0;

@@ -10,7 +10,7 @@ static UPLOT_CSS: &str = include_str!("../assets/uplot/uPlot.min.css");
 static REPORT_JS: &str = include_str!("report.js");
 
 /// Escapes text for HTML element content and attribute values.
-fn esc(s: &str) -> String {
+pub(crate) fn esc(s: &str) -> String {
     let mut o = String::with_capacity(s.len());
     for c in s.chars() {
         match c {

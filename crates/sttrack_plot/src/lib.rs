@@ -53,6 +53,8 @@ mod run;
 mod sensitivity;
 mod spatiotemporal;
 mod text;
+mod traffic;
+mod traffic_html;
 
 pub use compare::{boxplot_figure, comparison_figure};
 pub use html::report_html;
@@ -60,6 +62,8 @@ pub use merge_diagram::merge_diagram;
 pub use run::run_figure;
 pub use sensitivity::{SensitivityLine, sensitivity_figure};
 pub use spatiotemporal::{MAX_INSTANTS_PER_WINDOW, Window, default_windows, spatiotemporal_figure};
+pub use traffic::{TrafficMerge, TrafficTrack, traffic_time_space};
+pub use traffic_html::{TrafficReport, traffic_report_html};
 
 use std::path::{Path, PathBuf};
 use sttrack::judgement::{Deviation, JudgementSettings, evaluate};

@@ -3,10 +3,14 @@
 use crate::Global;
 use crate::units;
 use anyhow::{Context, Result, bail};
+use std::collections::BTreeMap;
 use std::path::PathBuf;
 use sttrack_io::output::StagedDir;
-use sttrack_sumo::cosim::{files, run_cosim};
-use sttrack_sumo::report::{merges_csv, summarize, vehicles_csv};
+use sttrack_plot::{
+    Format, TrafficMerge, TrafficReport, TrafficTrack, traffic_report_html, traffic_time_space,
+};
+use sttrack_sumo::cosim::{CosimRun, Kind, files, run_cosim};
+use sttrack_sumo::report::{CosimSummary, merges_csv, summarize, vehicles_csv};
 use sttrack_sumo::setup::{CosimRequest, EnvelopeSource, prepare};
 
 /// Arguments of `sttrack merge cosim`.
@@ -148,8 +152,17 @@ pub fn run(a: CosimArgs, global: Global) -> Result<()> {
         "summary.json",
         format!("{}\n", serde_json::to_string_pretty(&summary)?),
     )?;
-    stage.write("vehicles.csv", vehicles_csv(&run))?;
-    stage.write("merges.csv", merges_csv(&run))?;
+    let (vehicles, merges) = (vehicles_csv(&run), merges_csv(&run));
+    write_figures(
+        &stage,
+        &run,
+        &summary,
+        p.settings.merge_station_m,
+        &vehicles,
+        &merges,
+    )?;
+    stage.write("vehicles.csv", vehicles)?;
+    stage.write("merges.csv", merges)?;
     stage.commit()?;
     if !global.quiet {
         println!(
@@ -172,6 +185,73 @@ pub fn run(a: CosimArgs, global: Global) -> Result<()> {
             run.wall_s
         );
     }
+    Ok(())
+}
+
+/// `time-space.svg`/`.png` of the merge area and `report.html` (the figure, `summary.json`'s
+/// values, the vehicles and merges tables).
+fn write_figures(
+    stage: &StagedDir,
+    run: &CosimRun,
+    summary: &CosimSummary,
+    merge_station_m: f64,
+    vehicles: &str,
+    merges: &str,
+) -> Result<()> {
+    let ramp: BTreeMap<&str, (bool, bool)> = run
+        .vehicles
+        .iter()
+        .map(|v| (v.id.as_str(), (v.origin == "ramp", v.kind == Kind::Cav)))
+        .collect();
+    let tracks: Vec<TrafficTrack> = run
+        .histories
+        .iter()
+        .map(|(id, h)| {
+            let (ramp, connected) = ramp.get(id.as_str()).copied().unwrap_or_default();
+            TrafficTrack {
+                id: id.clone(),
+                ramp,
+                connected,
+                samples: h.iter().map(|x| (x.t_s, x.s_m)).collect(),
+            }
+        })
+        .collect();
+    let marks: Vec<TrafficMerge> = run
+        .merges
+        .iter()
+        .map(|m| TrafficMerge {
+            t_s: m.t_s,
+            s_m: m.station_m,
+            coordinated: m.coordinated,
+        })
+        .collect();
+    let caption = format!(
+        "{} s at {} + {} veh/h, connected share {}, seed {}",
+        summary.duration_s,
+        summary.demand_mainline_veh_h,
+        summary.demand_ramp_veh_h,
+        summary.cav_share,
+        summary.seed
+    );
+    let svg = traffic_time_space(&tracks, &marks, merge_station_m, &caption, Format::Svg)?;
+    let png = traffic_time_space(&tracks, &marks, merge_station_m, &caption, Format::Png)?;
+    let facts: Vec<(String, String)> = match serde_json::to_value(summary)? {
+        serde_json::Value::Object(m) => m
+            .into_iter()
+            .map(|(k, v)| (k, v.to_string().trim_matches('"').to_string()))
+            .collect(),
+        _ => Vec::new(),
+    };
+    let svg_text = String::from_utf8_lossy(&svg).into_owned();
+    let html = traffic_report_html(&TrafficReport {
+        title: &format!("sttrack merge cosim · {caption}"),
+        facts: &facts,
+        figure_svg: &svg_text,
+        tables: &[("Merges", merges), ("Vehicles", vehicles)],
+    });
+    stage.write("time-space.svg", svg)?;
+    stage.write("time-space.png", png)?;
+    stage.write("report.html", html)?;
     Ok(())
 }
 

@@ -217,25 +217,9 @@ pub fn parse_jd_table(text: &str, name: &str) -> Result<PiTable, RoadError> {
                 ),
             ));
         }
-        // an overlap or gap within the tolerance is rounding of the table: no straight
-        let tangent = if tangent.abs() < OVERLAP_TOLERANCE {
-            0.0
-        } else {
-            tangent
-        };
+        let tangent = snap_tangent(tangent);
         // the straight before the curve
-        if tangent > 0.0 {
-            elements.extend(
-                chain(
-                    pos_prev_end.0,
-                    pos_prev_end.1,
-                    fit.h_in,
-                    &[(tangent, 0.0, 0.0)],
-                )
-                .map_err(|e| pi_err(pi, e.to_string()))?
-                .0,
-            );
-        }
+        elements.extend(straight(pos_prev_end, fit.h_in, tangent).map_err(|e| pi_err(pi, e))?);
         let zh_pt = (b.0 - fit.t1 * fit.u_in.0, b.1 - fit.t1 * fit.u_in.1);
         let (curve_elems, _, _, _) =
             chain(zh_pt.0, zh_pt.1, fit.h_in, &fit.parts).map_err(|e| pi_err(pi, e.to_string()))?;
@@ -257,24 +241,12 @@ pub fn parse_jd_table(text: &str, name: &str) -> Result<PiTable, RoadError> {
             format!("end point lies inside the curve: distance {dist:.3} m < T2 = {t2_prev:.3} m"),
         ));
     }
-    let tangent_after = if tangent_after.abs() < OVERLAP_TOLERANCE {
-        0.0
-    } else {
-        tangent_after
-    };
-    if tangent_after > 0.0 {
-        let u = unit(b.0 - a.0, b.1 - a.1);
-        elements.extend(
-            chain(
-                pos_prev_end.0,
-                pos_prev_end.1,
-                u.1.atan2(u.0),
-                &[(tangent_after, 0.0, 0.0)],
-            )
-            .map_err(|e| pi_err(pis.len() + 1, format!("last straight: {e}")))?
-            .0,
-        );
-    }
+    let tangent_after = snap_tangent(tangent_after);
+    let u = unit(b.0 - a.0, b.1 - a.1);
+    elements.extend(
+        straight(pos_prev_end, u.1.atan2(u.0), tangent_after)
+            .map_err(|e| pi_err(pis.len() + 1, format!("last straight: {e}")))?,
+    );
     Ok(PiTable {
         start_station: k0,
         start: (sn, se),
@@ -284,6 +256,22 @@ pub fn parse_jd_table(text: &str, name: &str) -> Result<PiTable, RoadError> {
         tangent_after,
         elements,
     })
+}
+
+/// A tangent length within [`OVERLAP_TOLERANCE`] of zero is rounding of the table: no
+/// straight.
+fn snap_tangent(t: f64) -> f64 {
+    if t.abs() < OVERLAP_TOLERANCE { 0.0 } else { t }
+}
+
+/// The straight of `length` m from `from` at `heading` (none when `length` is not positive).
+fn straight(from: (f64, f64), heading: f64, length: f64) -> Result<Vec<Element>, String> {
+    if length <= 0.0 {
+        return Ok(Vec::new());
+    }
+    chain(from.0, from.1, heading, &[(length, 0.0, 0.0)])
+        .map(|c| c.0)
+        .map_err(|e| e.to_string())
 }
 
 /// The rows of a `.JD` file: the start point (X north, Y east, K0), the end point and the PIs.

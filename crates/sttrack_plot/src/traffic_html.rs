@@ -1,0 +1,82 @@
+//! The static HTML report of a co-simulation: its figures, key figures and tables.
+
+use crate::html::esc;
+use std::fmt::Write as _;
+
+/// What a traffic report shows.
+#[derive(Debug, Clone, Copy)]
+pub struct TrafficReport<'a> {
+    /// Page title.
+    pub title: &'a str,
+    /// Key figures as (name, value) rows, in order.
+    pub facts: &'a [(String, String)],
+    /// The time–space figure as SVG ([`crate::traffic_time_space`]), inlined.
+    pub figure_svg: &'a str,
+    /// Tables as (caption, CSV text with a header line); at most 500 rows each are shown.
+    pub tables: &'a [(&'a str, &'a str)],
+}
+
+/// Rows of a table shown in the report.
+const MAX_ROWS: usize = 500;
+
+/// The self-contained, script-free HTML page of a co-simulation (deterministic output).
+///
+/// ```
+/// let facts = [("collisions".to_string(), "0".to_string())];
+/// let html = sttrack_plot::traffic_report_html(&sttrack_plot::TrafficReport {
+///     title: "merge cosim", facts: &facts, figure_svg: "<svg></svg>",
+///     tables: &[("merges", "id,t_s\nr1,13.95\n")],
+/// });
+/// assert!(html.contains("<td>collisions</td><td>0</td>"));
+/// assert!(html.contains("<td>r1</td><td>13.95</td>"));
+/// ```
+pub fn traffic_report_html(r: &TrafficReport<'_>) -> String {
+    let mut o = String::with_capacity(64 * 1024 + r.figure_svg.len());
+    o.push_str("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n");
+    let _ = writeln!(o, "<title>{}</title>", esc(r.title));
+    o.push_str("<style>body{font-family:'DejaVu Sans',sans-serif;margin:1.5em;color:#222}table{border-collapse:collapse;margin:0.5em 0 1.5em}td,th{border:1px solid #ccc;padding:2px 8px;text-align:right}th{background:#f0f0f0}td:first-child{text-align:left}svg{max-width:100%;height:auto}.note{color:#666}</style>\n</head>\n<body>\n");
+    let _ = writeln!(o, "<h1>{}</h1>", esc(r.title));
+    o.push_str("<h2>Key figures</h2>\n<table>\n");
+    for (k, v) in r.facts {
+        let _ = writeln!(o, "<tr><td>{}</td><td>{}</td></tr>", esc(k), esc(v));
+    }
+    o.push_str("</table>\n<h2>Time–space figure</h2>\n");
+    o.push_str(r.figure_svg);
+    o.push('\n');
+    for (caption, csv) in r.tables {
+        let _ = writeln!(o, "<h2>{}</h2>", esc(caption));
+        table(&mut o, csv);
+    }
+    o.push_str("</body>\n</html>\n");
+    o
+}
+
+/// A CSV text as an HTML table (header row, then at most [`MAX_ROWS`] rows).
+fn table(o: &mut String, csv: &str) {
+    let mut lines = csv.lines();
+    let Some(head) = lines.next() else {
+        o.push_str("<p class=\"note\">(empty)</p>\n");
+        return;
+    };
+    o.push_str("<table>\n<tr>");
+    for h in head.split(',') {
+        let _ = write!(o, "<th>{}</th>", esc(h));
+    }
+    o.push_str("</tr>\n");
+    let rows: Vec<&str> = lines.collect();
+    for row in rows.iter().take(MAX_ROWS) {
+        o.push_str("<tr>");
+        for c in row.split(',') {
+            let _ = write!(o, "<td>{}</td>", esc(c));
+        }
+        o.push_str("</tr>\n");
+    }
+    o.push_str("</table>\n");
+    if rows.len() > MAX_ROWS {
+        let _ = writeln!(
+            o,
+            "<p class=\"note\">{} more rows in the CSV file.</p>",
+            rows.len() - MAX_ROWS
+        );
+    }
+}
