@@ -46,21 +46,13 @@ fn crest_curve_profile_by_hand() {
     assert!((top - 6.0).abs() < 1e-5, "{top}");
 }
 
-/// Drives lane −1 of the crest at 60 km/h with `paper`, the file as it is and with its
-/// `<elevationProfile>` removed.
-fn drive(text: &str, cfg: &ControllerConfig, sim: &SimSettings) -> (Alignment, ClosedLoopRun) {
-    let road = crest(text, Some(-1));
-    let ps = PlanSettings {
-        desired_speed: 60.0 / 3.6,
-        ..PlanSettings::default()
-    };
-    let tg = plan(&road, &ps, Sampling::Time { dt: 0.01 }).unwrap();
-    let r = run(&tg, &road, &VehicleParams::default(), cfg, sim).unwrap();
-    (road, r)
-}
-
-/// Lead–lag Δp per sample against the station of the true position, m.
-fn lead_lag(text: &str, cfg: &ControllerConfig, sim: &SimSettings) -> Vec<(f64, f64)> {
+/// Drives lane −1 of the crest at 60 km/h with `paper`: the run and its lead–lag Δp per sample
+/// against the station of the true position, m.
+fn drive(
+    text: &str,
+    cfg: &ControllerConfig,
+    sim: &SimSettings,
+) -> (ClosedLoopRun, Vec<(f64, f64)>) {
     let road = crest(text, Some(-1));
     let ps = PlanSettings {
         desired_speed: 60.0 / 3.6,
@@ -70,11 +62,18 @@ fn lead_lag(text: &str, cfg: &ControllerConfig, sim: &SimSettings) -> Vec<(f64, 
     let r = run(&tg, &road, &VehicleParams::default(), cfg, sim).unwrap();
     let act = r.trajectory(&tg).unwrap();
     let ev = sttrack::judgement::evaluate(&tg, &act, &Default::default());
-    r.actual
+    let dp = r
+        .actual
         .iter()
         .zip(&ev.deviations)
         .map(|(a, d)| (a.s, d.lead_lag))
-        .collect()
+        .collect();
+    (r, dp)
+}
+
+/// Lead–lag Δp per sample against the station of the true position, m.
+fn lead_lag(text: &str, cfg: &ControllerConfig, sim: &SimSettings) -> Vec<(f64, f64)> {
+    drive(text, cfg, sim).1
 }
 
 /// On the crest the grade reaches ±12.9 %, a pull of ±1.25 m/s². Fed forward from the map
@@ -115,8 +114,8 @@ fn crest_curve_closed_loop() {
         road_grade: false,
         ..sim
     };
-    let (_, a) = drive(&text, &paper, &off);
-    let (_, b) = drive(&flat_text, &paper, &sim);
+    let (a, _) = drive(&text, &paper, &off);
+    let (b, _) = drive(&flat_text, &paper, &sim);
     assert_eq!(a.actual, b.actual);
 }
 

@@ -474,14 +474,9 @@ impl Element {
                 }
             }
             Geometry::Clothoid {
-                curvature_start,
-                curvature_end,
+                curvature_start, ..
             } => {
-                let c = if self.length > 0.0 {
-                    (curvature_end - curvature_start) / self.length
-                } else {
-                    0.0
-                };
+                let c = self.curvature_rate();
                 let (dx, dy) = clothoid_delta(self.heading, *curvature_start, c, ds);
                 ElementPose {
                     x: self.x + dx,
@@ -518,17 +513,21 @@ impl Element {
             Geometry::Line => 0.0,
             Geometry::Arc { curvature } => *curvature,
             Geometry::Clothoid {
+                curvature_start, ..
+            } => curvature_start + self.curvature_rate() * ds,
+            Geometry::Poly3(pc) | Geometry::ParamPoly3(pc) => pc.local(ds).3,
+        }
+    }
+
+    /// Rate of change of the curvature along a clothoid, 1/m² (0 for every other kind and
+    /// for a zero length).
+    fn curvature_rate(&self) -> f64 {
+        match self.geometry {
+            Geometry::Clothoid {
                 curvature_start,
                 curvature_end,
-            } => {
-                let c = if self.length > 0.0 {
-                    (curvature_end - curvature_start) / self.length
-                } else {
-                    0.0
-                };
-                curvature_start + c * ds
-            }
-            Geometry::Poly3(pc) | Geometry::ParamPoly3(pc) => pc.local(ds).3,
+            } if self.length > 0.0 => (curvature_end - curvature_start) / self.length,
+            _ => 0.0,
         }
     }
 

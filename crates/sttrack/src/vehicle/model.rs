@@ -804,40 +804,23 @@ mod tests {
     #[test]
     fn fiala_caps_braking_at_the_friction_limit() {
         let (mu, tau, a) = (0.5, 0.01, -6.0);
-        let veh = run(
-            on_fiala(mu),
-            ModelKind::Dynamic,
-            25.0,
-            Commands {
+        let brake = |p: VehicleParams| {
+            let cmd = Commands {
                 steer_rad: 0.0,
                 accel_mps2: a,
-            },
-            2.0,
-            0.001,
-        );
+            };
+            run(p, ModelKind::Dynamic, 25.0, cmd, 2.0, 0.001).state().vx
+        };
         let mg = mu * crate::vehicle::G;
         let t1 = -tau * (1.0 - mg / -a).ln();
         let missing = mg * t1 + a * (t1 - tau * (1.0 - (-t1 / tau).exp()));
         let expected = 25.0 - (mg * 2.0 - missing);
-        assert!(
-            (veh.state().vx - expected).abs() < 1e-4,
-            "{} vs {expected}",
-            veh.state().vx
-        );
+        let fiala = brake(on_fiala(mu));
+        assert!((fiala - expected).abs() < 1e-4, "{fiala} vs {expected}");
         // linear tyres brake at the full 6 m/s²
-        let lin = run(
-            VehicleParams::ideal(),
-            ModelKind::Dynamic,
-            25.0,
-            Commands {
-                steer_rad: 0.0,
-                accel_mps2: a,
-            },
-            2.0,
-            0.001,
-        );
         let full = 25.0 + a * (2.0 - tau * (1.0 - (-2.0_f64 / tau).exp()));
-        assert!((lin.state().vx - full).abs() < 1e-4, "{}", lin.state().vx);
+        let linear = brake(VehicleParams::ideal());
+        assert!((linear - full).abs() < 1e-4, "{linear}");
     }
 
     /// Coasting up a 5 % grade (no resistances, no command): gravity alone decelerates the car
