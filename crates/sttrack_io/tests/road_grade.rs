@@ -77,8 +77,9 @@ fn lead_lag(text: &str, cfg: &ControllerConfig, sim: &SimSettings) -> Vec<(f64, 
 }
 
 /// On the crest the grade reaches ±12.9 %, a pull of ±1.25 m/s². Fed forward from the map
-/// (the default) the car keeps its slot as on the flat road (max |Δp| ≤ 0.3 m; measured
-/// 0.221 m against 0.103 m flat); left to the speed PID it falls behind on the climb and runs
+/// (the default, taken where the car is when the command acts) the car keeps its slot as on
+/// the flat road (max |Δp| ≤ 0.15 m; measured 0.119 m against 0.103 m flat, 0.221 m with the
+/// grade taken at the present position); left to the speed PID it falls behind on the climb and runs
 /// ahead on the descent by metres (measured −2.01 m at s ≈ 250, +2.65 m near the top at 270).
 /// With `road_grade = false` the run is bit for bit the run on the same file without its
 /// `<elevationProfile>`.
@@ -93,7 +94,7 @@ fn crest_curve_closed_loop() {
     let max_abs = |v: &[(f64, f64)]| v.iter().map(|x| x.1.abs()).fold(0.0, f64::max);
     let graded = lead_lag(&text, &paper, &sim);
     let flat = lead_lag(&flat_text, &paper, &sim);
-    assert!(max_abs(&graded) <= 0.3, "{}", max_abs(&graded));
+    assert!(max_abs(&graded) <= 0.15, "{}", max_abs(&graded));
     assert!(max_abs(&flat) <= 0.15, "{}", max_abs(&flat));
     let mut no_ff = paper;
     no_ff.longitudinal.grade_feedforward = false;

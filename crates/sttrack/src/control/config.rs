@@ -151,8 +151,9 @@ pub struct LongitudinalSettings {
     /// sent commands, so the loop sees a lag of `accel_tau_s / k` (1 = the plain lag). Higher
     /// is faster but amplifies command steps k-fold.
     pub lag_speedup: f64,
-    /// With [`Self::actuator_aware`]: the pull of the road's grade, `g·sin θ` at the matched
-    /// point of the path's vertical profile, is fed forward with the driving resistance
+    /// With [`Self::actuator_aware`]: the pull of the road's grade, `g·sin θ` of the path's
+    /// vertical profile where the car will be when the command acts (the model's acceleration
+    /// delay and lag ahead of the matched point), is fed forward with the driving resistance
     /// (default on; a flat road feeds nothing). What a production controller takes from the
     /// map's slope or the pitch of its localisation; off leaves the grade to the speed PID's
     /// integral.

@@ -607,8 +607,10 @@ impl Controller {
             };
         }
         let h = self.preview_s();
+        // the grade where the car is when the command acts (the accel delay and lag ahead)
         let grade = if self.cfg.longitudinal.grade_feedforward && inp.path.has_grade() {
-            grade_decel_mps2(inp.path.grade_at(inp.matched.pose.s))
+            let ahead_m = m.vx.max(0.0) * h;
+            grade_decel_mps2(inp.path.grade_at(inp.matched.pose.s + ahead_m))
         } else {
             0.0
         };
