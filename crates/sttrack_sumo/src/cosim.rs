@@ -302,6 +302,10 @@ fn sumo_args(net: &CosimNetwork, s: &CosimSettings, dir: &Path) -> Vec<String> {
         "warn".into(),
         "--collision.check-junctions".into(),
         "true".into(),
+        // only physical contact is a collision (SUMO's default also counts every gap below
+        // the follower's minGap of 2.5 m, which a queue at standstill keeps at 2 m)
+        "--collision.mingap-factor".into(),
+        "0".into(),
         "--collision-output".into(),
         f(files::COLLISIONS),
         "--device.ssm.probability".into(),
