@@ -19,9 +19,10 @@ pub struct FcdError {
     pub message: String,
 }
 
-/// Whether `text` looks like an FCD file (root element `<fcd-export>`).
+/// Whether `text` looks like an FCD file (root element `<fcd-export>`). Cheap: looks only at
+/// the first element tag.
 pub fn is_fcd(text: &str) -> bool {
-    roxmltree::Document::parse(text).is_ok_and(|d| d.root_element().has_tag_name("fcd-export"))
+    crate::road::xml::root_is(text, "fcd-export")
 }
 
 /// The first `max` distinct vehicle ids of an FCD document, in order of appearance, with `…`

@@ -447,6 +447,19 @@ pub(crate) fn note<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, text: &str
     .map_err(err)
 }
 
+/// At most about `max` of `points`, evenly strided, the last point always kept.
+pub(crate) fn thin<T: Copy>(points: &[T], max: usize) -> Vec<T> {
+    let step = points.len().div_ceil(max.max(1)).max(1);
+    let mut out: Vec<T> = points.iter().step_by(step).copied().collect();
+    if let (Some(&last), true) = (
+        points.last(),
+        !points.len().saturating_sub(1).is_multiple_of(step),
+    ) {
+        out.push(last);
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -2,7 +2,9 @@
 //! their error tubes shaded, the merge point marked and violations in red.
 
 use crate::axes::{Axes, AxesStyle, Chart, chart, draw_legend};
-use crate::draw::{ACTUAL, DResult, FONT, Figure, GUIDE, LAG, TARGET, err, range, render, stroke};
+use crate::draw::{
+    ACTUAL, DResult, FONT, Figure, GUIDE, LAG, TARGET, err, range, render, stroke, thin,
+};
 use crate::{Format, PlotError};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -55,15 +57,6 @@ struct MergeFigure<'a> {
 /// At most this many points per drawn line (evenly strided; the last point is kept).
 const MAX_POINTS: usize = 600;
 
-fn thin<T: Copy>(points: &[T]) -> Vec<T> {
-    let step = points.len().div_ceil(MAX_POINTS).max(1);
-    let mut out: Vec<T> = points.iter().step_by(step).copied().collect();
-    if let (Some(&last), true) = (points.last(), !(points.len() - 1).is_multiple_of(step)) {
-        out.push(last);
-    }
-    out
-}
-
 fn within(v: &PlannedVehicle, t: (f64, f64)) -> Vec<(f64, f64, f64, f64)> {
     let e = v.spec.envelope;
     let pts: Vec<_> = v
@@ -80,7 +73,7 @@ fn within(v: &PlannedVehicle, t: (f64, f64)) -> Vec<(f64, f64, f64, f64)> {
             )
         })
         .collect();
-    thin(&pts)
+    thin(&pts, MAX_POINTS)
 }
 
 fn tube(pts: &[(f64, f64, f64, f64)]) -> Vec<(f64, f64)> {

@@ -3,7 +3,7 @@
 //! human-driven ones by line width, the merge station and each merge marked.
 
 use crate::axes::{Axes, AxesStyle, LEGEND_BORDER, chart, draw_legend};
-use crate::draw::{DResult, Figure, GUIDE, LAG, TARGET, err, range, render, stroke};
+use crate::draw::{DResult, Figure, GUIDE, LAG, TARGET, err, range, render, stroke, thin};
 use crate::{Format, PlotError};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -76,15 +76,6 @@ struct TrafficFigure<'a> {
 /// At most this many points per line.
 const MAX_POINTS: usize = 400;
 
-fn thin(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
-    let step = points.len().div_ceil(MAX_POINTS).max(1);
-    let mut out: Vec<(f64, f64)> = points.iter().step_by(step).copied().collect();
-    if let Some(&last) = points.last().filter(|&&l| out.last() != Some(&l)) {
-        out.push(last);
-    }
-    out
-}
-
 impl Figure for TrafficFigure<'_> {
     const NAME: &'static str = "traffic time–space figure";
 
@@ -119,7 +110,10 @@ impl Figure for TrafficFigure<'_> {
             let colour = if tr.ramp { LAG } else { TARGET };
             let width = if tr.connected { 2 } else { 1 };
             let series = chart
-                .draw_series(LineSeries::new(thin(&tr.samples), stroke(colour, width)))
+                .draw_series(LineSeries::new(
+                    thin(&tr.samples, MAX_POINTS),
+                    stroke(colour, width),
+                ))
                 .map_err(err)?;
             let k = usize::from(tr.ramp) * 2 + usize::from(tr.connected);
             if !labelled[k] {

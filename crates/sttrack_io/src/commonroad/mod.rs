@@ -76,21 +76,7 @@ pub struct Lanelet {
 /// Whether `text` is a CommonRoad scenario (its root element is `<commonRoad>`). Cheap: looks
 /// only at the first element tag.
 pub fn is_commonroad(text: &str) -> bool {
-    let mut rest = text.trim_start_matches('\u{feff}');
-    loop {
-        rest = rest.trim_start();
-        if let Some(r) = rest.strip_prefix("<?") {
-            rest = r.split_once("?>").map_or("", |(_, b)| b);
-        } else if let Some(r) = rest.strip_prefix("<!--") {
-            rest = r.split_once("-->").map_or("", |(_, b)| b);
-        } else if let Some(r) = rest.strip_prefix("<!") {
-            rest = r.split_once('>').map_or("", |(_, b)| b);
-        } else {
-            break;
-        }
-    }
-    rest.strip_prefix("<commonRoad")
-        .is_some_and(|r| r.starts_with(|c: char| c.is_whitespace() || c == '>' || c == '/'))
+    crate::road::xml::root_is(text, "commonRoad")
 }
 
 /// The element children of `n` named `name`.

@@ -54,15 +54,13 @@ pub fn parse_sqx(text: &str, file: &str) -> Result<VerticalProfile, RoadError> {
         line,
         message,
     };
-    let (Some(first), Some(last)) = (pvis.first(), pvis.last()) else {
-        return Err(err(1, "an .SQX table needs at least two PVIs".into()));
+    let (first, last) = match (pvis.first(), pvis.last()) {
+        (Some(f), Some(l)) if pvis.len() >= 2 => (f, l),
+        (f, _) => {
+            let line = f.map_or(1, |p| p.line);
+            return Err(err(line, "an .SQX table needs at least two PVIs".into()));
+        }
     };
-    if pvis.len() < 2 {
-        return Err(err(
-            first.line,
-            "an .SQX table needs at least two PVIs".into(),
-        ));
-    }
     for p in [first, last] {
         if p.r != 0.0 {
             return Err(err(

@@ -37,3 +37,25 @@ impl Ctx<'_> {
             })
     }
 }
+
+/// Whether the root element of the XML text `text` is `<name …>`. Cheap: skips the BOM, the
+/// declaration, comments and the doctype and looks only at the first element tag (the
+/// document is not parsed, so a malformed one is found out by its reader).
+pub(crate) fn root_is(text: &str, name: &str) -> bool {
+    let mut rest = text.trim_start_matches('\u{feff}');
+    loop {
+        rest = rest.trim_start();
+        if let Some(r) = rest.strip_prefix("<?") {
+            rest = r.split_once("?>").map_or("", |(_, b)| b);
+        } else if let Some(r) = rest.strip_prefix("<!--") {
+            rest = r.split_once("-->").map_or("", |(_, b)| b);
+        } else if let Some(r) = rest.strip_prefix("<!") {
+            rest = r.split_once('>').map_or("", |(_, b)| b);
+        } else {
+            break;
+        }
+    }
+    rest.strip_prefix('<')
+        .and_then(|r| r.strip_prefix(name))
+        .is_some_and(|r| r.starts_with(|c: char| c.is_whitespace() || c == '>' || c == '/'))
+}
