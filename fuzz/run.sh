@@ -62,6 +62,9 @@ seed icd "$fix"/cn_alignment_srbpy/*.ICD
 seed sqx "$fix"/cn_alignment_srbpy/*.SQX
 seed xodr "$fix"/esmini/*.xodr "$fix"/asam_qc_opendrive/*.xodr
 seed csv_path "$fix"/autoware_mini_tartu/*.csv
+for f in "$fix"/autoware_mini_tartu/*.csv; do # a short piece of each, within max_len
+    seed_text csv_path "head-$(basename "$f")" "$(head -n 80 "$f")"
+done
 seed trajectory_csv "$fix"/autoware_mini_tartu/*.csv "$fix"/comma2k19/*.csv
 seed mcap_log "$fix"/comma2k19/*.mcap
 seed commonroad "$fix"/commonroad/*.xml
@@ -114,6 +117,15 @@ seed_text sweep_grid grid.txt 'noise_m=0,0.1; delay_s=0:0.05:0.1; speed_mps=5,20
 seed_text sweep_grid grid2.txt 'controller="paper","speed-pid"; comp.enabled=true,false; speed=10km/h,1e1; x=-1_000..1_000'
 for t in "${targets[@]}"; do regressions "$t"; done
 
+# Largest input per target, bytes. csv_path fits a spline through every point and projects each
+# point back onto it (about 8 µs a point): 8 KB (about 200 points) keeps it near 1000 exec/s
+# where the 66 KB Tartu file alone runs at 80.
+max_len() {
+    case "$1" in
+    csv_path) echo 8192 ;;
+    *) echo 65536 ;;
+    esac
+}
 summary=()
 failed=0
 for t in "${targets[@]}"; do
@@ -122,7 +134,7 @@ for t in "${targets[@]}"; do
     before=$(find "artifacts/$t" -type f \( -name "crash-*" -o -name "timeout-*" -o -name "oom-*" -o -name "leak-*" \) | wc -l)
     log="$(mktemp)"
     set +e
-    flags=("${budget[@]}" -max_len=65536 -timeout=30 -rss_limit_mb=2048 -print_final_stats=1)
+    flags=("${budget[@]}" -max_len="$(max_len "$t")" -timeout=30 -rss_limit_mb=2048 -print_final_stats=1)
     if [ "${FUZZ_PREBUILT:-0}" = 1 ]; then
         run=("target/x86_64-unknown-linux-gnu/release/$t" -artifact_prefix="artifacts/$t/"
             "${flags[@]}" "corpus/$t")

@@ -105,6 +105,78 @@ fn three_minutes_at_1500_plus_400_merge_plan_safe_slots_and_repeat_exactly() {
         std::fs::read(a.join("summary.json")).unwrap(),
         std::fs::read(b.join("summary.json")).unwrap()
     );
+    // the two runs compared: one group of two runs of one strategy, at the runs' figures
+    let cmp = tmp.path().join("cmp");
+    let o = Command::cargo_bin("sttrack")
+        .unwrap()
+        .args(["merge", "compare"])
+        .args([&a, &b])
+        .arg("--out")
+        .arg(&cmp)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(cmp.join("comparison.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), 1, "{csv}");
+    let r = &rows[0];
+    assert_eq!(
+        (r[0], r[1], r[2], r[3]),
+        ("paper + scenario envelopes", "1500", "400", "2")
+    );
+    let q: f64 = r[4].parse().unwrap();
+    assert!(
+        (q - s["throughput_veh_h"].as_f64().unwrap()).abs() < 0.05,
+        "{csv}"
+    );
+    assert_eq!(r[10], (2 * s["merges"].as_u64().unwrap()).to_string());
+    assert!(cmp.join("capacity.svg").is_file() && cmp.join("capacity.png").is_file());
+    assert!(
+        String::from_utf8_lossy(&o.stdout)
+            .contains("| 1500 + 400 | paper + scenario envelopes | 2 |")
+    );
+}
+
+/// Ten minutes at 1500 + 400 veh/h with seed 11: before the coordinator's connected vehicles
+/// kept their lanes, the guard could brake harder and braked slots resumed their speed, this
+/// run had 2 collisions and 7 merge pairs below the spacing rule's gap.
+#[test]
+fn ten_minutes_at_1500_plus_400_with_seed_11_are_safe() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("r");
+    let o = cosim(&out, &tmp.path().join("cache"), "10min", "11");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = json(&out.join("summary.json"));
+    assert_eq!(s["collisions"], 0, "{s}");
+    assert_eq!(s["gaps_below_required"], 0, "{s}");
+    assert_eq!(s["diverged"], 0, "{s}");
+    assert_eq!(s["merges"], s["coordinated_merges"], "{s}");
+    assert!(s["merges"].as_u64().unwrap() >= 30, "{s}");
+}
+
+#[test]
+fn compare_of_a_directory_without_a_summary_is_a_one_line_error_and_writes_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    let empty = tmp.path().join("empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    let out = tmp.path().join("cmp");
+    let o = Command::cargo_bin("sttrack")
+        .unwrap()
+        .args(["merge", "compare"])
+        .arg(&empty)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(err.contains("summary.json"), "{err}");
+    assert!(!out.exists());
 }
 
 #[test]

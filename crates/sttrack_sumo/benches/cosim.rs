@@ -1,5 +1,6 @@
 //! Wall time of a 10-minute co-simulation at a 0.05 s step on `highway_merge_100`
-//! (1500 + 400 veh/h, all connected vehicles): `cargo bench -p sttrack_sumo --bench cosim`.
+//! (1500 + 400 veh/h, all connected vehicles, 4 km of approach and 3 km of exit so that about
+//! a hundred vehicles are in the network at once): `cargo bench -p sttrack_sumo --bench cosim`.
 //! Needs SUMO in the workspace `.venv` (or `SUMO_HOME` / `PATH`).
 
 use std::path::Path;
@@ -30,6 +31,8 @@ fn ten_minutes_at_50_ms(b: divan::Bencher) {
         localisation: "real-vehicle".into(),
         envelopes: EnvelopeSource::Scenario,
         cache_dir: tmp.path().join("cache"),
+        approach_m: 4000.0,
+        exit_m: 3000.0,
     };
     let p = prepare(&req).unwrap_or_else(|e| panic!("{e}"));
     b.bench(|| {

@@ -71,6 +71,23 @@ pub struct CosimSettings {
     pub gap_window_s: f64,
     /// FCD output period, s.
     pub fcd_period_s: f64,
+    /// What the run was asked for, by name (recorded in `summary.json`).
+    pub labels: RunLabels,
+}
+
+/// The names a co-simulation was asked for (controller, vehicle preset, localisation profile,
+/// envelope source), as given: recorded in `summary.json` so that runs can be told apart and
+/// compared ([`crate::compare`]).
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct RunLabels {
+    /// Controller of the connected vehicles (`paper`, `speed-pid`, `mpc`, ...).
+    pub controller: String,
+    /// Vehicle preset of their plant.
+    pub vehicle: String,
+    /// Localisation profile.
+    pub localisation: String,
+    /// Where the slots' envelopes came from: `scenario`, `perfect` or the file's path.
+    pub envelopes: String,
 }
 
 /// A failed co-simulation.
@@ -479,7 +496,11 @@ impl<'a> Loop<'a> {
                 .zip(net.net.lanes.get(&net.accel_lane))
                 .map_or(s.merge_station_m, |(i, l)| i.start_station_m + l.length_m),
             zone_start_m: net.zone_start_m,
-            guard: GuardSettings::default(),
+            // the hardest braking a little inside the vehicle's own limit
+            guard: GuardSettings {
+                emergency_mps2: (0.9 * -s.vehicle.min_accel_mps2).max(4.0),
+                ..GuardSettings::default()
+            },
         });
         #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
         let verify_every = ((s.verify_every_s / s.step_s).round() as usize).max(1);
@@ -545,6 +566,14 @@ impl<'a> Loop<'a> {
                 Kind::Human
             };
             let lane = str_of(ids::VAR_LANE_ID).unwrap_or_default();
+            if kind == Kind::Cav && !self.seen.contains_key(id) {
+                // a connected vehicle changes lanes only when sttrack drives it, until it is
+                // handed back: SUMO's strategic lane change would otherwise move a ramp vehicle
+                // into the mainline lane in its first step on the zone's first road, before the
+                // coordinator sees it, and its keep-right rule would move a connected vehicle
+                // from the outer mainline lane into the merge lane right behind a merging one
+                sumo.client.set_vehicle_int(id, ids::VAR_LANECHANGE_MODE, 0);
+            }
             let e = self.seen.entry(id.clone()).or_insert_with(|| Seen {
                 kind,
                 lane: String::new(),
@@ -682,7 +711,7 @@ impl<'a> Loop<'a> {
                 });
             let acted = self
                 .coord
-                .guard(&me.id, t, me.v_mps, leader)
+                .guard(&me.id, t, me.v_mps, leader, all)
                 .unwrap_or(false);
             if acted {
                 if self.guarding.insert(me.id.clone()) {
@@ -910,9 +939,10 @@ impl<'a> Loop<'a> {
         if let Some(v) = self.seen.get_mut(id) {
             if v.controlled.take().is_some() {
                 sumo.client.set_vehicle_int(id, ids::VAR_SPEEDSETMODE, 31);
-                sumo.client
-                    .set_vehicle_int(id, ids::VAR_LANECHANGE_MODE, 1621);
             }
+            // SUMO's default lane changing back (also for a ramp vehicle refused at the zone)
+            sumo.client
+                .set_vehicle_int(id, ids::VAR_LANECHANGE_MODE, 1621);
             v.done = true;
         }
         if let Some(r) = self.records.get_mut(id) {

@@ -5,6 +5,7 @@
 //! - [`process`]: the SUMO process and its connection.
 //! - [`net`] / [`network`]: reading SUMO networks; converting the scenario's OpenDRIVE file,
 //!   extending it along the scenario's mainline and matching its lanes.
+//! - [`compare`]: runs read back and compared by strategy and demand.
 //! - [`cosim`]: the co-simulation loop; [`measure`]: merge gaps and PET; [`outputs`]: SUMO's
 //!   own output files; [`demand`]: the route file.
 //!
@@ -27,6 +28,7 @@
 #![deny(missing_docs)]
 #![deny(clippy::unwrap_used, clippy::expect_used)]
 
+pub mod compare;
 pub mod cosim;
 pub mod demand;
 pub mod locate;

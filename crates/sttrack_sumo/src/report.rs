@@ -34,6 +34,14 @@ pub struct CosimSummary {
     pub cav_share: f64,
     /// Whether the coordinator drove the connected vehicles.
     pub coordinated: bool,
+    /// Controller of the connected vehicles.
+    pub controller: String,
+    /// Vehicle preset of their plant.
+    pub vehicle: String,
+    /// Their localisation profile.
+    pub localisation: String,
+    /// Where the slots' envelopes came from: `scenario`, `perfect` or the file given.
+    pub envelopes_source: String,
     /// Envelope of the slots.
     pub envelope: Envelope,
     /// Vehicles crossing the section `throughput_section_m` after the warm-up, per hour.
@@ -162,6 +170,10 @@ pub fn summarize(
         demand_ramp_veh_h: s.ramp_veh_h,
         cav_share: s.cav_share,
         coordinated: s.coordinate,
+        controller: s.labels.controller.clone(),
+        vehicle: s.labels.vehicle.clone(),
+        localisation: s.labels.localisation.clone(),
+        envelopes_source: s.labels.envelopes.clone(),
         envelope: s.spec.envelope,
         throughput_veh_h: throughput,
         throughput_section_m: run.section_station_m,

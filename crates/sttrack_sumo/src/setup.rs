@@ -1,7 +1,7 @@
 //! From a merge scenario and the command-line choices to a ready co-simulation: SUMO found,
 //! network built and matched, settings filled in.
 
-use crate::cosim::CosimSettings;
+use crate::cosim::{CosimSettings, RunLabels};
 use crate::locate::{NotFound, SumoTools, locate};
 use crate::network::{CosimNetwork, NetworkError, NetworkSettings, build_network};
 use std::path::{Path, PathBuf};
@@ -51,7 +51,19 @@ pub struct CosimRequest {
     pub envelopes: EnvelopeSource,
     /// Cache of converted networks.
     pub cache_dir: PathBuf,
+    /// Straight mainline inserted upstream of the scenario's road, m (> 0; default
+    /// [`DEFAULT_APPROACH_M`]). Longer approaches hold more vehicles in the network at once
+    /// without changing the merge area.
+    pub approach_m: f64,
+    /// Straight mainline after the acceleration lane's end, m (> 0; default
+    /// [`DEFAULT_EXIT_M`]).
+    pub exit_m: f64,
 }
+
+/// Default [`CosimRequest::approach_m`], m.
+pub const DEFAULT_APPROACH_M: f64 = 500.0;
+/// Default [`CosimRequest::exit_m`], m.
+pub const DEFAULT_EXIT_M: f64 = 500.0;
 
 /// A request that cannot run.
 #[derive(Debug, thiserror::Error)]
@@ -97,6 +109,13 @@ pub fn substeps(step_s: f64) -> u32 {
 
 /// Finds SUMO, reads the scenario, builds the network and fills in the settings.
 pub fn prepare(req: &CosimRequest) -> Result<Prepared, SetupError> {
+    for (name, v) in [("approach", req.approach_m), ("exit", req.exit_m)] {
+        if !(v.is_finite() && v > 0.0 && v <= 100_000.0) {
+            return Err(SetupError::Setting(format!(
+                "--{name} = {v} m: expected a length in (0, 100 km]"
+            )));
+        }
+    }
     let tools = locate(req.sumo.as_deref(), &req.search_dirs)?;
     let scenario = read_scenario(&req.scenario)?;
     let sc = &scenario.scenario;
@@ -126,8 +145,8 @@ pub fn prepare(req: &CosimRequest) -> Result<Prepared, SetupError> {
         &NetworkSettings {
             merge_station_m: sc.road.merge_station_m,
             accel_tail_m: 50.0,
-            out_length_m: 500.0,
-            in_length_m: 500.0,
+            out_length_m: req.exit_m,
+            in_length_m: req.approach_m,
             mainline_speed_mps: p.merge_speed_mps,
             ramp_speed_mps: sc.ramp.speed_mps,
             tolerance_m: 0.05,
@@ -175,6 +194,16 @@ pub fn prepare(req: &CosimRequest) -> Result<Prepared, SetupError> {
         horizon_s: 30.0,
         gap_window_s: 5.0,
         fcd_period_s: 0.5,
+        labels: RunLabels {
+            controller: ctrl.clone(),
+            vehicle: req.vehicle.clone(),
+            localisation: req.localisation.clone(),
+            envelopes: match &req.envelopes {
+                EnvelopeSource::Perfect => "perfect".into(),
+                EnvelopeSource::Scenario => "scenario".into(),
+                EnvelopeSource::File(f) => f.display().to_string(),
+            },
+        },
     };
     Ok(Prepared {
         tools,

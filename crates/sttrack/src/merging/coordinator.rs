@@ -14,11 +14,11 @@
 //! (the safe spatiotemporal distance). A ramp vehicle without a safe slot is *held*: it stops
 //! before the taper on the acceleration lane ([`hold_profile`]) and is re-planned at every
 //! check. The following guard ([`Coordinator::guard`]) re-bases a slot to brake behind a
-//! vehicle that came too close.
+//! vehicle that came too close, and back up to the slot's own speed once the way is clear.
 
 use super::guard::{
-    GuardSettings, LeaderGap, brake_profile, guard_speed, hold_profile, lane_end_track,
-    ramp_offset_at, reachable_speed, sample_profile,
+    GuardSettings, LeaderGap, brake_profile, guard_decel_mps2, guard_gap_m, guard_speed,
+    hold_profile, lane_end_track, ramp_offset_at, reachable_speed, sample_profile,
 };
 use super::{
     JerkProfile, LaneTrack, MergeAnalysis, MergeError, MergeGeometry, PlannedVehicle, ProfileState,
@@ -103,6 +103,9 @@ pub struct Slot {
     pub replans: u32,
     /// A held ramp vehicle (no safe slot yet): it stops before the taper on the ramp lane.
     pub held: bool,
+    /// Speed the slot returns to once the guard has braked it and the way ahead is clear
+    /// again, m/s: a mainline slot's own speed, a ramp slot's merge speed.
+    pub cruise_mps: f64,
 }
 
 /// A target point of a slot.
@@ -180,6 +183,7 @@ impl Coordinator {
         match who.lane {
             MergeLane::Mainline => {
                 let (profile, plan) = self.mainline_slot(t, who, others)?;
+                let cruise_mps = profile_end_speed(&profile);
                 self.slots.insert(
                     who.id.clone(),
                     Slot {
@@ -193,6 +197,7 @@ impl Coordinator {
                         first_merge_time_s: None,
                         replans: 0,
                         held: false,
+                        cruise_mps,
                     },
                 );
                 Ok(SlotStatus::Assigned)
@@ -216,13 +221,7 @@ impl Coordinator {
     ) -> Result<(JerkProfile, PlannedVehicle), MergeError> {
         let st = &self.settings.slot;
         let v0 = who.v_mps.max(0.0);
-        let ramps: Vec<&Slot> = self
-            .slots
-            .values()
-            .filter(|s| {
-                s.lane == MergeLane::Ramp && !s.held && s.merge_time_s.is_some_and(|m| m > t)
-            })
-            .collect();
+        let ramps = self.open_ramp_slots(t);
         let mut k = 0u32;
         let mut first = None;
         loop {
@@ -372,6 +371,7 @@ impl Coordinator {
                 first_merge_time_s: previous.and_then(|p| p.first_merge_time_s),
                 replans: previous.map_or(0, |p| p.replans),
                 held: true,
+                cruise_mps: 0.0,
             },
         );
         Ok(SlotStatus::Held)
@@ -379,60 +379,102 @@ impl Coordinator {
 
     /// The following guard of the sttrack-driven vehicle `id` at `t`: when `leader` (the
     /// vehicle ahead in its lane, observed or predicted) is closer than the spacing rule's gap,
-    /// the slot is re-based on a braking profile ([`brake_profile`], the guard's deceleration
-    /// and jerk) from the slot's own state at `t` to [`guard_speed`], and its plan re-sampled.
-    /// Returns whether the guard acted. A ramp slot so re-based is re-checked (and re-planned)
-    /// by [`verify`](Self::verify).
+    /// the slot is re-based on a braking profile ([`brake_profile`] with [`guard_decel_mps2`]
+    /// and the guard's jerk) from the slot's own state at `t` to [`guard_speed`], and its plan
+    /// re-sampled; a held slot still stops at its hold station. Once a slot has come to its
+    /// braked speed and the way ahead is clear again (no leader, or a gap of at least 1.5 ×
+    /// the guard's gap at its cruise speed; or a leader more than 0.5 m/s faster with at least
+    /// 1.2 × the guard's gap: then up to the leader's speed), it is re-based on the slot
+    /// settings' S-curve back up towards its [`Slot::cruise_mps`], a mainline slot only where
+    /// that keeps every ramp slot in `others`' predictions safe. Returns whether the guard
+    /// braked. A ramp slot so re-based is re-checked (and re-planned) by
+    /// [`verify`](Self::verify).
     pub fn guard(
         &mut self,
         id: &str,
         t: f64,
         v_observed_mps: f64,
         leader: Option<LeaderGap>,
+        others: &[Observation],
     ) -> Result<bool, MergeError> {
-        let Some(leader) = leader else {
-            return Ok(false);
-        };
         let settings = self.settings;
-        let Some(slot) = self.slots.get_mut(id) else {
+        let Some(slot) = self.slots.get(id) else {
             return Ok(false);
         };
         let now = slot.profile.state_at(t);
         let v = now.v.max(v_observed_mps);
-        let Some(v_to) = guard_speed(&settings.slot.spacing, &settings.guard, v, &leader) else {
+        let brake = leader.as_ref().and_then(|l| {
+            guard_speed(&settings.slot.spacing, &settings.guard, v, l)
+                .map(|v_to| (v_to, guard_decel_mps2(&settings.guard, v, l)))
+        });
+        let profile = match brake {
+            Some((v_to, decel)) => {
+                brake_profile(&now, v_to, decel, settings.guard.jerk_mps3).map(|b| {
+                    if slot.held {
+                        still_holding(&settings, &slot.profile, b)
+                    } else {
+                        b
+                    }
+                })
+            }
+            None if !slot.held && t >= slot.profile.end_time() => {
+                resume_speed(&settings, slot.cruise_mps, v, leader.as_ref()).map(|v_to| {
+                    let st = &settings.slot;
+                    JerkProfile {
+                        t0: t,
+                        s0: now.s,
+                        v0: now.v,
+                        a0: 0.0,
+                        segments: SpeedChange::new(
+                            now.v,
+                            v_to,
+                            st.accel_max_mps2,
+                            st.jerk_max_mps3,
+                        )
+                        .segments,
+                    }
+                })
+            }
+            None => None,
+        };
+        let Some(profile) = profile else {
             return Ok(false);
         };
-        let Some(profile) = brake_profile(
-            &now,
-            v_to,
-            settings.guard.brake_mps2,
-            settings.guard.jerk_mps3,
-        ) else {
-            return Ok(false);
-        };
-        let st = &settings.slot;
         let (lane, held) = (slot.lane, slot.held);
-        let merge = settings.geometry.merge_station_m;
-        let track = sample_profile(
-            id,
-            &profile,
-            t,
-            t + settings.horizon_s.max(2.0 * st.dt_s),
-            st.dt_s,
-            |s| match lane {
-                MergeLane::Mainline => 0.0,
-                MergeLane::Ramp if held => st.ramp_offset_m,
-                MergeLane::Ramp => ramp_offset_at(s, merge, st.taper_length_m, st.ramp_offset_m),
-            },
-        )?;
-        if lane == MergeLane::Ramp && !held {
-            slot.merge_time_s = track
-                .time_at_station(merge)
-                .or(Some(t + settings.horizon_s));
+        let track = resample(&settings, id, lane, held, &profile, t)?;
+        if brake.is_none() && lane == MergeLane::Mainline {
+            // a mainline vehicle speeds up again only where that spoils no ramp slot
+            let plan = PlannedVehicle {
+                id: id.into(),
+                spec: slot.plan.spec,
+                track: track.clone(),
+            };
+            let ramps = self.open_ramp_slots(t);
+            if !ramps.is_empty() && !self.keeps_ramp_slots(t, id, &plan, &ramps, others)? {
+                return Ok(false);
+            }
         }
-        slot.profile = profile;
-        slot.plan.track = track;
-        Ok(true)
+        let merge = settings.geometry.merge_station_m;
+        if let Some(slot) = self.slots.get_mut(id) {
+            if lane == MergeLane::Ramp && !held {
+                slot.merge_time_s = track
+                    .time_at_station(merge)
+                    .or(Some(t + settings.horizon_s));
+            }
+            slot.profile = profile;
+            slot.plan.track = track;
+        }
+        Ok(brake.is_some())
+    }
+
+    /// The ramp slots (not held) whose merge is still ahead at `t`.
+    fn open_ramp_slots(&self, t: f64) -> Vec<&Slot> {
+        self.slots
+            .values()
+            .filter(|s| {
+                s.lane == MergeLane::Ramp && !s.held && s.merge_time_s.is_some_and(|m| m > t)
+            })
+            .collect()
     }
 
     /// Re-checks the slot of the ramp vehicle `who` at `t` against the current predictions of
@@ -553,6 +595,7 @@ impl Coordinator {
                 first_merge_time_s: Some(first),
                 replans: previous.map_or(0, |p| p.replans + 1),
                 held: false,
+                cruise_mps: profile_end_speed(&plan.profile),
             },
         );
         Ok(SlotStatus::Assigned)
@@ -634,6 +677,88 @@ impl Coordinator {
         }
         Ok(out)
     }
+}
+
+/// Speed at the end of `p`, m/s.
+fn profile_end_speed(p: &JerkProfile) -> f64 {
+    p.state_at(p.end_time()).v
+}
+
+/// The speed a slot braked by the guard (now at `v_mps`, cruising) resumes to, m/s, if any:
+/// its cruise speed when there is no leader or the gap is at least 1.5 × the guard's gap at
+/// that speed; else the leader's speed (at most the cruise speed) when the leader is more than
+/// 0.5 m/s faster and the gap at least 1.2 × the guard's gap (hysteresis over the braking
+/// threshold, so guard and resume do not alternate); else none. Nothing below 0.25 m/s under
+/// the cruise speed.
+fn resume_speed(
+    settings: &CoordinatorSettings,
+    cruise_mps: f64,
+    v_mps: f64,
+    leader: Option<&LeaderGap>,
+) -> Option<f64> {
+    if v_mps >= cruise_mps - 0.25 {
+        return None;
+    }
+    let (rule, guard) = (&settings.slot.spacing, &settings.guard);
+    let Some(l) = leader else {
+        return Some(cruise_mps);
+    };
+    if l.gap_m >= 1.5 * guard_gap_m(rule, guard, cruise_mps, l.v_mps) {
+        return Some(cruise_mps);
+    }
+    (l.v_mps > v_mps + 0.5 && l.gap_m >= 1.2 * guard_gap_m(rule, guard, v_mps, l.v_mps))
+        .then_some(l.v_mps.min(cruise_mps))
+}
+
+/// A held slot braked by the guard still stops where its hold did: the braking `brake`
+/// followed by [`hold_profile`] from where it ends to the end station of `held` (at once, with
+/// the guard's braking, when that is already passed).
+fn still_holding(
+    settings: &CoordinatorSettings,
+    held: &JerkProfile,
+    brake: JerkProfile,
+) -> JerkProfile {
+    let stop = held.state_at(held.end_time()).s;
+    let e = brake.state_at(brake.end_time());
+    let st = &settings.slot;
+    let hold = hold_profile(
+        e.t,
+        e.s,
+        e.v,
+        stop.max(e.s),
+        st.accel_max_mps2,
+        st.jerk_max_mps3,
+        &settings.guard,
+    );
+    let mut segments = brake.segments;
+    segments.extend(hold.segments);
+    JerkProfile { segments, ..brake }
+}
+
+/// The plan of vehicle `id` on `profile` from `t` over the horizon, on its lane's offsets
+/// (`held`: a held ramp vehicle stays on the ramp lane).
+fn resample(
+    settings: &CoordinatorSettings,
+    id: &str,
+    lane: MergeLane,
+    held: bool,
+    profile: &JerkProfile,
+    t: f64,
+) -> Result<LaneTrack, MergeError> {
+    let st = &settings.slot;
+    let merge = settings.geometry.merge_station_m;
+    sample_profile(
+        id,
+        profile,
+        t,
+        t + settings.horizon_s.max(2.0 * st.dt_s),
+        st.dt_s,
+        |s| match lane {
+            MergeLane::Mainline => 0.0,
+            MergeLane::Ramp if held => st.ramp_offset_m,
+            MergeLane::Ramp => ramp_offset_at(s, merge, st.taper_length_m, st.ramp_offset_m),
+        },
+    )
 }
 
 #[cfg(test)]
@@ -730,25 +855,38 @@ mod tests {
         assert_eq!(tg.offset, [0.0; 3]);
     }
 
-    #[test]
-    fn guard_brakes_a_mainline_slot_to_the_scaled_leader_speed() {
-        let mut c = Coordinator::new(settings());
+    /// A coordinator whose guard brakes at 4 m/s² only (no escalation) with one mainline slot
+    /// "m" at 10 m, 25 m/s from t = 0.
+    fn ordinary_braking_with_one_slot() -> Coordinator {
+        let mut c = Coordinator::new(CoordinatorSettings {
+            guard: GuardSettings {
+                emergency_mps2: 4.0,
+                ..GuardSettings::default()
+            },
+            ..settings()
+        });
         c.admit(0.0, &obs("m", MergeLane::Mainline, 10.0, 25.0), &[])
             .unwrap();
-        // 47 m needed behind a 20 m/s leader (2 + 0.3·25 + 225/6): at 47 m nothing happens
+        c
+    }
+
+    #[test]
+    fn guard_brakes_a_mainline_slot_to_the_scaled_leader_speed() {
+        let mut c = ordinary_braking_with_one_slot();
+        // 52 m needed behind a 20 m/s leader (2 + 0.5·25 + 225/6): at 52 m nothing happens
         let far = LeaderGap {
-            gap_m: 47.0,
+            gap_m: 52.0,
             v_mps: 20.0,
         };
-        assert!(!c.guard("m", 0.0, 25.0, Some(far)).unwrap());
-        assert!(!c.guard("m", 0.0, 25.0, None).unwrap());
-        // at 23.5 m: brake to 20 · 23.5 / 47 = 10 m/s; 0.4 s + 3.35 s at −4 m/s² + 0.4 s,
+        assert!(!c.guard("m", 0.0, 25.0, Some(far), &[]).unwrap());
+        assert!(!c.guard("m", 0.0, 25.0, None, &[]).unwrap());
+        // at 26 m: brake to 20 · 26 / 52 = 10 m/s; 0.4 s + 3.35 s at −4 m/s² + 0.4 s,
         // mean 17.5 m/s over 4.15 s = 72.625 m, then 10 m/s
         let near = LeaderGap {
-            gap_m: 23.5,
+            gap_m: 26.0,
             v_mps: 20.0,
         };
-        assert!(c.guard("m", 0.0, 25.0, Some(near)).unwrap());
+        assert!(c.guard("m", 0.0, 25.0, Some(near), &[]).unwrap());
         let e = c.target("m", 4.15).unwrap().profile;
         assert!((e.v - 10.0).abs() < 1e-9 && e.a.abs() < 1e-9, "{e:?}");
         let tg = c.target("m", 10.0).unwrap().profile;
@@ -759,6 +897,97 @@ mod tests {
         // the plan others are predicted with follows the new profile
         let p = c.slot("m").unwrap().plan.track.at(10.0).unwrap();
         assert!((p.s - tg.s).abs() < 1e-9);
+    }
+
+    /// Too close for 4 m/s²: 25 m/s, 26 m behind a 20 m/s leader that may brake at 4 m/s²
+    /// needs 625 / (2 · (26 − 1 − 12.5 + 50)) = 5.0 m/s², × 1.2 = 6.0, capped at the
+    /// emergency 5.5: 0.55 s ramps at 10 m/s³ (1.5125 m/s each) and 11.975 / 5.5 = 2.177 s at
+    /// −5.5 m/s², down to the same 10 m/s in 3.277 s instead of 4.15.
+    #[test]
+    fn guard_brakes_harder_when_the_ordinary_braking_is_too_late() {
+        let mut c = Coordinator::new(settings());
+        c.admit(0.0, &obs("m", MergeLane::Mainline, 10.0, 25.0), &[])
+            .unwrap();
+        let near = LeaderGap {
+            gap_m: 26.0,
+            v_mps: 20.0,
+        };
+        assert!(c.guard("m", 0.0, 25.0, Some(near), &[]).unwrap());
+        let p = &c.slot("m").unwrap().profile;
+        let t_end = 0.55 + 11.975 / 5.5 + 0.55;
+        assert!((p.end_time() - t_end).abs() < 1e-9, "{}", p.end_time());
+        let e = p.state_at(t_end);
+        assert!((e.v - 10.0).abs() < 1e-9 && e.a.abs() < 1e-9, "{e:?}");
+        assert!((p.state_at(1.0).a + 5.5).abs() < 1e-9);
+    }
+
+    /// A slot the guard braked resumes its own speed once the way is clear: 25 m/s braked to
+    /// 10 m/s (as above, ending at 4.15 s); behind a faster leader it comes up to the leader's
+    /// speed, and with nobody ahead back to 25 m/s with the S-curve at 2 m/s² and 1.5 m/s³
+    /// (15 → 25 m/s: two 1.333 s ramps giving 2.667 m/s, 3.667 s at 2 m/s²).
+    #[test]
+    fn a_braked_slot_resumes_its_speed_when_the_way_is_clear() {
+        let mut c = ordinary_braking_with_one_slot();
+        let near = LeaderGap {
+            gap_m: 26.0,
+            v_mps: 20.0,
+        };
+        assert!(c.guard("m", 0.0, 25.0, Some(near), &[]).unwrap());
+        // still braking at 2 s: nothing resumes before the braking has ended
+        assert!(!c.guard("m", 2.0, 17.0, None, &[]).unwrap());
+        assert!((c.slot("m").unwrap().profile.end_time() - 4.15).abs() < 1e-9);
+        // a leader 30 m ahead at 10.2 m/s: not 0.5 m/s faster, the slot stays at 10 m/s
+        let slow = LeaderGap {
+            gap_m: 30.0,
+            v_mps: 10.2,
+        };
+        assert!(!c.guard("m", 5.0, 10.0, Some(slow), &[]).unwrap());
+        assert!((c.slot("m").unwrap().profile.end_time() - 4.15).abs() < 1e-9);
+        // a 15 m/s leader 30 m ahead (≥ 1.2 × the 12 m the guard keeps at 10 m/s behind it;
+        // < 1.5 × the 81 m it keeps at 25 m/s): up to the leader's speed
+        let faster = LeaderGap {
+            gap_m: 30.0,
+            v_mps: 15.0,
+        };
+        assert!(!c.guard("m", 5.0, 10.0, Some(faster), &[]).unwrap());
+        let p = c.slot("m").unwrap().profile.clone();
+        let e = p.state_at(p.end_time());
+        assert!((e.v - 15.0).abs() < 1e-9, "{e:?}");
+        // then nobody ahead: back to the slot's own 25 m/s
+        assert!(!c.guard("m", p.end_time(), 15.0, None, &[]).unwrap());
+        let p2 = c.slot("m").unwrap().profile.clone();
+        let dur = 2.0 * 2.0 / 1.5 + (10.0 - 2.0 * 2.0 / 1.5) / 2.0;
+        assert!((p2.end_time() - p.end_time() - dur).abs() < 1e-9);
+        assert!((p2.state_at(p2.end_time()).v - 25.0).abs() < 1e-9);
+    }
+
+    /// A held ramp vehicle the guard brakes still stops at its hold station: r1 (0 m, 14 m/s)
+    /// is held to stop at 250 − (12.5 · (12.5 + 4/3) + 5) = 72.08 m; 1 s later, still
+    /// cruising, a 4 m/s vehicle 10 m ahead (2 + 0.5 · 14 + (196 − 16) / 6 = 39 m needed) makes
+    /// the guard brake it to 4 · 10 / 39 = 1.03 m/s. The plan then ends at rest at 72.08 m,
+    /// where the braking profile alone would leave it rolling on at 1.03 m/s past the hold
+    /// station (a held vehicle so re-based stood in the taper and blocked the merge, 2000 + 550
+    /// veh/h, seed 2).
+    #[test]
+    fn a_held_vehicle_braked_by_the_guard_still_stops_at_its_hold_station() {
+        let mut c = Coordinator::new(settings());
+        let r1 = obs("r1", MergeLane::Ramp, 0.0, 14.0);
+        assert_eq!(
+            c.admit(0.0, &r1, &dense_mainline()).unwrap(),
+            SlotStatus::Held
+        );
+        let stop = 250.0 - (12.5 * (12.5 + 4.0 / 3.0) + 5.0);
+        let slow = LeaderGap {
+            gap_m: 10.0,
+            v_mps: 4.0,
+        };
+        assert!(c.guard("r1", 1.0, 14.0, Some(slow), &[]).unwrap());
+        let p = c.slot("r1").unwrap().profile.clone();
+        // braking starts at once from the cruise
+        assert!(p.state_at(1.5).a < -1.0, "{:?}", p.state_at(1.5));
+        let e = p.state_at(p.end_time());
+        assert!((e.s - stop).abs() < 1e-6 && e.v.abs() < 1e-9, "{e:?}");
+        assert!(c.slot("r1").unwrap().held);
     }
 
     /// Mainline vehicles 20 m apart at 25 m/s: no gap for a ramp vehicle anywhere.

@@ -18,6 +18,11 @@ pub struct GuardSettings {
     /// Jerk of the guard's braking, m/s³ (positive). 5–10 reaches the deceleration within
     /// about half a second. Default 10.
     pub jerk_mps3: f64,
+    /// Hardest deceleration the guard may ask when `brake_mps2` would not stop the vehicle
+    /// behind a leader that itself brakes with `brake_mps2` ([`guard_decel_mps2`]), m/s²
+    /// (positive, at least `brake_mps2`). Keep it a little inside the vehicle's own braking
+    /// limit so the controller still has authority. Default 5.5 (the default car brakes at 6).
+    pub emergency_mps2: f64,
 }
 
 impl Default for GuardSettings {
@@ -25,8 +30,40 @@ impl Default for GuardSettings {
         Self {
             brake_mps2: 4.0,
             jerk_mps3: 10.0,
+            emergency_mps2: 5.5,
         }
     }
+}
+
+/// The deceleration the guard brakes a vehicle at `v_mps` with, m/s²: the settings'
+/// `brake_mps2`, or more (up to `emergency_mps2`) when that would not stop it 1 m behind where
+/// the leader stops if the leader brakes with `brake_mps2` from now, after the guard's
+/// response time [`GUARD_RESPONSE_S`]: the stop needs `v² / (2 (gap − 1 − v ρ + v_l² / 2b))`,
+/// asked for with a fifth in reserve.
+///
+/// ```
+/// use sttrack::merging::{GuardSettings, LeaderGap, guard_decel_mps2};
+/// let g = GuardSettings::default();
+/// // 17 m/s, 23.8 m behind a leader at 13.6 m/s: room 23.8 − 1 − 8.5 + 23.12 = 37.42 m,
+/// // 289 / 74.84 = 3.86 m/s², × 1.2 = 4.63 m/s²
+/// let a = guard_decel_mps2(&g, 17.0, &LeaderGap { gap_m: 23.8, v_mps: 13.6 });
+/// let room = 23.8 - 1.0 - 17.0 * 0.5 + 13.6f64.powi(2) / 8.0;
+/// assert!((a - 1.2 * 289.0 / (2.0 * room)).abs() < 1e-12);
+/// // at 19 m/s the same gap would need 5.95 m/s²: the emergency 5.5
+/// assert_eq!(guard_decel_mps2(&g, 19.0, &LeaderGap { gap_m: 23.8, v_mps: 13.6 }), 5.5);
+/// // plenty of room: the ordinary braking
+/// assert_eq!(guard_decel_mps2(&g, 19.0, &LeaderGap { gap_m: 80.0, v_mps: 13.6 }), 4.0);
+/// ```
+pub fn guard_decel_mps2(guard: &GuardSettings, v_mps: f64, leader: &LeaderGap) -> f64 {
+    let b = guard.brake_mps2;
+    let hardest = guard.emergency_mps2.max(b);
+    let v = v_mps.max(0.0);
+    let vl = leader.v_mps.max(0.0);
+    let room = leader.gap_m - 1.0 - v * GUARD_RESPONSE_S + vl * vl / (2.0 * b);
+    if room <= 0.0 {
+        return hardest;
+    }
+    (1.2 * v * v / (2.0 * room)).clamp(b, hardest)
 }
 
 /// The vehicle ahead of a guarded vehicle in its lane, as observed (or predicted).
@@ -38,8 +75,11 @@ pub struct LeaderGap {
     pub v_mps: f64,
 }
 
-/// Response time of the guard (one co-simulation step plus the controller's lag), s.
-pub const GUARD_RESPONSE_S: f64 = 0.3;
+/// Response time of the guard, s: one co-simulation step (0.05 s), the vehicle's acceleration
+/// delay and lag (0.05 s + 0.3 s for the default car) and a margin. With 0.3 s, queued
+/// connected vehicles at 2–6 m/s ran into a leader braking to a stop in 10-minute
+/// co-simulations at 1500–2000 + 400–550 veh/h.
+pub const GUARD_RESPONSE_S: f64 = 0.5;
 
 /// The gap the guard keeps, m: the larger of the spacing rule's gap `spacing_m(v, v_l)` and
 /// the kinematic one, `2 m + v·ρ + (v² − v_l²)₊ / (2 · ¾ b)` (ρ = [`GUARD_RESPONSE_S`], `b` the
@@ -50,8 +90,8 @@ pub const GUARD_RESPONSE_S: f64 = 0.3;
 /// use sttrack::merging::{GuardSettings, SpacingRule, guard_gap_m};
 /// let rule = SpacingRule::TimeGap { time_gap_s: 1.0, standstill_m: 2.0 };
 /// let g = GuardSettings::default(); // 4 m/s²
-/// // 25 behind 20 m/s: spacing 27 m; kinematic 2 + 7.5 + 225 / 6 = 47 m
-/// assert!((guard_gap_m(&rule, &g, 25.0, 20.0) - 47.0).abs() < 1e-12);
+/// // 25 behind 20 m/s: spacing 27 m; kinematic 2 + 12.5 + 225 / 6 = 52 m
+/// assert!((guard_gap_m(&rule, &g, 25.0, 20.0) - 52.0).abs() < 1e-12);
 /// assert!((guard_gap_m(&rule, &g, 20.0, 20.0) - 22.0).abs() < 1e-12);
 /// ```
 pub fn guard_gap_m(
@@ -75,10 +115,10 @@ pub fn guard_gap_m(
 /// use sttrack::merging::{GuardSettings, LeaderGap, SpacingRule, guard_speed};
 /// let rule = SpacingRule::TimeGap { time_gap_s: 1.0, standstill_m: 2.0 };
 /// let g = GuardSettings::default();
-/// // 25 m/s behind a 20 m/s leader 23.5 m ahead: required 47 m, half of it left → 10 m/s
-/// let v = guard_speed(&rule, &g, 25.0, &LeaderGap { gap_m: 23.5, v_mps: 20.0 }).unwrap();
+/// // 25 m/s behind a 20 m/s leader 26 m ahead: required 52 m, half of it left → 10 m/s
+/// let v = guard_speed(&rule, &g, 25.0, &LeaderGap { gap_m: 26.0, v_mps: 20.0 }).unwrap();
 /// assert!((v - 10.0).abs() < 1e-12);
-/// assert!(guard_speed(&rule, &g, 25.0, &LeaderGap { gap_m: 47.0, v_mps: 20.0 }).is_none());
+/// assert!(guard_speed(&rule, &g, 25.0, &LeaderGap { gap_m: 52.0, v_mps: 20.0 }).is_none());
 /// ```
 pub fn guard_speed(
     rule: &SpacingRule,

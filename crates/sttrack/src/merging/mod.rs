@@ -46,8 +46,8 @@ pub use coordinator::{
 };
 pub use error::MergeError;
 pub use guard::{
-    GUARD_RESPONSE_S, GuardSettings, LeaderGap, brake_profile, guard_gap_m, guard_speed,
-    hold_profile, lane_end_track, reachable_speed, sample_profile,
+    GUARD_RESPONSE_S, GuardSettings, LeaderGap, brake_profile, guard_decel_mps2, guard_gap_m,
+    guard_speed, hold_profile, lane_end_track, reachable_speed, sample_profile,
 };
 pub use lane_path::TaperedLane;
 pub use on_road::{MergeRoads, UNPROJECTED_RAMP_OFFSET_M, lane_trajectory};

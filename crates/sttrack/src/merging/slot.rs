@@ -269,6 +269,14 @@ impl<'a> RampPlanner<'a> {
             k += 1;
         }
         speeds.push(hi);
+        // the merge speed itself: a plan that goes straight to it without a second, tiny
+        // speed change (from rest just before the taper, a 0.03 m/s change at 27.8 m/s costs
+        // 8 m, more than the room a held vehicle has)
+        let vm = settings.merge_speed_mps;
+        if vm > lo && vm < hi && !speeds.contains(&vm) {
+            let at = speeds.partition_point(|&v| v < vm);
+            speeds.insert(at, vm);
+        }
         let mut planner = Self {
             ramp,
             settings,
@@ -587,4 +595,77 @@ fn plan_ramp_priority(
         earliest_reachable_s: planner.earliest(),
         candidates,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::merging::{Envelope, Priority, ScheduledArrival, SpacingRule, SpeedChange};
+
+    /// A ramp vehicle at rest with just room for one S-curve up to the merge speed (the hold
+    /// station of the co-simulation): 0 → 27.78 m/s at 2 m/s² and 1.5 m/s³ takes two 4/3 s
+    /// ramps and (27.78 − 8/3) / 2 s at 2 m/s², 15.222 s over 27.78 / 2 · 15.222 = 211.42 m.
+    /// With 213.5 m to go the only plan is that S-curve, 2.08 m of cruise and the merge at
+    /// 15.222 + 2.08 / 27.78 s; a cruise grid without the merge speed itself (27.75, 27.80)
+    /// needs a second, tiny speed change of about 8 m and found no plan at all.
+    #[test]
+    fn a_ramp_vehicle_at_rest_with_room_for_one_s_curve_gets_its_plan() {
+        let vm = 100.0 / 3.6;
+        let spec = VehicleSpec::car(Envelope {
+            max_lead_m: 0.5,
+            max_lag_m: 1.0,
+            max_lateral_m: 0.1,
+        });
+        let settings = SlotSettings {
+            priority: Priority::Mainline,
+            spacing: SpacingRule::TimeGap {
+                time_gap_s: 1.0,
+                standstill_m: 2.0,
+            },
+            merge_speed_mps: vm,
+            accel_max_mps2: 2.0,
+            jerk_max_mps3: 1.5,
+            speed_min_mps: 10.0,
+            speed_max_mps: 120.0 / 3.6,
+            horizon_s: 40.0,
+            search_step_s: 0.1,
+            dt_s: 0.1,
+            ramp_offset_m: -3.5,
+            taper_length_m: 100.0,
+            after_merge_s: 5.0,
+        };
+        let t_curve = 2.0 * 4.0 / 3.0 + (vm - 8.0 / 3.0) / 2.0;
+        let d_curve = 0.5 * vm * t_curve;
+        assert!((SpeedChange::new(0.0, vm, 2.0, 1.5).distance_m - d_curve).abs() < 1e-9);
+        assert!((d_curve - 211.42).abs() < 0.01);
+        let geo = MergeGeometry {
+            merge_station_m: 500.0,
+            road_start_m: 0.0,
+            road_end_m: 2000.0,
+        };
+        let main = [ScheduledArrival {
+            id: "m".into(),
+            spec,
+            t_s: 45.0,
+            v_mps: vm,
+        }
+        .to_planned(500.0, 0.0, 60.0, 0.1)
+        .unwrap()];
+        let ramp = RampArrival {
+            id: "r".into(),
+            spec,
+            t_s: 0.0,
+            distance_to_merge_m: 213.5,
+            v_mps: 0.0,
+        };
+        let SlotOutcome::Planned(plan) = plan_merge(&ramp, &main, &geo, &settings).unwrap() else {
+            panic!("no plan");
+        };
+        let expect = t_curve + (213.5 - d_curve) / vm;
+        assert!(
+            (plan.merge_time_s - expect).abs() < 1e-6,
+            "{}",
+            plan.merge_time_s
+        );
+    }
 }

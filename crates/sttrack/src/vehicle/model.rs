@@ -262,7 +262,13 @@ impl Vehicle {
             ((uc - delta) / p.steer_tau_s).clamp(-p.max_steer_rate_radps, p.max_steer_rate_radps);
         let ac = ua.clamp(p.min_accel_mps2, p.max_accel_mps2);
         let da = (ac - a) / p.accel_tau_s;
-        let tyres = Tyres::new(p, a, self.resistance(vx));
+        let mut tyres = Tyres::new(p, a, self.resistance(vx));
+        if vx <= 0.0 && tyres.a_long < 0.0 {
+            // at standstill the brakes (and resistances) hold the car: no forward rate, and
+            // none for the kinematic manifold to turn into yaw (a braked car with its wheels
+            // turned would otherwise spin on the spot)
+            tyres.a_long = 0.0;
+        }
         let w = match self.kind {
             ModelKind::Kinematic => 0.0,
             ModelKind::Dynamic => {
@@ -579,6 +585,37 @@ mod tests {
             let s = veh.state();
             assert!(s.vx.hypot(s.vy) <= v0, "{v0} m/s → {}", s.vx.hypot(s.vy));
             assert!(e < e0);
+        }
+    }
+
+    /// A car at rest with its brakes on and its wheels turned stays where it is: the co-
+    /// simulation's held ramp vehicles (brake −2 m/s², steering wound to full lock by a lateral
+    /// error the car cannot correct at rest) turned 1.5 rad on the spot in 130 s before the
+    /// braking was kept out of the kinematic manifold's yaw term.
+    #[test]
+    fn a_braked_car_at_rest_does_not_move() {
+        let p = VehicleParams::default();
+        let cmd = Commands {
+            steer_rad: -p.max_steer_rad,
+            accel_mps2: -2.0,
+        };
+        for kind in [ModelKind::Kinematic, ModelKind::Dynamic] {
+            let start = VehicleState {
+                x: 10.0,
+                y: -3.0,
+                yaw: 0.3,
+                ..Default::default()
+            };
+            let mut veh = Vehicle::new(p.clone(), kind, start);
+            for k in 0..13_000 {
+                veh.step(crate::time::step_time(k, 0.01), 0.01, cmd);
+            }
+            let s = veh.state();
+            assert_eq!(
+                (s.x, s.y, s.yaw, s.vx, s.vy, s.yaw_rate),
+                (10.0, -3.0, 0.3, 0.0, 0.0, 0.0)
+            );
+            assert!((s.steer + p.max_steer_rad).abs() < 1e-9 && (s.accel + 2.0).abs() < 1e-9);
         }
     }
 

@@ -7,7 +7,11 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 use sttrack_io::output::StagedDir;
 use sttrack_plot::{
-    Format, TrafficMerge, TrafficReport, TrafficTrack, traffic_report_html, traffic_time_space,
+    Format, SensitivityLine, TrafficMerge, TrafficReport, TrafficTrack, sensitivity_figure,
+    traffic_report_html, traffic_time_space,
+};
+use sttrack_sumo::compare::{
+    GroupResult, capacity_lines, group, groups_csv, groups_markdown, read_run, runs_csv,
 };
 use sttrack_sumo::cosim::{CosimRun, Kind, files, run_cosim};
 use sttrack_sumo::report::{CosimSummary, merges_csv, summarize, vehicles_csv};
@@ -54,6 +58,13 @@ pub struct CosimArgs {
     /// `~/.cache/sttrack/sumo`).
     #[arg(long)]
     cache: Option<PathBuf>,
+    /// Straight mainline inserted upstream of the scenario's road (`500m`, `3km`): a longer
+    /// approach holds more vehicles in the network without changing the merge area.
+    #[arg(long, value_parser = units::length, default_value = "500m")]
+    approach: f64,
+    /// Straight mainline after the acceleration lane's end.
+    #[arg(long, value_parser = units::length, default_value = "500m")]
+    exit: f64,
     /// Output directory.
     #[arg(long)]
     out: PathBuf,
@@ -94,6 +105,56 @@ fn cache_dir() -> PathBuf {
         .join("sumo")
 }
 
+/// Arguments of `sttrack merge compare`.
+#[derive(Debug, clap::Args)]
+pub struct CompareArgs {
+    /// Run directories of `sttrack merge cosim` (each with its `summary.json`).
+    #[arg(required = true)]
+    runs: Vec<PathBuf>,
+    /// Output directory.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+/// Runs `sttrack merge compare`: reads every run (all must be readable before anything is
+/// written), groups them, writes the tables and the capacity figure, prints the Markdown table.
+pub fn compare(a: CompareArgs, global: Global) -> Result<()> {
+    let runs = a
+        .runs
+        .iter()
+        .map(|d| read_run(d))
+        .collect::<Result<Vec<_>, _>>()?;
+    let groups = group(&runs);
+    let mut lines: Vec<SensitivityLine> = capacity_lines(&groups)
+        .into_iter()
+        .map(|(label, points)| SensitivityLine { label, points })
+        .collect();
+    // the demand itself: what a merge that loses nothing would carry
+    let demands: Vec<f64> = groups.iter().map(GroupResult::demand_veh_h).collect();
+    let (lo, hi) = demands
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &d| {
+            (l.min(d), h.max(d))
+        });
+    lines.push(SensitivityLine {
+        label: "demand (all served)".into(),
+        points: vec![(lo, lo), (hi, hi)],
+    });
+    let (x, y) = ("total demand (veh/h)", "throughput after the merge (veh/h)");
+    let svg = sensitivity_figure(x, y, &lines, Format::Svg)?;
+    let png = sensitivity_figure(x, y, &lines, Format::Png)?;
+    let stage = StagedDir::new(&a.out)?;
+    stage.write("comparison.csv", groups_csv(&groups))?;
+    stage.write("runs.csv", runs_csv(&runs))?;
+    stage.write("capacity.svg", svg)?;
+    stage.write("capacity.png", png)?;
+    stage.commit()?;
+    if !global.quiet {
+        print!("{}", groups_markdown(&groups));
+    }
+    Ok(())
+}
+
 /// Runs the command.
 pub fn run(a: CosimArgs, global: Global) -> Result<()> {
     let envelopes = match a.envelopes.as_deref() {
@@ -116,6 +177,8 @@ pub fn run(a: CosimArgs, global: Global) -> Result<()> {
         localisation: a.localisation.clone(),
         envelopes,
         cache_dir: a.cache.clone().unwrap_or_else(cache_dir),
+        approach_m: a.approach,
+        exit_m: a.exit,
     };
     let p = prepare(&req)?;
     let stage = StagedDir::new(&a.out)?;

@@ -42,6 +42,9 @@ enum MergeCommand {
     /// on coordinator slots, human drivers by SUMO (summary.json, vehicles.csv, merges.csv,
     /// SUMO's FCD and SSM files).
     Cosim(super::cosim::CosimArgs),
+    /// Compare co-simulation runs by merge strategy and demand, seeds averaged
+    /// (comparison.csv, runs.csv, the capacity-versus-demand figure capacity.svg/.png).
+    Compare(super::cosim::CompareArgs),
 }
 
 #[derive(Debug, clap::Args)]
@@ -182,6 +185,7 @@ pub fn run(args: Args, global: Global) -> Result<()> {
         MergeCommand::Check(a) => check(a, global),
         MergeCommand::Simulate(a) => simulate(a, global),
         MergeCommand::Cosim(a) => super::cosim::run(a, global),
+        MergeCommand::Compare(a) => super::cosim::compare(a, global),
     }
 }
 
