@@ -183,7 +183,7 @@ impl Coordinator {
         match who.lane {
             MergeLane::Mainline => {
                 let (profile, plan) = self.mainline_slot(t, who, others)?;
-                let cruise_mps = profile_end_speed(&profile);
+                let cruise_mps = profile.end_state().v;
                 self.slots.insert(
                     who.id.clone(),
                     Slot {
@@ -226,24 +226,18 @@ impl Coordinator {
         let mut first = None;
         loop {
             let v = (v0 - 0.5 * f64::from(k)).max(st.speed_min_mps.min(v0));
-            let change = SpeedChange::new(v0, v, st.accel_max_mps2, st.jerk_max_mps3);
-            let profile = JerkProfile {
-                t0: t,
-                s0: who.s_m,
-                v0,
-                a0: 0.0,
-                segments: change.segments,
-            };
+            let profile =
+                JerkProfile::speed_change(t, who.s_m, v0, v, st.accel_max_mps2, st.jerk_max_mps3);
             let plan = PlannedVehicle {
                 id: who.id.clone(),
                 spec: who.spec,
-                track: sample_profile(
+                track: resample(
+                    &self.settings,
                     &who.id,
+                    MergeLane::Mainline,
+                    false,
                     &profile,
                     t,
-                    t + self.settings.horizon_s.max(2.0 * st.dt_s),
-                    st.dt_s,
-                    |_| 0.0,
                 )?,
             };
             if ramps.is_empty() || self.keeps_ramp_slots(t, &who.id, &plan, &ramps, others)? {
@@ -345,15 +339,7 @@ impl Coordinator {
             st.jerk_max_mps3,
             &self.settings.guard,
         );
-        let n = st.ramp_offset_m;
-        let track = sample_profile(
-            &who.id,
-            &profile,
-            t,
-            t + self.settings.horizon_s.max(2.0 * st.dt_s),
-            st.dt_s,
-            |_| n,
-        )?;
+        let track = resample(&self.settings, &who.id, MergeLane::Ramp, true, &profile, t)?;
         self.slots.insert(
             who.id.clone(),
             Slot {
@@ -420,19 +406,14 @@ impl Coordinator {
             None if !slot.held && t >= slot.profile.end_time() => {
                 resume_speed(&settings, slot.cruise_mps, v, leader.as_ref()).map(|v_to| {
                     let st = &settings.slot;
-                    JerkProfile {
-                        t0: t,
-                        s0: now.s,
-                        v0: now.v,
-                        a0: 0.0,
-                        segments: SpeedChange::new(
-                            now.v,
-                            v_to,
-                            st.accel_max_mps2,
-                            st.jerk_max_mps3,
-                        )
-                        .segments,
-                    }
+                    JerkProfile::speed_change(
+                        t,
+                        now.s,
+                        now.v,
+                        v_to,
+                        st.accel_max_mps2,
+                        st.jerk_max_mps3,
+                    )
                 })
             }
             None => None,
@@ -595,7 +576,7 @@ impl Coordinator {
                 first_merge_time_s: Some(first),
                 replans: previous.map_or(0, |p| p.replans + 1),
                 held: false,
-                cruise_mps: profile_end_speed(&plan.profile),
+                cruise_mps: plan.profile.end_state().v,
             },
         );
         Ok(SlotStatus::Assigned)
@@ -679,11 +660,6 @@ impl Coordinator {
     }
 }
 
-/// Speed at the end of `p`, m/s.
-fn profile_end_speed(p: &JerkProfile) -> f64 {
-    p.state_at(p.end_time()).v
-}
-
 /// The speed a slot braked by the guard (now at `v_mps`, cruising) resumes to, m/s, if any:
 /// its cruise speed when there is no leader or the gap is at least 1.5 × the guard's gap at
 /// that speed; else the leader's speed (at most the cruise speed) when the leader is more than
@@ -718,8 +694,8 @@ fn still_holding(
     held: &JerkProfile,
     brake: JerkProfile,
 ) -> JerkProfile {
-    let stop = held.state_at(held.end_time()).s;
-    let e = brake.state_at(brake.end_time());
+    let stop = held.end_state().s;
+    let e = brake.end_state();
     let st = &settings.slot;
     let hold = hold_profile(
         e.t,

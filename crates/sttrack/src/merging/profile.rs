@@ -111,6 +111,32 @@ pub struct JerkProfile {
 }
 
 impl JerkProfile {
+    /// The S-curve of [`SpeedChange`] from `v_from` to `v_to` (m/s, `a_max` m/s², `j_max`
+    /// m/s³) starting at time `t0` (s) and station `s0` (m) with zero acceleration, then
+    /// constant speed.
+    ///
+    /// ```
+    /// use sttrack::merging::JerkProfile;
+    /// // 20 → 30 m/s with 2 m/s², 1 m/s³ from 5 s at 100 m: 7 s over 175 m
+    /// let p = JerkProfile::speed_change(5.0, 100.0, 20.0, 30.0, 2.0, 1.0);
+    /// let e = p.end_state();
+    /// assert!((e.t - 12.0).abs() < 1e-12 && (e.s - 275.0).abs() < 1e-9 && (e.v - 30.0).abs() < 1e-12);
+    /// ```
+    pub fn speed_change(t0: f64, s0: f64, v_from: f64, v_to: f64, a_max: f64, j_max: f64) -> Self {
+        Self {
+            t0,
+            s0,
+            v0: v_from,
+            a0: 0.0,
+            segments: SpeedChange::new(v_from, v_to, a_max, j_max).segments,
+        }
+    }
+
+    /// The state at the end of the last segment ([`end_time`](Self::end_time)).
+    pub fn end_state(&self) -> ProfileState {
+        self.state_at(self.end_time())
+    }
+
     /// Time at the end of the last segment, s.
     pub fn end_time(&self) -> f64 {
         self.t0 + self.segments.iter().map(|g| g.duration_s).sum::<f64>()

@@ -590,7 +590,7 @@ mod tests {
 
     /// A car at rest with its brakes on and its wheels turned stays where it is: the co-
     /// simulation's held ramp vehicles (brake −2 m/s², steering wound to full lock by a lateral
-    /// error the car cannot correct at rest) turned 1.5 rad on the spot in 130 s before the
+    /// error the car cannot correct at rest) turned 1.5 rad on the spot in about 135 s before the
     /// braking was kept out of the kinematic manifold's yaw term.
     #[test]
     fn a_braked_car_at_rest_does_not_move() {
