@@ -158,11 +158,13 @@ pub struct Controller {
 
 impl Controller {
     /// Builds a controller for the vehicle model `p` (nominal parameters the design uses) at
-    /// control period `dt`. Validates the configuration and precomputes the gain table.
+    /// control period `dt`. Validates the configuration and checks the LQR design at 20 m/s
+    /// (the gain table's other speeds are designed when a run first reaches them; a failure
+    /// there is counted in [`ControlFaults::lqr_design_failures`]).
     ///
     /// Errors: a setting out of range ([`ControllerConfig::validate`]), a model parameter out
     /// of range (the model's delays must be within [0, 2] s), a control period outside
-    /// [0.001, 1] s, or a failed gain design.
+    /// [0.001, 1] s, or a failed gain design at 20 m/s.
     pub fn new(cfg: &ControllerConfig, p: &VehicleParams, dt: f64) -> Result<Self, ControlError> {
         cfg.validate()?;
         p.validate()?;
@@ -177,8 +179,8 @@ impl Controller {
                 let s = cfg.lqr;
                 let table = match s.scheduling {
                     Scheduling::Table => {
-                        Some(GainTable::build(p, dt, &s).map_err(|e| ControlError::Lqr {
-                            speed_mps: f64::NAN,
+                        Some(GainTable::lazy(p, dt, &s).map_err(|e| ControlError::Lqr {
+                            speed_mps: 20.0,
                             source: e,
                         })?)
                     }
@@ -405,7 +407,7 @@ impl Controller {
     fn lqr_steer(&mut self, inp: &ControlInput<'_>, err: &ErrorState) -> (f64, f64, f64) {
         let Lateral::Lqr {
             s, table, history, ..
-        } = &self.lateral
+        } = &mut self.lateral
         else {
             return (0.0, 0.0, 0.0);
         };
@@ -413,34 +415,49 @@ impl Controller {
         let m = &inp.meas;
         let v = m.vx.max(0.0);
         let pose = inp.matched.pose;
-        let g = match table {
+        let design = match table {
             Some(t) => t.at(v),
-            None => lqr::gain_point(p, v, self.dt, s).unwrap_or_else(|_| {
-                // a failed per-step design steers by feedforward only for this step, and is
-                // counted
-                self.faults.lqr_design_failures += 1;
-                GainPoint {
-                    v,
-                    k: [0.0; 5],
-                    phi: [[0.0; 5]; 5],
-                    gamma: [0.0; 5],
-                }
-            }),
+            None => lqr::gain_point(p, v, self.dt, s),
         };
+        let g = design.unwrap_or_else(|_| {
+            // a failed design (per step, or of a table node when first reached) steers by
+            // feedforward only for this step, and is counted
+            self.faults.lqr_design_failures += 1;
+            GainPoint {
+                v,
+                k: [0.0; 5],
+                phi: [[0.0; 5]; 5],
+                gamma: [0.0; 5],
+            }
+        });
+        let (s, history) = (&*s, &*history);
         let ahead_s = s.lookahead_time_s
             + if s.feedforward_at_delay {
                 p.steer_delay_s
             } else {
                 0.0
             };
-        let mut kappa = if ahead_s > 0.0 {
-            inp.path.curvature_at(pose.s + v * ahead_s)
+        let s_ff = pose.s + v * ahead_s;
+        let kappa = if self.cfg.steer_anti_windup {
+            // the curvature at s_ff and at the feasibility stations beyond it, in one walk
+            let mut st = [s_ff; 1 + FEASIBLE_AHEAD_S.len()];
+            for (x, t) in st.iter_mut().skip(1).zip(FEASIBLE_AHEAD_S) {
+                *x = s_ff + v * t;
+            }
+            let mut k = [0.0; 1 + FEASIBLE_AHEAD_S.len()];
+            inp.path.curvatures_at(&st, &mut k);
+            let (k0, ahead) = k.split_at(1);
+            let kappa = if ahead_s > 0.0 {
+                k0.first().copied().unwrap_or(pose.curvature)
+            } else {
+                pose.curvature
+            };
+            rate_feasible_curvature(p, v, kappa, ahead)
+        } else if ahead_s > 0.0 {
+            inp.path.curvature_at(s_ff)
         } else {
             pose.curvature
         };
-        if self.cfg.steer_anti_windup {
-            kappa = rate_feasible_curvature(p, inp.path, pose.s + v * ahead_s, v, kappa);
-        }
         // equilibrium of the error model in a steady turn of curvature κ
         let (delta_ss, epsi_ss) = steady_turn(p, kappa, v);
         let n = if s.actuator_state { 5 } else { 4 };
@@ -646,23 +663,18 @@ const FEASIBLE_RATE_SHARE: f64 = 0.5;
 /// angle `v·T` further on and `ρ` half the rate limit, the feedforward is `δ(0)` clamped to
 /// `[max_T δ(T) − ρT, min_T δ(T) + ρT]`, so a curvature step becomes a ramp the actuator
 /// can follow that starts before it (and one that the actuator cannot is not demanded of it
-/// by the feedforward). Returned as the curvature with that steady-turn angle (δ_ss is linear
-/// in κ).
-fn rate_feasible_curvature(
-    p: &VehicleParams,
-    path: &dyn ReferencePath,
-    s0: f64,
-    v: f64,
-    kappa0: f64,
-) -> f64 {
+/// by the feedforward). `ahead` holds the path's curvatures at the stations `v·T` beyond
+/// the feedforward's for each `T` of [`FEASIBLE_AHEAD_S`]. Returned as the curvature with that
+/// steady-turn angle (δ_ss is linear in κ).
+fn rate_feasible_curvature(p: &VehicleParams, v: f64, kappa0: f64, ahead: &[f64]) -> f64 {
     let gain = p.wheelbase_m() + p.understeer_gradient() * v * v;
     if gain <= 0.0 || v <= 0.0 {
         return kappa0;
     }
     let rho = FEASIBLE_RATE_SHARE * p.max_steer_rate_radps;
     let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
-    for t in FEASIBLE_AHEAD_S {
-        let d = gain * path.curvature_at(s0 + v * t);
+    for (t, &k) in FEASIBLE_AHEAD_S.into_iter().zip(ahead) {
+        let d = gain * k;
         lo = lo.max(d - rho * t);
         hi = hi.min(d + rho * t);
     }
@@ -721,12 +733,23 @@ pub fn steady_turn(p: &VehicleParams, kappa: f64, v: f64) -> (f64, f64) {
     (delta_ss, epsi_ss)
 }
 
+/// One step of the discrete error model, `Φ x + Γ u`, on the first `n` (4 or 5) states.
 fn predict(g: &GainPoint, x: &[f64; 5], u: f64, n: usize) -> [f64; 5] {
+    if n == 5 {
+        predict_n::<5>(g, x, u)
+    } else {
+        predict_n::<4>(g, x, u)
+    }
+}
+
+/// [`predict`] with the state count known at compile time, so that the rows (independent
+/// sums, each added in the same order) are computed side by side.
+fn predict_n<const N: usize>(g: &GainPoint, x: &[f64; 5], u: f64) -> [f64; 5] {
     let mut o = [0.0; 5];
-    for (i, oi) in o.iter_mut().enumerate().take(n) {
-        let mut acc = g.gamma[i] * u;
-        for (j, xj) in x.iter().enumerate().take(n) {
-            acc += g.phi[i][j] * xj;
+    for ((oi, row), gi) in o.iter_mut().zip(&g.phi).zip(&g.gamma).take(N) {
+        let mut acc = gi * u;
+        for (pij, xj) in row.iter().zip(x).take(N) {
+            acc += pij * xj;
         }
         *oi = acc;
     }
@@ -765,10 +788,14 @@ mod tests {
             ],
         )
         .unwrap();
-        let k = rate_feasible_curvature(&p, &road, 99.0, 10.0, 0.0);
+        let feasible = |s0: f64, v: f64, k0: f64| {
+            let ahead = FEASIBLE_AHEAD_S.map(|t| road.curvature_at(s0 + v * t));
+            rate_feasible_curvature(&p, v, k0, &ahead)
+        };
+        let k = feasible(99.0, 10.0, 0.0);
         assert!((k - 0.087_238 / 2.944_76).abs() < 1e-6, "{k}");
-        assert_eq!(rate_feasible_curvature(&p, &road, 95.0, 10.0, 0.0), 0.0);
-        let k = rate_feasible_curvature(&p, &road, 150.0, 10.0, 0.05);
+        assert_eq!(feasible(95.0, 10.0, 0.0), 0.0);
+        let k = feasible(150.0, 10.0, 0.05);
         assert!((k - 0.05).abs() < 1e-12, "{k}");
     }
 }

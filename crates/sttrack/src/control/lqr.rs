@@ -237,11 +237,19 @@ pub fn gain_point(
     }
 }
 
-/// A precomputed gain table over speed with linear interpolation.
+/// A gain table over speed with linear interpolation: a design every [`Self::STEP_MPS`]
+/// from [`MODEL_MIN_SPEED_MPS`] to [`Self::MAX_MPS`] (119 speeds), each designed either up
+/// front ([`Self::build`]) or when a run first reaches it ([`Self::lazy`], what the controller
+/// uses: a run at 100 km/h designs the 56 nodes up to its speed instead of all 119; each node
+/// is the same design either way, so the runs are bit for bit the same).
 #[derive(Debug, Clone, PartialEq)]
 pub struct GainTable {
-    points: Vec<GainPoint>,
+    /// One slot per speed: `None` until designed.
+    nodes: Vec<Option<Result<GainPoint, DareError>>>,
     step: f64,
+    model: VehicleParams,
+    h: f64,
+    settings: LqrSettings,
 }
 
 impl GainTable {
@@ -250,43 +258,60 @@ impl GainTable {
     /// Highest tabulated speed, m/s.
     pub const MAX_MPS: f64 = 60.0;
 
-    /// Builds the table for `[MODEL_MIN_SPEED, MAX]` every [`Self::STEP_MPS`].
-    pub fn build(p: &VehicleParams, h: f64, s: &LqrSettings) -> Result<Self, DareError> {
-        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-        let n = ((Self::MAX_MPS - MODEL_MIN_SPEED_MPS) / Self::STEP_MPS).round() as usize;
-        let points = (0..=n)
-            .map(|i| {
-                #[allow(clippy::cast_precision_loss)]
-                let v = MODEL_MIN_SPEED_MPS + Self::STEP_MPS * i as f64;
-                gain_point(p, v, h, s)
-            })
-            .collect::<Result<Vec<_>, _>>()?;
-        Ok(Self {
-            points,
-            step: Self::STEP_MPS,
-        })
+    /// Speed of node `i`, m/s.
+    fn speed(i: usize) -> f64 {
+        #[allow(clippy::cast_precision_loss)]
+        let v = MODEL_MIN_SPEED_MPS + Self::STEP_MPS * i as f64;
+        v
     }
 
-    /// Interpolated gain and model at speed `v` (clamped to the table).
-    pub fn at(&self, v: f64) -> GainPoint {
-        let n = self.points.len();
-        let Some(first) = self.points.first() else {
-            return GainPoint {
-                v,
-                k: [0.0; 5],
-                phi: [[0.0; 5]; 5],
-                gamma: [0.0; 5],
-            };
+    /// A table whose nodes are designed on first use, checked by designing the node nearest
+    /// 20 m/s now (the error of that design if it fails).
+    pub fn lazy(p: &VehicleParams, h: f64, s: &LqrSettings) -> Result<Self, DareError> {
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+        let n = ((Self::MAX_MPS - MODEL_MIN_SPEED_MPS) / Self::STEP_MPS).round() as usize;
+        let mut t = Self {
+            nodes: vec![None; n + 1],
+            step: Self::STEP_MPS,
+            model: p.clone(),
+            h,
+            settings: *s,
         };
-        let u = ((v - first.v) / self.step).clamp(0.0, (n - 1) as f64);
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+        let check = ((20.0 - MODEL_MIN_SPEED_MPS) / Self::STEP_MPS).round() as usize;
+        t.node(check)?;
+        Ok(t)
+    }
+
+    /// Designs the table for `[MODEL_MIN_SPEED, MAX]` every [`Self::STEP_MPS`] up front (the
+    /// first failed design's error).
+    pub fn build(p: &VehicleParams, h: f64, s: &LqrSettings) -> Result<Self, DareError> {
+        let mut t = Self::lazy(p, h, s)?;
+        for i in 0..t.nodes.len() {
+            t.node(i)?;
+        }
+        Ok(t)
+    }
+
+    /// Node `i`, designed now if it was not yet.
+    fn node(&mut self, i: usize) -> Result<GainPoint, DareError> {
+        let Some(slot) = self.nodes.get_mut(i) else {
+            return Err(DareError::NonFinite);
+        };
+        *slot.get_or_insert_with(|| gain_point(&self.model, Self::speed(i), self.h, &self.settings))
+    }
+
+    /// Gain and model at speed `v` (clamped to the table), interpolated between the two
+    /// nodes around it; the error of either node's design if it failed.
+    pub fn at(&mut self, v: f64) -> Result<GainPoint, DareError> {
+        let n = self.nodes.len();
+        let u = ((v - Self::speed(0)) / self.step).clamp(0.0, n.saturating_sub(1) as f64);
         #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
         let i = (u.floor() as usize).min(n.saturating_sub(2));
-        let (Some(a), Some(b)) = (self.points.get(i), self.points.get(i + 1)) else {
-            return *first;
-        };
+        let (a, b) = (self.node(i)?, self.node(i + 1)?);
         #[allow(clippy::cast_precision_loss)]
         let w = u - i as f64;
-        let mut g = *a;
+        let mut g = a;
         g.v = v;
         for r in 0..5 {
             g.k[r] = a.k[r] + w * (b.k[r] - a.k[r]);
@@ -295,7 +320,12 @@ impl GainTable {
                 g.phi[r][c] = a.phi[r][c] + w * (b.phi[r][c] - a.phi[r][c]);
             }
         }
-        g
+        Ok(g)
+    }
+
+    /// How many nodes have been designed so far (119 after [`Self::build`]).
+    pub fn designed(&self) -> usize {
+        self.nodes.iter().filter(|n| n.is_some()).count()
     }
 }
 
@@ -334,10 +364,34 @@ mod tests {
     fn table_interpolates_between_designs() {
         let p = VehicleParams::default();
         let s = LqrSettings::default();
-        let t = GainTable::build(&p, 0.01, &s).unwrap();
+        let mut t = GainTable::build(&p, 0.01, &s).unwrap();
+        assert_eq!(t.designed(), 119);
         let exact = gain_point(&p, 20.0, 0.01, &s).unwrap();
-        assert!((t.at(20.0).k[0] - exact.k[0]).abs() < 1e-12);
+        assert!((t.at(20.0).unwrap().k[0] - exact.k[0]).abs() < 1e-12);
         let mid = gain_point(&p, 20.25, 0.01, &s).unwrap();
-        assert!((t.at(20.25).k[0] - mid.k[0]).abs() < 1e-3 * mid.k[0].abs());
+        assert!((t.at(20.25).unwrap().k[0] - mid.k[0]).abs() < 1e-3 * mid.k[0].abs());
+    }
+
+    /// A lazy table designs only the nodes asked for (the check at 20 m/s, then the two
+    /// around each speed) and interpolates bit for bit as the table designed up front.
+    #[test]
+    fn lazy_table_designs_on_first_use_the_same_gains() {
+        let p = VehicleParams::default();
+        let s = LqrSettings::default();
+        let mut eager = GainTable::build(&p, 0.01, &s).unwrap();
+        let mut lazy = GainTable::lazy(&p, 0.01, &s).unwrap();
+        assert_eq!(lazy.designed(), 1);
+        let a = lazy.at(27.3).unwrap();
+        assert_eq!(lazy.designed(), 3, "20 m/s, 27.0 and 27.5 m/s");
+        for v in [27.3, 0.0, 0.7, 13.26, 59.9, 75.0] {
+            let (l, e) = (lazy.at(v).unwrap(), eager.at(v).unwrap());
+            assert_eq!(l, e, "v = {v}");
+        }
+        assert_eq!(a, eager.at(27.3).unwrap());
+        assert_eq!(
+            lazy.designed(),
+            3 + 2 + 2 + 2,
+            "nodes 0, 1, 24, 25, 117, 118 added"
+        );
     }
 }

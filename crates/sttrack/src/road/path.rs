@@ -56,6 +56,16 @@ pub trait ReferencePath {
         self.pose_at(s).curvature
     }
 
+    /// Curvatures at several stations, 1/m: `out[i] = curvature_at(stations[i])` bit for bit
+    /// (as many as the shorter of the two slices holds). An implementation may walk from one
+    /// station to the next instead of searching for each; the controller's look-ahead asks
+    /// for six increasing stations a few metres apart every step.
+    fn curvatures_at(&self, stations: &[f64], out: &mut [f64]) {
+        for (o, &s) in out.iter_mut().zip(stations) {
+            *o = self.curvature_at(s);
+        }
+    }
+
     /// `true` when the path has a vertical profile (the default: none, a flat road).
     fn has_grade(&self) -> bool {
         false

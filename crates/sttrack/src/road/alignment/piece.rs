@@ -32,12 +32,47 @@ pub(super) struct RefPose {
     pub(super) dk: f64,
 }
 
+/// Largest steps [`floor_index`] walks from its hint before it falls back to a binary search.
+const MAX_WALK: usize = 8;
+
+/// `starts.partition_point(|&a| a <= x).saturating_sub(1)` for non-decreasing `starts` (the
+/// last index whose start is at or below `x`, 0 below the first), found by walking from `hint`
+/// when given: the same index, without the binary search's chain of dependent loads, for a
+/// run of nearby queries (the controller's look-ahead asks for six stations a few metres apart).
+#[inline]
+pub(super) fn floor_index(starts: &[f64], x: f64, hint: Option<usize>) -> usize {
+    let search = || starts.partition_point(|&a| a <= x).saturating_sub(1);
+    let Some(h) = hint.filter(|_| !x.is_nan() && !starts.is_empty()) else {
+        return search();
+    };
+    let below = |i: usize| starts.get(i).is_some_and(|&a| a <= x);
+    let mut i = h.min(starts.len() - 1);
+    for _ in 0..MAX_WALK {
+        if below(i) {
+            if !below(i + 1) {
+                return i;
+            }
+            i += 1;
+        } else if i == 0 {
+            return 0;
+        } else {
+            i -= 1;
+            if below(i) {
+                return i;
+            }
+        }
+    }
+    search()
+}
+
 impl Chain {
     pub(super) fn index_at(&self, s: f64) -> usize {
-        self.starts
-            .partition_point(|&a| a <= s)
-            .saturating_sub(1)
-            .min(self.elements.len().saturating_sub(1))
+        self.index_near(s, None)
+    }
+
+    /// [`Chain::index_at`] walking from the element index `hint`.
+    pub(super) fn index_near(&self, s: f64, hint: Option<usize>) -> usize {
+        floor_index(&self.starts, s, hint).min(self.elements.len().saturating_sub(1))
     }
     pub(super) fn pose(&self, s: f64) -> RefPose {
         let i = self.index_at(s);
@@ -71,9 +106,11 @@ impl Chain {
 }
 
 impl Chain {
-    /// Curvature at reference station `s`, 1/m (as [`Chain::pose`] gives it).
-    pub(super) fn curvature(&self, s: f64) -> f64 {
-        let i = self.index_at(s);
+    /// Curvature at reference station `s`, 1/m (as [`Chain::pose`] gives it), the element
+    /// index walked from `*hint` (`None`: searched), which it updates.
+    pub(super) fn curvature_near(&self, s: f64, hint: &mut Option<usize>) -> f64 {
+        let i = self.index_near(s, *hint);
+        *hint = Some(i);
         match (self.elements.get(i), self.starts.get(i)) {
             (Some(e), Some(&s0)) => e.curvature_at(s - s0),
             _ => 0.0,
@@ -215,12 +252,17 @@ impl Piece {
     /// Curvature at arc length `sig` of the piece, 1/m (as [`Piece::pose`] gives it; an
     /// offset piece takes the whole pose).
     pub(super) fn curvature(&self, sig: f64) -> f64 {
+        self.curvature_near(sig, &mut None)
+    }
+
+    /// [`Piece::curvature`] with the chain's element index walked from `*hint` (updated).
+    pub(super) fn curvature_near(&self, sig: f64, hint: &mut Option<usize>) -> f64 {
         if self.offset.is_some() {
             return self.pose(sig).3;
         }
         let k = self
             .chain
-            .curvature(self.ref_station(sig.clamp(0.0, self.length)));
+            .curvature_near(self.ref_station(sig.clamp(0.0, self.length)), hint);
         if self.reversed { -k } else { k }
     }
 
@@ -266,5 +308,33 @@ impl Piece {
             .copied()
             .filter(|&a| a > self.s_from + 1e-9 && a < self.s_to - 1e-9)
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::floor_index;
+
+    /// The walk finds the index the binary search finds, from every hint, with repeated starts
+    /// (zero-length elements), below the first and above the last start, and for NaN.
+    #[test]
+    fn floor_index_is_the_binary_search_from_any_hint() {
+        let starts = [
+            0.0, 1.0, 1.0, 2.5, 4.0, 4.0, 4.0, 7.0, 8.0, 9.0, 10.0, 30.0, 31.0,
+        ];
+        let xs = [
+            -1.0, 0.0, 0.5, 1.0, 2.0, 2.5, 3.9, 4.0, 5.0, 7.0, 9.5, 20.0, 30.5, 31.0, 99.0,
+        ];
+        for x in xs
+            .into_iter()
+            .chain([f64::NAN, f64::INFINITY, f64::NEG_INFINITY])
+        {
+            let want = starts.partition_point(|&a| a <= x).saturating_sub(1);
+            assert_eq!(floor_index(&starts, x, None), want, "x = {x}");
+            for h in 0..starts.len() + 3 {
+                assert_eq!(floor_index(&starts, x, Some(h)), want, "x = {x}, hint {h}");
+            }
+        }
+        assert_eq!(floor_index(&[], 1.0, Some(3)), 0);
     }
 }

@@ -22,11 +22,13 @@ pub(super) struct Sample {
 impl Alignment {
     /// Piece index and arc length within it for an absolute station (clamped).
     pub(super) fn locate(&self, s: f64) -> (usize, f64) {
+        self.locate_near(s, None)
+    }
+
+    /// [`Alignment::locate`] walking from the piece index `hint`.
+    fn locate_near(&self, s: f64, hint: Option<usize>) -> (usize, f64) {
         let r = (s - self.start_station).clamp(0.0, self.length);
-        let i = self
-            .piece_starts
-            .partition_point(|&a| a <= r)
-            .saturating_sub(1)
+        let i = super::piece::floor_index(&self.piece_starts, r, hint)
             .min(self.pieces.len().saturating_sub(1));
         (i, r - self.piece_starts.get(i).copied().unwrap_or(0.0))
     }
@@ -265,6 +267,18 @@ impl ReferencePath for Alignment {
     fn curvature_at(&self, s: f64) -> f64 {
         let (i, sig) = self.locate(s);
         self.pieces.get(i).map_or(0.0, |p| p.curvature(sig))
+    }
+
+    fn curvatures_at(&self, stations: &[f64], out: &mut [f64]) {
+        let (mut piece, mut element) = (None, None);
+        for (o, &s) in out.iter_mut().zip(stations) {
+            let (i, sig) = self.locate_near(s, piece);
+            piece = Some(i);
+            *o = self
+                .pieces
+                .get(i)
+                .map_or(0.0, |p| p.curvature_near(sig, &mut element));
+        }
     }
 
     fn grade_at(&self, s: f64) -> f64 {

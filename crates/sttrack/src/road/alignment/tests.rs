@@ -328,3 +328,52 @@ fn curvature_at_is_the_curvature_of_pose_at() {
         }
     }
 }
+
+/// `curvatures_at` (one walk over the look-ahead stations) is bit for bit `curvature_at` at
+/// each station: windows of six increasing stations as the controller asks for them, the same
+/// windows backwards, and jumps across the whole road, on the same five roads.
+#[test]
+fn curvatures_at_walks_to_the_same_curvatures() {
+    let a = test_road();
+    let roads = [
+        a.clone(),
+        a.reversed(0.0),
+        a.offset(LateralOffset::constant(-3.5), 0.0).unwrap(),
+        a.sub(5050.0, 5400.0).unwrap(),
+        a.laps(2).unwrap(),
+    ];
+    for r in &roads {
+        let (s0, l) = (r.start_station(), r.length());
+        let mut windows: Vec<Vec<f64>> = (-10..=((l / 0.37) as i64 + 10))
+            .map(|i| {
+                let s = s0 + 0.37 * i as f64;
+                (0..6).map(|k| s + 5.6 * k as f64).collect()
+            })
+            .collect();
+        windows.extend(
+            windows
+                .clone()
+                .into_iter()
+                .map(|w| w.into_iter().rev().collect()),
+        );
+        windows.push(
+            (0..40)
+                .map(|k| s0 + l * ((k * 17) % 40) as f64 / 39.0)
+                .collect(),
+        );
+        windows.push(vec![
+            f64::NAN,
+            s0 + 10.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            s0 + 1.0,
+        ]);
+        for w in &windows {
+            let mut k = vec![0.0; w.len()];
+            r.curvatures_at(w, &mut k);
+            for (s, k) in w.iter().zip(&k) {
+                assert_eq!(k.to_bits(), r.curvature_at(*s).to_bits(), "s = {s}");
+            }
+        }
+    }
+}
