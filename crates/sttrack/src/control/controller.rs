@@ -123,7 +123,7 @@ impl ControlFaults {
 enum Lateral {
     Lqr {
         s: LqrSettings,
-        table: Option<GainTable>,
+        table: Option<Box<GainTable>>,
         delay_steps: usize,
         history: std::collections::VecDeque<f64>,
     },
@@ -179,10 +179,12 @@ impl Controller {
                 let s = cfg.lqr;
                 let table = match s.scheduling {
                     Scheduling::Table => {
-                        Some(GainTable::lazy(p, dt, &s).map_err(|e| ControlError::Lqr {
-                            speed_mps: 20.0,
-                            source: e,
-                        })?)
+                        Some(Box::new(GainTable::lazy(p, dt, &s).map_err(|e| {
+                            ControlError::Lqr {
+                                speed_mps: 20.0,
+                                source: e,
+                            }
+                        })?))
                     }
                     Scheduling::PerStep => {
                         // validate the design once up front
