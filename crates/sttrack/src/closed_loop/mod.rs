@@ -292,6 +292,12 @@ pub(crate) fn check_sim(sim: &SimSettings) -> Result<(), SetupError> {
         "must be in [0, 10] s",
     )?;
     setting(
+        "simulation.localisation.yaw_rate_bias_radps",
+        l.yaw_rate_bias_radps,
+        l.yaw_rate_bias_radps.abs() <= 0.1,
+        "must be in [-0.1, 0.1] rad/s",
+    )?;
+    setting(
         "simulation.localisation.rate_hz",
         l.rate_hz,
         l.rate_hz >= 0.0 && l.rate_hz * sim.dt_s <= 1.0 + 1e-9,

@@ -146,6 +146,9 @@ impl From<RunSetupRepr> for RunSetup {
         if controller.heading_filter_s == derived.heading_filter_s {
             controller.heading_filter_s = None;
         }
+        if controller.position_filter_s == derived.position_filter_s {
+            controller.position_filter_s = None;
+        }
         Self {
             presets: Presets::default(),
             vehicle: r.vehicle,

@@ -222,17 +222,30 @@ pub struct ControllerConfig {
     pub nominal_latency_s: Option<f64>,
     /// Time constant of the heading filter, s (`HeadingFilter`, used with
     /// `latency_compensation`): the measured heading is smoothed over it, carried between
-    /// fixes by the measured yaw rate. 0 = off. Default (unset): 10 s when the run's
+    /// fixes by the measured yaw rate. 0 = off. Default (unset): 30 s when the run's
     /// localisation has heading noise, else 0. Longer smooths more (a heading error of
     /// correlation time T_c shrinks to about √(T_c/(T_c + T))) but trusts the gyro longer (a
-    /// bias b gives a heading bias b·T).
+    /// bias b gives a heading bias b·T: 1.5 mrad for 10 °/h at 30 s; shorten it for such a
+    /// gyro).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub heading_filter_s: Option<f64>,
+    /// Time constant of the position filter, s (`HeadingFilter::with_position`, used with
+    /// `latency_compensation`): the measured position is smoothed over it, carried between
+    /// fixes by the measured velocity turned by the filtered heading. 0 = off. Default
+    /// (unset): 1 s when the run's localisation has position noise, else 0. Longer averages
+    /// the position noise more (σ to about √(T_c/(T_c + T))) but lets the residual heading
+    /// error move the estimate across the lane for longer (`v·e_ψ·T`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub position_filter_s: Option<f64>,
 }
 
 /// Heading filter time constant used when the localisation has heading noise and
 /// `heading_filter_s` is unset, s.
-const DEFAULT_HEADING_FILTER_S: f64 = 10.0;
+const DEFAULT_HEADING_FILTER_S: f64 = 30.0;
+
+/// Position filter time constant used when the localisation has position noise and
+/// `position_filter_s` is unset, s.
+const DEFAULT_POSITION_FILTER_S: f64 = 1.0;
 
 impl Default for ControllerConfig {
     /// The `paper` configuration.
@@ -249,30 +262,39 @@ impl Default for ControllerConfig {
             steer_anti_windup: true,
             nominal_latency_s: None,
             heading_filter_s: None,
+            position_filter_s: None,
         }
     }
 }
 
 impl ControllerConfig {
     /// This configuration with the settings that default from the run's localisation
-    /// filled in: `nominal_latency_s` (its latency) and `heading_filter_s` (10 s when it has
-    /// heading noise, else 0). Set fields are kept.
+    /// filled in: `nominal_latency_s` (its latency), `heading_filter_s` (30 s when it has
+    /// heading noise, else 0) and `position_filter_s` (1 s when it has position noise, else
+    /// 0). Set fields are kept.
     ///
     /// ```
     /// use sttrack::control::ControllerConfig;
     /// use sttrack::vehicle::LocalisationSettings;
     /// let c = ControllerConfig::default().resolved_for(&LocalisationSettings::real_vehicle());
-    /// assert_eq!((c.nominal_latency_s, c.heading_filter_s), (Some(0.05), Some(10.0)));
+    /// assert_eq!((c.nominal_latency_s, c.heading_filter_s), (Some(0.05), Some(30.0)));
+    /// assert_eq!(c.position_filter_s, Some(1.0));
     /// let c = ControllerConfig::default().resolved_for(&LocalisationSettings::default());
     /// assert_eq!((c.nominal_latency_s, c.heading_filter_s), (Some(0.0), Some(0.0)));
     /// ```
     #[must_use]
     pub fn resolved_for(&self, loc: &crate::vehicle::LocalisationSettings) -> Self {
         let noisy = loc.heading_sigma_rad > 0.0;
+        let noisy_position = loc.position_sigma_m > 0.0;
         Self {
             nominal_latency_s: Some(self.nominal_latency_s.unwrap_or(loc.latency_s)),
             heading_filter_s: Some(self.heading_filter_s.unwrap_or(if noisy {
                 DEFAULT_HEADING_FILTER_S
+            } else {
+                0.0
+            })),
+            position_filter_s: Some(self.position_filter_s.unwrap_or(if noisy_position {
+                DEFAULT_POSITION_FILTER_S
             } else {
                 0.0
             })),
@@ -385,6 +407,12 @@ impl ControllerConfig {
                 "controller.heading_filter_s",
                 filter,
                 (0.0..=100.0).contains(&filter),
+                "must be in [0, 100] s",
+            ),
+            (
+                "controller.position_filter_s",
+                self.position_filter_s.unwrap_or(0.0),
+                (0.0..=100.0).contains(&self.position_filter_s.unwrap_or(0.0)),
                 "must be in [0, 100] s",
             ),
             (

@@ -226,7 +226,11 @@ impl Controller {
             predictor: Predictor::new(p, dt),
             steer_when_acting: 0.0,
             nominal_latency_s: cfg.nominal_latency_s.unwrap_or(0.0),
-            heading_filter: super::HeadingFilter::new(cfg.heading_filter_s.unwrap_or(0.0), dt),
+            heading_filter: super::HeadingFilter::with_position(
+                cfg.heading_filter_s.unwrap_or(0.0),
+                cfg.position_filter_s.unwrap_or(0.0),
+                dt,
+            ),
         })
     }
 

@@ -12,11 +12,19 @@
 //! Gauss–Markov heading error of correlation time `T_c` its σ shrinks to about
 //! `√(T_c / (T_c + T))` (0.22 for 0.5 s and T = 10 s).
 //!
-//! Position is passed through: carrying it between fixes needs the heading, whose residual
-//! error times the speed integrates across the lane faster than the position noise averages
-//! out (measured: a 2 s position filter doubled the cross-track error at 100 km/h). The yaw
-//! rate is trusted over `T`, so a gyro bias `b` biases the heading by `b·T` (0.5 mrad for an
-//! automotive 10 °/h gyro at 10 s).
+//! The position across the heading is filtered the same way
+//! ([`HeadingFilter::with_position`], `controller.position_filter_s`): from one fix to the
+//! next the estimate is carried by the measured velocity turned by the estimated headings
+//! (trapezoidal rule), then pulled towards the new fix by `1 − exp(−h / T_p)`. The position noise shrinks like the heading's, and the
+//! residual heading error `e_ψ` moves the estimate across the lane by about `v·e_ψ·T_p`, so
+//! the position filter needs the heading filter: on `highway100` with `real-vehicle` sensing
+//! (seeds 0–9) a 1 s position filter after the 10 s heading filter gave 0.035–0.075 m, after
+//! a 30 s one 0.031–0.053 m, against 0.040–0.070 m with the 10 s heading filter alone. Along
+//! the heading the fix is taken as it is (carried by the noisy speed the estimate drifts along
+//! the lane more than the fixes do). The yaw rate is trusted over `T`, so a gyro bias `b`
+//! biases the heading by `b·T`: 1.5 mrad for 10 °/h at 30 s, which the position filter turns
+//! into 0.049–0.101 m (the same seeds; 0.041–0.078 m with the 10 s heading filter and no
+//! position filter). The defaults assume a calibrated gyro (≤ 1 °/h: 0.032–0.058 m).
 //!
 //! ```
 //! use sttrack::control::HeadingFilter;
@@ -32,21 +40,35 @@
 use crate::angle::wrap_pi;
 use crate::vehicle::Measured;
 
-/// Complementary filter of the measured heading (see the module documentation).
+/// Complementary filter of the measured heading and, optionally, position (see the module
+/// documentation).
 #[derive(Debug, Clone)]
 pub struct HeadingFilter {
     t_s: f64,
+    /// Time constant of the position part, s (0 = position passed through).
+    t_pos_s: f64,
     dt: f64,
-    /// Last estimated yaw (rad) and the raw measurement it came from.
-    last: Option<(f64, Measured)>,
+    /// Last estimated yaw (rad), estimated position (m, m) and the raw measurement they came
+    /// from.
+    last: Option<(f64, (f64, f64), Measured)>,
 }
 
 impl HeadingFilter {
     /// A filter with time constant `t_s` (s; 0 = pass measurements through) for a controller
     /// of period `dt` (s; the spacing assumed between unstamped measurements).
     pub fn new(t_s: f64, dt: f64) -> Self {
+        Self::with_position(t_s, 0.0, dt)
+    }
+
+    /// A filter of the heading over `t_s` and of the position across the heading over
+    /// `t_pos_s` (s; 0 = pass the position through): from one fix to the next the position
+    /// estimate is carried by the measured velocity turned by the estimated headings
+    /// (trapezoidal rule), then pulled towards the new fix by `1 − exp(−h / t_pos_s)` across
+    /// the heading; along it the estimate is the fix.
+    pub fn with_position(t_s: f64, t_pos_s: f64, dt: f64) -> Self {
         Self {
             t_s,
+            t_pos_s,
             dt,
             last: None,
         }
@@ -55,11 +77,11 @@ impl HeadingFilter {
     /// `m` with its yaw filtered. A measurement with the stamp of the last one (a fix held
     /// between arrivals) or an older one gets the last estimate unchanged.
     pub fn filter(&mut self, m: &Measured) -> Measured {
-        if self.t_s <= 0.0 {
+        if self.t_s <= 0.0 && self.t_pos_s <= 0.0 {
             return *m;
         }
-        let Some((yaw, raw)) = self.last else {
-            self.last = Some((m.yaw, *m));
+        let Some((yaw, pos, raw)) = self.last else {
+            self.last = Some((m.yaw, (m.x, m.y), *m));
             return *m;
         };
         let h = if m.stamp_s.is_finite() && raw.stamp_s.is_finite() {
@@ -67,17 +89,50 @@ impl HeadingFilter {
         } else {
             self.dt
         };
-        let yaw = if h > 0.0 {
+        if h <= 0.0 {
+            return Measured {
+                yaw,
+                x: pos.0,
+                y: pos.1,
+                ..*m
+            };
+        }
+        let est_yaw = if self.t_s > 0.0 {
             let turned = yaw + 0.5 * h * (raw.yaw_rate + m.yaw_rate);
-            let alpha = 1.0 - (-h / self.t_s).exp();
-            let est = turned + alpha * wrap_pi(m.yaw - turned);
-            self.last = Some((est, *m));
-            est
+            turned + gain(h, self.t_s) * wrap_pi(m.yaw - turned)
         } else {
-            yaw
+            m.yaw
         };
-        Measured { yaw, ..*m }
+        let est_pos = if self.t_pos_s > 0.0 {
+            let world = |yaw: f64, m: &Measured| {
+                let (s, c) = yaw.sin_cos();
+                (m.vx * c - m.vy * s, m.vx * s + m.vy * c)
+            };
+            let (a, b) = (world(yaw, &raw), world(est_yaw, m));
+            let carried = (pos.0 + 0.5 * h * (a.0 + b.0), pos.1 + 0.5 * h * (a.1 + b.1));
+            // across the heading the estimate takes the share g of the fix; along it, the fix
+            // (carrying along the lane by the noisy speed would add more than it averages)
+            let (s, c) = est_yaw.sin_cos();
+            let across = -(m.x - carried.0) * s + (m.y - carried.1) * c;
+            let keep = (1.0 - gain(h, self.t_pos_s)) * across;
+            (m.x + keep * s, m.y - keep * c)
+        } else {
+            (m.x, m.y)
+        };
+        self.last = Some((est_yaw, est_pos, *m));
+        Measured {
+            yaw: est_yaw,
+            x: est_pos.0,
+            y: est_pos.1,
+            ..*m
+        }
     }
+}
+
+/// The share `1 − exp(−h/T)` of a fix `h` s after the last one that a filter of time constant
+/// `T` takes.
+fn gain(h: f64, t: f64) -> f64 {
+    1.0 - (-h / t).exp()
 }
 
 #[cfg(test)]
@@ -156,5 +211,110 @@ mod tests {
         }
         let s = (s2 / n).sqrt();
         assert!((s / want - 1.0).abs() < 0.064, "σ {s} vs {want}");
+    }
+
+    /// Noise-free straight driving at 20 m/s on heading 0.3 rad: the carried position is the
+    /// next fix (trapezoidal rule, exact for a constant velocity), so the estimate stays on
+    /// the fixes; a 0.1 m jump of the fixes to the left of the heading then decays as
+    /// exp(−t/T_p) (0.1·exp(−0.5) left after 0.5 s at T_p = 1 s), one along the heading passes
+    /// at once (the along-lane position is not filtered).
+    #[test]
+    fn position_follows_straight_driving_and_a_step_decays() {
+        let (s, c) = 0.3f64.sin_cos();
+        let fix = |k: usize, jump: (f64, f64)| {
+            let t = crate::time::step_time(k, 0.01);
+            Measured {
+                x: 20.0 * t * c + jump.0,
+                y: 20.0 * t * s + jump.1,
+                ..at(t, 0.3, 0.0)
+            }
+        };
+        for (jump, left_after) in [
+            ((-0.1 * s, 0.1 * c), 0.1 * (-0.5f64).exp()),
+            ((0.1 * c, 0.1 * s), 0.0),
+        ] {
+            let mut f = HeadingFilter::with_position(30.0, 1.0, 0.01);
+            for k in 0..=100 {
+                let e = f.filter(&fix(k, (0.0, 0.0)));
+                let m = fix(k, (0.0, 0.0));
+                assert!(
+                    (e.x - m.x).abs() < 1e-9 && (e.y - m.y).abs() < 1e-9,
+                    "step {k}"
+                );
+            }
+            let mut last = fix(100, (0.0, 0.0));
+            for k in 101..=150 {
+                last = f.filter(&fix(k, jump));
+            }
+            let m = fix(150, jump);
+            let (dx, dy) = (m.x - last.x, m.y - last.y);
+            let left = (dx * dx + dy * dy).sqrt();
+            assert!((left - left_after).abs() < 1e-9, "{jump:?}: {left}");
+        }
+    }
+
+    /// The `real-vehicle` position error (σ 2 cm per axis, AR(1), T_c = 0.5 s) of a car at
+    /// rest heading east (no speed noise, so nothing is carried) through the position filter
+    /// at T_p = 1 s: across the heading (north) the recursion of
+    /// `filtered_heading_noise_has_the_closed_form_sigma`, σ_e = 0.5774σ
+    /// (√(T_c/(T_c + T_p)) = 0.5774); along it (east) the raw σ. 4·10⁵ steps hold about 4000
+    /// independent samples: bound 6 %.
+    #[test]
+    fn filtered_position_noise_has_the_closed_form_sigma() {
+        let (t_c, t_f, dt) = (0.5f64, 1.0f64, 0.01f64);
+        let settings = LocalisationSettings {
+            speed_sigma_mps: 0.0,
+            latency_s: 0.0,
+            ..LocalisationSettings::real_vehicle()
+        };
+        let sigma = settings.position_sigma_m;
+        let (phi, beta) = ((-dt / t_c).exp(), (-dt / t_f).exp());
+        let alpha = 1.0 - beta;
+        let want = sigma
+            * (alpha * alpha * (1.0 + beta * phi) / ((1.0 - beta * beta) * (1.0 - beta * phi)))
+                .sqrt();
+        assert!((want / sigma - (t_c / (t_c + t_f)).sqrt()).abs() < 2e-3);
+        let mut l = Localisation::new(settings, dt, 5);
+        let mut f = HeadingFilter::with_position(30.0, t_f, dt);
+        let (mut north, mut east, mut n) = (0.0, 0.0, 0.0);
+        for k in 0..401_000usize {
+            let t = crate::time::step_time(k, dt);
+            let e = f.filter(&l.measure(t, &VehicleState::default()));
+            if k >= 1000 {
+                north += e.y * e.y;
+                east += e.x * e.x;
+                n += 1.0;
+            }
+        }
+        let (north, east) = ((north / n).sqrt(), (east / n).sqrt());
+        assert!((north / want - 1.0).abs() < 0.06, "σ {north} vs {want}");
+        assert!((east / sigma - 1.0).abs() < 0.06, "σ {east} vs {sigma}");
+    }
+
+    /// A gyro bias `b` with exact fixes: the heading estimate settles at the fixed point of
+    /// e = β(e + b·h), e = b·h·β/(1 − β) ≈ b·T (0.0048 mrad/s · 30 s = 1.45 mrad for 10 °/h),
+    /// the figure the module documentation gives. The bias comes from the localisation model.
+    #[test]
+    fn gyro_bias_settles_at_b_times_t() {
+        let b = 10.0f64.to_radians() / 3600.0;
+        let (t_f, dt) = (30.0f64, 0.01f64);
+        let settings = LocalisationSettings {
+            yaw_rate_bias_radps: b,
+            ..LocalisationSettings::default()
+        };
+        let mut l = Localisation::new(settings, dt, 1);
+        let mut f = HeadingFilter::new(t_f, dt);
+        let mut e = 0.0;
+        for k in 0..60_000usize {
+            let m = l.measure(crate::time::step_time(k, dt), &VehicleState::default());
+            assert_eq!(m.yaw_rate, b);
+            e = f.filter(&m).yaw;
+        }
+        let beta = (-dt / t_f).exp();
+        let want = b * dt * beta / (1.0 - beta);
+        assert!((want - b * t_f).abs() < 1e-3 * want);
+        // 600 s = 20 T: within exp(−20) of the fixed point
+        assert!((e - want).abs() < 1e-8 * want.max(1.0), "{e} vs {want}");
+        assert!((e - 1.454e-3).abs() < 1e-6, "{e}");
     }
 }

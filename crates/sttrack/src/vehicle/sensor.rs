@@ -33,6 +33,11 @@ pub struct LocalisationSettings {
     /// seeded), on top of `latency_s`. Default 0. A fix that arrives after a newer one is
     /// dropped, as a consumer of a receiver's messages drops stale ones.
     pub latency_jitter_s: f64,
+    /// Constant bias of the measured yaw rate, rad/s. Default 0 (an exact gyro). An
+    /// automotive MEMS gyro drifts by 1–10 °/h (4.8·10⁻⁶–4.8·10⁻⁵ rad/s) after its start-up
+    /// calibration; a filter that carries the heading over `T` by the yaw rate turns it into a
+    /// heading bias of about `b·T` (see `controller.heading_filter_s`).
+    pub yaw_rate_bias_radps: f64,
 }
 
 impl Default for LocalisationSettings {
@@ -45,6 +50,7 @@ impl Default for LocalisationSettings {
             latency_s: 0.0,
             rate_hz: 0.0,
             latency_jitter_s: 0.0,
+            yaw_rate_bias_radps: 0.0,
         }
     }
 }
@@ -62,6 +68,7 @@ impl LocalisationSettings {
             latency_s: 0.05,
             rate_hz: 0.0,
             latency_jitter_s: 0.0,
+            yaw_rate_bias_radps: 0.0,
         }
     }
 
@@ -269,6 +276,7 @@ impl Localisation {
             y: m.y + self.err[1],
             yaw: m.yaw + self.err[2],
             vx: (m.vx + self.err[3]).max(0.0),
+            yaw_rate: m.yaw_rate + self.s.yaw_rate_bias_radps,
             ..m
         }
     }
