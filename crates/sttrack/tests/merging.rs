@@ -645,6 +645,16 @@ fn closed_loop_verification_on_a_straight_lane() {
             assert!(e.max_lateral_m < 1e-9, "{e:?}");
         }
         assert!(!r.violated());
+        // the lead the start forces: without a speed offset the drawn station offset itself
+        // (|·| ≤ 0.3 m), and never above what was measured
+        assert_eq!(r.forced_leads.len(), 2);
+        for (id, f) in &r.forced_leads {
+            let e = env(id);
+            assert!(
+                f.abs() <= 0.3 && *f <= e.max_lead_m + 1e-9,
+                "{id}: {f} vs {e:?}"
+            );
+        }
     }
     // the two seeds draw different initial offsets
     assert_ne!(runs[0].envelopes, runs[1].envelopes);

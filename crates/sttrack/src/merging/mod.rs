@@ -33,6 +33,7 @@ mod profile;
 mod simulate;
 mod slot;
 mod spacing;
+mod start_bound;
 mod track;
 mod vehicle;
 
@@ -61,5 +62,6 @@ pub use slot::{
     taper_offset,
 };
 pub use spacing::{RssParams, SpacingRule};
+pub use start_bound::{BrakingResponse, forced_lead_m};
 pub use track::{LaneTrack, TrackSample};
 pub use vehicle::{Envelope, VehicleSpec};

@@ -59,6 +59,11 @@ pub struct SeedRun {
     pub status: Vec<(String, RunStatus)>,
     /// Measured envelope of each vehicle (its actual against its target), by id.
     pub envelopes: Vec<(String, Envelope)>,
+    /// The lead each vehicle's start offsets force on any controller, m, by id
+    /// ([`forced_lead_m`](super::forced_lead_m) of its drawn station and speed offsets with
+    /// its actuator and braking): its measured envelope lead is at least this.
+    #[serde(default)]
+    pub forced_leads: Vec<(String, f64)>,
     /// The check of the driven (actual) motions with zero envelopes: its gaps, PET and margins
     /// are measured values; a negative margin means a measured gap fell below the required one.
     /// `Err` carries the message when the actual motions could not be checked (for example a
@@ -92,6 +97,7 @@ pub fn simulate_merge(
     for &seed in &settings.seeds {
         let mut status = Vec::new();
         let mut envelopes = Vec::new();
+        let mut forced_leads = Vec::new();
         let mut actual_plans = Vec::new();
         for (idx, v) in all.iter().enumerate() {
             let vseed = seed.wrapping_mul(1000).wrapping_add(idx as u64);
@@ -106,6 +112,10 @@ pub fn simulate_merge(
             if dv > 0.0 {
                 sim.initial.speed_mps += rng.random_range(-dv..=dv);
             }
+            forced_leads.push((
+                v.plan.id.clone(),
+                start_forced_lead(v, &settings.vehicle, &sim)?,
+            ));
             let r = run(
                 v.target,
                 v.path,
@@ -165,10 +175,51 @@ pub fn simulate_merge(
             seed,
             status,
             envelopes,
+            forced_leads,
             measured,
         });
     }
     Ok(out)
+}
+
+/// How long after the start the target's acceleration bounds the braking of
+/// [`start_forced_lead`], s (the braking from a ±0.5 m/s start ends within 0.4 s).
+const FORCED_LEAD_WINDOW_S: f64 = 3.0;
+
+/// The lead the start offsets of `sim` force on `v` driven by a car `p` (flat road): the
+/// plant starts at zero acceleration and its commands at zero, so it can lower its
+/// acceleration by `−min_accel`, and from the first instant it has the driving resistance at
+/// its start speed plus the target's largest acceleration over the first
+/// [`FORCED_LEAD_WINDOW_S`] as head start.
+fn start_forced_lead(
+    v: &SimVehicle<'_>,
+    p: &VehicleParams,
+    sim: &SimSettings,
+) -> Result<f64, MergeError> {
+    let smp = v.target.samples();
+    let t0 = smp.first().map_or(0.0, |s| s.t);
+    let window = smp
+        .iter()
+        .take_while(|s| s.t <= t0 + FORCED_LEAD_WINDOW_S)
+        .collect::<Vec<_>>();
+    let slopes = window
+        .windows(2)
+        .filter(|w| w[1].t > w[0].t)
+        .map(|w| (w[1].v - w[0].v) / (w[1].t - w[0].t));
+    let a_target = window
+        .iter()
+        .filter_map(|s| s.accel)
+        .chain(slopes)
+        .fold(f64::NEG_INFINITY, f64::max)
+        .max(0.0);
+    let v0 = smp.first().map_or(0.0, |s| s.v) + sim.initial.speed_mps;
+    let b = super::BrakingResponse {
+        delay_s: p.accel_delay_s,
+        lag_s: p.accel_tau_s,
+        braking_mps2: -p.min_accel_mps2,
+        head_start_mps2: p.resistance_mps2(v0) + a_target,
+    };
+    super::forced_lead_m(sim.initial.station_m, sim.initial.speed_mps, &b)
 }
 
 /// The element-wise maximum of envelopes.
@@ -229,6 +280,7 @@ mod tests {
             seed,
             status: Vec::new(),
             envelopes: vec![("a".into(), a), ("b".into(), b)],
+            forced_leads: Vec::new(),
             measured: Err("not checked".into()),
         };
         let runs = [

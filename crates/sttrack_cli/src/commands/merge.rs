@@ -550,6 +550,16 @@ fn print_simulation(a: &SimulateArgs, s: &mio::MergeSimulationSummary) {
         "controller {}: measured envelope lead {:.3} m, lag {:.3} m, lateral {:.3} m over {} seeds",
         a.controller, overall.max_lead_m, overall.max_lag_m, overall.max_lateral_m, a.seeds
     );
+    let forced = s
+        .runs
+        .iter()
+        .flat_map(|r| r.forced_leads.iter().map(move |(id, l)| (*l, id, r.seed)))
+        .max_by(|x, y| x.0.total_cmp(&y.0));
+    if let Some((lead, id, seed)) = forced {
+        println!(
+            "  the start offsets alone force a lead of {lead:.3} m on any controller ({id}, seed {seed}: full braking from the first instant)"
+        );
+    }
     let planned = &s.planned_with_measured_envelopes;
     for p in &planned.pairs {
         let measured = || {
