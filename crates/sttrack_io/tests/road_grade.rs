@@ -172,3 +172,30 @@ fn m1k_with_its_sqx() {
     assert!(with <= 0.15, "{with}");
     assert!(without > 0.4, "{without}");
 }
+
+/// Localisation 50 ms and 100 ms late on the crest (±12.9 %): the latency predictor replays
+/// on the road's grade, so with the plant the model and no noise the compensated runs keep the
+/// zero-latency run's slot (within 0.02 m of its max |Δp|; measured 0.1190 m at 0, 0.1175 m
+/// at 50 ms and 0.1120 m at 100 ms). Replayed on a flat road the prediction misses the pull of
+/// the grade over the latency: 0.2217 m and 0.3585 m (measured before the predictor had the
+/// grade).
+#[test]
+fn latency_compensation_on_the_crest_replays_the_grade() {
+    let text = std::fs::read_to_string(fixture("esmini/crest-curve.xodr")).unwrap();
+    let paper = ControllerConfig::named("paper").unwrap();
+    let max_dp = |lat: f64| {
+        let mut sim = SimSettings::default();
+        sim.localisation.latency_s = lat;
+        let cfg = ControllerConfig {
+            nominal_latency_s: Some(lat),
+            ..paper
+        };
+        let v = lead_lag(&text, &cfg, &sim);
+        v.iter().map(|x| x.1.abs()).fold(0.0, f64::max)
+    };
+    let base = max_dp(0.0);
+    for lat in [0.05, 0.1] {
+        let m = max_dp(lat);
+        assert!((m - base).abs() < 0.02, "latency {lat}: {m} vs {base}");
+    }
+}

@@ -272,6 +272,10 @@ impl Controller {
         };
         let predicted = self.cfg.latency_compensation.then(|| {
             let filtered = self.heading_filter.filter(&inp.meas);
+            if inp.path.has_grade() {
+                self.predictor
+                    .set_grade(inp.path.grade_at(inp.matched.pose.s));
+            }
             let meas = self
                 .predictor
                 .predict(&filtered, inp.t, self.nominal_latency_s);

@@ -7,7 +7,9 @@
 //! uses, with the controller's model parameters: commands issued before the stamp that are
 //! still in the delay lines are preloaded, the commands issued since are applied at their
 //! issue times. The actuator state the localisation does not measure (the powertrain
-//! acceleration) is estimated by the same delay and lag driven by the sent commands.
+//! acceleration) is estimated by the same delay and lag driven by the sent commands. The
+//! replay has the model's tyres and driving resistances and the road's grade
+//! ([`Predictor::set_grade`]).
 //!
 //! ```
 //! use sttrack::control::predictor::Predictor;
@@ -67,6 +69,14 @@ impl Predictor {
             accel_est: 0.0,
             dt,
         }
+    }
+
+    /// Sets the grade of the road the predictions replay on, dz/ds in the direction of travel
+    /// (default 0: flat). The controller sets it to the path's grade at the matched station
+    /// before each prediction; over a latency of 0.1 s at 30 m/s the car moves 3 m, so one
+    /// grade per prediction is the road's to within its change over those metres.
+    pub fn set_grade(&mut self, grade: f64) {
+        self.sim.set_grade(grade);
     }
 
     /// The estimated powertrain acceleration (actuator state) at the last recorded time, m/s².
@@ -276,5 +286,42 @@ mod tests {
         assert!((got.vx - 20.2).abs() < 2.0 * 0.001 + 1e-9, "{}", got.vx);
         // and the actuator estimate has reached the command
         assert!((pr.accel_estimate() - 2.0).abs() < 1e-9);
+    }
+
+    /// Coasting up a 5 % grade without resistances: the replay slows the car by
+    /// g·sin θ = 9.80665·0.05/√1.0025 = 0.48972 m/s² and over 0.1 s it covers
+    /// 2 − ½·0.48972·0.01 = 1.997551 m from 20 m/s (the flat replay: 2 m).
+    #[test]
+    fn the_replay_climbs_the_grade() {
+        let p = VehicleParams {
+            steer_delay_s: 0.0,
+            accel_delay_s: 0.0,
+            accel_tau_s: 0.001,
+            drag_n_per_mps2: 0.0,
+            rolling_resistance: 0.0,
+            ..VehicleParams::default()
+        };
+        let mut pr = Predictor::new(&p, 0.01);
+        let m = Measured {
+            stamp_s: 0.0,
+            x: 0.0,
+            y: 0.0,
+            yaw: 0.0,
+            vx: 20.0,
+            vy: 0.0,
+            yaw_rate: 0.0,
+            steer: 0.0,
+        };
+        for k in 0..10 {
+            pr.record(crate::time::step_time(k, 0.01), Commands::default());
+        }
+        pr.set_grade(0.05);
+        let now = pr.predict(&m, 0.1, 0.0);
+        let a = crate::vehicle::G * 0.05 / 1.0025f64.sqrt();
+        assert!((a - 0.489_72).abs() < 1e-5);
+        assert!((now.vx - (20.0 - a * 0.1)).abs() < 1e-9, "{}", now.vx);
+        assert!((now.x - (2.0 - 0.5 * a * 0.01)).abs() < 1e-9, "{}", now.x);
+        pr.set_grade(0.0);
+        assert!((pr.predict(&m, 0.1, 0.0).x - 2.0).abs() < 1e-9);
     }
 }
