@@ -294,9 +294,8 @@ fn time_recovery_from_seven_mps_below_target() {
             .fold(0.0, f64::max)
     };
     // Change detectors (values measured with this code, ±3 %): the lag every controller builds
-    // up first (−11.51 m), when `paper` and `dual-pid` are back inside ±0.5 m for good (20.31 s
-    // and 15.03 s: eq. 7 on top of the station loop overshoots into a lead and brakes back,
-    // so it recovers later), and `speed-pid` / `speed-pid+comp` still 10.21 / 6.83 m behind 6 s
+    // up first (−11.51 m), when `paper` and `dual-pid` are back inside ±0.5 m for good (19.37 s
+    // and 15.03 s; neither leads by more than 2 mm afterwards), and `speed-pid` / `speed-pid+comp` still 10.21 / 6.83 m behind 6 s
     // before the end. (Before the actuator-aware longitudinal loop: 21.45 s, 15.52 s, 10.29 m,
     // 7.01 m.) Why `speed-pid+comp` keeps a lag: in a steady cruise (ε = 0) the speed
     // integrator J carries the driving resistance a_r and balances eq. 7, J = a_r − a_c = a_r +
@@ -305,7 +304,24 @@ fn time_recovery_from_seven_mps_below_target() {
     let (st, s, dp) = judge(&tg, "paper", sim, &road);
     assert_eq!(st, RunStatus::Completed);
     change(s.lead_lag.unwrap().min, -11.515, 0.03, "paper largest lag");
-    change(last_outside(&dp), 20.31, 0.03, "paper back inside ±0.5 m");
+    change(last_outside(&dp), 19.37, 0.03, "paper back inside ±0.5 m");
+    // the band guard is on in `paper`; without it the same run is back inside at 20.31 s
+    assert!(s.lead_lag.unwrap().max < 0.5);
+    let mut unguarded = ControllerConfig::named("paper").unwrap();
+    unguarded.compensation.guard_accel_mps2 = 0.0;
+    let r = run(&tg, &road, &VehicleParams::default(), &unguarded, &sim).unwrap();
+    let ev = evaluate(
+        &tg,
+        &r.trajectory(&tg).unwrap(),
+        &JudgementSettings::default(),
+    );
+    let dp_off: Vec<(f64, f64)> = ev.deviations.iter().map(|d| (d.t, d.lead_lag)).collect();
+    change(
+        last_outside(&dp_off),
+        20.31,
+        0.03,
+        "unguarded back inside ±0.5 m",
+    );
     let (_, _, dp_dual) = judge(&tg, "dual-pid", sim, &road);
     change(
         last_outside(&dp_dual),
@@ -335,23 +351,29 @@ fn compensation_reduces_lag_of_a_speed_only_controller() {
     let go = |name: &str, aware: bool| {
         let mut cfg = ControllerConfig::named(name).unwrap();
         cfg.longitudinal.actuator_aware = aware;
-        let r = run(&tg, &road, &VehicleParams::default(), &cfg, &sim).unwrap();
-        let ev = evaluate(
-            &tg,
-            &r.trajectory(&tg).unwrap(),
-            &JudgementSettings::default(),
-        );
-        Summary::from_deviations(&ev.deviations)
-            .lead_lag
-            .unwrap()
+        lead_lag_of(&tg, &road, &VehicleParams::default(), &cfg, &sim)
+            .1
             .max_abs
     };
-    // the loop that ignores its actuator (the behaviour before): eq. 7 fires and cuts the lag
+    // the loop that ignores its actuator (the behaviour before): compensation cuts the lag.
+    // The band guard holds the 0.5 m edge (its design objective, within 1 mm), eq. 7 alone
+    // lets it reach 0.872 m (change detector, ±2 %)
     let (a, b) = (go("speed-pid", false), go("speed-pid+comp", false));
     assert!(b < a, "speed-pid {a} vs speed-pid+comp {b}");
-    // change detectors, measured with this code (±2 %): 1.113 m and 0.872 m
     change(a, 1.1127, 0.02, "speed-pid max |Δp|");
-    change(b, 0.8721, 0.02, "speed-pid+comp max |Δp|");
+    assert!(b > 0.5 && b < 0.501, "speed-pid+comp max |Δp| {b}");
+    let mut eq7_only = ControllerConfig::named("speed-pid+comp").unwrap();
+    eq7_only.longitudinal.actuator_aware = false;
+    eq7_only.compensation.guard_accel_mps2 = 0.0;
+    let eq7 = lead_lag_of(&tg, &road, &VehicleParams::default(), &eq7_only, &sim)
+        .1
+        .max_abs;
+    change(
+        eq7,
+        0.8721,
+        0.02,
+        "speed-pid+comp without the guard max |Δp|",
+    );
     // actuator-aware (the default), the speed-only loop stays inside eq. 7's 0.5 m dead band,
     // so the compensation outputs 0 throughout and both are the same run (measured 0.0994 m)
     let (a, b) = (go("speed-pid", true), go("speed-pid+comp", true));
@@ -458,6 +480,43 @@ fn bad_parameters_fail_before_running() {
     assert!(e.to_string().contains("steer_delay_s"), "{e}");
 }
 
+/// The lead–lag statistics of a run of `cfg` on `p` along `tg`, and its status.
+fn lead_lag_of(
+    tg: &Trajectory,
+    road: &Alignment,
+    p: &VehicleParams,
+    cfg: &ControllerConfig,
+    sim: &SimSettings,
+) -> (RunStatus, sttrack::metrics::Stats) {
+    let r = run(tg, road, p, cfg, sim).unwrap();
+    let ev = evaluate(
+        tg,
+        &r.trajectory(tg).unwrap(),
+        &JudgementSettings::default(),
+    );
+    let s = Summary::from_deviations(&ev.deviations);
+    (r.status, s.lead_lag.unwrap())
+}
+
+/// A 1 km straight road along x and a target cruising along it at `v0` m/s from x = 0,
+/// `n` samples 0.01 s apart.
+fn straight_cruise(v0: f64, n: u32) -> (Alignment, Trajectory) {
+    let road =
+        Alignment::from_elements(0.0, 0.0, 0.0, 0.0, &[ElementSpec::Line { length: 1000.0 }])
+            .unwrap();
+    let tg = Trajectory::new(
+        sttrack::Timestamp(0),
+        (0..=n)
+            .map(|k| {
+                let t = f64::from(k) * 0.01;
+                Sample::new(t, v0 * t, 0.0, v0, 0.0)
+            })
+            .collect(),
+    )
+    .unwrap();
+    (road, tg)
+}
+
 /// Closed-form station error of the `paper` longitudinal loop on a straight road, constant
 /// target speed, ideal car; `k_c` = 2/T_ω² while eq. 7 acts (0 otherwise). State
 /// z = [e, u, J, a, 1] (see the test below); returns exp(M t)·z₀.
@@ -522,21 +581,8 @@ fn station_closed_form(
 #[test]
 fn eq7_fires_in_paper_and_shortens_the_recovery_as_the_closed_form_predicts() {
     use nalgebra::SVector;
-    use sttrack::trajectory::Sample;
-    let road =
-        Alignment::from_elements(0.0, 0.0, 0.0, 0.0, &[ElementSpec::Line { length: 1000.0 }])
-            .unwrap();
     let v0 = 20.0;
-    let tg = Trajectory::new(
-        sttrack::Timestamp(0),
-        (0..=3000)
-            .map(|k| {
-                let t = f64::from(k) * 0.01;
-                Sample::new(t, v0 * t, 0.0, v0, 0.0)
-            })
-            .collect(),
-    )
-    .unwrap();
+    let (road, tg) = straight_cruise(v0, 3000);
     let sim = SimSettings {
         initial: InitialOffset {
             station_m: 3.0,
@@ -627,6 +673,68 @@ fn eq7_fires_in_paper_and_shortens_the_recovery_as_the_closed_form_predicts() {
     }
     // eq. 7 brings the car into the band 0.94 s sooner (3.60 s against 4.54 s)
     assert!((t_paper - 3.6006).abs() < 1e-3 && (t_dual - 4.54).abs() < 0.01);
+}
+
+/// The band guard against the closed form of braking through the actuator
+/// ([`sttrack::merging::forced_lead_m`], derived independently of the controller): a car
+/// handed over ahead of its target and faster than it on a straight road, the default car
+/// (acceleration delay 0.05 s, lag 0.3 s, braking limit 6 m/s², drag and rolling
+/// resistance), perfect localisation.
+///
+/// - 0.5 m and 0.5 m/s ahead: no controller can keep the band; full braking from the first
+///   instant peaks at the closed form's bound, 0.597 m with the resistance at 20.5 m/s
+///   counted as head start (0.607229 m without it, hand-worked in `start_bound`). With the
+///   guard `paper` peaks within 5 mm above the bound (never below it); without it 0.15 m
+///   higher.
+/// - 0.1 m and 1.2 m/s ahead: the band can be held (a constant 1.8 m/s² would stop the drift
+///   at 0.5 m on an ideal actuator, v²/(2·0.4 m)); the guard brakes just enough, so the peak
+///   lies at the edge (within 1 cm), where without it the lead goes beyond 0.7 m.
+#[test]
+fn band_guard_brakes_as_the_closed_form_bounds() {
+    use sttrack::merging::{BrakingResponse, forced_lead_m};
+    let v0 = 20.0;
+    let (road, tg) = straight_cruise(v0, 2000);
+    let p = VehicleParams::default();
+    let peak = |station_m: f64, speed_mps: f64, guard: f64| {
+        let mut cfg = ControllerConfig::named("paper").unwrap();
+        cfg.compensation.guard_accel_mps2 = guard;
+        let sim = SimSettings {
+            initial: InitialOffset {
+                station_m,
+                speed_mps,
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        let (status, lead_lag) = lead_lag_of(&tg, &road, &p, &cfg, &sim);
+        assert_eq!(status, RunStatus::Completed);
+        lead_lag.max
+    };
+    let bound = forced_lead_m(
+        0.5,
+        0.5,
+        &BrakingResponse {
+            delay_s: p.accel_delay_s,
+            lag_s: p.accel_tau_s,
+            braking_mps2: -p.min_accel_mps2,
+            head_start_mps2: p.resistance_mps2(v0 + 0.5),
+        },
+    )
+    .unwrap();
+    // the resistance helps the brakes: below the hand-worked 0.607229 m without it
+    assert!(bound < 0.607_229 && bound > 0.59, "{bound}");
+    let (guarded, unguarded) = (peak(0.5, 0.5, 6.0), peak(0.5, 0.5, 0.0));
+    assert!(
+        guarded >= bound - 1e-6 && guarded <= bound + 0.005,
+        "{guarded} vs the bound {bound}"
+    );
+    assert!(unguarded > bound + 0.15, "{unguarded}");
+    let (held, loose) = (peak(0.1, 1.2, 6.0), peak(0.1, 1.2, 0.0));
+    eprintln!(
+        "bound {bound}: guarded {guarded}, unguarded {unguarded}; held {held}, loose {loose}"
+    );
+    assert!((held - 0.5).abs() < 0.01, "{held}");
+    assert!(loose > 0.7, "{loose}");
 }
 
 /// Plant ≠ model: the controller is designed for `controller_model()`, the plant integrates

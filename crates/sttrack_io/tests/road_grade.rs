@@ -79,8 +79,9 @@ fn lead_lag(text: &str, cfg: &ControllerConfig, sim: &SimSettings) -> Vec<(f64, 
 /// On the crest the grade reaches ±12.9 %, a pull of ±1.25 m/s². Fed forward from the map
 /// (the default, taken where the car is when the command acts) the car keeps its slot as on
 /// the flat road (max |Δp| ≤ 0.15 m; measured 0.119 m against 0.103 m flat, 0.221 m with the
-/// grade taken at the present position); left to the speed PID it falls behind on the climb and runs
-/// ahead on the descent by metres (measured −2.01 m at s ≈ 250, +2.65 m near the top at 270).
+/// grade taken at the present position); left to the speed PID (and the band guard off) it
+/// falls behind on the climb and runs ahead on the descent by metres (measured −2.01 m at
+/// s ≈ 250, +2.65 m near the top at 270); with the band guard it stays within 0.7 m.
 /// With `road_grade = false` the run is bit for bit the run on the same file without its
 /// `<elevationProfile>`.
 #[test]
@@ -98,6 +99,11 @@ fn crest_curve_closed_loop() {
     assert!(max_abs(&flat) <= 0.15, "{}", max_abs(&flat));
     let mut no_ff = paper;
     no_ff.longitudinal.grade_feedforward = false;
+    // the band guard is a backstop: it keeps the blind loop near the band
+    let guarded = max_abs(&lead_lag(&text, &no_ff, &sim));
+    eprintln!("blind loop with the band guard: max |dp| {guarded}");
+    assert!(guarded > 0.5 && guarded < 0.7, "{guarded}");
+    no_ff.compensation.guard_accel_mps2 = 0.0;
     let blind = lead_lag(&text, &no_ff, &sim);
     let climb = blind
         .iter()
@@ -122,7 +128,8 @@ fn crest_curve_closed_loop() {
 
 /// The M1K highway with its `.SQX` beside the `.JD`: the profile arrives with the road (grades
 /// −3.90 % to +3.00 % in the note), and the car at 100 km/h keeps its slot to within 0.15 m
-/// (measured 0.122 m; 0.103 m driven flat, 0.564 m without the grade feedforward).
+/// (measured 0.122 m; 0.103 m driven flat; without the grade feedforward the band guard holds
+/// the lag at its 0.5 m edge, measured 0.5002 m, 0.564 m before the guard).
 #[test]
 fn m1k_with_its_sqx() {
     let loaded = load_road_with(
@@ -169,8 +176,9 @@ fn m1k_with_its_sqx() {
     let mut no_ff = paper;
     no_ff.longitudinal.grade_feedforward = false;
     let (with, without) = (go(&paper), go(&no_ff));
+    eprintln!("M1K max |dp| with the grade fed forward {with}, without {without}");
     assert!(with <= 0.15, "{with}");
-    assert!(without > 0.4, "{without}");
+    assert!(without > 0.4 && without < 0.51, "{without}");
 }
 
 /// Localisation 50 ms and 100 ms late on the crest (±12.9 %): the latency predictor replays

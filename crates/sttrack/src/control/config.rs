@@ -392,6 +392,12 @@ impl ControllerConfig {
                 "must be > 0",
             ),
             (
+                "controller.compensation.guard_accel_mps2",
+                c.guard_accel_mps2,
+                c.guard_accel_mps2 >= 0.0 && c.guard_accel_mps2.is_finite(),
+                "must be ≥ 0 and finite (0 = off)",
+            ),
+            (
                 "controller.compensation.threshold_m",
                 c.threshold_m,
                 c.threshold_m >= 0.0,

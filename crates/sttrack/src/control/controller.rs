@@ -1,7 +1,7 @@
 //! [`Controller`]: the lateral law and the dual-PID longitudinal loop with the lead–lag
 //! compensation, stepped once per control period.
 
-use super::compensation::a_compensation;
+use super::compensation::{BandGuard, a_compensation};
 use super::config::{
     ControlError, ControllerConfig, LateralKind, PurePursuitSettings, StanleySettings, check,
 };
@@ -550,14 +550,27 @@ impl Controller {
         } else {
             0.0
         };
-        terms.accel_compensation_mps2 = comp;
         let desired = ff + sp.out + comp;
+        terms.accel_compensation_mps2 = comp;
         let raw = if l.actuator_aware {
             // drive the modelled lag k times faster: u = â + k(a_des − â)
             let a_est = self.predictor.accel_estimate();
             a_est + l.lag_speedup * (desired - a_est)
         } else {
             desired
+        };
+        let raw = match self.band_guard(inp, dp) {
+            // the guard's bound on the command, counted as compensation
+            Some((bound, brake)) => {
+                let guarded = if brake {
+                    raw.min(bound)
+                } else {
+                    raw.max(bound)
+                };
+                terms.accel_compensation_mps2 += guarded - raw;
+                guarded
+            }
+            None => raw,
         };
         let out = raw.clamp(self.p.min_accel_mps2, self.p.max_accel_mps2);
         self.last_accel_sat = if raw > out {
@@ -616,6 +629,34 @@ struct Ahead {
 }
 
 impl Controller {
+    /// The band guard's bound on the acceleration command, m/s² (`a_target + R ± b`), and
+    /// whether it is an upper bound (braking), from the present Δp `dp`; `None` while it is idle (compensation off, guard 0, a drift
+    /// the loop holds).
+    fn band_guard(&self, inp: &ControlInput<'_>, dp: f64) -> Option<(f64, bool)> {
+        let c = &self.cfg.compensation;
+        if !c.enabled || c.guard_accel_mps2 <= 0.0 {
+            return None;
+        }
+        let m = &inp.meas;
+        let a_t = inp.target.accel.unwrap_or(0.0);
+        let resistance = self.p.resistance_mps2(m.vx)
+            + if inp.path.has_grade() {
+                grade_decel_mps2(inp.path.grade_at(inp.matched.pose.s))
+            } else {
+                0.0
+            };
+        let guard = BandGuard {
+            threshold_m: c.threshold_m,
+            max_mps2: c.guard_accel_mps2,
+            delay_s: self.p.accel_delay_s,
+            lag_s: self.p.accel_tau_s,
+        };
+        let a_rel = self.predictor.accel_estimate() - resistance - a_t;
+        guard
+            .accel(dp, m.vx - inp.target.v, a_rel)
+            .map(|b| (a_t + resistance + b, b < 0.0))
+    }
+
     /// Δp and the speeds predicted over `h = preview_s()`: the vehicle from its speed and
     /// the estimated net acceleration (powertrain estimate minus the model's resistance),
     /// held over `h`; the target from its state at `t` and `t + h`

@@ -1,17 +1,17 @@
 //! Controllers: LQR lateral (+ Stanley and pure-pursuit baselines), dual-PID longitudinal and
-//! the lead–lag acceleration compensation, combined behind one [`Controller::step`].
+//! the lead–lag acceleration compensation (eq. 7 and the band guard), combined behind one [`Controller::step`].
 //!
 //! Every named configuration ([`ControllerConfig::named`]) runs through the same code path;
 //! they differ only in settings:
 //!
 //! | name | lateral | longitudinal | compensation |
 //! |---|---|---|---|
-//! | `paper` | LQR | station PID → speed PID + accel feedforward | eq. 7 |
+//! | `paper` | LQR | station PID → speed PID + accel feedforward | eq. 7 + band guard |
 //! | `dual-pid` | LQR | station PID → speed PID + feedforward | off |
 //! | `speed-pid` | LQR | speed PID + feedforward (Autoware-style, no station loop) | off |
-//! | `speed-pid+comp` | LQR | speed PID + feedforward | eq. 7 |
-//! | `stanley` | Stanley | as `paper` | eq. 7 |
-//! | `pure-pursuit` | pure pursuit | as `paper` | eq. 7 |
+//! | `speed-pid+comp` | LQR | speed PID + feedforward | eq. 7 + band guard |
+//! | `stanley` | Stanley | as `paper` | as `paper` |
+//! | `pure-pursuit` | pure pursuit | as `paper` | as `paper` |
 //! | `mpc` | MPC (steering and acceleration together, [`mpc`]); `paper` as its fallback | | |
 
 pub mod compensation;

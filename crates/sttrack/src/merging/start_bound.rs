@@ -25,53 +25,7 @@
 //! ```
 
 use super::MergeError;
-
-/// How fast a vehicle can take out a lead over its target.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct BrakingResponse {
-    /// Pure delay of the acceleration actuator, s (`vehicle.accel_delay_s`, default 0.05 s).
-    pub delay_s: f64,
-    /// First-order lag of the acceleration actuator, s (`vehicle.accel_tau_s`, default 0.3 s;
-    /// ≥ 1 ms).
-    pub lag_s: f64,
-    /// `A = a₀ − u_min`: how much the actuator can lower its acceleration, m/s² (> 0; 6 for a
-    /// car at zero acceleration braking at its default 6 m/s²).
-    pub braking_mps2: f64,
-    /// `c = R + a_T,max − a₀`: the deceleration relative to the target available from the
-    /// first instant, before the actuator moves, m/s² (the driving resistance the actuator
-    /// does not yet counter, plus the target's largest acceleration over the braking, minus
-    /// the actuator's acceleration at the start; negative when the car starts out
-    /// accelerating harder than its target).
-    pub head_start_mps2: f64,
-}
-
-impl BrakingResponse {
-    /// Relative speed `Δv(t)`, m/s, from `v0` (m/s) at `t = 0`.
-    fn speed(&self, v0: f64, t: f64) -> f64 {
-        let x = (t - self.delay_s).max(0.0);
-        let tau = self.lag_s;
-        v0 - self.head_start_mps2 * t - self.braking_mps2 * (x - tau * (1.0 - (-x / tau).exp()))
-    }
-
-    /// Relative position `Δp(t)`, m, from `p0` (m) and `v0` (m/s) at `t = 0`.
-    fn lead(&self, p0: f64, v0: f64, t: f64) -> f64 {
-        let x = (t - self.delay_s).max(0.0);
-        let tau = self.lag_s;
-        let g = 0.5 * x * x - tau * x + tau * tau * (1.0 - (-x / tau).exp());
-        p0 + v0 * t - 0.5 * self.head_start_mps2 * t * t - self.braking_mps2 * g
-    }
-
-    /// When the relative speed is largest, s: `Δv' = −c − A(1 − e^{−x/τ})` is zero at
-    /// `x = −τ ln(1 + c/A)` for `c < 0`, and `t = 0` otherwise.
-    fn fastest_s(&self) -> f64 {
-        let c = self.head_start_mps2;
-        if c >= 0.0 {
-            0.0
-        } else {
-            self.delay_s - self.lag_s * (1.0 + c / self.braking_mps2).ln()
-        }
-    }
-}
+pub use crate::vehicle::BrakingResponse;
 
 /// The smallest peak lead, m, any controller can hold a vehicle to that starts `lead0_m` (m)
 /// ahead of its target and `speed_excess_mps` (m/s) faster, braking as `b` allows (see the
@@ -125,29 +79,7 @@ pub fn forced_lead_m(
             expected,
         });
     }
-    let t0 = b.fastest_s();
-    if b.speed(speed_excess_mps, t0) <= 0.0 {
-        return Ok(lead0_m);
-    }
-    // Δv decreases after t0 and ends below zero (A + c > 0): bracket its root, then bisect
-    let mut hi = t0 + b.delay_s + b.lag_s + 1.0;
-    while b.speed(speed_excess_mps, hi) > 0.0 {
-        hi *= 2.0;
-    }
-    let mut lo = t0;
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if b.speed(speed_excess_mps, mid) > 0.0 {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-        if hi - lo <= 1e-12 * hi.max(1.0) {
-            break;
-        }
-    }
-    Ok(b.lead(lead0_m, speed_excess_mps, 0.5 * (lo + hi))
-        .max(lead0_m))
+    Ok(b.peak_lead_m(lead0_m, speed_excess_mps).max(lead0_m))
 }
 
 #[cfg(test)]

@@ -14,11 +14,13 @@
 //! Coordinates: local ENU, `x` east, `y` north, yaw counter-clockwise from east; body speeds
 //! `vx` (forward) and `vy` (left) at the centre of gravity.
 
+mod braking;
 mod model;
 mod params;
 pub mod sensor;
 mod tyre;
 
+pub use braking::BrakingResponse;
 pub use model::{Commands, ModelKind, Vehicle, VehicleState, grade_decel_mps2};
 pub use params::{G, PRESET_NAMES, ParamError, VehicleParams};
 pub use sensor::{Localisation, LocalisationSettings, Measured};

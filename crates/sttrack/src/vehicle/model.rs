@@ -98,6 +98,32 @@ pub struct Vehicle {
     accel_queue: VecDeque<(f64, f64)>,
     initial: (f64, f64),
     grade: f64,
+    k: Constants,
+}
+
+/// Reciprocals and ratios of the parameters the derivative uses every stage (a product is
+/// several times cheaper than a division).
+#[derive(Debug, Clone, Copy)]
+struct Constants {
+    inv_mass: f64,
+    inv_yaw_inertia: f64,
+    inv_steer_tau: f64,
+    inv_accel_tau: f64,
+    inv_blend_span: f64,
+    drag_per_mass: f64,
+}
+
+impl Constants {
+    fn of(p: &VehicleParams) -> Self {
+        Self {
+            inv_mass: 1.0 / p.mass_kg,
+            inv_yaw_inertia: 1.0 / p.yaw_inertia_kgm2,
+            inv_steer_tau: 1.0 / p.steer_tau_s,
+            inv_accel_tau: 1.0 / p.accel_tau_s,
+            inv_blend_span: 1.0 / (p.blend_high_mps - p.blend_low_mps),
+            drag_per_mass: p.drag_n_per_mps2 / p.mass_kg,
+        }
+    }
 }
 
 /// Derivative of the integrated state (x, y, yaw, vx, vy, r, steer, accel).
@@ -118,6 +144,7 @@ impl Vehicle {
     pub fn new(params: VehicleParams, kind: ModelKind, state: VehicleState) -> Self {
         Self {
             initial: (state.steer, state.accel),
+            k: Constants::of(&params),
             p: params,
             kind,
             state,
@@ -184,7 +211,10 @@ impl Vehicle {
 
     /// Driving resistance and the pull of the grade, m/s².
     fn resistance(&self, vx: f64) -> f64 {
-        let r = self.p.resistance_mps2(vx);
+        // `VehicleParams::resistance_mps2` with the drag divided by the mass once
+        let v = vx.max(0.0);
+        let r = self.p.rolling_resistance * super::G * (v * 2.0).min(1.0)
+            + self.k.drag_per_mass * v * v;
         if self.grade == 0.0 {
             r
         } else {
@@ -258,10 +288,10 @@ impl Vehicle {
         let [_, _, yaw, vx, vy, r, delta, a] = *s;
         // actuators
         let uc = us.clamp(-p.max_steer_rad, p.max_steer_rad);
-        let ddelta =
-            ((uc - delta) / p.steer_tau_s).clamp(-p.max_steer_rate_radps, p.max_steer_rate_radps);
+        let ddelta = ((uc - delta) * self.k.inv_steer_tau)
+            .clamp(-p.max_steer_rate_radps, p.max_steer_rate_radps);
         let ac = ua.clamp(p.min_accel_mps2, p.max_accel_mps2);
-        let da = (ac - a) / p.accel_tau_s;
+        let da = (ac - a) * self.k.inv_accel_tau;
         let mut tyres = Tyres::new(p, a, self.resistance(vx));
         if vx <= 0.0 && tyres.a_long < 0.0 {
             // at standstill the brakes (and resistances) hold the car: no forward rate, and
@@ -271,9 +301,7 @@ impl Vehicle {
         }
         let w = match self.kind {
             ModelKind::Kinematic => 0.0,
-            ModelKind::Dynamic => {
-                ((vx - p.blend_low_mps) / (p.blend_high_mps - p.blend_low_mps)).clamp(0.0, 1.0)
-            }
+            ModelKind::Dynamic => ((vx - p.blend_low_mps) * self.k.inv_blend_span).clamp(0.0, 1.0),
         };
         // the kinematic part only where it has weight, the dynamic part likewise
         let (mut dvx, dvy, dr) = if w >= 1.0 {
@@ -340,9 +368,9 @@ impl Vehicle {
         let af = delta - (vy + p.lf_m * r).atan2(vxs);
         let ar = -(vy - p.lr_m * r).atan2(vxs);
         let (fyf, fyr) = tyres.lateral(af, ar);
-        let dvy_d = (fyf * cos_d + fyr) / p.mass_kg - vx * r;
-        let dr_d = (p.lf_m * fyf * cos_d - p.lr_m * fyr) / p.yaw_inertia_kgm2;
-        let dvx_d = tyres.a_long + vy * r - fyf * delta.sin() / p.mass_kg;
+        let dvy_d = (fyf * cos_d + fyr) * self.k.inv_mass - vx * r;
+        let dr_d = (p.lf_m * fyf * cos_d - p.lr_m * fyr) * self.k.inv_yaw_inertia;
+        let dvx_d = tyres.a_long + vy * r - fyf * delta.sin() * self.k.inv_mass;
         (dvx_d, dvy_d, dr_d)
     }
 }
