@@ -123,15 +123,22 @@ impl BandGuard {
         } else {
             (p + GUARD_BEYOND_M, GUARD_BEYOND_ENGAGE_MPS2)
         };
-        if self.peak_bound(p, v, a, gentlest) <= edge || self.peak(p, v, a, gentlest) <= edge {
+        if self.peak_bound(p, v, a, gentlest) <= edge {
             return None;
         }
-        if self.peak(p, v, a, self.max_mps2) >= edge {
+        // f(b) = peak(b) − edge falls with b: idle while the gentlest braking holds the edge,
+        // the limit when even that does not
+        let f_gentlest = self.peak(p, v, a, gentlest) - edge;
+        if f_gentlest <= 0.0 {
+            return None;
+        }
+        let f_max = self.peak(p, v, a, self.max_mps2) - edge;
+        if f_max >= 0.0 {
             return Some(-sign * self.max_mps2);
         }
-        // the peak falls with b: regula falsi (Illinois) on peak(b) − edge, kept bracketed
+        // regula falsi (Illinois) on f, kept bracketed
         let (mut lo, mut hi) = (gentlest, self.max_mps2);
-        let (mut f_lo, mut f_hi) = (self.peak(p, v, a, lo) - edge, self.peak(p, v, a, hi) - edge);
+        let (mut f_lo, mut f_hi) = (f_gentlest, f_max);
         let mut side = 0i8;
         for _ in 0..30 {
             let mid = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);

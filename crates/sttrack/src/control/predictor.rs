@@ -244,6 +244,20 @@ mod tests {
         assert!((got2.x - x).abs() < 1e-9 && (got2.y - y).abs() < 1e-9);
     }
 
+    /// A measurement stamped at 0 s: at the origin heading east at 20 m/s, nothing turning.
+    fn straight_at_20() -> Measured {
+        Measured {
+            stamp_s: 0.0,
+            x: 0.0,
+            y: 0.0,
+            yaw: 0.0,
+            vx: 20.0,
+            vy: 0.0,
+            yaw_rate: 0.0,
+            steer: 0.0,
+        }
+    }
+
     /// The commands sent during the latency act on the prediction after the model's delay:
     /// a straight run at 20 m/s with the acceleration actuator ideal (1 ms lag, no delay) and
     /// +2 m/s² sent for the 0.1 s since the stamp gives x = vT + ½aT² (lag error ≤ a·τ·T).
@@ -257,16 +271,7 @@ mod tests {
             ..VehicleParams::default()
         };
         let mut pr = Predictor::new(&p, 0.01);
-        let m = Measured {
-            stamp_s: 0.0,
-            x: 0.0,
-            y: 0.0,
-            yaw: 0.0,
-            vx: 20.0,
-            vy: 0.0,
-            yaw_rate: 0.0,
-            steer: 0.0,
-        };
+        let m = straight_at_20();
         for k in 0..10 {
             pr.record(
                 crate::time::step_time(k, 0.01),
@@ -302,16 +307,7 @@ mod tests {
             ..VehicleParams::default()
         };
         let mut pr = Predictor::new(&p, 0.01);
-        let m = Measured {
-            stamp_s: 0.0,
-            x: 0.0,
-            y: 0.0,
-            yaw: 0.0,
-            vx: 20.0,
-            vy: 0.0,
-            yaw_rate: 0.0,
-            steer: 0.0,
-        };
+        let m = straight_at_20();
         for k in 0..10 {
             pr.record(crate::time::step_time(k, 0.01), Commands::default());
         }

@@ -303,19 +303,25 @@ fn grade_follows_lane_and_direction() {
     );
 }
 
-/// `curvature_at` (the controller's look-ahead, without the position) is bit for bit the
-/// curvature of `pose_at`, on the plain road, its reversal, a lane offset from it, a cut and
-/// two laps, at every 0.37 m and beyond both ends.
-#[test]
-fn curvature_at_is_the_curvature_of_pose_at() {
+/// The test road, its reversal, a lane offset from it, a cut and two laps: the roads the
+/// look-ahead curvature tests walk.
+fn curvature_test_roads() -> [Alignment; 5] {
     let a = test_road();
-    let roads = [
+    [
         a.clone(),
         a.reversed(0.0),
         a.offset(LateralOffset::constant(-3.5), 0.0).unwrap(),
         a.sub(5050.0, 5400.0).unwrap(),
         a.laps(2).unwrap(),
-    ];
+    ]
+}
+
+/// `curvature_at` (the controller's look-ahead, without the position) is bit for bit the
+/// curvature of `pose_at`, on the plain road, its reversal, a lane offset from it, a cut and
+/// two laps, at every 0.37 m and beyond both ends.
+#[test]
+fn curvature_at_is_the_curvature_of_pose_at() {
+    let roads = curvature_test_roads();
     for r in &roads {
         let (s0, l) = (r.start_station(), r.length());
         for i in -10..=((l / 0.37) as i64 + 10) {
@@ -334,14 +340,7 @@ fn curvature_at_is_the_curvature_of_pose_at() {
 /// windows backwards, and jumps across the whole road, on the same five roads.
 #[test]
 fn curvatures_at_walks_to_the_same_curvatures() {
-    let a = test_road();
-    let roads = [
-        a.clone(),
-        a.reversed(0.0),
-        a.offset(LateralOffset::constant(-3.5), 0.0).unwrap(),
-        a.sub(5050.0, 5400.0).unwrap(),
-        a.laps(2).unwrap(),
-    ];
+    let roads = curvature_test_roads();
     for r in &roads {
         let (s0, l) = (r.start_station(), r.length());
         let mut windows: Vec<Vec<f64>> = (-10..=((l / 0.37) as i64 + 10))
