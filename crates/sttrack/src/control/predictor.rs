@@ -45,6 +45,9 @@ pub struct Predictor {
     sent: VecDeque<Sent>,
     accel_est: f64,
     dt: f64,
+    /// `exp(−dt/τ_a)`: the share of the acceleration estimate's gap to the command left after
+    /// one control period.
+    accel_decay: f64,
     keep_s: f64,
 }
 
@@ -68,6 +71,7 @@ impl Predictor {
             sent: VecDeque::new(),
             accel_est: 0.0,
             dt,
+            accel_decay: (-dt / model.accel_tau_s).exp(),
         }
     }
 
@@ -112,8 +116,7 @@ impl Predictor {
             .find(|s| s.t <= seen + 1e-9)
             .map_or(0.0, |s| s.cmd.accel_mps2)
             .clamp(p.min_accel_mps2, p.max_accel_mps2);
-        let decay = (-self.dt / p.accel_tau_s).exp();
-        self.accel_est = u + (self.accel_est - u) * decay;
+        self.accel_est = u + (self.accel_est - u) * self.accel_decay;
     }
 
     /// `meas` predicted from its stamp to time `now` (s). An unstamped measurement (`NaN`

@@ -507,6 +507,7 @@ impl Element {
 
     /// Curvature at distance `ds` (m) from the element's start (clamped to `[0, length]`),
     /// 1/m: the `curvature` of [`Self::pose_at`] without the position.
+    #[inline]
     pub fn curvature_at(&self, ds: f64) -> f64 {
         let ds = ds.clamp(0.0, self.length);
         match &self.geometry {

@@ -71,6 +71,7 @@ impl Chain {
     }
 
     /// [`Chain::index_at`] walking from the element index `hint`.
+    #[inline]
     pub(super) fn index_near(&self, s: f64, hint: Option<usize>) -> usize {
         floor_index(&self.starts, s, hint).min(self.elements.len().saturating_sub(1))
     }
@@ -108,6 +109,7 @@ impl Chain {
 impl Chain {
     /// Curvature at reference station `s`, 1/m (as [`Chain::pose`] gives it), the element
     /// index walked from `*hint` (`None`: searched), which it updates.
+    #[inline]
     pub(super) fn curvature_near(&self, s: f64, hint: &mut Option<usize>) -> f64 {
         let i = self.index_near(s, *hint);
         *hint = Some(i);
@@ -195,6 +197,7 @@ impl Piece {
     }
 
     /// Reference station for piece arc length `sig` (in the travel direction).
+    #[inline]
     pub(super) fn ref_station(&self, sig: f64) -> f64 {
         let fwd = if self.reversed {
             self.length - sig
@@ -256,6 +259,7 @@ impl Piece {
     }
 
     /// [`Piece::curvature`] with the chain's element index walked from `*hint` (updated).
+    #[inline]
     pub(super) fn curvature_near(&self, sig: f64, hint: &mut Option<usize>) -> f64 {
         if self.offset.is_some() {
             return self.pose(sig).3;

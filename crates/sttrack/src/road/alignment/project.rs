@@ -26,6 +26,7 @@ impl Alignment {
     }
 
     /// [`Alignment::locate`] walking from the piece index `hint`.
+    #[inline]
     fn locate_near(&self, s: f64, hint: Option<usize>) -> (usize, f64) {
         let r = (s - self.start_station).clamp(0.0, self.length);
         let i = super::piece::floor_index(&self.piece_starts, r, hint)
@@ -255,6 +256,120 @@ impl Alignment {
 /// real overshoot.
 pub const END_TOLERANCE_M: f64 = 1e-3;
 
+/// Stations `(lo, hi)` (exclusive) inside one element of a piece without lateral offset,
+/// kept [`SPAN_MARGIN_M`] away from the element's and the piece's ends (where the station
+/// arithmetic could round into the neighbour), with the curvature law that
+/// [`ReferencePath::curvature_at`] follows there: the look-ahead's stations a few metres
+/// apart then cost a comparison and, on a clothoid, the general path's arithmetic without its
+/// lookups.
+#[derive(Debug, Clone, Copy)]
+struct Span {
+    lo: f64,
+    hi: f64,
+    law: Law,
+}
+
+/// The curvature over a [`Span`].
+#[derive(Debug, Clone, Copy)]
+enum Law {
+    /// A line or an arc: one value (a reversed line's is −0, as the general path gives it).
+    Constant(f64),
+    /// A clothoid: `k0 + rate·(s_ref − s0)` at the reference station `s_ref` of the station,
+    /// computed with the same operations in the same order as the general path (whose clamps
+    /// do nothing inside the span), so bit for bit its value.
+    Linear {
+        /// Alignment start station plus the piece's relative start, split as the general
+        /// path subtracts them: `(s − start_station) − piece_start`.
+        start_station: f64,
+        piece_start: f64,
+        /// The piece's first reference station and arc length, and whether it runs backwards.
+        s_from: f64,
+        length: f64,
+        reversed: bool,
+        /// The element's start station on the chain, start curvature and curvature rate.
+        s0: f64,
+        k0: f64,
+        rate: f64,
+    },
+}
+
+impl Span {
+    fn curvature(&self, s: f64) -> f64 {
+        match self.law {
+            Law::Constant(k) => k,
+            Law::Linear {
+                start_station,
+                piece_start,
+                s_from,
+                length,
+                reversed,
+                s0,
+                k0,
+                rate,
+            } => {
+                let sig = (s - start_station) - piece_start;
+                let fwd = if reversed { length - sig } else { sig };
+                let k = k0 + rate * ((s_from + fwd) - s0);
+                if reversed { -k } else { k }
+            }
+        }
+    }
+}
+
+/// Distance a [`Span`] keeps from the ends of its element and piece, m: far above the rounding
+/// of the stations (1e-9 m at survey stations of 1e7 m), far below any element.
+const SPAN_MARGIN_M: f64 = 1e-6;
+
+impl Alignment {
+    /// The [`Span`] of element `j` of piece `i`'s chain, if the piece has no offset and the
+    /// element is a line, an arc or a clothoid.
+    fn span(&self, i: usize, j: usize) -> Option<Span> {
+        use crate::road::element::Geometry;
+        let p = self.pieces.get(i).filter(|p| p.offset.is_none())?;
+        let e = p.chain.elements.get(j)?;
+        let s0 = *p.chain.starts.get(j)?;
+        let piece_start = *self.piece_starts.get(i)?;
+        let law = match e.geometry {
+            Geometry::Line => Law::Constant(if p.reversed { -0.0 } else { 0.0 }),
+            Geometry::Arc { curvature } => {
+                Law::Constant(if p.reversed { -curvature } else { curvature })
+            }
+            Geometry::Clothoid {
+                curvature_start,
+                curvature_end,
+            } if e.length > 0.0 => Law::Linear {
+                start_station: self.start_station,
+                piece_start,
+                s_from: p.s_from,
+                length: p.length,
+                reversed: p.reversed,
+                s0,
+                k0: curvature_start,
+                rate: (curvature_end - curvature_start) / e.length,
+            },
+            _ => return None,
+        };
+        let a = s0.max(p.s_from);
+        let b = p
+            .chain
+            .starts
+            .get(j + 1)
+            .copied()
+            .unwrap_or(p.chain.length)
+            .min(p.s_to);
+        // reference stations to the piece's arc length, then to stations
+        let (g0, g1) = if p.reversed {
+            (p.length - (b - p.s_from), p.length - (a - p.s_from))
+        } else {
+            (a - p.s_from, b - p.s_from)
+        };
+        let base = self.start_station + piece_start;
+        let lo = base + g0.max(0.0) + SPAN_MARGIN_M;
+        let hi = base + g1.min(p.length) - SPAN_MARGIN_M;
+        (lo < hi).then_some(Span { lo, hi, law })
+    }
+}
+
 impl ReferencePath for Alignment {
     fn start_station(&self) -> f64 {
         self.start_station
@@ -271,13 +386,19 @@ impl ReferencePath for Alignment {
 
     fn curvatures_at(&self, stations: &[f64], out: &mut [f64]) {
         let (mut piece, mut element) = (None, None);
+        let mut span: Option<Span> = None;
         for (o, &s) in out.iter_mut().zip(stations) {
+            if let Some(c) = span.filter(|c| s > c.lo && s < c.hi) {
+                *o = c.curvature(s);
+                continue;
+            }
             let (i, sig) = self.locate_near(s, piece);
             piece = Some(i);
             *o = self
                 .pieces
                 .get(i)
                 .map_or(0.0, |p| p.curvature_near(sig, &mut element));
+            span = element.and_then(|j| self.span(i, j));
         }
     }
 

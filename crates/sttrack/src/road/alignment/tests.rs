@@ -305,14 +305,19 @@ fn grade_follows_lane_and_direction() {
 
 /// The test road, its reversal, a lane offset from it, a cut and two laps: the roads the
 /// look-ahead curvature tests walk.
-fn curvature_test_roads() -> [Alignment; 5] {
+fn curvature_test_roads() -> [Alignment; 7] {
     let a = test_road();
+    // a cut at stations that are not round numbers, forwards and reversed to an odd start: the
+    // station arithmetic rounds differently for each order of the same operations
+    let odd = a.sub(5_033.333_333_3, 5_487.777_777_7).unwrap();
     [
         a.clone(),
         a.reversed(0.0),
         a.offset(LateralOffset::constant(-3.5), 0.0).unwrap(),
         a.sub(5050.0, 5400.0).unwrap(),
         a.laps(2).unwrap(),
+        odd.reversed(1_234.567_89),
+        odd,
     ]
 }
 
@@ -337,7 +342,8 @@ fn curvature_at_is_the_curvature_of_pose_at() {
 
 /// `curvatures_at` (one walk over the look-ahead stations) is bit for bit `curvature_at` at
 /// each station: windows of six increasing stations as the controller asks for them, the same
-/// windows backwards, and jumps across the whole road, on the same five roads.
+/// windows backwards, jumps across the whole road and walks over every element joint, on the
+/// same five roads.
 #[test]
 fn curvatures_at_walks_to_the_same_curvatures() {
     let roads = curvature_test_roads();
@@ -360,6 +366,17 @@ fn curvatures_at_walks_to_the_same_curvatures() {
                 .map(|k| s0 + l * ((k * 17) % 40) as f64 / 39.0)
                 .collect(),
         );
+        // every element joint of these roads is a multiple of 10 m from the start: walks
+        // from 5 m before one to just short of, onto and just past it (the constant-curvature
+        // shortcut must hand over to the element beyond exactly there)
+        let near = [
+            -5.0, -1e-5, -2e-6, -1e-6, -5e-7, -1e-7, 0.0, 1e-7, 5e-7, 1e-6, 2e-6, 1e-5, 5.0,
+        ];
+        windows.extend((0..=(l / 10.0) as i64).map(|m| {
+            near.iter()
+                .map(|d| s0 + 10.0 * m as f64 + d)
+                .collect::<Vec<f64>>()
+        }));
         windows.push(vec![
             f64::NAN,
             s0 + 10.0,
