@@ -112,3 +112,19 @@ fn every_minimised_crasher_is_ok_or_a_one_line_error() {
     }
     assert!(seen > 0, "no regression inputs under {}", root.display());
 }
+
+/// The fuzzed 5 km spiral at 1 m radius (5007.5 rad of turning) that made an import run for
+/// minutes is refused at once, naming the element and the limit.
+#[test]
+fn a_spiral_that_winds_for_kilometres_is_refused() {
+    let f = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fuzz_regressions/xodr/timeout-5b40f70f.xodr");
+    let data = std::fs::read(&f).unwrap();
+    let e = parse_road(&data, "fuzz.xodr", &RoadOptions::default())
+        .map(|_| ())
+        .unwrap_err()
+        .to_string();
+    // 0.5 · (1.0 + 1.0015) · 5000 = 5003.75 rad
+    assert!(e.contains("element 1: spiral turns 5003.75 rad"), "{e}");
+    assert!(e.contains("at most 50 rad"), "{e}");
+}

@@ -54,6 +54,20 @@ pub enum AlignmentError {
         /// Length, m.
         length: f64,
     },
+    /// A clothoid turns more than [`MAX_SPIRAL_TURNING`]: a spiral that winds like that is no
+    /// road, and a nearly circular one is evaluated piecewise at a cost that grows with its
+    /// turning (a fuzzed 5 km spiral at 1 m radius made one import run for minutes).
+    #[error(
+        "element {index}: spiral turns {turning_rad} rad over {length} m; a road spiral turns at most 50 rad"
+    )]
+    SpiralTooLong {
+        /// 0-based element index.
+        index: usize,
+        /// Turning, rad (mean absolute curvature times length, an upper bound).
+        turning_rad: f64,
+        /// Length, m.
+        length: f64,
+    },
     /// A station range outside the alignment or empty.
     #[error(
         "station range {from:.3}..{to:.3} m is empty or outside the alignment {start:.3}..{end:.3} m"
@@ -233,6 +247,10 @@ pub const MAX_ELEMENT_LENGTH: f64 = 1e6;
 pub const MAX_CURVATURE: f64 = 1e3;
 /// Largest accepted turning of one element, rad (about 1600 full circles).
 pub const MAX_TURNING: f64 = 1e4;
+/// Largest accepted turning of one clothoid, rad (8 full turns; road spirals turn well under
+/// one). A nearly circular clothoid is integrated in pieces of at most 0.25 rad, so this
+/// bounds the work of every pose on it.
+pub const MAX_SPIRAL_TURNING: f64 = 50.0;
 
 impl Element {
     /// Checks that the element is usable (positive length ≤ [`MAX_ELEMENT_LENGTH`], finite
@@ -287,6 +305,20 @@ fn check_element(i: usize, e: &Element) -> Result<(), AlignmentError> {
             curvature: kmax,
             length: e.length,
         });
+    }
+    if let Geometry::Clothoid {
+        curvature_start,
+        curvature_end,
+    } = e.geometry
+    {
+        let turning_rad = 0.5 * (curvature_start.abs() + curvature_end.abs()) * e.length;
+        if turning_rad > MAX_SPIRAL_TURNING {
+            return Err(AlignmentError::SpiralTooLong {
+                index: i,
+                turning_rad,
+                length: e.length,
+            });
+        }
     }
     Ok(())
 }

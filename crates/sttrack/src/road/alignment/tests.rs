@@ -393,3 +393,32 @@ fn curvatures_at_walks_to_the_same_curvatures() {
         }
     }
 }
+
+/// A clothoid from curvature 0 to 1 1/m turns L/2 rad: 99.8 m (49.9 rad) is built, 100.2 m
+/// (50.1 rad) is refused as winding beyond [`super::MAX_SPIRAL_TURNING`].
+#[test]
+fn spirals_turn_at_most_fifty_radians() {
+    let spiral = |length: f64| {
+        Alignment::from_elements(
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            &[ElementSpec::Clothoid {
+                length,
+                curvature_start: 0.0,
+                curvature_end: 1.0,
+            }],
+        )
+    };
+    assert!(spiral(99.8).is_ok());
+    match spiral(100.2) {
+        Err(super::AlignmentError::SpiralTooLong {
+            index, turning_rad, ..
+        }) => {
+            assert_eq!(index, 0);
+            assert!((turning_rad - 50.1).abs() < 1e-12, "{turning_rad}");
+        }
+        other => panic!("{other:?}"),
+    }
+}
