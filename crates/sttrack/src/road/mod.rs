@@ -15,7 +15,7 @@ mod path;
 
 pub use alignment::{
     Alignment, AlignmentError, ElementRow, ElementSpec, JOINT_GAP_REPORT_M, JOINT_KINK_REPORT_RAD,
-    Joint, MAX_CURVATURE, MAX_ELEMENT_LENGTH, MAX_TURNING,
+    Joint, MAX_CURVATURE, MAX_ELEMENT_LENGTH, MAX_SPIRAL_TURNING, MAX_TURNING,
 };
 pub use element::{Element, ElementPose, Geometry, PRange, ParamCurve, clothoid_delta};
 pub use fit::{
