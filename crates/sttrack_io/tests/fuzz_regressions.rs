@@ -113,7 +113,7 @@ fn every_minimised_crasher_is_ok_or_a_one_line_error() {
     assert!(seen > 0, "no regression inputs under {}", root.display());
 }
 
-/// The fuzzed 5 km spiral at 1 m radius (5007.5 rad of turning) that made an import run for
+/// The fuzzed 5 km spiral at 1 m radius (5003.75 rad of turning) that made an import run for
 /// minutes is refused at once, naming the element and the limit.
 #[test]
 fn a_spiral_that_winds_for_kilometres_is_refused() {

@@ -303,8 +303,8 @@ fn grade_follows_lane_and_direction() {
     );
 }
 
-/// The test road, its reversal, a lane offset from it, a cut and two laps: the roads the
-/// look-ahead curvature tests walk.
+/// The test road, its reversal, a lane offset from it, a cut, two laps and a cut at odd
+/// stations forwards and reversed: the roads the look-ahead curvature tests walk.
 fn curvature_test_roads() -> [Alignment; 7] {
     let a = test_road();
     // a cut at stations that are not round numbers, forwards and reversed to an odd start: the
@@ -343,7 +343,7 @@ fn curvature_at_is_the_curvature_of_pose_at() {
 /// `curvatures_at` (one walk over the look-ahead stations) is bit for bit `curvature_at` at
 /// each station: windows of six increasing stations as the controller asks for them, the same
 /// windows backwards, jumps across the whole road and walks over every element joint, on the
-/// same five roads.
+/// roads of `curvature_test_roads`.
 #[test]
 fn curvatures_at_walks_to_the_same_curvatures() {
     let roads = curvature_test_roads();
@@ -367,7 +367,7 @@ fn curvatures_at_walks_to_the_same_curvatures() {
                 .collect(),
         );
         // every element joint of these roads is a multiple of 10 m from the start: walks
-        // from 5 m before one to just short of, onto and just past it (the constant-curvature
+        // from 5 m before one to just short of, onto and just past it (the span shortcut
         // shortcut must hand over to the element beyond exactly there)
         let near = [
             -5.0, -1e-5, -2e-6, -1e-6, -5e-7, -1e-7, 0.0, 1e-7, 5e-7, 1e-6, 2e-6, 1e-5, 5.0,
