@@ -58,7 +58,8 @@ pub enum AlignmentError {
     /// road, and a nearly circular one is evaluated piecewise at a cost that grows with its
     /// turning (a fuzzed 5 km spiral at 1 m radius made one import run for minutes).
     #[error(
-        "element {index}: spiral turns {turning_rad} rad over {length} m; a road spiral turns at most 50 rad"
+        "element {index}: spiral turns {turning_rad} rad over {length} m; a road spiral turns at most {max} rad",
+        max = MAX_SPIRAL_TURNING
     )]
     SpiralTooLong {
         /// 0-based element index.
