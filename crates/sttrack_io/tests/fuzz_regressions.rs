@@ -128,3 +128,56 @@ fn a_spiral_that_winds_for_kilometres_is_refused() {
     assert!(e.contains("element 1: spiral turns 5003.75 rad"), "{e}");
     assert!(e.contains("at most 50 rad"), "{e}");
 }
+
+/// The fuzzed road of four points 6.7 km, 1 m and 62 km apart, whose fit at 2 m knots lost its
+/// accuracy and wandered 3300 km (48 times the points' 69 km polyline; its import ran 18.8 s
+/// in the fuzz build), is refused at once as unstable.
+#[test]
+fn a_fit_that_wanders_far_from_sparse_points_is_refused() {
+    let f = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fuzz_regressions/csv_path/slow-unit-6cb88047.csv");
+    let data = std::fs::read(&f).unwrap();
+    let e = parse_road(&data, "fuzz.csv", &RoadOptions::default())
+        .map(|_| ())
+        .unwrap_err()
+        .to_string();
+    // polyline: hypot(1772.89, 6458.74) + hypot(0.9525, 0.3753) + hypot(0.9680, 61999.61)
+    // = 6697.65 + 1.02 + 61999.61 = 68698.3 m
+    assert!(e.contains("(6.870e4 m): the fit is unstable"), "{e}");
+    assert!(e.contains("more than 3 times"), "{e}");
+    // the advice holds: at 5 m knots the same four points fit, within 1.2 times the polyline
+    let pts = [
+        (3542.4989950883, 7831.95536352694),
+        (1769.60761825024, 1373.2133949073),
+        (1768.65511824138, 1372.83805615082),
+        (1767.6870662812, 63372.45299195871),
+    ];
+    let opts = sttrack::road::FitOptions {
+        knot_spacing_m: 5.0,
+        ..Default::default()
+    };
+    let a = sttrack::road::fit_points(&pts, &opts).unwrap();
+    assert!(
+        a.length() > 68698.0 && a.length() < 1.2 * 68698.3,
+        "{}",
+        a.length()
+    );
+}
+
+/// The fuzzed grid whose case count (the product of its axis lengths) overflowed `usize` is
+/// refused at the axis that takes it over 10^12 cases: its first four axes hold 961
+/// (`40..1000`), 9961, 991 and 961 values, 961 · 9961 · 991 = 9.49e9 cases after the third
+/// and 9.12e12 after the fourth.
+#[test]
+fn a_grid_with_too_many_cases_is_refused() {
+    let f = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fuzz_regressions/sweep_grid/crash-996f3022.txt");
+    let text = String::from_utf8_lossy(&std::fs::read(&f).unwrap()).into_owned();
+    let e = sttrack::sweep::Grid::parse(&text, |_, _| Ok(()))
+        .unwrap_err()
+        .to_string();
+    assert_eq!(
+        e,
+        "grid axis 4 `0`: the grid would have more than 1000000000000 cases"
+    );
+}

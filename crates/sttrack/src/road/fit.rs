@@ -74,6 +74,20 @@ pub enum FitError {
     /// The normal equations are not positive definite.
     #[error("path fit is singular (points too few for the knot spacing)")]
     Singular,
+    /// The fitted path is more than [`MAX_FIT_LENGTH_RATIO`] times as long as the polyline
+    /// through its points: the solve lost its accuracy (points far too sparse for the knot
+    /// spacing, such as four points kilometres apart at 2 m knots) and the spline wanders
+    /// far from them.
+    #[error(
+        "the fitted path is {fit_length_m:.3e} m long, more than {MAX_FIT_LENGTH_RATIO} times its points' polyline ({polyline_length_m:.3e} m): the fit is unstable (points too sparse for the knot spacing); use a larger knot spacing"
+    )]
+    Unstable {
+        /// Length of the fitted alignment, m.
+        fit_length_m: f64,
+        /// Length of the polyline through the distinct points (with the closing chord of a
+        /// closed track), m.
+        polyline_length_m: f64,
+    },
     /// A fitted segment has no length.
     #[error("degenerate fitted segment {0}")]
     Degenerate(usize),
@@ -81,6 +95,13 @@ pub enum FitError {
     #[error(transparent)]
     Geometry(#[from] AlignmentError),
 }
+
+/// Largest ratio of a fit's length to the length of the polyline through its points
+/// ([`FitError::Unstable`]): 3. A smoothing spline follows the polyline or cuts its corners;
+/// measured ratios run from 0.04 (a path running back on itself) through 1.0 (the 1 m Tartu
+/// recording, and every 100th of its points: 1.017) to 1.065 (the corners of a 100 m square),
+/// where the ill-conditioned fit of four points 69 km apart at 2 m knots measured 48.
+pub const MAX_FIT_LENGTH_RATIO: f64 = 3.0;
 
 /// Points with consecutive duplicates (closer than 1 µm) removed.
 fn distinct(points: &[(f64, f64)]) -> Result<Vec<(f64, f64)>, FitError> {
@@ -376,7 +397,15 @@ pub fn fit_points(points: &[(f64, f64)], opts: &FitOptions) -> Result<Alignment,
     } else {
         solve_control_points(&pts, &t, m, h, opts.smoothing)?
     };
-    Ok(Alignment::from_placed(0.0, spline_elements(&cx, &cy, m)?)?)
+    let a = Alignment::from_placed(0.0, spline_elements(&cx, &cy, m)?)?;
+    let fit_length_m = super::ReferencePath::length(&a);
+    if fit_length_m.is_nan() || fit_length_m > MAX_FIT_LENGTH_RATIO * total {
+        return Err(FitError::Unstable {
+            fit_length_m,
+            polyline_length_m: total,
+        });
+    }
+    Ok(a)
 }
 
 /// How well a fit follows its points ([`fit_report`]).

@@ -170,6 +170,16 @@ pub enum GridError {
         /// The limit.
         max: usize,
     },
+    /// A grid with too many cases (the product of its axis lengths over [`MAX_CASES`]).
+    #[error("grid axis {axis} `{key}`: the grid would have more than {max} cases")]
+    TooManyCases {
+        /// 1-based number of the axis that takes the product over the limit.
+        axis: usize,
+        /// Its key.
+        key: String,
+        /// The limit.
+        max: usize,
+    },
     /// A malformed `--shard i/n`.
     #[error("shard `{0}`: expected `i/n` with 0 ≤ i < n")]
     BadShard(String),
@@ -177,6 +187,11 @@ pub enum GridError {
 
 /// The largest number of values one axis may have (a guard against typos such as `1..1e9`).
 pub const MAX_AXIS_VALUES: usize = 1_000_000;
+
+/// The largest number of cases a grid may have, 10^12 (a guard against typos such as one
+/// axis too many: a sweep of 10^12 closed-loop runs would not end, and the case indices of a
+/// larger product could overflow).
+pub const MAX_CASES: usize = 1_000_000_000_000;
 
 /// One axis of a grid: a key and its values.
 #[derive(Debug, Clone, PartialEq)]
@@ -274,25 +289,30 @@ impl Grid {
                     key: key.to_string(),
                 });
             }
-            let values = parse_spec(axis_no, key, spec)?;
-            // a set, not a pairwise scan: an axis may hold MAX_AXIS_VALUES values
-            let mut seen = std::collections::HashSet::with_capacity(values.len());
-            for v in &values {
-                let c = v.canonical();
-                if seen.contains(&c) {
-                    return Err(GridError::DuplicateValue {
-                        axis: axis_no,
-                        key: key.to_string(),
-                        value: c,
-                    });
-                }
-                seen.insert(c);
+            let Spec { values, ascending } = parse_spec(axis_no, key, spec)?;
+            if let Some(value) = first_duplicate(&values, ascending) {
+                return Err(GridError::DuplicateValue {
+                    axis: axis_no,
+                    key: key.to_string(),
+                    value,
+                });
             }
             for v in &values {
                 check(key, v).map_err(|message| GridError::Rejected {
                     axis: axis_no,
                     message,
                 })?;
+            }
+            let cases = axes.iter().map(|a| a.values.len()).product::<usize>();
+            if cases
+                .checked_mul(values.len())
+                .is_none_or(|n| n > MAX_CASES)
+            {
+                return Err(GridError::TooManyCases {
+                    axis: axis_no,
+                    key: key.to_string(),
+                    max: MAX_CASES,
+                });
             }
             axes.push(Axis {
                 key: key.to_string(),
@@ -302,9 +322,14 @@ impl Grid {
         Ok(Self { axes })
     }
 
-    /// Number of cases (product of the axis lengths; 1 for an empty grid).
+    /// Number of cases (product of the axis lengths; 1 for an empty grid; `usize::MAX` for a
+    /// grid built by hand whose product overflows).
     pub fn len(&self) -> usize {
-        self.axes.iter().map(|a| a.values.len()).product()
+        // a parsed grid stays within MAX_CASES; one built by hand saturates
+        self.axes
+            .iter()
+            .try_fold(1_usize, |n, a| n.checked_mul(a.values.len()))
+            .unwrap_or(usize::MAX)
     }
 
     /// Whether the grid has no case (never true for a parsed grid).
@@ -339,7 +364,44 @@ impl Grid {
     }
 }
 
-fn parse_spec(axis: usize, key: &str, spec: &str) -> Result<Vec<Value>, GridError> {
+/// An axis's values as written, and whether they come from a range.
+struct Spec {
+    values: Vec<Value>,
+    /// From a range: ascending (a float range's rounding may repeat a value, never go back).
+    ascending: bool,
+}
+
+/// The canonical text of the first value that repeats an earlier one (in the order given).
+///
+/// A range's values ascend, so a repeat can only follow its equal: comparing neighbours
+/// finds it without formatting or hashing the up to [`MAX_AXIS_VALUES`] values. A list is
+/// checked with a set of canonical texts (so `1` and `"1"` are the same value, as in a case's
+/// canonical text).
+fn first_duplicate(values: &[Value], ascending: bool) -> Option<String> {
+    if ascending {
+        // same canonical text: a float's `{:?}` is shortest round-trip, one text per bit pattern
+        let same = |a: &Value, b: &Value| match (a, b) {
+            (Value::Float(x), Value::Float(y)) => x.to_bits() == y.to_bits(),
+            (Value::Int(i), Value::Int(j)) => i == j,
+            _ => a.canonical() == b.canonical(),
+        };
+        return values
+            .windows(2)
+            .find(|w| same(&w[0], &w[1]))
+            .map(|w| w[1].canonical());
+    }
+    let mut seen = std::collections::HashSet::with_capacity(values.len());
+    values
+        .iter()
+        .map(Value::canonical)
+        .find(|c| !seen.insert(c.clone()))
+}
+
+fn parse_spec(axis: usize, key: &str, spec: &str) -> Result<Spec, GridError> {
+    let ascending = |values: Vec<Value>| Spec {
+        values,
+        ascending: true,
+    };
     let bad = |token: &str| GridError::BadNumber {
         axis,
         key: key.to_string(),
@@ -371,7 +433,7 @@ fn parse_spec(axis: usize, key: &str, spec: &str) -> Result<Vec<Value>, GridErro
             if n > MAX_AXIS_VALUES as u64 {
                 return Err(too_large());
             }
-            return Ok((pa..=pb).map(Value::Int).collect());
+            return Ok(ascending((pa..=pb).map(Value::Int).collect()));
         }
         let parts: Vec<&str> = spec.split(':').map(str::trim).collect();
         if parts.len() == 3 {
@@ -403,18 +465,22 @@ fn parse_spec(axis: usize, key: &str, spec: &str) -> Result<Vec<Value>, GridErro
             #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
             let count = count as usize;
             if let (Value::Int(ia), Value::Int(is), Value::Int(_)) = (&va, &vs, &vb) {
-                return Ok((0..count)
-                    .map(|k| Value::Int(ia + is * i64::try_from(k).unwrap_or(i64::MAX)))
-                    .collect());
+                return Ok(ascending(
+                    (0..count)
+                        .map(|k| Value::Int(ia + is * i64::try_from(k).unwrap_or(i64::MAX)))
+                        .collect(),
+                ));
             }
             let scale = 10f64.powi(decimals(ta).max(decimals(ts)).min(15));
-            return Ok((0..count)
-                .map(|k| {
-                    #[allow(clippy::cast_precision_loss)]
-                    let x = a + k as f64 * s;
-                    Value::Float((x * scale).round() / scale)
-                })
-                .collect());
+            return Ok(ascending(
+                (0..count)
+                    .map(|k| {
+                        #[allow(clippy::cast_precision_loss)]
+                        let x = a + k as f64 * s;
+                        Value::Float((x * scale).round() / scale)
+                    })
+                    .collect(),
+            ));
         }
         if parts.len() != 1 {
             return Err(GridError::BadNumber {
@@ -424,7 +490,8 @@ fn parse_spec(axis: usize, key: &str, spec: &str) -> Result<Vec<Value>, GridErro
             });
         }
     }
-    spec.split(',')
+    let values = spec
+        .split(',')
         .map(str::trim)
         .map(|t| {
             if t.is_empty() {
@@ -433,7 +500,11 @@ fn parse_spec(axis: usize, key: &str, spec: &str) -> Result<Vec<Value>, GridErro
                 parse_scalar(t).map_err(|()| bad(t))
             }
         })
-        .collect()
+        .collect::<Result<_, _>>()?;
+    Ok(Spec {
+        values,
+        ascending: false,
+    })
 }
 
 /// FNV-1a, 64 bit (offset basis 0xcbf29ce484222325, prime 0x100000001b3) of `bytes`.
@@ -672,6 +743,25 @@ mod tests {
         assert!(matches!(e("novalue"), GridError::MissingEquals { .. }));
         assert!(matches!(e("a=1,2,1"), GridError::DuplicateValue { .. }));
         assert!(matches!(e("a=1..10000000"), GridError::TooLarge { .. }));
+        // 10^6 · 10^6 = 10^12 cases is the limit; one more value on the third axis exceeds it
+        assert_eq!(
+            Grid::parse("a=1..1000000; b=1..1000000", ok).unwrap().len(),
+            1_000_000_000_000
+        );
+        assert_eq!(
+            e("a=1..1000000; b=1..1000000; c=1,2").to_string(),
+            "grid axis 3 `c`: the grid would have more than 1000000000000 cases"
+        );
+        // a list's repeat is named by its text; `1` and `"1"` are one value (one canonical text)
+        let dup = |s: &str| match e(s) {
+            GridError::DuplicateValue { value, .. } => value,
+            other => panic!("{s}: {other:?}"),
+        };
+        assert_eq!(dup("a=0.5,2,1,\"2\""), "2");
+        // doubles near 1e17 lie 16 apart, so 1e17 + 1 rounds back to 1e17: the range's second
+        // value repeats its first; 0 and -0 are different texts and no repeat
+        assert_eq!(dup("a=1e17:1:1.0000000000001e17"), "1e17");
+        assert!(Grid::parse("a=-0.0,0.0", ok).is_ok());
         let r = Grid::parse("controller=paper; bogus=1", |k, _| {
             if k == "bogus" {
                 Err(format!("unknown key `{k}`"))

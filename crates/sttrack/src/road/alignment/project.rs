@@ -426,12 +426,13 @@ impl ReferencePath for Alignment {
     }
 
     fn project(&self, x: f64, y: f64, hint: Option<f64>) -> Option<Projection> {
-        let smp = self.samples();
         if let Some(h) = hint.filter(|h| h.is_finite()) {
-            // fast path: Newton straight from the hint (sequential queries converge in 2–3 steps)
+            // fast path: Newton straight from the hint (sequential queries converge in 2–3
+            // steps), before the samples, which it does not need, are built
             if let Some(q) = self.newton_from(x, y, h - self.start_station) {
                 return Some(q);
             }
+            let smp = self.samples();
             let p = self.pose_at(h);
             let d = (p.x - x).hypot(p.y - y);
             let r = h - self.start_station;
@@ -448,6 +449,6 @@ impl ReferencePath for Alignment {
                 }
             }
         }
-        self.project_in(x, y, 0, smp.len())
+        self.project_in(x, y, 0, self.samples().len())
     }
 }
