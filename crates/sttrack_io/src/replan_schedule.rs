@@ -19,16 +19,20 @@
 //! ```
 //! let dir = tempfile::tempdir().unwrap();
 //! std::fs::write(dir.path().join("p1.csv"), "t,x,y\n0,10,0\n1,30,0\n2,50,0\n").unwrap();
-//! std::fs::write(dir.path().join("replan.csv"), "arrives_s,epoch_s,target\n1.1,1.0,p1.csv\n").unwrap();
+//! std::fs::write(dir.path().join("replan.csv"), "arrives_s,epoch_s,target\n1.1,1.0,p1.csv\n2.1,2.0,p1.csv\n").unwrap();
 //! let r = sttrack_io::replan_schedule::read_schedule(&dir.path().join("replan.csv"), sttrack::Timestamp(0)).unwrap();
-//! assert_eq!(r.len(), 1);
+//! assert_eq!(r.len(), 2);
 //! assert_eq!(r[0].arrives_s, 1.1);
 //! // the file's t = 0 is run time 1 s
 //! assert_eq!(r[0].target.epoch(), sttrack::Timestamp(1_000_000_000));
+//! // the second row names the same file (read once) at epoch 2 s
+//! assert_eq!(r[1].target.epoch(), sttrack::Timestamp(2_000_000_000));
+//! assert_eq!(r[1].target.samples(), r[0].target.samples());
 //! ```
 
 use crate::trajectory_csv::{CsvError, CsvInfo, CsvOptions, parse_trajectory, read_trajectory};
 use serde::Deserialize;
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use sttrack::closed_loop::Replan;
 use sttrack::{Timestamp, Trajectory};
@@ -85,19 +89,22 @@ struct Row {
 }
 
 /// Reads the schedule at `path`; every target's epoch is placed on the time base whose
-/// epoch is `base` (the first target's).
+/// epoch is `base` (the first target's). A target file that several rows name is read once.
 pub fn read_schedule(path: &Path, base: Timestamp) -> Result<Vec<Replan>, ScheduleError> {
     let bytes = std::fs::read(path).map_err(|source| ScheduleError::Io {
         path: path.into(),
         source,
     })?;
     let dir = path.parent().unwrap_or_else(|| Path::new("."));
+    let mut read: HashMap<PathBuf, Trajectory> = HashMap::new();
     parse_schedule(&bytes, path, base, |line, file| {
-        target_of(
-            path,
-            line,
-            read_trajectory(&dir.join(file), &CsvOptions::default()),
-        )
+        let file = dir.join(file);
+        if let Some(t) = read.get(&file) {
+            return Ok(t.clone());
+        }
+        let t = target_of(path, line, read_trajectory(&file, &CsvOptions::default()))?;
+        read.insert(file, t.clone());
+        Ok(t)
     })
 }
 
@@ -159,14 +166,21 @@ pub fn parse_schedule(
 }
 
 /// [`parse_schedule`] with every row's target parsed from the same CSV text `target` instead
-/// of the disk: what the fuzz target drives.
+/// of the disk: what the fuzz target drives. The text is parsed once, for the first row (its
+/// error names that row and its file), as [`read_schedule`] reads a file once.
 pub fn parse_schedule_in_memory(bytes: &[u8], target: &[u8]) -> Result<Vec<Replan>, ScheduleError> {
     let path = Path::new("replan.csv");
+    let mut parsed: Option<Trajectory> = None;
     parse_schedule(bytes, path, Timestamp(0), |line, name| {
-        target_of(
+        if let Some(t) = &parsed {
+            return Ok(t.clone());
+        }
+        let t = target_of(
             path,
             line,
             parse_trajectory(target, Path::new(name), &CsvOptions::default()),
-        )
+        )?;
+        parsed = Some(t.clone());
+        Ok(t)
     })
 }
