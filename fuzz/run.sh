@@ -13,7 +13,9 @@
 # Environment: FUZZ_SANITIZER (default `none`: no sanitizer, release build with debug
 #   assertions, several times faster than `address` for these safe-Rust readers; set
 #   FUZZ_SANITIZER=address for ASan); FUZZ_PREBUILT=1 runs the binaries already built under
-#   fuzz/target (`cargo +nightly fuzz build -s none -a`) without letting cargo rebuild them.
+#   fuzz/target (`cargo +nightly fuzz build -s none -a`) without letting cargo rebuild them;
+#   FUZZ_FORK=N runs libFuzzer's fork mode with N worker processes (one target on N cores;
+#   --runs then counts the executions of all workers together).
 # A crash stops that target (libFuzzer writes fuzz/artifacts/<target>/crash-*), the other targets
 # still run, and the script exits 1. Minimise a crasher with
 #   cargo +nightly fuzz tmin -s none -a <target> fuzz/artifacts/<target>/crash-...
@@ -135,6 +137,7 @@ for t in "${targets[@]}"; do
     log="$(mktemp)"
     set +e
     flags=("${budget[@]}" -max_len="$(max_len "$t")" -timeout=30 -rss_limit_mb=2048 -print_final_stats=1)
+    if [ -n "${FUZZ_FORK:-}" ]; then flags+=(-fork="$FUZZ_FORK"); fi
     if [ "${FUZZ_PREBUILT:-0}" = 1 ]; then
         run=("target/x86_64-unknown-linux-gnu/release/$t" -artifact_prefix="artifacts/$t/"
             "${flags[@]}" "corpus/$t")
@@ -142,14 +145,17 @@ for t in "${targets[@]}"; do
         run=(cargo +nightly fuzz run -s "$san" -a "$t" "corpus/$t" -- "${flags[@]}")
     fi
     nice -n 19 "${run[@]}" \
-        2>&1 | tee "$log" | grep -E '^(#[0-9]+[[:space:]]+(INITED|DONE)|Done [0-9]+ runs|==[0-9]+== ERROR|SUMMARY|stat::|artifact_prefix|Test unit written)' || true
+        2>&1 | tee "$log" | grep -E '^(#[0-9]+[[:space:]]+(INITED|DONE)|Done [0-9]+ runs|==[0-9]+== ERROR|SUMMARY|stat::|artifact_prefix|Test unit written|INFO: fuzzed for)' || true
     set -e
     after=$(find "artifacts/$t" -type f \( -name "crash-*" -o -name "timeout-*" -o -name "oom-*" -o -name "leak-*" \) | wc -l)
     crashes=$((after - before))
     execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
+    # fork mode prints no final stats: its last status line `#N: cov: ... time: Ss` has the total
+    if [ -z "$execs" ]; then execs=$(sed -n 's/^#\([0-9]*\): cov:.*/\1/p' "$log" | tail -1); fi
     execs="${execs:-0}"
     # seconds of fuzzing as libFuzzer counts them (not the build); after a crash, from its rate
     secs=$(sed -n 's/^Done [0-9]* runs in \([0-9]*\) second.*/\1/p' "$log" | tail -1)
+    if [ -z "$secs" ]; then secs=$(sed -n 's/^#[0-9]*: cov:.* time: \([0-9]*\)s.*/\1/p' "$log" | tail -1); fi
     avg=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)
     if [ -z "$secs" ]; then secs=$(echo "if (${avg:-0} > 0) $execs / ${avg:-0} else 0" | bc -l); fi
     rate=$(echo "if ($secs > 0) $execs / $secs else ${avg:-0}" | bc -l)

@@ -485,7 +485,10 @@ pub fn fit_report(a: &Alignment, points: &[(f64, f64)]) -> FitReport {
     use super::ReferencePath;
     let (s0, s1) = (a.start_station(), a.end_station());
     let (p0, p1) = (a.pose_at(s0), a.pose_at(s1));
-    let mut hint = None;
+    // the points run in travel order from the fit's start: each is projected from the foot of
+    // the one before, the first from the start (so the projection samples, which a search
+    // without a hint builds for the whole path, are built only where Newton fails)
+    let mut hint = Some(s0);
     let mut worst = (0.0_f64, 0);
     let mut check = |i: usize, x: f64, y: f64| {
         let d = match a.project(x, y, hint) {
