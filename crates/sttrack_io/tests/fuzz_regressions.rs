@@ -113,17 +113,24 @@ fn every_minimised_crasher_is_ok_or_a_one_line_error() {
     assert!(seen > 0, "no regression inputs under {}", root.display());
 }
 
+/// The error of importing the regression input `rel` (under `tests/fuzz_regressions/`) as a
+/// road file called `name`; panics if it imports.
+fn road_refusal(rel: &str, name: &str) -> String {
+    let f = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fuzz_regressions")
+        .join(rel);
+    let data = std::fs::read(&f).unwrap();
+    parse_road(&data, name, &RoadOptions::default())
+        .map(|_| ())
+        .unwrap_err()
+        .to_string()
+}
+
 /// The fuzzed 5 km spiral at 1 m radius (5003.75 rad of turning) that made an import run for
 /// minutes is refused at once, naming the element and the limit.
 #[test]
 fn a_spiral_that_winds_for_kilometres_is_refused() {
-    let f = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/fuzz_regressions/xodr/timeout-5b40f70f.xodr");
-    let data = std::fs::read(&f).unwrap();
-    let e = parse_road(&data, "fuzz.xodr", &RoadOptions::default())
-        .map(|_| ())
-        .unwrap_err()
-        .to_string();
+    let e = road_refusal("xodr/timeout-5b40f70f.xodr", "fuzz.xodr");
     // 0.5 · (1.0 + 1.0015) · 5000 = 5003.75 rad
     assert!(e.contains("element 1: spiral turns 5003.75 rad"), "{e}");
     assert!(e.contains("at most 50 rad"), "{e}");
@@ -134,13 +141,7 @@ fn a_spiral_that_winds_for_kilometres_is_refused() {
 /// in the fuzz build), is refused at once as unstable.
 #[test]
 fn a_fit_that_wanders_far_from_sparse_points_is_refused() {
-    let f = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/fuzz_regressions/csv_path/slow-unit-6cb88047.csv");
-    let data = std::fs::read(&f).unwrap();
-    let e = parse_road(&data, "fuzz.csv", &RoadOptions::default())
-        .map(|_| ())
-        .unwrap_err()
-        .to_string();
+    let e = road_refusal("csv_path/slow-unit-6cb88047.csv", "fuzz.csv");
     // polyline: hypot(1772.89, 6458.74) + hypot(0.9525, 0.3753) + hypot(0.9680, 61999.61)
     // = 6697.65 + 1.02 + 61999.61 = 68698.3 m
     assert!(e.contains("(6.870e4 m): the fit is unstable"), "{e}");

@@ -264,6 +264,7 @@ impl Grid {
         mut check: impl FnMut(&str, &Value) -> Result<(), String>,
     ) -> Result<Self, GridError> {
         let mut axes: Vec<Axis> = Vec::new();
+        let mut cases = 1_usize; // product of the axis lengths so far, at most MAX_CASES
         for (i, raw) in text.split(';').enumerate() {
             let axis_no = i + 1;
             let raw = raw.trim();
@@ -303,17 +304,16 @@ impl Grid {
                     message,
                 })?;
             }
-            let cases = axes.iter().map(|a| a.values.len()).product::<usize>();
-            if cases
-                .checked_mul(values.len())
-                .is_none_or(|n| n > MAX_CASES)
-            {
-                return Err(GridError::TooManyCases {
-                    axis: axis_no,
-                    key: key.to_string(),
-                    max: MAX_CASES,
-                });
-            }
+            cases = match cases.checked_mul(values.len()) {
+                Some(n) if n <= MAX_CASES => n,
+                _ => {
+                    return Err(GridError::TooManyCases {
+                        axis: axis_no,
+                        key: key.to_string(),
+                        max: MAX_CASES,
+                    });
+                }
+            };
             axes.push(Axis {
                 key: key.to_string(),
                 values,
