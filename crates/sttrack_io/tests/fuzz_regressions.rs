@@ -138,14 +138,14 @@ fn a_spiral_that_winds_for_kilometres_is_refused() {
 
 /// The fuzzed road of four points 6.7 km, 1 m and 62 km apart, whose fit at 2 m knots lost its
 /// accuracy and wandered 3300 km (48 times the points' 69 km polyline; its import ran 18.8 s
-/// in the fuzz build), is refused at once as unstable.
+/// in the fuzz build), is refused at once: solved about the middle of its points, the normal
+/// equations of 34,349 intervals pinned by four points show as singular.
 #[test]
-fn a_fit_that_wanders_far_from_sparse_points_is_refused() {
+fn a_fit_of_sparse_points_is_refused() {
     let e = road_refusal("csv_path/slow-unit-6cb88047.csv", "fuzz.csv");
     // polyline: hypot(1772.89, 6458.74) + hypot(0.9525, 0.3753) + hypot(0.9680, 61999.61)
-    // = 6697.65 + 1.02 + 61999.61 = 68698.3 m
-    assert!(e.contains("(6.870e4 m): the fit is unstable"), "{e}");
-    assert!(e.contains("more than 3 times"), "{e}");
+    // = 6697.65 + 1.02 + 61999.61 = 68698.3 m, 34,350 intervals at 2 m
+    assert!(e.contains("path fit is singular"), "{e}");
     // the advice holds: at 5 m knots the same four points fit, within 1.2 times the polyline
     let pts = [
         (3542.4989950883, 7831.95536352694),
@@ -163,6 +163,51 @@ fn a_fit_that_wanders_far_from_sparse_points_is_refused() {
         "{}",
         a.length()
     );
+}
+
+/// The fuzzed road of 15 points whose first lies 1718 km from the rest (polyline 1,727,148 m,
+/// so 863,574 knot intervals at 2 m; its import ran 16 s in the fuzz build, 780 MB) is refused
+/// at once for needing more than `MAX_KNOTS` = 250,000 intervals.
+#[test]
+fn a_road_of_too_many_knot_intervals_is_refused() {
+    let e = road_refusal("csv_path/timeout-93fd20ed.csv", "fuzz.csv");
+    // first chord: hypot(1719489.80 − 1770.55, 1373.96 − 1373.58) = 1717719.25 m; with the
+    // other 13 chords (9428.3 m, most of it 3968 + 3968 m to and from (5716, 1393), and the
+    // last 1391.9 m) 1727147.5 m
+    assert!(
+        e.contains("path of 1.727e6 m needs more than 250000 knot intervals at 2 m spacing"),
+        "{e}"
+    );
+    assert_eq!(sttrack::road::MAX_KNOTS, 250_000);
+}
+
+/// The fuzzed road of five points that runs 170 km north and back (its import ran 4 s in the
+/// fuzz build and timed out under load) is within the limits and imports, with the warnings a
+/// user needs: the points reverse at points 2 and 3, and the fit strays far from them.
+#[test]
+fn a_road_that_runs_170_km_and_back_imports_with_warnings() {
+    let f = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fuzz_regressions/csv_path/timeout-10fa68a8.csv");
+    let data = std::fs::read(&f).unwrap();
+    let road = sttrack_io::road::parse_road_with(
+        &data,
+        "fuzz.csv",
+        &RoadOptions::default(),
+        &Default::default(),
+    )
+    .unwrap();
+    // chords 1.02, 169992.60, 169972.31 and 1391.91 m: 341357.8 m, 170,679 intervals
+    let len = road.alignment.length();
+    assert!(len > 341357.8 && len < 3.0 * 341357.8, "{len}");
+    let notes = road.notes.join("\n");
+    // chord 1 runs west (−0.95, −0.38), chord 2 north (−18, +169993): their dot product is
+    // −63900, a reversal at point 2; chord 3 runs south (−36, −169972), a reversal at point 3;
+    // chord 4 (−0.32, −1392) runs on south
+    assert!(
+        notes.contains("reverse direction at point 2, 3 (2 reversal(s))"),
+        "{notes}"
+    );
+    assert!(notes.contains("the fitted path strays"), "{notes}");
 }
 
 /// The fuzzed grid whose case count (the product of its axis lengths) overflowed `usize` is

@@ -129,7 +129,7 @@ impl ParamCurve {
                 break;
             }
         }
-        Self::build(u, v, p_end, length)
+        Self::build(u, v, p_end, length, 32)
     }
 
     /// The OpenDRIVE `paramPoly3` record with coefficients `u = [aU, bU, cU, dU]`,
@@ -139,13 +139,13 @@ impl ParamCurve {
             PRange::ArcLength => length,
             PRange::Normalized => 1.0,
         };
-        Self::build(u, v, p_end, length)
+        Self::build(u, v, p_end, length, 32)
     }
 
     /// A parametric cubic over `p ∈ [0, p_end]` (for example one segment of a fitted spline)
     /// stationed by its true arc length; returns the curve and that length (m).
     pub fn cubic_segment(u: [f64; 4], v: [f64; 4], p_end: f64) -> (Self, f64) {
-        let mut c = Self::build(u, v, p_end, 1.0);
+        let mut c = Self::build(u, v, p_end, 1.0, 8);
         let len = c.s_nodes.last().copied().unwrap_or(0.0);
         c.scale = 1.0;
         (c, len)
@@ -156,12 +156,23 @@ impl ParamCurve {
         self.s_nodes.last().copied().unwrap_or(0.0)
     }
 
+    /// `|d(u, v)/dp|`: the plain square root where the squares cannot overflow (a quarter of
+    /// `hypot`'s cost; the quadratures call it 8 times per node), `hypot` beyond.
     fn speed(&self, p: f64) -> f64 {
-        cubic_d(&self.u, p).hypot(cubic_d(&self.v, p))
+        let (du, dv) = (cubic_d(&self.u, p), cubic_d(&self.v, p));
+        if du.abs() < 1e150 && dv.abs() < 1e150 {
+            (du * du + dv * dv).sqrt()
+        } else {
+            du.hypot(dv)
+        }
     }
 
-    fn build(u: [f64; 4], v: [f64; 4], p_end: f64, length: f64) -> Self {
-        let n = 32usize;
+    /// The curve with an arc-length table of `n` intervals (8-point Gauss–Legendre on each):
+    /// 32 for OpenDRIVE records, which may run for hundreds of metres; 8 for a fitted spline's
+    /// pieces, one knot interval (2 m by default) each, where the table's arc length is exact
+    /// to rounding either way and the inversion's Hermite guess stays within a Newton step
+    /// or two.
+    fn build(u: [f64; 4], v: [f64; 4], p_end: f64, length: f64, n: usize) -> Self {
         let mut c = ParamCurve {
             u,
             v,
@@ -188,7 +199,12 @@ impl ParamCurve {
         c
     }
 
-    /// Parameter at true arc length `sa` from the start.
+    /// Parameter at true arc length `sa` from the start: a cubic Hermite guess in the node
+    /// table (the inverse map's slopes at the nodes are the reciprocal speeds), then Newton
+    /// on the arc length. The guess is good to about 1e-10 of the parameter range on the
+    /// fitted spline's 2 m pieces, so one or two steps end the iteration; it stops once a step
+    /// is below 1e-8 of the range, where the quadratic convergence leaves an error of order
+    /// 1e-16 after that step.
     fn param_at_arclength(&self, sa: f64) -> f64 {
         let n = self.s_nodes.len();
         if n < 2 {
@@ -203,11 +219,7 @@ impl ParamCurve {
         };
         let (p0, p1) = (self.p_nodes[i], self.p_nodes[i + 1]);
         let (s0, s1) = (self.s_nodes[i], self.s_nodes[i + 1]);
-        let mut p = if s1 > s0 {
-            p0 + (p1 - p0) * (sa - s0) / (s1 - s0)
-        } else {
-            p0
-        };
+        let mut p = hermite_guess((p0, p1), (s0, s1), (self.speed(p0), self.speed(p1)), sa);
         for _ in 0..20 {
             let s = s0 + gl8(p0, p, |q| self.speed(q));
             let sp = self.speed(p);
@@ -216,25 +228,82 @@ impl ParamCurve {
             }
             let step = (s - sa) / sp;
             p -= step;
-            if step.abs() < 1e-14 * (1.0 + self.p_end.abs()) {
+            if step.abs() < 1e-8 * (1.0 + self.p_end.abs()) {
                 break;
             }
         }
         p
     }
 
+    /// Largest absolute curvature (1/m) among 17 equally spaced parameter values, ends
+    /// included: the parameter needs no arc-length inversion, so this costs 17 cheap
+    /// evaluations (projection samples call it once per element).
+    fn max_abs_curvature(&self) -> f64 {
+        let mut m: f64 = 0.0;
+        for i in 0..=16 {
+            let p = self.p_end * f64::from(i) / 16.0;
+            let (du, dv) = (cubic_d(&self.u, p), cubic_d(&self.v, p));
+            let (ddu, ddv) = (cubic_dd(&self.u, p), cubic_dd(&self.v, p));
+            let sp2 = du * du + dv * dv;
+            if sp2 > 0.0 {
+                m = m.max(((du * ddv - dv * ddu) / (sp2 * sp2.sqrt())).abs());
+            }
+        }
+        m
+    }
+
     /// Local pose `(u, v, heading, curvature)` at declared distance `ds` from the start.
     fn local(&self, ds: f64) -> (f64, f64, f64, f64) {
+        let (u, v, h, k, _) = self.local_with_rate(ds);
+        (u, v, h, k)
+    }
+
+    /// [`Self::local`] with the curvature rate `dk/ds` (1/m²), in closed form from the
+    /// parameter derivatives: with `r' = (u', v')` and `c = u'v'' − v'u''`, `k = c/|r'|³`
+    /// and `dk/dp = (u'v''' − v'u''')/|r'|³ − 3c (u'u'' + v'v'')/|r'|⁵`, then
+    /// `dk/ds = scale · (dk/dp)/|r'|` (the declared length is `1/scale` of the arc length).
+    fn local_with_rate(&self, ds: f64) -> (f64, f64, f64, f64, f64) {
         let p = self.param_at_arclength(ds * self.scale);
         let (du, dv) = (cubic_d(&self.u, p), cubic_d(&self.v, p));
         let (ddu, ddv) = (cubic_dd(&self.u, p), cubic_dd(&self.v, p));
+        let (dddu, dddv) = (6.0 * self.u[3], 6.0 * self.v[3]);
         let sp2 = du * du + dv * dv;
-        let k = if sp2 > 0.0 {
-            (du * ddv - dv * ddu) / (sp2 * sp2.sqrt())
+        let cross = du * ddv - dv * ddu;
+        let (k, dk) = if sp2 > 0.0 {
+            let sp = sp2.sqrt();
+            let sp3 = sp2 * sp;
+            let dk_dp =
+                (du * dddv - dv * dddu) / sp3 - 3.0 * cross * (du * ddu + dv * ddv) / (sp3 * sp2);
+            (cross / sp3, self.scale * dk_dp / sp)
         } else {
-            0.0
+            (0.0, 0.0)
         };
-        (cubic(&self.u, p), cubic(&self.v, p), dv.atan2(du), k)
+        (cubic(&self.u, p), cubic(&self.v, p), dv.atan2(du), k, dk)
+    }
+}
+
+/// Parameter at arc length `sa` between two table nodes at parameters `p`, arc lengths `s` and
+/// speeds `v` (m per unit parameter): the cubic Hermite interpolant of the inverse map, whose
+/// slopes are `1/v`; linear where a speed is not positive (a cusp), and kept inside the nodes.
+fn hermite_guess(p: (f64, f64), s: (f64, f64), v: (f64, f64), sa: f64) -> f64 {
+    let ds = s.1 - s.0;
+    if ds <= 0.0 {
+        return p.0;
+    }
+    let t = ((sa - s.0) / ds).clamp(0.0, 1.0);
+    let linear = p.0 + (p.1 - p.0) * t;
+    if v.0 <= 0.0 || v.1 <= 0.0 {
+        return linear;
+    }
+    let (t2, t3) = (t * t, t * t * t);
+    let guess = (2.0 * t3 - 3.0 * t2 + 1.0) * p.0
+        + (t3 - 2.0 * t2 + t) * ds / v.0
+        + (-2.0 * t3 + 3.0 * t2) * p.1
+        + (t3 - t2) * ds / v.1;
+    if guess.is_finite() {
+        guess.clamp(p.0.min(p.1), p.0.max(p.1))
+    } else {
+        linear
     }
 }
 
@@ -487,19 +556,14 @@ impl Element {
                 }
             }
             Geometry::Poly3(pc) | Geometry::ParamPoly3(pc) => {
-                let (u, v, h, k) = pc.local(ds);
+                let (u, v, h, k, dk) = pc.local_with_rate(ds);
                 let (s, c) = self.heading.sin_cos();
-                // curvature rate by a central difference (smooth cubic)
-                let e = (1e-3 * self.length).clamp(1e-6, 0.05);
-                let ka = pc.local((ds - e).max(0.0)).3;
-                let kb = pc.local((ds + e).min(self.length)).3;
-                let span = (ds + e).min(self.length) - (ds - e).max(0.0);
                 ElementPose {
                     x: self.x + u * c - v * s,
                     y: self.y + u * s + v * c,
                     heading: self.heading + h,
                     curvature: k,
-                    curvature_rate: if span > 0.0 { (kb - ka) / span } else { 0.0 },
+                    curvature_rate: dk,
                 }
             }
         }
@@ -546,13 +610,7 @@ impl Element {
                 curvature_start,
                 curvature_end,
             } => curvature_start.abs().max(curvature_end.abs()),
-            Geometry::Poly3(_) | Geometry::ParamPoly3(_) => {
-                let mut m: f64 = 0.0;
-                for i in 0..=16 {
-                    m = m.max(self.pose_at(self.length * i as f64 / 16.0).curvature.abs());
-                }
-                m
-            }
+            Geometry::Poly3(pc) | Geometry::ParamPoly3(pc) => pc.max_abs_curvature(),
         }
     }
 
@@ -590,6 +648,60 @@ mod tests {
             y += w * th.sin();
         }
         (x * h / 3.0, y * h / 3.0)
+    }
+
+    /// A `poly3` element `v(u) = 0.1·u + 0.002·u² − 1e-5·u³` along east: at each station
+    /// the position lies at that arc length (composite Simpson of `√(1 + v'²)` from 0 to the
+    /// pose's `u`), and curvature and its rate follow the explicit-graph formulas
+    /// `k = v''/(1 + v'²)^{3/2}` and `dk/ds = (v'''(1 + v'²) − 3v'v''²)/(1 + v'²)³`.
+    #[test]
+    fn poly3_pose_matches_graph_formulas() {
+        let (b, c, d) = (0.1, 0.002, -1e-5);
+        let e = Element {
+            x: 0.0,
+            y: 0.0,
+            heading: 0.0,
+            length: 80.0,
+            geometry: Geometry::Poly3(ParamCurve::poly3(0.0, b, c, d, 80.0)),
+        };
+        for i in 0..=16 {
+            let ds = 5.0 * i as f64;
+            let p = e.pose_at(ds);
+            let u = p.x;
+            let (v1, v2, v3) = (
+                b + 2.0 * c * u + 3.0 * d * u * u,
+                2.0 * c + 6.0 * d * u,
+                6.0 * d,
+            );
+            let n = 2000;
+            let h = u / n as f64;
+            let arc: f64 = (0..=n)
+                .map(|j| {
+                    let t = h * j as f64;
+                    let w = if j == 0 || j == n {
+                        1.0
+                    } else if j % 2 == 1 {
+                        4.0
+                    } else {
+                        2.0
+                    };
+                    w * (1.0 + (b + 2.0 * c * t + 3.0 * d * t * t).powi(2)).sqrt()
+                })
+                .sum::<f64>()
+                * h
+                / 3.0;
+            assert!((arc - ds).abs() < 1e-9, "{ds}: arc {arc}");
+            assert!((p.y - (b * u + c * u * u + d * u * u * u)).abs() < 1e-12);
+            let g = 1.0 + v1 * v1;
+            let k = v2 / g.powf(1.5);
+            let dk = (v3 * g - 3.0 * v1 * v2 * v2) / (g * g * g);
+            assert!((p.curvature - k).abs() < 1e-14, "{ds}: {} {k}", p.curvature);
+            assert!(
+                (p.curvature_rate - dk).abs() < 1e-15,
+                "{ds}: {} {dk}",
+                p.curvature_rate
+            );
+        }
     }
 
     #[test]

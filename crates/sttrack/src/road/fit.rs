@@ -2,7 +2,10 @@
 //!
 //! The points are parameterised by their cumulative chord length and fitted by a uniform cubic
 //! B-spline (knots [`FitOptions::knot_spacing_m`] apart) with a second-difference penalty
-//! weighted by [`FitOptions::smoothing`], solved by a banded Cholesky factorisation. The spline
+//! weighted by [`FitOptions::smoothing`], solved by a banded Cholesky factorisation in
+//! coordinates about the middle of the points' bounding box (survey coordinates would cost the
+//! solve digits: a line of points with a 5 km gap at 650 km east, 5800 km north fits to 1 µm
+//! about its middle, and 17 m too long in the raw coordinates). The spline
 //! is C², so heading and curvature are continuous; the penalty keeps measurement noise from
 //! turning into curvature spikes. Each knot interval becomes one `paramPoly3` element stationed
 //! by its exact arc length; the alignment starts at station 0.
@@ -63,8 +66,10 @@ pub enum FitError {
         /// The smoothing given.
         smoothing: f64,
     },
-    /// The path is too long for the knot spacing.
-    #[error("path of {length_m:.3e} m needs more than 10^6 knots at {knot_spacing_m} m spacing")]
+    /// The path needs more than [`MAX_KNOTS`] knot intervals at the knot spacing.
+    #[error(
+        "path of {length_m:.3e} m needs more than {MAX_KNOTS} knot intervals at {knot_spacing_m} m spacing: split it or use a larger knot spacing"
+    )]
     TooManyKnots {
         /// Chord length of the points, m.
         length_m: f64,
@@ -76,8 +81,8 @@ pub enum FitError {
     Singular,
     /// The fitted path is more than [`MAX_FIT_LENGTH_RATIO`] times as long as the polyline
     /// through its points: the solve lost its accuracy (points far too sparse for the knot
-    /// spacing, such as four points kilometres apart at 2 m knots) and the spline wanders
-    /// far from them.
+    /// spacing, such as six points in two clusters 45 km apart at 2 m knots) and the spline
+    /// wanders far from them.
     #[error(
         "the fitted path is {fit_length_m:.3e} m long, more than {MAX_FIT_LENGTH_RATIO} times its points' polyline ({polyline_length_m:.3e} m): the fit is unstable (points too sparse for the knot spacing); use a larger knot spacing"
     )]
@@ -100,8 +105,16 @@ pub enum FitError {
 /// ([`FitError::Unstable`]): 3. A smoothing spline follows the polyline or cuts its corners;
 /// measured ratios run from 0.04 (a path running back on itself) through 1.0 (the 1 m Tartu
 /// recording, and every 100th of its points: 1.017) to 1.065 (the corners of a 100 m square),
-/// where the ill-conditioned fit of four points 69 km apart at 2 m knots measured 48.
+/// where the ill-conditioned fit of six points in two clusters 45 km apart at 2 m knots
+/// measures 7.6.
 pub const MAX_FIT_LENGTH_RATIO: f64 = 3.0;
+
+/// Most knot intervals a fit may have ([`FitError::TooManyKnots`]): 250,000, a 500 km path at
+/// the default 2 m spacing. Measured in a release build on a winding path of 1 m points whose
+/// polyline is 490 km (245,000 intervals): the fit takes 0.25 s, its [`fit_report`] 0.6 s, and
+/// the whole run peaks at 135 MB. Longer drives are better split, or fitted with a larger
+/// spacing.
+pub const MAX_KNOTS: usize = 250_000;
 
 /// Points with consecutive duplicates (closer than 1 µm) removed.
 fn distinct(points: &[(f64, f64)]) -> Result<Vec<(f64, f64)>, FitError> {
@@ -118,6 +131,22 @@ fn distinct(points: &[(f64, f64)]) -> Result<Vec<(f64, f64)>, FitError> {
         }
     }
     Ok(pts)
+}
+
+/// The middle of the points' bounding box, m.
+fn bbox_middle(pts: &[(f64, f64)]) -> (f64, f64) {
+    let (mut lo, mut hi) = (
+        (f64::INFINITY, f64::INFINITY),
+        (f64::NEG_INFINITY, f64::NEG_INFINITY),
+    );
+    for &(x, y) in pts {
+        lo = (lo.0.min(x), lo.1.min(y));
+        hi = (hi.0.max(x), hi.1.max(y));
+    }
+    if pts.is_empty() {
+        return (0.0, 0.0);
+    }
+    (0.5 * lo.0 + 0.5 * hi.0, 0.5 * lo.1 + 0.5 * hi.1)
 }
 
 /// Cumulative chord length of the points.
@@ -308,7 +337,12 @@ fn solve_cyclic(
 
 /// The elements of a spline from its control points: interval `i` uses `c[i..i+4]`
 /// (indices modulo the length for a closed spline).
-fn spline_elements(cx: &[f64], cy: &[f64], m: usize) -> Result<Vec<Element>, FitError> {
+fn spline_elements(
+    cx: &[f64],
+    cy: &[f64],
+    m: usize,
+    origin: (f64, f64),
+) -> Result<Vec<Element>, FitError> {
     let n = cx.len();
     let mut elements = Vec::with_capacity(m);
     for i in 0..m {
@@ -322,8 +356,8 @@ fn spline_elements(cx: &[f64], cy: &[f64], m: usize) -> Result<Vec<Element>, Fit
             return Err(FitError::Degenerate(i));
         }
         elements.push(Element {
-            x: x0,
-            y: y0,
+            x: origin.0 + x0,
+            y: origin.1 + y0,
             heading: 0.0,
             length: len,
             geometry: Geometry::ParamPoly3(curve),
@@ -376,6 +410,12 @@ pub fn fit_points(points: &[(f64, f64)], opts: &FitOptions) -> Result<Alignment,
             smoothing: opts.smoothing,
         });
     }
+    // solved about the middle of the points' bounding box: survey coordinates (1e5–1e7 m)
+    // would otherwise cost the solve up to seven of its sixteen digits
+    let origin = bbox_middle(&pts);
+    for p in &mut pts {
+        *p = (p.0 - origin.0, p.1 - origin.1);
+    }
     let t = chord_lengths(&pts);
     let closing = match (pts.first(), pts.last()) {
         (Some(f), Some(l)) if opts.closed => (f.0 - l.0).hypot(f.1 - l.1),
@@ -383,7 +423,7 @@ pub fn fit_points(points: &[(f64, f64)], opts: &FitOptions) -> Result<Alignment,
     };
     let total = t.last().copied().unwrap_or(0.0) + closing;
     let knots = (total / opts.knot_spacing_m).ceil();
-    if !knots.is_finite() || knots > 1e6 {
+    if !knots.is_finite() || knots > MAX_KNOTS as f64 {
         return Err(FitError::TooManyKnots {
             length_m: total,
             knot_spacing_m: opts.knot_spacing_m,
@@ -397,7 +437,7 @@ pub fn fit_points(points: &[(f64, f64)], opts: &FitOptions) -> Result<Alignment,
     } else {
         solve_control_points(&pts, &t, m, h, opts.smoothing)?
     };
-    let a = Alignment::from_placed(0.0, spline_elements(&cx, &cy, m)?)?;
+    let a = Alignment::from_placed(0.0, spline_elements(&cx, &cy, m, origin)?)?;
     let fit_length_m = super::ReferencePath::length(&a);
     if fit_length_m.is_nan() || fit_length_m > MAX_FIT_LENGTH_RATIO * total {
         return Err(FitError::Unstable {
@@ -480,41 +520,153 @@ pub fn reversals(points: &[(f64, f64)]) -> Vec<usize> {
     out
 }
 
+/// Distance of `(x, y)` from the fit (the foot's offset, or beyond an end the distance to the
+/// nearer end) and the foot's station, projected from the station `hint`.
+fn deviation(a: &Alignment, ends: &[(f64, f64); 2], x: f64, y: f64, hint: f64) -> (f64, f64) {
+    use super::ReferencePath;
+    match a.project(x, y, Some(hint)) {
+        Some(q) => (q.offset.abs(), q.pose.s),
+        None => {
+            let [p0, p1] = ends;
+            (
+                (x - p0.0).hypot(y - p0.1).min((x - p1.0).hypot(y - p1.1)),
+                hint,
+            )
+        }
+    }
+}
+
 /// Measures a fit against its points: the largest deviation and the reversals.
+///
+/// The points run in travel order from the fit's start: each is projected from the foot of
+/// the one before, the first from the start (so the projection samples, which a search
+/// without a hint builds for the whole path, are built only where Newton fails). Then each
+/// chord's points at most 1 m apart (at most 10,000 a chord) are measured by bisection,
+/// projected from the feet of the stretch's ends interpolated: the distance to the fit
+/// changes no faster than the point moves, so a stretch whose ends lie `d_a` and `d_b` from
+/// the fit, `l` apart, holds no point farther than `(d_a + d_b + l)/2`, and is skipped once
+/// that is no more than the largest deviation found. A close fit skips little; a fit that
+/// strays kilometres skips most of its chords.
 pub fn fit_report(a: &Alignment, points: &[(f64, f64)]) -> FitReport {
     use super::ReferencePath;
-    let (s0, s1) = (a.start_station(), a.end_station());
-    let (p0, p1) = (a.pose_at(s0), a.pose_at(s1));
-    // the points run in travel order from the fit's start: each is projected from the foot of
-    // the one before, the first from the start (so the projection samples, which a search
-    // without a hint builds for the whole path, are built only where Newton fails)
-    let mut hint = Some(s0);
+    let (p0, p1) = (a.pose_at(a.start_station()), a.pose_at(a.end_station()));
+    let ends = [(p0.x, p0.y), (p1.x, p1.y)];
     let mut worst = (0.0_f64, 0);
-    let mut check = |i: usize, x: f64, y: f64| {
-        let d = match a.project(x, y, hint) {
-            Some(q) => {
-                hint = Some(q.pose.s);
-                q.offset.abs()
-            }
-            None => (x - p0.x).hypot(y - p0.y).min((x - p1.x).hypot(y - p1.y)),
-        };
+    let note = |d: f64, i: usize, worst: &mut (f64, usize)| {
         if d > worst.0 || d.is_nan() {
-            worst = (d, i);
+            *worst = (d, i);
         }
     };
+    let mut at = Vec::with_capacity(points.len());
+    let mut hint = a.start_station();
     for (i, &(x, y)) in points.iter().enumerate() {
-        check(i, x, y);
-        if let Some(&(nx, ny)) = points.get(i + 1) {
-            let n = ((nx - x).hypot(ny - y).ceil() as usize).min(10_000);
-            for k in 1..n {
-                let u = k as f64 / n as f64;
-                check(i, x + u * (nx - x), y + u * (ny - y));
+        let (d, s) = deviation(a, &ends, x, y, hint);
+        note(d, i, &mut worst);
+        hint = s;
+        at.push((d, s));
+    }
+    for (i, (w, e)) in points.windows(2).zip(at.windows(2)).enumerate() {
+        let ((x, y), (nx, ny)) = (w[0], w[1]);
+        let n = ((nx - x).hypot(ny - y).ceil() as usize).min(10_000);
+        let step = (nx - x).hypot(ny - y) / n.max(1) as f64;
+        let mut stack = vec![(0, e[0], n, e[1])];
+        while let Some((ka, (da, sa), kb, (db, sb))) = stack.pop() {
+            if kb - ka < 2 || (da + db + (kb - ka) as f64 * step) / 2.0 <= worst.0 {
+                continue;
             }
+            let km = ka + (kb - ka) / 2;
+            let u = km as f64 / n as f64;
+            let f = (km - ka) as f64 / (kb - ka) as f64;
+            let (dm, sm) = deviation(
+                a,
+                &ends,
+                x + u * (nx - x),
+                y + u * (ny - y),
+                sa + f * (sb - sa),
+            );
+            note(dm, i, &mut worst);
+            stack.push((km, (dm, sm), kb, (db, sb)));
+            stack.push((ka, (da, sa), km, (dm, sm)));
         }
     }
     FitReport {
         max_deviation_m: worst.0,
         max_deviation_index: worst.1,
         reversals: reversals(points),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::road::ReferencePath;
+
+    /// Points on a straight line have a zero second-difference penalty, so the exact fit is
+    /// that line. Two 100 m runs of 1 m points 5 km apart at survey coordinates (650 km east,
+    /// 5800 km north): solved about their middle, the fit stays on the line to 1 µm and its
+    /// length is the 5200 m between the end points. (Solved in the raw coordinates, the
+    /// same fit came out 5217.4 m long.)
+    #[test]
+    fn a_line_with_a_gap_at_survey_coordinates_fits_exactly() {
+        let (sn, cs) = 0.3_f64.sin_cos();
+        let mut s: Vec<f64> = (0..=100).map(f64::from).collect();
+        s.extend((0..=100).map(|i| 5100.0 + f64::from(i)));
+        let pts: Vec<(f64, f64)> = s
+            .iter()
+            .map(|&s| (650_000.0 + s * cs, 5_800_000.0 + s * sn))
+            .collect();
+        let a = fit_points(&pts, &FitOptions::default()).unwrap();
+        assert!((a.length() - 5200.0).abs() < 1e-6, "{}", a.length());
+        for i in 0..=5200 {
+            let p = a.pose_at(f64::from(i));
+            let off = -(p.x - 650_000.0) * sn + (p.y - 5_800_000.0) * cs;
+            assert!(off.abs() < 1e-6, "station {i}: {off}");
+        }
+    }
+
+    /// Six points, two clusters 45 km apart with a sharp turn inside the second: at 2 m knots
+    /// (22,000 intervals for six points) the solve loses its accuracy and the fit is refused
+    /// as unstable; at 200 m knots the same points fit, within 1.1 times the polyline.
+    #[test]
+    fn a_wandering_fit_of_sparse_points_is_refused() {
+        let pts: [(f64, f64); 6] = [
+            (6057.374701678622, 1877.7761142552363),
+            (50843.323576302275, 76.36236323966364),
+            (50828.81029757094, 71.68128331470103),
+            (50833.55662945758, 67.48688036683703),
+            (50691.18877378181, 1809.313763501706),
+            (50705.799841892935, 1837.1795954511517),
+        ];
+        let poly: f64 = pts
+            .windows(2)
+            .map(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1))
+            .sum();
+        match fit_points(&pts, &FitOptions::default()) {
+            Err(FitError::Unstable {
+                fit_length_m,
+                polyline_length_m,
+            }) => {
+                assert!((polyline_length_m - poly).abs() < 1e-6 * poly);
+                assert!(fit_length_m > MAX_FIT_LENGTH_RATIO * poly);
+            }
+            other => panic!("{other:?}"),
+        }
+        let wide = FitOptions {
+            knot_spacing_m: 200.0,
+            ..FitOptions::default()
+        };
+        let a = fit_points(&pts, &wide).unwrap();
+        assert!(a.length() < 1.1 * poly, "{} {poly}", a.length());
+    }
+
+    /// A path 500,010 m long needs 250,005 intervals at 2 m: refused before any solve.
+    #[test]
+    fn a_path_of_too_many_knot_intervals_is_refused() {
+        let pts = [(0.0, 0.0), (100.0, 0.0), (200.0, 0.0), (500_010.0, 0.0)];
+        let e = fit_points(&pts, &FitOptions::default()).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "path of 5.000e5 m needs more than 250000 knot intervals at 2 m spacing: split it or use a larger knot spacing"
+        );
     }
 }

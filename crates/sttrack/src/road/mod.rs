@@ -19,8 +19,8 @@ pub use alignment::{
 };
 pub use element::{Element, ElementPose, Geometry, PRange, ParamCurve, clothoid_delta};
 pub use fit::{
-    FIT_WARN_DEVIATION_M, FitError, FitOptions, FitReport, MAX_FIT_LENGTH_RATIO, fit_points,
-    fit_report, reversals,
+    FIT_WARN_DEVIATION_M, FitError, FitOptions, FitReport, MAX_FIT_LENGTH_RATIO, MAX_KNOTS,
+    fit_points, fit_report, reversals,
 };
 pub use offset::{CubicProfile, CubicRecord, LateralOffset};
 pub use path::{PathPose, Projection, ReferencePath};

@@ -226,15 +226,16 @@ impl Alignment {
             smp.get(j)
                 .map_or(f64::INFINITY, |sp| (sp.x - x).powi(2) + (sp.y - y).powi(2))
         };
-        // local minima of the sampled distance, nearest first (at most 4 refined)
+        // local minima of the sampled distance, nearest first (at most 4 refined); each
+        // distance is computed once and handed on to its neighbours
         let mut cand: Vec<(f64, usize)> = Vec::new();
+        let (mut left, mut dj) = (f64::INFINITY, d2(lo));
         for j in lo..hi {
-            let dj = d2(j);
-            let left = if j > lo { d2(j - 1) } else { f64::INFINITY };
             let right = if j + 1 < hi { d2(j + 1) } else { f64::INFINITY };
             if dj <= left && dj <= right {
                 cand.push((dj, j));
             }
+            (left, dj) = (dj, right);
         }
         cand.sort_by(|a, b| a.0.total_cmp(&b.0));
         // the nearest candidate wins; if it is an end beyond which the point lies, there is
