@@ -156,8 +156,9 @@ impl ParamCurve {
         self.s_nodes.last().copied().unwrap_or(0.0)
     }
 
-    /// `|d(u, v)/dp|`: the plain square root where the squares cannot overflow (a quarter of
-    /// `hypot`'s cost; the quadratures call it 8 times per node), `hypot` beyond.
+    /// `|d(u, v)/dp|`: the plain square root where the squares cannot overflow (cheaper than
+    /// `hypot`, which perf put at half the time of fitting and checking a 1727 km fuzz input;
+    /// the quadratures call it 8 times per node), `hypot` beyond.
     fn speed(&self, p: f64) -> f64 {
         let (du, dv) = (cubic_d(&self.u, p), cubic_d(&self.v, p));
         if du.abs() < 1e150 && dv.abs() < 1e150 {
@@ -169,9 +170,8 @@ impl ParamCurve {
 
     /// The curve with an arc-length table of `n` intervals (8-point Gauss–Legendre on each):
     /// 32 for OpenDRIVE records, which may run for hundreds of metres; 8 for a fitted spline's
-    /// pieces, one knot interval (2 m by default) each, where the table's arc length is exact
-    /// to rounding either way and the inversion's Hermite guess stays within a Newton step
-    /// or two.
+    /// pieces, one knot interval (2 m by default) each (the fit tests' lengths and deviations
+    /// hold to their millimetre tolerances with either).
     fn build(u: [f64; 4], v: [f64; 4], p_end: f64, length: f64, n: usize) -> Self {
         let mut c = ParamCurve {
             u,
@@ -201,10 +201,10 @@ impl ParamCurve {
 
     /// Parameter at true arc length `sa` from the start: a cubic Hermite guess in the node
     /// table (the inverse map's slopes at the nodes are the reciprocal speeds), then Newton
-    /// on the arc length. The guess is good to about 1e-10 of the parameter range on the
-    /// fitted spline's 2 m pieces, so one or two steps end the iteration; it stops once a step
-    /// is below 1e-8 of the range, where the quadratic convergence leaves an error of order
-    /// 1e-16 after that step.
+    /// on the arc length. The guess is exact where the speed is constant (a straight piece)
+    /// and close on a smooth one; the iteration stops once a step is below 1e-8 of the
+    /// parameter range, where the quadratic convergence leaves an error of order 1e-16 after
+    /// that step.
     fn param_at_arclength(&self, sa: f64) -> f64 {
         let n = self.s_nodes.len();
         if n < 2 {
