@@ -113,14 +113,20 @@ fn every_minimised_crasher_is_ok_or_a_one_line_error() {
     assert!(seen > 0, "no regression inputs under {}", root.display());
 }
 
+/// The bytes of the regression input `rel` (under `tests/fuzz_regressions/`).
+fn regression_input(rel: &str) -> Vec<u8> {
+    std::fs::read(
+        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/fuzz_regressions")
+            .join(rel),
+    )
+    .unwrap()
+}
+
 /// The error of importing the regression input `rel` (under `tests/fuzz_regressions/`) as a
 /// road file called `name`; panics if it imports.
 fn road_refusal(rel: &str, name: &str) -> String {
-    let f = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/fuzz_regressions")
-        .join(rel);
-    let data = std::fs::read(&f).unwrap();
-    parse_road(&data, name, &RoadOptions::default())
+    parse_road(&regression_input(rel), name, &RoadOptions::default())
         .map(|_| ())
         .unwrap_err()
         .to_string()
@@ -139,7 +145,7 @@ fn a_spiral_that_winds_for_kilometres_is_refused() {
 /// The fuzzed road of four points 6.7 km, 1 m and 62 km apart, whose fit at 2 m knots lost its
 /// accuracy and wandered 3300 km (48 times the points' 69 km polyline; its import ran 18.8 s
 /// in the fuzz build), is refused at once: solved about the middle of its points, the normal
-/// equations of 34,349 intervals pinned by four points show as singular.
+/// equations of 34,350 intervals pinned by four points show as singular.
 #[test]
 fn a_fit_of_sparse_points_is_refused() {
     let e = road_refusal("csv_path/slow-unit-6cb88047.csv", "fuzz.csv");
@@ -172,8 +178,8 @@ fn a_fit_of_sparse_points_is_refused() {
 fn a_road_of_too_many_knot_intervals_is_refused() {
     let e = road_refusal("csv_path/timeout-93fd20ed.csv", "fuzz.csv");
     // first chord: hypot(1719489.80 − 1770.55, 1373.96 − 1373.58) = 1717719.25 m; with the
-    // other 13 chords (9428.3 m, most of it 3968 + 3968 m to and from (5716, 1393), and the
-    // last 1391.9 m) 1727147.5 m
+    // other 13 chords (9428.3 m, most of it 3968.3 + 4000.3 m to and from (5716, 1393), and
+    // the last 1391.9 m) 1727147.5 m
     assert!(
         e.contains("path of 1.727e6 m needs more than 250000 knot intervals at 2 m spacing"),
         "{e}"
@@ -186,11 +192,8 @@ fn a_road_of_too_many_knot_intervals_is_refused() {
 /// user needs: the points reverse at points 2 and 3, and the fit strays far from them.
 #[test]
 fn a_road_that_runs_170_km_and_back_imports_with_warnings() {
-    let f = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/fuzz_regressions/csv_path/timeout-10fa68a8.csv");
-    let data = std::fs::read(&f).unwrap();
     let road = sttrack_io::road::parse_road_with(
-        &data,
+        &regression_input("csv_path/timeout-10fa68a8.csv"),
         "fuzz.csv",
         &RoadOptions::default(),
         &Default::default(),
@@ -216,9 +219,8 @@ fn a_road_that_runs_170_km_and_back_imports_with_warnings() {
 /// and 9.12e12 after the fourth.
 #[test]
 fn a_grid_with_too_many_cases_is_refused() {
-    let f = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/fuzz_regressions/sweep_grid/crash-996f3022.txt");
-    let text = String::from_utf8_lossy(&std::fs::read(&f).unwrap()).into_owned();
+    let text =
+        String::from_utf8_lossy(&regression_input("sweep_grid/crash-996f3022.txt")).into_owned();
     let e = sttrack::sweep::Grid::parse(&text, |_, _| Ok(()))
         .unwrap_err()
         .to_string();

@@ -630,10 +630,10 @@ impl Element {
 mod tests {
     use super::*;
 
-    /// Independent reference: composite Simpson with many panels.
-    fn simpson(h0: f64, k0: f64, c: f64, s: f64, n: usize) -> (f64, f64) {
+    /// Independent reference: composite Simpson of `f` over `[0, s]` with `n` (even) panels.
+    fn simpson(s: f64, n: usize, f: impl Fn(f64) -> f64) -> f64 {
         let h = s / n as f64;
-        let (mut x, mut y) = (0.0, 0.0);
+        let mut acc = 0.0;
         for i in 0..=n {
             let t = h * i as f64;
             let w = if i == 0 || i == n {
@@ -643,11 +643,18 @@ mod tests {
             } else {
                 2.0
             };
-            let th = h0 + k0 * t + 0.5 * c * t * t;
-            x += w * th.cos();
-            y += w * th.sin();
+            acc += w * f(t);
         }
-        (x * h / 3.0, y * h / 3.0)
+        acc * h / 3.0
+    }
+
+    /// The clothoid's displacement by [`simpson`] of `(cos θ, sin θ)`.
+    fn clothoid_reference(h0: f64, k0: f64, c: f64, s: f64, n: usize) -> (f64, f64) {
+        let th = |t: f64| h0 + k0 * t + 0.5 * c * t * t;
+        (
+            simpson(s, n, |t| th(t).cos()),
+            simpson(s, n, |t| th(t).sin()),
+        )
     }
 
     /// A `poly3` element `v(u) = 0.1·u + 0.002·u² − 1e-5·u³` along east: at each station
@@ -673,23 +680,9 @@ mod tests {
                 2.0 * c + 6.0 * d * u,
                 6.0 * d,
             );
-            let n = 2000;
-            let h = u / n as f64;
-            let arc: f64 = (0..=n)
-                .map(|j| {
-                    let t = h * j as f64;
-                    let w = if j == 0 || j == n {
-                        1.0
-                    } else if j % 2 == 1 {
-                        4.0
-                    } else {
-                        2.0
-                    };
-                    w * (1.0 + (b + 2.0 * c * t + 3.0 * d * t * t).powi(2)).sqrt()
-                })
-                .sum::<f64>()
-                * h
-                / 3.0;
+            let arc = simpson(u, 2000, |t| {
+                (1.0 + (b + 2.0 * c * t + 3.0 * d * t * t).powi(2)).sqrt()
+            });
             assert!((arc - ds).abs() < 1e-9, "{ds}: arc {arc}");
             assert!((p.y - (b * u + c * u * u + d * u * u * u)).abs() < 1e-12);
             let g = 1.0 + v1 * v1;
@@ -721,7 +714,7 @@ mod tests {
         ];
         for (h0, k0, c, s) in cases {
             let (x, y) = clothoid_delta(h0, k0, c, s);
-            let (xr, yr) = simpson(h0, k0, c, s, 200_000);
+            let (xr, yr) = clothoid_reference(h0, k0, c, s, 200_000);
             assert!(
                 (x - xr).abs() < 1e-9 && (y - yr).abs() < 1e-9,
                 "{h0} {k0} {c} {s}: {x} {xr} {y} {yr}"

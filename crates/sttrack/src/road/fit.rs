@@ -410,8 +410,7 @@ pub fn fit_points(points: &[(f64, f64)], opts: &FitOptions) -> Result<Alignment,
             smoothing: opts.smoothing,
         });
     }
-    // solved about the middle of the points' bounding box: survey coordinates (1e5–1e7 m)
-    // would otherwise cost the solve up to seven of its sixteen digits
+    // solved about the middle of the points' bounding box (see the module docs)
     let origin = bbox_middle(&pts);
     for p in &mut pts {
         *p = (p.0 - origin.0, p.1 - origin.1);
@@ -567,8 +566,9 @@ pub fn fit_report(a: &Alignment, points: &[(f64, f64)]) -> FitReport {
     }
     for (i, (w, e)) in points.windows(2).zip(at.windows(2)).enumerate() {
         let ((x, y), (nx, ny)) = (w[0], w[1]);
-        let n = ((nx - x).hypot(ny - y).ceil() as usize).min(10_000);
-        let step = (nx - x).hypot(ny - y) / n.max(1) as f64;
+        let chord = (nx - x).hypot(ny - y);
+        let n = (chord.ceil() as usize).min(10_000);
+        let step = chord / n.max(1) as f64;
         let mut stack = vec![(0, e[0], n, e[1])];
         while let Some((ka, (da, sa), kb, (db, sb))) = stack.pop() {
             if kb - ka < 2 || (da + db + (kb - ka) as f64 * step) / 2.0 <= worst.0 {
@@ -625,7 +625,7 @@ mod tests {
     }
 
     /// Six points, two clusters 45 km apart with a sharp turn inside the second: at 2 m knots
-    /// (22,000 intervals for six points) the solve loses its accuracy and the fit is refused
+    /// (23,312 intervals for six points) the solve loses its accuracy and the fit is refused
     /// as unstable; at 200 m knots the same points fit, within 1.1 times the polyline.
     #[test]
     fn a_wandering_fit_of_sparse_points_is_refused() {
