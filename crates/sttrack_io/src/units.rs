@@ -12,7 +12,9 @@ pub enum LengthUnit {
     /// International foot, exactly 0.3048 m.
     #[serde(rename = "ft")]
     Ft,
-    /// US survey foot, exactly 1200/3937 m (US state-plane coordinates, NGSIM).
+    /// US survey foot, exactly 1200/3937 m: the legal foot of most US state-plane coordinate
+    /// systems of NAD83. NGSIM's files in feet match NGSIM.jl's metre roadway with [`LengthUnit::Ft`],
+    /// not with this unit (see the roads chapter, "Feet").
     #[serde(rename = "us-ft")]
     UsFt,
 }

@@ -281,3 +281,67 @@ fn curvature_at_matches_pose_at_on_a_fitted_track() {
         );
     }
 }
+
+/// NGSIM's centre lines are in feet of the CA State Plane (NAD83); NGSIM.jl's metre roadway
+/// converted them with the international foot (0.3048 m). Read as `ft`, US-101 centre line 1
+/// lies on the lane of that roadway; read as `us-ft` (1200/3937 m) every point moves by
+/// 2 ppm of its coordinates, 4.10 m at (6.45·10⁶, 1.87·10⁶) ft, of which 3.2–3.75 m across the
+/// lane (3.247–3.747 m from the raw polylines with numpy): the offset the closed form predicts
+/// from the scaling alone.
+#[test]
+fn ngsim_centre_lines_match_ngsim_jl_in_international_feet() {
+    let lane: Vec<(f64, f64)> = std::fs::read_to_string(fx("ngsim_jl/lane_m.csv"))
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let (x, y) = l.split_once(',').unwrap();
+            (x.parse().unwrap(), y.parse().unwrap())
+        })
+        .collect();
+    let file = fx("ngsim_jl/centerline1_ft.csv");
+    let road = |length_unit| {
+        let o = CsvPathOptions {
+            length_unit,
+            ..Default::default()
+        };
+        load_road_with(&file, &RoadOptions::default(), &o)
+            .unwrap()
+            .alignment
+    };
+    let (ft, us) = (road(LengthUnit::Ft), road(LengthUnit::UsFt));
+    // the lane's points within the centre line's span, projected on the `ft` road
+    let inside = |a: &sttrack::road::Alignment, (x, y): (f64, f64)| {
+        a.project(x, y, None)
+            .filter(|p| p.pose.s > a.start_station() + 1.0 && p.pose.s < a.end_station() - 1.0)
+    };
+    let mut n = 0;
+    let (mut max_ft, mut min_us, mut max_us, mut max_dev) = (0.0f64, f64::INFINITY, 0.0f64, 0.0f64);
+    for &(x, y) in &lane {
+        let (Some(pf), Some(pu)) = (inside(&ft, (x, y)), inside(&us, (x, y))) else {
+            continue;
+        };
+        n += 1;
+        max_ft = max_ft.max(pf.offset.abs());
+        // us-ft scales the road about the state plane's origin by k = (1200/3937)/0.3048:
+        // the road point under (x, y) moves by (k - 1)·(x, y), its normal component is the
+        // change of the lateral offset
+        let k = (1200.0 / 3937.0) / 0.3048 - 1.0;
+        let (nx, ny) = (-pf.pose.heading.sin(), pf.pose.heading.cos());
+        let predicted = pf.offset - k * (x * nx + y * ny);
+        max_dev = max_dev.max((pu.offset - predicted).abs());
+        min_us = min_us.min(pu.offset.abs());
+        max_us = max_us.max(pu.offset.abs());
+    }
+    assert!(n > 500, "{n} of {} lane points inside", lane.len());
+    assert!(max_ft < 0.15, "ft: {max_ft} m off NGSIM.jl's lane");
+    // the spline fit of the scaled points is the scaled fit to a few centimetres
+    assert!(
+        max_dev < 0.03,
+        "us-ft offsets {max_dev} m from the closed form"
+    );
+    assert!(min_us > 3.2 && max_us < 3.8, "us-ft: {min_us}..{max_us} m");
+    eprintln!(
+        "{n} points: ft max {max_ft:.3} m; us-ft {min_us:.3}..{max_us:.3} m, {max_dev:.3} m from the closed form"
+    );
+}

@@ -140,7 +140,7 @@ pub struct RoadSection {
     #[schemars(extend("unit" = "m"))]
     pub to_station: Option<f64>,
     /// Path CSV: unit of the x/y columns, `m` (default), `ft` (0.3048 m) or `us-ft`
-    /// (1200/3937 m, US state-plane coordinates and NGSIM).
+    /// (1200/3937 m, US state-plane coordinates; NGSIM files take `ft`, as NGSIM.jl does).
     #[serde(default)]
     #[schemars(with = "Option<String>")]
     pub length_unit: Option<LengthUnit>,
