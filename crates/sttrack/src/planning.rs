@@ -49,7 +49,7 @@ pub mod vehicle_limits;
 pub use error::PlanError;
 pub use profile::{ProfilePoint, SpeedProfile};
 pub use sample::{plan, resample_recorded, sample};
-pub use settings::{DecelStart, PlanSettings, Sampling, SpeedNoise, SpeedZone};
+pub use settings::{DecelStart, MAX_SPEED_MPS, PlanSettings, Sampling, SpeedNoise, SpeedZone};
 
 #[cfg(test)]
 mod tests;

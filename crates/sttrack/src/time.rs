@@ -15,12 +15,30 @@ use thiserror::Error;
 )]
 pub struct Timestamp(pub i64);
 
-/// A time stamp text that is not a decimal number of seconds.
+/// The largest time a [`Timestamp`] holds, s: `i64::MAX` nanoseconds (about 292 years).
+pub const MAX_TIMESTAMP_S: f64 = 9_223_372_036.854_775;
+
+/// A time stamp text that is not a time sttrack can hold.
 #[derive(Debug, Clone, PartialEq, Eq, Error)]
-#[error("`{text}` is not a time in seconds (expected a decimal number such as 1496957374.6146)")]
-pub struct ParseTimeError {
-    /// The offending text.
-    pub text: String,
+pub enum ParseTimeError {
+    /// Not a decimal number.
+    #[error(
+        "`{text}` is not a time in seconds (expected a decimal number such as 1496957374.6146)"
+    )]
+    NotANumber {
+        /// The offending text.
+        text: String,
+    },
+    /// A number beyond what integer nanoseconds hold.
+    #[error(
+        "`{text}` {unit} is out of range: a time must lie within ±{MAX_TIMESTAMP_S:.2} s (integer nanoseconds, about ±292 years) of 0"
+    )]
+    OutOfRange {
+        /// The offending text.
+        text: String,
+        /// Its unit (`s`, `ms`).
+        unit: &'static str,
+    },
 }
 
 impl Timestamp {
@@ -39,61 +57,28 @@ impl Timestamp {
     /// Parses decimal seconds (`1496957374.614000`, `-3.5`, `12`, `1.5e3`) into exact nanoseconds:
     /// plain decimals are parsed digit by digit without passing through `f64`, so
     /// `1496957374.6146` becomes exactly `1_496_957_374_614_600_000` ns; digits beyond the ninth
-    /// decimal are rounded half away from zero. Exponent forms fall back to `f64`.
+    /// decimal are rounded half away from zero. Exponent forms fall back to `f64`. A number
+    /// beyond ±[`MAX_TIMESTAMP_S`] is [`ParseTimeError::OutOfRange`].
     ///
     /// ```
     /// use sttrack::Timestamp;
     /// let t = Timestamp::parse_secs("1496957374.6146").unwrap();
     /// assert_eq!(t.0, 1_496_957_374_614_600_000);
+    /// assert!(Timestamp::parse_secs("1e12").unwrap_err().to_string().contains("out of range"));
     /// ```
     pub fn parse_secs(text: &str) -> Result<Self, ParseTimeError> {
-        let err = || ParseTimeError {
-            text: text.to_string(),
-        };
-        let s = text.trim();
-        if s.is_empty() {
-            return Err(err());
-        }
-        if s.contains(['e', 'E']) {
-            let v: f64 = s.parse().map_err(|_| err())?;
-            return Self::from_secs_f64(v).ok_or_else(err);
-        }
-        let (neg, body) = match s.as_bytes().first() {
-            Some(b'-') => (true, &s[1..]),
-            Some(b'+') => (false, &s[1..]),
-            _ => (false, s),
-        };
-        let (int_part, frac_part) = match body.split_once('.') {
-            Some((i, f)) => (i, f),
-            None => (body, ""),
-        };
-        if (int_part.is_empty() && frac_part.is_empty())
-            || !int_part.bytes().all(|b| b.is_ascii_digit())
-            || !frac_part.bytes().all(|b| b.is_ascii_digit())
-        {
-            return Err(err());
-        }
-        let mut secs: i64 = 0;
-        for b in int_part.bytes() {
-            secs = secs
-                .checked_mul(10)
-                .and_then(|v| v.checked_add(i64::from(b - b'0')))
-                .ok_or_else(err)?;
-        }
-        let mut frac_ns: i64 = 0;
-        let fb = frac_part.as_bytes();
-        for i in 0..9 {
-            let d = fb.get(i).map_or(0, |b| i64::from(b - b'0'));
-            frac_ns = frac_ns * 10 + d;
-        }
-        if fb.get(9).is_some_and(|&b| b >= b'5') {
-            frac_ns += 1;
-        }
-        let total = secs
-            .checked_mul(1_000_000_000)
-            .and_then(|v| v.checked_add(frac_ns))
-            .ok_or_else(err)?;
-        Ok(Self(if neg { -total } else { total }))
+        parse_decimal(text, 9, "s").map(Self)
+    }
+
+    /// Parses decimal milliseconds (`1700000000123.5`) into exact nanoseconds, as
+    /// [`Timestamp::parse_secs`] parses seconds (digits beyond the sixth decimal rounded).
+    ///
+    /// ```
+    /// use sttrack::Timestamp;
+    /// assert_eq!(Timestamp::parse_millis("1700000000123.5").unwrap().0, 1_700_000_000_123_500_000);
+    /// ```
+    pub fn parse_millis(text: &str) -> Result<Self, ParseTimeError> {
+        parse_decimal(text, 6, "ms").map(Self)
     }
 
     /// Seconds from `earlier` to `self`, as `f64` (exact for differences below ~100 days).
@@ -128,6 +113,65 @@ impl std::fmt::Display for Timestamp {
         let a = self.0.unsigned_abs();
         write!(f, "{sign}{}.{:09}", a / 1_000_000_000, a % 1_000_000_000)
     }
+}
+
+/// `text`, a decimal number (optionally signed, with an exponent), times `10^scale`, as an
+/// exact integer (digits beyond the `scale`-th decimal rounded half away from zero); `unit`
+/// names the number's unit in the error.
+fn parse_decimal(text: &str, scale: u32, unit: &'static str) -> Result<i64, ParseTimeError> {
+    let nan = || ParseTimeError::NotANumber {
+        text: text.to_string(),
+    };
+    let range = || ParseTimeError::OutOfRange {
+        text: text.to_string(),
+        unit,
+    };
+    let s = text.trim();
+    if s.contains(['e', 'E']) {
+        let v: f64 = s.parse().map_err(|_| nan())?;
+        if !v.is_finite() {
+            return Err(nan());
+        }
+        let scaled = (v * 10f64.powi(scale as i32)).round();
+        // 2^63: the first value beyond i64
+        if scaled.abs() >= 9_223_372_036_854_775_808.0 {
+            return Err(range());
+        }
+        #[allow(clippy::cast_possible_truncation)]
+        return Ok(scaled as i64);
+    }
+    let (neg, body) = match s.as_bytes().first() {
+        Some(b'-') => (true, &s[1..]),
+        Some(b'+') => (false, &s[1..]),
+        _ => (false, s),
+    };
+    let (int_part, frac_part) = body.split_once('.').unwrap_or((body, ""));
+    if (int_part.is_empty() && frac_part.is_empty())
+        || !int_part.bytes().all(|b| b.is_ascii_digit())
+        || !frac_part.bytes().all(|b| b.is_ascii_digit())
+    {
+        return Err(nan());
+    }
+    let mut whole: i64 = 0;
+    for b in int_part.bytes() {
+        whole = whole
+            .checked_mul(10)
+            .and_then(|v| v.checked_add(i64::from(b - b'0')))
+            .ok_or_else(range)?;
+    }
+    let fb = frac_part.as_bytes();
+    let mut frac: i64 = 0;
+    for i in 0..scale as usize {
+        frac = frac * 10 + fb.get(i).map_or(0, |b| i64::from(b - b'0'));
+    }
+    if fb.get(scale as usize).is_some_and(|&b| b >= b'5') {
+        frac += 1;
+    }
+    let total = whole
+        .checked_mul(10_i64.pow(scale))
+        .and_then(|v| v.checked_add(frac))
+        .ok_or_else(range)?;
+    Ok(if neg { -total } else { total })
 }
 
 /// Writes an offset in seconds (a trajectory's `t`) as the exact decimal of its nearest
@@ -191,9 +235,45 @@ mod tests {
         assert_eq!(Timestamp::parse_secs("12").unwrap().0, 12_000_000_000);
         assert_eq!(Timestamp::parse_secs(".5").unwrap().0, 500_000_000);
         assert_eq!(Timestamp::parse_secs("1.5e3").unwrap().0, 1_500_000_000_000);
-        for bad in ["", "-", ".", "1.2.3", "abc", "1,5", "nan", "inf"] {
-            assert!(Timestamp::parse_secs(bad).is_err(), "{bad}");
+        for bad in ["", "-", ".", "1.2.3", "abc", "1,5", "nan", "inf", "1e400"] {
+            assert!(
+                matches!(
+                    Timestamp::parse_secs(bad),
+                    Err(ParseTimeError::NotANumber { .. })
+                ),
+                "{bad}"
+            );
         }
+    }
+
+    /// i64 nanoseconds end at 9223372036.854775807 s: the last whole second fits, the next
+    /// does not; milliseconds of today's Unix time (about 1.7·10¹² ms) fit.
+    #[test]
+    fn range_of_seconds_and_milliseconds() {
+        assert_eq!(
+            Timestamp::parse_secs("9223372036").unwrap().0,
+            9_223_372_036_000_000_000
+        );
+        for big in ["9223372037", "1e12", "-1e12", "99999999999999999999999"] {
+            let e = Timestamp::parse_secs(big).unwrap_err();
+            assert!(matches!(e, ParseTimeError::OutOfRange { .. }), "{big}");
+            assert_eq!(
+                e.to_string(),
+                format!(
+                    "`{big}` s is out of range: a time must lie within ±9223372036.85 s (integer nanoseconds, about ±292 years) of 0"
+                )
+            );
+        }
+        assert_eq!(
+            Timestamp::parse_millis("1766000000123").unwrap().0,
+            1_766_000_000_123_000_000
+        );
+        assert_eq!(Timestamp::parse_millis("0.0000015").unwrap().0, 2);
+        assert_eq!(Timestamp::parse_millis("1.5e3").unwrap().0, 1_500_000_000);
+        assert!(matches!(
+            Timestamp::parse_millis("1e16"),
+            Err(ParseTimeError::OutOfRange { unit: "ms", .. })
+        ));
     }
 
     #[test]

@@ -198,3 +198,154 @@ fn closed_loop_scenario_sweep() {
         .stderr(predicate::str::contains("grid axis 1"));
     assert!(!out.exists());
 }
+
+/// The status, error and metric columns of each row of a results.csv (from `status` on: the
+/// case number, id, seed and grid columns left out).
+fn metric_rows(csv: &str) -> Vec<Vec<String>> {
+    let skip = csv
+        .lines()
+        .next()
+        .unwrap()
+        .split(',')
+        .position(|h| h == "status")
+        .unwrap();
+    csv.lines()
+        .skip(1)
+        .map(|l| l.split(',').skip(skip).map(str::to_string).collect())
+        .collect()
+}
+
+/// `straight_30` drives `paper` (LQR lateral control), which never reads the Stanley gain: a
+/// grid over it is warned about, naming the axis — and its rows are indeed identical. With
+/// `controller=stanley` beside it the gain matters: no warning, and the Stanley rows differ.
+#[test]
+fn an_axis_that_changes_nothing_is_warned_about() {
+    let t = tempfile::tempdir().unwrap();
+    let run = |dir: &str, grid: &str| {
+        let out = sttrack()
+            .args(["sweep", "--scenario", "straight_30", "--grid", grid])
+            .arg("--out")
+            .arg(t.path().join(dir))
+            .assert()
+            .success()
+            .get_output()
+            .clone();
+        let csv = std::fs::read_to_string(t.path().join(dir).join("results.csv")).unwrap();
+        (String::from_utf8(out.stderr).unwrap(), csv)
+    };
+    let (stderr, csv) = run("inert", "controller.stanley.k=0.5,2");
+    assert!(
+        stderr.contains(
+            "warning: grid axis `controller.stanley.k` changes nothing under this scenario's settings"
+        ),
+        "{stderr}"
+    );
+    let rows = metric_rows(&csv);
+    assert_eq!(rows.len(), 2);
+    assert_eq!(
+        rows[0], rows[1],
+        "the warning is true: both values give the same run"
+    );
+    let (stderr, csv) = run(
+        "live",
+        "controller=paper,stanley; controller.stanley.k=0.5,2",
+    );
+    assert!(!stderr.contains("changes nothing"), "{stderr}");
+    let rows = metric_rows(&csv);
+    assert_eq!(rows[0], rows[1], "paper ignores the gain");
+    assert_ne!(rows[2], rows[3], "stanley reads it");
+}
+
+/// Ctrl-C (SIGINT, sent here with `kill -INT`) on a running sweep: exit status 130 and a
+/// message with the number of saved cases and the exact command that resumes it; that command,
+/// run as printed, finishes the sweep with the same results as an uninterrupted run.
+#[test]
+fn interrupt_names_the_resume_command() {
+    let t = tempfile::tempdir().unwrap();
+    let out = t.path().join("run dir"); // a space: the command must be quoted
+    let bin = assert_cmd::cargo::cargo_bin("sttrack");
+    let grid = "delay_s=0,0.1; speed_mps=10,20; seed=1..20; duration_s=60";
+    let args: Vec<String> = [
+        "sweep",
+        "--scenario",
+        "synthetic-offsets",
+        "--grid",
+        grid,
+        "--threads",
+        "1",
+        "--out",
+    ]
+    .iter()
+    .map(|s| (*s).to_string())
+    .chain([out.display().to_string()])
+    .collect();
+    let mut child = std::process::Command::new(&bin)
+        .args(&args)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let csv = out.join("results.csv");
+    let started = std::time::Instant::now();
+    while std::fs::read_to_string(&csv).map_or(0, |s| s.lines().count()) < 2 {
+        assert!(started.elapsed().as_secs() < 120, "no case finished");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let kill = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("`kill` (procps) sends the SIGINT");
+    assert!(kill.success());
+    let done = child.wait_with_output().unwrap();
+    assert_eq!(done.status.code(), Some(130), "{done:?}");
+    let stderr = String::from_utf8(done.stderr).unwrap();
+    let line = stderr
+        .lines()
+        .find(|l| l.starts_with("interrupted: "))
+        .unwrap();
+    let saved: usize = line["interrupted: ".len()..]
+        .split(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(
+        (1..80).contains(&saved),
+        "the sweep was stopped midway: {line}"
+    );
+    assert!(
+        line.contains(&format!(" of 80 cases are saved in {}", csv.display())),
+        "{line}"
+    );
+    let command = line.split("; resume with: ").nth(1).unwrap();
+    let words = shlex::split(command).unwrap();
+    assert_eq!(words[0], bin.display().to_string(), "{command}");
+    assert_eq!(words[1..], args[..], "{command}");
+    // resumed as printed, it does the rest
+    let resumed = std::process::Command::new(&words[0])
+        .args(&words[1..])
+        .output()
+        .unwrap();
+    assert!(resumed.status.success(), "{resumed:?}");
+    let text = String::from_utf8(resumed.stdout).unwrap();
+    assert!(text.contains("80 cases ("), "{text}");
+    assert!(!text.contains("(0 already done"), "{text}");
+    let whole = t.path().join("whole");
+    sweep_grid(&whole, grid);
+    for f in ["results.csv", "results.parquet"] {
+        assert_eq!(
+            std::fs::read(out.join(f)).unwrap(),
+            std::fs::read(whole.join(f)).unwrap(),
+            "{f}"
+        );
+    }
+}
+
+fn sweep_grid(dir: &std::path::Path, grid: &str) {
+    sttrack()
+        .args(["sweep", "--scenario", "synthetic-offsets", "--grid", grid])
+        .args(["--threads", "1", "--out"])
+        .arg(dir)
+        .assert()
+        .success();
+}

@@ -1,7 +1,8 @@
 //! Evaluation outputs: `errors.csv` (one row per judged sample) and `summary.json`.
 
+use crate::trajectory_csv::HeadingColumn;
 use crate::trajectory_csv::{self, CsvOptions, PositionSource, push_f64, push_opt};
-use crate::trajectory_file::{Source, is_mcap, is_xml, read_trajectory_file};
+use crate::trajectory_file::{FileInfo, Source, is_mcap, is_xml, read_trajectory_file_info};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use sttrack::Trajectory;
@@ -238,6 +239,12 @@ pub struct EvaluationReport {
     pub settings: JudgementSettings,
     /// Statistics of every error and the class shares.
     pub summary: Summary,
+    /// The target file's heading column: the unit taken and why (CSV files with one).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub target_heading: Option<HeadingColumn>,
+    /// The actual file's heading column, as [`Self::target_heading`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub actual_heading: Option<HeadingColumn>,
 }
 
 /// The format marker of [`EvaluationReport::format`].
@@ -382,6 +389,15 @@ pub fn read_pair(
     actual_path: &Path,
     opts: &InputOptions,
 ) -> Result<(Trajectory, Trajectory), EvaluateError> {
+    read_pair_info(target_path, actual_path, opts).map(|(t, a, _)| (t, a))
+}
+
+/// [`read_pair`] with what reading each file found (target, actual).
+pub fn read_pair_info(
+    target_path: &Path,
+    actual_path: &Path,
+    opts: &InputOptions,
+) -> Result<(Trajectory, Trajectory, [FileInfo; 2]), EvaluateError> {
     let mut tcsv = opts.csv.clone();
     let mut acsv = opts.actual_csv.clone().unwrap_or_else(|| opts.csv.clone());
     acsv.positions = tcsv.positions;
@@ -401,23 +417,23 @@ pub fn read_pair(
     // Read both files at once; an actual file in latitude/longitude read about its own first
     // row is read again about the target's origin (only then does it depend on the target).
     let (tr, ar) = rayon::join(
-        || read_trajectory_file(target_path, &opts.target_source(), &tcsv),
-        || read_trajectory_file(actual_path, &opts.actual_source(), &acsv),
+        || read_trajectory_file_info(target_path, &opts.target_source(), &tcsv),
+        || read_trajectory_file_info(actual_path, &opts.actual_source(), &acsv),
     );
-    let (target, target_origin) = tr.map_err(EvaluateError::Target)?;
-    let (mut actual, actual_origin) = ar.map_err(EvaluateError::Actual)?;
+    let (target, tinfo) = tr.map_err(EvaluateError::Target)?;
+    let (mut actual, mut ainfo) = ar.map_err(EvaluateError::Actual)?;
+    let (target_origin, actual_origin) = (tinfo.origin, ainfo.origin);
     if given_origin.is_none() && target_origin.is_some() && actual_origin.is_some() {
         acsv.origin = target_origin;
-        actual = read_trajectory_file(actual_path, &opts.actual_source(), &acsv)
-            .map_err(EvaluateError::Actual)?
-            .0;
+        (actual, ainfo) = read_trajectory_file_info(actual_path, &opts.actual_source(), &acsv)
+            .map_err(EvaluateError::Actual)?;
     }
     if actual_origin.is_some() && target_origin.is_none() && given_origin.is_none() {
         return Err(EvaluateError::Actual(InputError::NeedsOrigin(
             actual_path.display().to_string(),
         )));
     }
-    Ok((target, actual))
+    Ok((target, actual, [tinfo, ainfo]))
 }
 
 /// Reads a target and an actual trajectory (CSV files, ROS 2 MCAP logs by their `.mcap`
@@ -433,14 +449,16 @@ pub fn evaluate_inputs(
     opts: &InputOptions,
     settings: &JudgementSettings,
 ) -> Result<FileEvaluation, EvaluateError> {
-    let (target, actual) = read_pair(target_path, actual_path, opts)?;
-    let (evaluation, report) = judge(
+    let (target, actual, [tinfo, ainfo]) = read_pair_info(target_path, actual_path, opts)?;
+    let (evaluation, mut report) = judge(
         &target,
         &actual,
         settings,
         &target_path.display().to_string(),
         &actual_path.display().to_string(),
     )?;
+    report.target_heading = tinfo.heading;
+    report.actual_heading = ainfo.heading;
     Ok(FileEvaluation {
         target,
         actual,
@@ -484,6 +502,8 @@ pub fn judge(
         skipped_after: evaluation.skipped_after,
         settings: *settings,
         summary: Summary::from_deviations(&evaluation.deviations),
+        target_heading: None,
+        actual_heading: None,
     };
     Ok((evaluation, report))
 }

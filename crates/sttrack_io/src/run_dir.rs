@@ -12,7 +12,9 @@
 //! directory name.
 
 use crate::evaluation::{EvaluationFileError, read_errors_csv, read_summary_json};
-use crate::trajectory_csv::{CsvError, CsvOptions, PositionSource, push_f64, read_trajectory};
+use crate::trajectory_csv::{
+    CsvError, CsvOptions, HeadingColumn, PositionSource, push_f64, read_trajectory,
+};
 use std::path::{Path, PathBuf};
 use sttrack::Timestamp;
 use sttrack::closed_loop::{ActualSample, ClosedLoopRun, RunSetup};
@@ -119,10 +121,16 @@ pub fn control_csv(run: &ClosedLoopRun) -> String {
 }
 
 /// `run.json` (format [`RUN_FORMAT`]): scenario name, run status, controller name and
-/// settings, vehicle, simulation settings and the number of control steps; pretty JSON with a
+/// settings, vehicle, simulation settings, the number of control steps and, for a recorded CSV
+/// target, its heading column (`target_heading`: column, unit, why); pretty JSON with a
 /// trailing newline.
-pub fn run_json(scenario: &str, setup: &RunSetup, run: &ClosedLoopRun) -> String {
-    let doc = serde_json::json!({
+pub fn run_json(
+    scenario: &str,
+    setup: &RunSetup,
+    run: &ClosedLoopRun,
+    target_heading: Option<&HeadingColumn>,
+) -> String {
+    let mut doc = serde_json::json!({
         "format": RUN_FORMAT,
         "scenario": scenario,
         "status": run.status,
@@ -135,6 +143,9 @@ pub fn run_json(scenario: &str, setup: &RunSetup, run: &ClosedLoopRun) -> String
         "steps": run.log.len(),
         "control_faults": run.faults,
     });
+    if let (Some(h), Some(map)) = (target_heading, doc.as_object_mut()) {
+        map.insert("target_heading".into(), serde_json::json!(h));
+    }
     let mut s = format!("{doc:#}");
     s.push('\n');
     s

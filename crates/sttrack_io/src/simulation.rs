@@ -6,7 +6,7 @@ use crate::evaluation::{self, EvaluationReport, SUMMARY_FORMAT};
 use crate::output::{OutputError, StagedDir};
 use crate::run_dir;
 use crate::scenario::{ScenarioError, ScenarioSource};
-use crate::trajectory_csv::trajectory_to_csv;
+use crate::trajectory_csv::{HeadingColumn, trajectory_to_csv};
 use sttrack::closed_loop::{self, ClosedLoopRun, RunSetup, SetupError, TargetSchedule};
 use sttrack::judgement::{self, Evaluation, JudgementSettings};
 use sttrack::metrics::Summary;
@@ -33,6 +33,8 @@ pub struct Loaded {
     /// What reading the road noticed (the route an OpenDRIVE route took, its joints; see
     /// [`crate::scenario::Scenario::road_notes`]).
     pub road_notes: Vec<String>,
+    /// A recorded CSV target's heading column: the unit taken and why.
+    pub target_heading: Option<HeadingColumn>,
 }
 
 /// Opens a scenario (built-in name or TOML file), sets `controller` and `vehicle` (preset
@@ -69,19 +71,19 @@ pub fn load_source<S: AsRef<str>>(
     src.set_all(sets)?;
     let sc = src.parse()?;
     let setup = sc.run_setup()?;
-    let (road, target, warnings) = sc.plan_target_for(
+    let planned = sc.plan(
         src.base_dir(),
-        setup.controller_model(),
-        setup.sim.road_grade,
+        Some((setup.controller_model(), setup.sim.road_grade)),
     )?;
     Ok(Loaded {
         name: sc.display_name(&src.name).to_string(),
-        road,
-        target,
+        road: planned.road,
+        target: planned.target,
         setup,
-        warnings,
+        warnings: planned.warnings,
         recorded: sc.target.is_some(),
         road_notes: sc.road_notes(src.base_dir()),
+        target_heading: planned.target_heading,
     })
 }
 
@@ -181,6 +183,8 @@ fn judge(
         skipped_after: ev.skipped_after,
         settings,
         summary,
+        target_heading: None,
+        actual_heading: None,
     };
     Ok(Simulation {
         run,
@@ -191,7 +195,9 @@ fn judge(
 }
 
 /// Writes the files of a run directory into `stage`: `target.csv`, `actual.csv`, `errors.csv`,
-/// `summary.json`, `control.csv` and `run.json` (figures are the caller's).
+/// `summary.json`, `control.csv` and `run.json` (figures are the caller's). A recorded target's
+/// heading column (`sim.report.target_heading`, set it from [`Loaded::target_heading`]) is
+/// written to `summary.json` and `run.json`.
 pub fn write_run_files(
     stage: &StagedDir,
     scenario_name: &str,
@@ -209,7 +215,12 @@ pub fn write_run_files(
     stage.write("control.csv", run_dir::control_csv(&sim.run))?;
     stage.write(
         "run.json",
-        run_dir::run_json(scenario_name, setup, &sim.run),
+        run_dir::run_json(
+            scenario_name,
+            setup,
+            &sim.run,
+            sim.report.target_heading.as_ref(),
+        ),
     )?;
     Ok(())
 }

@@ -12,8 +12,8 @@ use sttrack::judgement::{self, JudgementSettings};
 use sttrack::metrics::Summary;
 use sttrack::road::Alignment;
 use sttrack::sweep::{
-    Case, Grid, GridError, Outcome, Shard, Value, fnv1a64, judgement_case, summary_metric_names,
-    summary_metrics,
+    Case, Grid, GridError, Outcome, Shard, Value, fnv1a64, inert_axes, judgement_case,
+    summary_metric_names, summary_metrics,
 };
 use sttrack::trajectory::Trajectory;
 use thiserror::Error;
@@ -21,6 +21,10 @@ use thiserror::Error;
 /// The pseudo-scenario of [`judgement_case`]: no vehicle, the judgement of a perturbed copy of
 /// a planned target.
 pub const SYNTHETIC: &str = "synthetic-offsets";
+
+/// The largest grid (without its `seed` axis) whose axes [`Sweep::inert_axes`] checks: it
+/// resolves the settings of every case once.
+pub const INERT_CHECK_MAX_CASES: usize = 4096;
 
 /// Why a sweep could not be set up.
 #[derive(Debug, Error)]
@@ -134,6 +138,30 @@ impl Runner {
         }
     }
 
+    /// What a case with the parameters `params` runs with, as canonical JSON: the scenario's
+    /// `road`, `profile`, `sampling` and `target` sections and the closed-loop settings after
+    /// profiles, aliases and defaults are resolved, without the per-case seed and with the
+    /// controller settings its modes do not read at their defaults
+    /// ([`sttrack::control::ControllerConfig::in_use`]). Two cases with equal inputs run alike
+    /// up to their random draws. `None` for [`Runner::Synthetic`] (its
+    /// parameters are its inputs) and for parameters that do not resolve.
+    pub fn resolved_inputs(&self, params: &[(String, Value)]) -> Option<String> {
+        let Self::Scenario(r) = self else {
+            return None;
+        };
+        let mut src = r.base.clone();
+        for (k, v) in params {
+            src.set(k, &v.canonical()).ok()?;
+        }
+        let mut sc = src.parse().ok()?;
+        let mut setup = sc.run_setup().ok()?;
+        setup.sim.seed = 0;
+        setup.controller = setup.controller.in_use();
+        (sc.name, sc.vehicle, sc.controller, sc.simulation) = (None, None, None, None);
+        sc.description.clear();
+        serde_json::to_string(&(sc, setup)).ok()
+    }
+
     /// Runs one case to its metrics ([`Runner::metrics`] order).
     pub fn run(&self, case: &Case) -> Result<Vec<f64>, String> {
         self.summary(case).map(|s| summary_metrics(&s))
@@ -222,6 +250,36 @@ impl Sweep {
             shard,
             manifest,
         })
+    }
+
+    /// The keys of the grid axes that change nothing under the scenario's settings: every value
+    /// of the axis resolves to the same inputs ([`Runner::resolved_inputs`]) for each
+    /// combination of the other axes (`localisation.latency_s` under a localisation that
+    /// ignores it, a key the controller in use does not read). The `seed` axis is left out (its
+    /// effect is in the random draws, not in the settings), and so is every axis when the grid
+    /// without it has more than [`INERT_CHECK_MAX_CASES`] cases or the runner is
+    /// [`Runner::Synthetic`].
+    pub fn inert_axes(&self) -> Vec<String> {
+        let axes: Vec<_> = self
+            .grid
+            .axes
+            .iter()
+            .filter(|a| a.key != "seed")
+            .cloned()
+            .collect();
+        let grid = Grid { axes };
+        if matches!(self.runner, Runner::Synthetic) || grid.len() > INERT_CHECK_MAX_CASES {
+            return Vec::new();
+        }
+        let inputs: Vec<Option<String>> = grid
+            .cases()
+            .iter()
+            .map(|c| self.runner.resolved_inputs(&c.params))
+            .collect();
+        inert_axes(&grid, &inputs)
+            .into_iter()
+            .filter_map(|k| grid.axes.get(k).map(|a| a.key.clone()))
+            .collect()
     }
 
     /// The cases of the shard, in index order.

@@ -6,7 +6,7 @@ use crate::commonroad::{CommonRoad, is_commonroad};
 use crate::mcap_log::{McapError, read_mcap_trajectory};
 use crate::road::RoadError;
 use crate::sumo_fcd::{FcdError, fcd_vehicle_ids, is_fcd, parse_fcd};
-use crate::trajectory_csv::{self, CsvError, CsvOptions, GeoOrigin};
+use crate::trajectory_csv::{self, CsvError, CsvOptions, GeoOrigin, HeadingColumn};
 use std::path::Path;
 use sttrack::Trajectory;
 use thiserror::Error;
@@ -101,16 +101,38 @@ pub fn is_xml(path: &Path) -> bool {
         .is_some_and(|e| e.eq_ignore_ascii_case("xml"))
 }
 
+/// What reading a trajectory file found besides the trajectory.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct FileInfo {
+    /// The ENU origin used, if positions were geodetic.
+    pub origin: Option<GeoOrigin>,
+    /// A CSV file's heading column, the unit taken and why.
+    pub heading: Option<HeadingColumn>,
+}
+
 /// Reads one trajectory: (trajectory, the ENU origin used if positions were geodetic).
 pub fn read_trajectory_file(
     path: &Path,
     src: &Source,
     csv: &CsvOptions,
 ) -> Result<(Trajectory, Option<GeoOrigin>), InputError> {
+    read_trajectory_file_info(path, src, csv).map(|(t, info)| (t, info.origin))
+}
+
+/// [`read_trajectory_file`] with what was found on the way ([`FileInfo`]).
+pub fn read_trajectory_file_info(
+    path: &Path,
+    src: &Source,
+    csv: &CsvOptions,
+) -> Result<(Trajectory, FileInfo), InputError> {
     let file = path.display().to_string();
     if is_mcap(path) {
         let (t, info) = read_mcap_trajectory(path, src.topic, csv.origin)?;
-        return Ok((t, info.origin));
+        let info = FileInfo {
+            origin: info.origin,
+            heading: None,
+        };
+        return Ok((t, info));
     }
     if is_xml(path) {
         let bytes = std::fs::read(path).map_err(|cause| RoadError::Io {
@@ -132,7 +154,10 @@ pub fn read_trajectory_file(
                     ids: fcd_vehicle_ids(&text, 20).join(", "),
                 });
             };
-            return Ok((parse_fcd(&text, path, id, src.fcd_offset_m)?, None));
+            return Ok((
+                parse_fcd(&text, path, id, src.fcd_offset_m)?,
+                FileInfo::default(),
+            ));
         }
         if is_commonroad(&text) {
             let cr = CommonRoad::parse(&text, &file)?;
@@ -143,7 +168,7 @@ pub fn read_trajectory_file(
                     ids: cr.dynamic_ids(),
                 });
             };
-            return Ok((cr.obstacle_trajectory(id)?, None));
+            return Ok((cr.obstacle_trajectory(id)?, FileInfo::default()));
         }
     }
     if src.obstacle.is_some() {
@@ -159,5 +184,11 @@ pub fn read_trajectory_file(
         });
     }
     let (t, info) = trajectory_csv::read_trajectory(path, csv)?;
-    Ok((t, info.origin))
+    Ok((
+        t,
+        FileInfo {
+            origin: info.origin,
+            heading: info.heading,
+        },
+    ))
 }

@@ -268,6 +268,33 @@ impl Default for ControllerConfig {
 }
 
 impl ControllerConfig {
+    /// This configuration with the settings its modes do not read put back to their defaults:
+    /// `stanley` unless `lateral = "stanley"`, `pure_pursuit` unless `lateral =
+    /// "pure-pursuit"`, `mpc` unless `mpc.enabled`. Two configurations with equal `in_use()`
+    /// control alike (a sweep warns about an axis that changes only unread settings).
+    ///
+    /// ```
+    /// use sttrack::control::ControllerConfig;
+    /// let mut c = ControllerConfig::default(); // LQR, no MPC
+    /// c.stanley.k = 9.0;
+    /// c.mpc.horizon_s = 9.0;
+    /// assert_eq!(c.in_use(), ControllerConfig::default());
+    /// ```
+    #[must_use]
+    pub fn in_use(&self) -> Self {
+        let mut c = *self;
+        if c.lateral != LateralKind::Stanley {
+            c.stanley = StanleySettings::default();
+        }
+        if c.lateral != LateralKind::PurePursuit {
+            c.pure_pursuit = PurePursuitSettings::default();
+        }
+        if !c.mpc.enabled {
+            c.mpc = MpcSettings::default();
+        }
+        c
+    }
+
     /// This configuration with the settings that default from the run's localisation
     /// filled in: `nominal_latency_s` (its latency), `heading_filter_s` (30 s when it has
     /// heading noise, else 0) and `position_filter_s` (1 s when it has position noise, else

@@ -56,7 +56,7 @@ pub struct SpeedZone {
 pub struct PlanSettings {
     /// Speed at the start of the path, m/s (0 = start from rest).
     pub initial_speed: f64,
-    /// Desired cruising speed, m/s (must be positive).
+    /// Desired cruising speed, m/s (positive, at most [`MAX_SPEED_MPS`]).
     pub desired_speed: f64,
     /// Speed at the end of the path, m/s (0 = stop at the end).
     pub final_speed: f64,
@@ -139,6 +139,23 @@ pub(super) fn check_positive(name: &'static str, value: f64) -> Result<(), PlanE
     }
 }
 
+/// The largest speed a target may ask for, m/s (540 km/h, beyond any road vehicle): a higher
+/// one is a mistake of unit or magnitude, and planning with it only gives absurd accelerations.
+pub const MAX_SPEED_MPS: f64 = 150.0;
+
+/// A speed setting: finite, in [0, [`MAX_SPEED_MPS`]].
+pub(super) fn check_speed(name: &'static str, value: f64) -> Result<(), PlanError> {
+    if value.is_finite() && (0.0..=MAX_SPEED_MPS).contains(&value) {
+        Ok(())
+    } else {
+        Err(PlanError::InvalidSetting {
+            name,
+            value,
+            expected: "a speed in [0, 150] m/s (0–540 km/h)",
+        })
+    }
+}
+
 pub(super) fn check_non_negative(name: &'static str, value: f64) -> Result<(), PlanError> {
     if value.is_finite() && value >= 0.0 {
         Ok(())
@@ -162,9 +179,9 @@ impl PlanSettings {
 
     /// Checks every setting's range (independent of the path).
     pub fn validate(&self) -> Result<(), PlanError> {
-        check_non_negative("initial_speed", self.initial_speed)?;
-        check_non_negative("desired_speed", self.desired_speed)?;
-        check_non_negative("final_speed", self.final_speed)?;
+        check_speed("initial_speed", self.initial_speed)?;
+        check_speed("desired_speed", self.desired_speed)?;
+        check_speed("final_speed", self.final_speed)?;
         check_positive("max_accel", self.max_accel)?;
         check_positive("max_decel", self.max_decel)?;
         if let Some(j) = self.max_jerk {
@@ -193,6 +210,7 @@ impl PlanSettings {
         }
         for z in &self.zones {
             check_positive("zones.max_speed", z.max_speed)?;
+            check_speed("zones.max_speed", z.max_speed)?;
             if !(z.from_station.is_finite()
                 && z.to_station.is_finite()
                 && z.from_station <= z.to_station)

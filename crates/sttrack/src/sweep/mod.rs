@@ -48,7 +48,10 @@ use thiserror::Error;
 
 use crate::metrics::{Stats, Summary};
 
+mod inert;
 pub mod judgement_case;
+
+pub use inert::inert_axes;
 
 /// A typed parameter value.
 #[derive(Debug, Clone, PartialEq)]

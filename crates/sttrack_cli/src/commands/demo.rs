@@ -34,8 +34,7 @@ pub fn run(args: Args, global: Global) -> Result<()> {
     for name in CONTROLLERS {
         let sc = simulate::load("highway100", Some(name), None, &[])?;
         let dir = args.out.join(name);
-        let o = simulate::execute(&sc.name, &sc.road, &sc.target, &sc.setup, &dir, true)
-            .with_context(|| format!("controller {name}"))?;
+        let o = simulate::execute(&sc, &dir, true).with_context(|| format!("controller {name}"))?;
         outcomes.push((name, o));
     }
     let mut csv = String::from(

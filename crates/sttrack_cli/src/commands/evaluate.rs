@@ -20,6 +20,16 @@ pub enum HeadingUnitArg {
     Deg,
 }
 
+impl HeadingUnitArg {
+    /// The reader's unit.
+    pub fn unit(self) -> AngleUnit {
+        match self {
+            Self::Rad => AngleUnit::Rad,
+            Self::Deg => AngleUnit::Deg,
+        }
+    }
+}
+
 /// Heading convention on the command line.
 #[derive(Debug, Clone, Copy, ValueEnum)]
 pub enum HeadingFromArg {
@@ -82,8 +92,9 @@ pub struct Args {
     /// Output directory for errors.csv and summary.json.
     #[arg(long)]
     pub out: PathBuf,
-    /// Unit of the heading columns of both files (default: radians, or degrees for `*_deg`,
-    /// `bearing`, `course` headers); `--target-heading-unit` / `--actual-heading-unit` set one file.
+    /// Unit of the heading columns of both files (default: degrees for `*_deg`, `bearing`,
+    /// `course` headers or values beyond ±2π, radians otherwise; the unit taken is printed and
+    /// in summary.json); `--target-heading-unit` / `--actual-heading-unit` set one file.
     #[arg(long, value_enum)]
     pub heading_unit: Option<HeadingUnitArg>,
     /// Heading unit of the target file only (overrides --heading-unit).
@@ -176,10 +187,7 @@ struct FileUnits {
 impl Args {
     fn csv_options(&self, u: &FileUnits) -> CsvOptions {
         CsvOptions {
-            heading_unit: u.heading_unit.map(|u| match u {
-                HeadingUnitArg::Rad => AngleUnit::Rad,
-                HeadingUnitArg::Deg => AngleUnit::Deg,
-            }),
+            heading_unit: u.heading_unit.map(HeadingUnitArg::unit),
             heading_from: u.heading_from.map(|h| match h {
                 HeadingFromArg::EastCcw => HeadingFrom::EastCcw,
                 HeadingFromArg::NorthCw => HeadingFrom::NorthCw,
@@ -274,6 +282,14 @@ pub fn run(args: Args, global: Global) -> Result<()> {
     }
     stage.commit()?;
     if !global.quiet {
+        for (what, h) in [
+            ("target", &report.target_heading),
+            ("actual", &report.actual_heading),
+        ] {
+            if let Some(h) = h {
+                crate::commands::print_heading_note(what, h);
+            }
+        }
         println!(
             "evaluated {n_eval} of {n_actual} actual samples ({} skipped outside the target's span: {skipped_before} before, {skipped_after} after)",
             skipped_before + skipped_after,

@@ -20,6 +20,22 @@ pub fn print_notes(notes: &[String]) {
     }
 }
 
+/// Prints to stderr, for a heading unit sttrack chose itself (by the values, or radians by
+/// default), which one it took and how to choose: `note: target: heading column `yaw` read in degrees: its
+/// values reach 159.30, beyond ±2π (--heading-unit rad|deg chooses)`.
+pub fn print_heading_note(what: &str, h: &sttrack_io::trajectory_csv::HeadingColumn) {
+    use sttrack_io::trajectory_csv::HeadingUnitChoice;
+    if matches!(
+        h.chosen,
+        HeadingUnitChoice::Values | HeadingUnitChoice::Default
+    ) {
+        eprintln!(
+            "note: {what}: {} (--heading-unit rad|deg chooses)",
+            h.describe()
+        );
+    }
+}
+
 /// Renders a run's figures and its `report.html` into a staged output directory.
 pub fn write_figures(
     stage: &sttrack_io::output::StagedDir,

@@ -25,10 +25,10 @@ pub struct Args {
     #[command(flatten)]
     pub road: RoadArgs,
     /// Initial speed (default 0).
-    #[arg(long, value_parser = units::speed)]
+    #[arg(long, value_parser = units::speed, allow_hyphen_values = true)]
     pub v0: Option<f64>,
     /// Final speed (default 0).
-    #[arg(long, value_parser = units::speed)]
+    #[arg(long, value_parser = units::speed, allow_hyphen_values = true)]
     pub vf: Option<f64>,
     /// Largest acceleration (`1m/s2`).
     #[arg(long, value_parser = units::acceleration)]
@@ -74,6 +74,10 @@ pub struct Args {
     /// speed, speeds floored at this value (`0.5m/s`); `[target] time_from_speed`.
     #[arg(long = "time-from-speed", value_parser = units::speed, requires = "recorded")]
     pub time_from_speed: Option<f64>,
+    /// Unit of the recorded CSV's heading column (default: degrees for `*_deg`, `bearing`,
+    /// `course` headers or values beyond ±2π, radians otherwise); `[target] heading_unit`.
+    #[arg(long, value_enum, requires = "recorded")]
+    pub heading_unit: Option<crate::commands::evaluate::HeadingUnitArg>,
     /// Speed smoothing window along the road when resampling (`5m`).
     #[arg(long, value_parser = units::length, requires = "resample")]
     pub smoothing: Option<f64>,
@@ -104,14 +108,14 @@ pub struct RoadArgs {
     /// OpenDRIVE route: comma-separated road ids in travel order.
     #[arg(long, value_delimiter = ',')]
     pub route: Option<Vec<String>>,
-    /// Keep the road from this station (`5000`, `5km`).
-    #[arg(long, value_parser = units::length)]
+    /// Keep the road from this station (`5000`, `5km`, `-200m`).
+    #[arg(long, value_parser = units::length, allow_hyphen_values = true)]
     pub from: Option<f64>,
     /// Keep the road up to this station.
-    #[arg(long, value_parser = units::length)]
+    #[arg(long, value_parser = units::length, allow_hyphen_values = true)]
     pub to: Option<f64>,
-    /// Desired speed (`100km/h`, `27.8m/s`).
-    #[arg(long, value_parser = units::speed)]
+    /// Desired speed (`100km/h`, `27.8m/s`), at most 540 km/h.
+    #[arg(long, value_parser = units::speed, allow_hyphen_values = true)]
     pub speed: Option<f64>,
 }
 
@@ -210,6 +214,7 @@ fn set_recorded(src: &mut ScenarioSource, args: &Args) -> Result<()> {
         if let Some(v) = args.time_from_speed {
             src.set_typed("target.time_from_speed", f(v))?;
         }
+        set_heading_unit(src, args.heading_unit)?;
         // a recorded CSV is also its own road; an MCAP log or a CommonRoad obstacle drives
         // the path fitted to its positions (the scenario's rule for a target without a road)
         let csv = !(sttrack_io::trajectory_file::is_mcap(&rec)
@@ -218,6 +223,29 @@ fn set_recorded(src: &mut ScenarioSource, args: &Args) -> Result<()> {
             src.set_typed("road.file", s(&rec.to_string_lossy()))?;
         }
     }
+    Ok(())
+}
+
+/// `--heading-unit` of a recorded target: `target.heading_unit` (the scenario must have a
+/// `[target]`).
+pub fn set_heading_unit(
+    src: &mut ScenarioSource,
+    unit: Option<crate::commands::evaluate::HeadingUnitArg>,
+) -> Result<()> {
+    let Some(u) = unit else {
+        return Ok(());
+    };
+    if src.table.get("target").is_none() {
+        bail!(
+            "--heading-unit is the unit of a recorded target's heading column: {} has no [target] recorded",
+            src.label()
+        );
+    }
+    let name = match u.unit() {
+        sttrack_io::trajectory_csv::AngleUnit::Rad => "rad",
+        sttrack_io::trajectory_csv::AngleUnit::Deg => "deg",
+    };
+    src.set_typed("target.heading_unit", s(name))?;
     Ok(())
 }
 
@@ -309,9 +337,13 @@ fn write_atomically(path: &Path, contents: &str) -> Result<()> {
 pub fn run(args: Args, global: Global) -> Result<()> {
     let src = source(&args)?;
     let scenario = src.parse()?;
-    let (road, target) = scenario.plan_target(src.base_dir())?;
+    let planned = scenario.plan(src.base_dir(), None)?;
+    let (road, target) = (planned.road, planned.target);
     if !global.quiet {
         crate::commands::print_notes(&scenario.road_notes(src.base_dir()));
+        if let Some(h) = &planned.target_heading {
+            crate::commands::print_heading_note("recorded target", h);
+        }
     }
     let csv = trajectory_csv::trajectory_to_csv(&target);
     write_atomically(&args.out, &csv)?;

@@ -29,6 +29,11 @@ pub struct Args {
     /// `--set profile.max_accel=1.5m/s2`).
     #[command(flatten)]
     pub road: crate::commands::plan::RoadArgs,
+    /// Unit of a recorded target's heading column (a scenario with `[target] recorded`;
+    /// default: degrees for `*_deg`, `bearing`, `course` headers or values beyond ±2π, radians
+    /// otherwise); `[target] heading_unit`.
+    #[arg(long, value_enum)]
+    pub heading_unit: Option<crate::commands::evaluate::HeadingUnitArg>,
     /// Controller configuration: paper, dual-pid, speed-pid, speed-pid+comp, stanley, pure-pursuit, mpc.
     #[arg(long)]
     pub controller: Option<String>,
@@ -77,44 +82,37 @@ pub fn load(
     Ok(simulation::load(scenario, controller, vehicle, sets)?)
 }
 
-/// Runs one simulation and writes every file into `out` (staged: nothing is written if the
-/// run cannot start), with the figures and `report.html` when `plots` is set. Returns the
-/// outcome; a diverged run's files are written too.
-pub fn execute(
-    scenario_name: &str,
-    path: &dyn ReferencePath,
-    target: &Trajectory,
-    setup: &RunSetup,
-    out: &Path,
-    plots: bool,
-) -> Result<Outcome> {
-    let sim = simulation::simulate(scenario_name, path, target, setup)?;
-    finish(scenario_name, target, setup, sim, out, plots)
+/// Runs one simulation of a loaded scenario and writes every file into `out` (staged: nothing
+/// is written if the run cannot start), with the figures and `report.html` when `plots` is
+/// set. Returns the outcome; a diverged run's files are written too.
+pub fn execute(sc: &Loaded, out: &Path, plots: bool) -> Result<Outcome> {
+    let sim = simulation::simulate(&sc.name, &sc.road, &sc.target, &sc.setup)?;
+    finish(sc, &sc.target, sim, out, plots)
 }
 
 /// [`execute`] along a target re-planned by `schedule`: judged against, and writing as
 /// `target.csv`, the target in force at each instant.
 pub fn execute_schedule(
-    scenario_name: &str,
-    path: &dyn ReferencePath,
+    sc: &Loaded,
     schedule: &TargetSchedule<'_>,
-    setup: &RunSetup,
     out: &Path,
     plots: bool,
 ) -> Result<Outcome> {
-    let (target, sim) = simulation::simulate_schedule(scenario_name, path, schedule, setup)?;
-    finish(scenario_name, &target, setup, sim, out, plots)
+    let (target, sim) = simulation::simulate_schedule(&sc.name, &sc.road, schedule, &sc.setup)?;
+    finish(sc, &target, sim, out, plots)
 }
 
-/// Writes a simulated run's files (and figures when `plots`) into `out`, staged.
+/// Writes a simulated run's files (and figures when `plots`) into `out`, staged; the recorded
+/// target's heading column (if any) goes into `summary.json` and `run.json`.
 fn finish(
-    scenario_name: &str,
+    sc: &Loaded,
     target: &Trajectory,
-    setup: &RunSetup,
-    sim: simulation::Simulation,
+    mut sim: simulation::Simulation,
     out: &Path,
     plots: bool,
 ) -> Result<Outcome> {
+    let (scenario_name, setup) = (sc.name.as_str(), &sc.setup);
+    sim.report.target_heading.clone_from(&sc.target_heading);
     let stage = StagedDir::new(out)?;
     simulation::write_run_files(&stage, scenario_name, target, setup, &sim)?;
     let simulation::Simulation {
@@ -199,6 +197,7 @@ pub fn run(args: Args, global: Global) -> Result<()> {
         None => ScenarioSource::from_text("", "command line", Origin::CommandLine)?,
     };
     args.road.apply(&mut src, false)?;
+    crate::commands::plan::set_heading_unit(&mut src, args.heading_unit)?;
     let sc = simulation::load_source(
         src,
         args.controller.as_deref(),
@@ -208,6 +207,9 @@ pub fn run(args: Args, global: Global) -> Result<()> {
     let setup = &sc.setup;
     if !global.quiet {
         crate::commands::print_notes(&sc.road_notes);
+        if let Some(h) = &sc.target_heading {
+            crate::commands::print_heading_note("recorded target", h);
+        }
     }
     let what = if sc.warnings.is_empty() {
         ""
@@ -227,23 +229,9 @@ pub fn run(args: Args, global: Global) -> Result<()> {
             let replans = sttrack_io::replan_schedule::read_schedule(file, sc.target.epoch())?;
             let schedule = TargetSchedule::new(sc.target.clone(), replans)
                 .map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
-            execute_schedule(
-                &sc.name,
-                &sc.road,
-                &schedule,
-                setup,
-                &args.out,
-                !args.no_plots,
-            )?
+            execute_schedule(&sc, &schedule, &args.out, !args.no_plots)?
         }
-        None => execute(
-            &sc.name,
-            &sc.road,
-            &sc.target,
-            setup,
-            &args.out,
-            !args.no_plots,
-        )?,
+        None => execute(&sc, &args.out, !args.no_plots)?,
     };
     if !global.quiet {
         println!("{}", table_header());

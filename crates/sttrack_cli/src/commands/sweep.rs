@@ -3,10 +3,14 @@
 //! per-parameter statistics.
 
 use crate::Global;
+use crate::progress::{Eta, format_left};
 use anyhow::bail;
+use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
-use std::path::PathBuf;
-use std::sync::Mutex;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
 use sttrack::sweep::{Grid, Value};
 use sttrack_io::executor::run_cases;
 use sttrack_io::results::{self, ResultsWriter};
@@ -91,36 +95,45 @@ fn sweep(a: RunArgs, global: Global) -> anyhow::Result<()> {
     let (Some(scenario), Some(out)) = (a.scenario, a.out) else {
         bail!("--scenario and --out are required");
     };
+    let sweep = Sweep::prepare(&scenario, &a.set, &a.grid, a.shard.as_deref())?;
+    for key in sweep.inert_axes() {
+        eprintln!(
+            "warning: grid axis `{key}` changes nothing under this scenario's settings: each of its values resolves to the same settings (with the other axes and --set), so its cases differ at most in their random seeds"
+        );
+    }
     let Sweep {
         runner,
         grid,
         shard,
         manifest,
-    } = Sweep::prepare(&scenario, &a.set, &a.grid, a.shard.as_deref())?;
+    } = sweep;
     let (writer, done) = ResultsWriter::open(&out, &manifest)?;
     let todo = results::remaining(shard.cases(&grid), &done);
     let total = todo.len() + done.len();
-    let bar = if global.quiet || !std::io::stderr().is_terminal() {
-        indicatif::ProgressBar::hidden()
-    } else {
-        indicatif::ProgressBar::new(total as u64)
-    };
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{elapsed_precise} [{bar:40}] {pos}/{len} cases, {per_sec}, eta {eta} {msg}",
-        )
-        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-        .progress_chars("=> "),
-    );
+    let eta = Arc::new(Mutex::new(Eta::new(todo.len())));
+    let started = Instant::now();
+    let bar = sweep_bar(global, total, &eta, started);
     bar.set_position(done.len() as u64);
+    let saved = Arc::new(AtomicUsize::new(done.len()));
+    resume_on_interrupt(bar.clone(), &out, Arc::clone(&saved), total)?;
     let write_error: Mutex<Option<anyhow::Error>> = Mutex::new(None);
     let outcomes = run_cases(
         &todo,
         a.threads,
-        |c| runner.run(c),
+        |c| {
+            let _timing = Timing::start(&eta, started, c.index);
+            runner.run(c)
+        },
         |o| {
-            if let (Err(e), Ok(mut slot)) = (writer.append(o), write_error.lock()) {
-                slot.get_or_insert(e.into());
+            match writer.append(o) {
+                Ok(()) => {
+                    saved.fetch_add(1, Ordering::Relaxed);
+                }
+                Err(e) => {
+                    if let Ok(mut slot) = write_error.lock() {
+                        slot.get_or_insert(e.into());
+                    }
+                }
             }
             bar.inc(1);
         },
@@ -148,6 +161,86 @@ fn sweep(a: RunArgs, global: Global) -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+/// The sweep's progress bar (hidden with `--quiet` or off a terminal): cases done of `total`
+/// and the time left by [`Eta`] (the mean of the cases finished in this run, over the workers)
+/// from `started`.
+fn sweep_bar(global: Global, total: usize, eta: &Arc<Mutex<Eta>>, started: Instant) -> ProgressBar {
+    if global.quiet || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(total as u64);
+    let eta = Arc::clone(eta);
+    let left = move |_: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
+        let now = started.elapsed().as_secs_f64();
+        let s = eta.lock().ok().and_then(|e| e.left_s(now));
+        let _ = w.write_str(&format_left(s));
+    };
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:40}] {pos}/{len} cases, {per_sec}, eta {left} {msg}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar())
+        .with_key("left", left)
+        .progress_chars("=> "),
+    );
+    bar.enable_steady_tick(Duration::from_millis(500));
+    bar
+}
+
+/// Marks a case as running in the [`Eta`] until dropped (also when the case panics).
+struct Timing<'a> {
+    eta: &'a Mutex<Eta>,
+    started: Instant,
+    id: usize,
+}
+
+impl<'a> Timing<'a> {
+    fn start(eta: &'a Mutex<Eta>, started: Instant, id: usize) -> Self {
+        if let Ok(mut e) = eta.lock() {
+            e.start(id, started.elapsed().as_secs_f64());
+        }
+        Self { eta, started, id }
+    }
+}
+
+impl Drop for Timing<'_> {
+    fn drop(&mut self) {
+        if let Ok(mut e) = self.eta.lock() {
+            e.finish(self.id, self.started.elapsed().as_secs_f64());
+        }
+    }
+}
+
+/// On Ctrl-C (SIGINT): clears the bar, says how many cases are saved and the command that
+/// resumes the sweep (this process's own command line, quoted for a POSIX shell), and exits
+/// with 130 as a shell reports a process ended by SIGINT. A re-run skips the saved cases; a
+/// case in flight is run again.
+fn resume_on_interrupt(
+    bar: ProgressBar,
+    out: &Path,
+    saved: Arc<AtomicUsize>,
+    total: usize,
+) -> anyhow::Result<()> {
+    let csv = out.join(results::CSV_NAME);
+    let command = resume_command(std::env::args_os());
+    ctrlc::set_handler(move || {
+        bar.finish_and_clear();
+        eprintln!(
+            "interrupted: {} of {total} cases are saved in {}; resume with: {command}",
+            saved.load(Ordering::Relaxed),
+            csv.display()
+        );
+        std::process::exit(130);
+    })
+    .map_err(|e| anyhow::anyhow!("cannot catch Ctrl-C: {e}"))
+}
+
+/// The command line `args` quoted for a POSIX shell (each word as it was given).
+fn resume_command(args: impl Iterator<Item = std::ffi::OsString>) -> String {
+    let words: Vec<String> = args.map(|a| a.to_string_lossy().into_owned()).collect();
+    shlex::try_join(words.iter().map(String::as_str)).unwrap_or_else(|_| words.join(" "))
 }
 
 fn merge(shards: &[PathBuf], out: &std::path::Path, global: Global) -> anyhow::Result<()> {

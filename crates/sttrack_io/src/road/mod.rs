@@ -128,8 +128,18 @@ pub enum RoadError {
         cause: std::io::Error,
     },
     /// The format is neither given nor recognisable from the extension.
-    #[error("{file}: unknown road format (use --format jd|icd|landxml|xodr|csv|commonroad)")]
+    #[error(
+        "{file}: unknown road format (give --road-format jd|icd|landxml|xodr|csv|commonroad, or `road.format` in a scenario)"
+    )]
     UnknownFormat {
+        /// The file.
+        file: String,
+    },
+    /// An `.SQX` file given as the road: it holds only a vertical profile.
+    #[error(
+        "{file}: an .SQX file is a vertical profile, not a road; give the .JD or .ICD file of the same name beside it (its .SQX is read with it)"
+    )]
+    VerticalProfileOnly {
         /// The file.
         file: String,
     },
@@ -263,6 +273,14 @@ fn detect_format(text: &str, name: &str, opts: &RoadOptions) -> Result<RoadForma
             Ok(RoadFormat::CommonRoad)
         }
         Some(f) => Ok(f),
+        None if Path::new(name)
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("sqx")) =>
+        {
+            Err(RoadError::VerticalProfileOnly {
+                file: name.to_string(),
+            })
+        }
         None => Err(RoadError::UnknownFormat {
             file: name.to_string(),
         }),
@@ -338,7 +356,7 @@ fn commonroad_road(
             return Err(RoadError::NotFound {
                 file: name.to_string(),
                 message: format!(
-                    "a CommonRoad scenario needs one lanelet (--lanelet ID) or a route (--route ID,ID,...); lanelets: {}",
+                    "a CommonRoad scenario needs one lanelet (--road-id ID, `road.road` in a scenario) or a route of lanelets (--route ID,ID,..., `road.route`); lanelets: {}",
                     ids.join(", ")
                 ),
             });

@@ -4,6 +4,7 @@
 use super::{BUILTIN_ROADS, ScenarioError};
 use crate::quantity::*;
 use crate::road::{CsvPathOptions, RoadFormat, RoadOptions};
+use crate::trajectory_csv::HeadingColumn;
 use crate::units::LengthUnit;
 use serde::{Deserialize, Deserializer, Serialize};
 use std::path::{Path, PathBuf};
@@ -55,6 +56,20 @@ pub struct Scenario {
     pub simulation: Option<toml::Table>,
 }
 
+/// A planned (or recorded) target with its road and what was found on the way.
+#[derive(Debug, Clone)]
+pub struct Planned {
+    /// The road.
+    pub road: Alignment,
+    /// The target.
+    pub target: Trajectory,
+    /// Limits of the requested profile (capped) or of the recorded target beyond the
+    /// vehicle's (empty without a vehicle).
+    pub warnings: Vec<LimitWarning>,
+    /// A recorded CSV target's heading column: the unit taken and why.
+    pub target_heading: Option<HeadingColumn>,
+}
+
 /// `[target]`: a recorded drive (trajectory CSV, any of the reader's column aliases) used as
 /// the target — as it is, or resampled and smoothed onto the road (for a recording, usually
 /// `[road] file = ` the same CSV, fitted as a path).
@@ -84,6 +99,13 @@ pub struct TargetSection {
     #[serde(default, deserialize_with = "de_opt_speed")]
     #[schemars(extend("unit" = "m/s"))]
     pub time_from_speed: Option<f64>,
+    /// Unit of a recorded CSV's heading column, `"rad"` or `"deg"` (default: degrees when
+    /// the column's name says so, `…_deg`, `bearing`, `course`, or its values leave ±2π, which
+    /// headings in radians never do; radians otherwise). What was taken is printed and written
+    /// to `run.json`.
+    #[serde(default)]
+    #[schemars(with = "Option<String>")]
+    pub heading_unit: Option<crate::trajectory_csv::AngleUnit>,
 }
 
 fn default_smoothing() -> f64 {
@@ -586,26 +608,8 @@ impl Scenario {
         vehicle: &sttrack::vehicle::VehicleParams,
         road_grade: bool,
     ) -> Result<(Alignment, Trajectory, Vec<LimitWarning>), ScenarioError> {
-        if self.target.is_some() {
-            let (road, target) = self.plan_target(base_dir)?;
-            let w = vehicle_limits::check_target(&target, vehicle);
-            return Ok((road, target, w));
-        }
-        let road = self.load_road(base_dir)?;
-        let sampling = self.sampling()?;
-        let grades = if road_grade {
-            vehicle_limits::Grades::of(&road)
-        } else {
-            vehicle_limits::Grades::FLAT
-        };
-        let (settings, w) =
-            vehicle_limits::cap_to_vehicle_on(&self.profile.plan_settings(), vehicle, grades);
-        let target =
-            planning::plan(&road, &settings, sampling).map_err(|source| ScenarioError::Plan {
-                file: self.display_name("scenario").to_string(),
-                source,
-            })?;
-        Ok((road, target, w))
+        let p = self.plan(base_dir, Some((vehicle, road_grade)))?;
+        Ok((p.road, p.target, p.warnings))
     }
 
     /// Loads the road and plans the target trajectory (or reads the recorded one, see
@@ -615,6 +619,17 @@ impl Scenario {
         &self,
         base_dir: Option<&Path>,
     ) -> Result<(Alignment, Trajectory), ScenarioError> {
+        let p = self.plan(base_dir, None)?;
+        Ok((p.road, p.target))
+    }
+
+    /// [`Self::plan_target`], or with `vehicle` (the vehicle and whether the road's grade
+    /// counts) [`Self::plan_target_for`], with everything found on the way ([`Planned`]).
+    pub fn plan(
+        &self,
+        base_dir: Option<&Path>,
+        vehicle: Option<(&sttrack::vehicle::VehicleParams, bool)>,
+    ) -> Result<Planned, ScenarioError> {
         let sampling = self.sampling()?;
         let name = self.display_name("scenario").to_string();
         let plan_err = |source| ScenarioError::Plan {
@@ -623,11 +638,26 @@ impl Scenario {
         };
         let Some(t) = &self.target else {
             let road = self.load_road(base_dir)?;
-            let target =
-                planning::plan(&road, &self.profile.plan_settings(), sampling).map_err(plan_err)?;
-            return Ok((road, target));
+            let (settings, warnings) = match vehicle {
+                Some((v, road_grade)) => {
+                    let grades = if road_grade {
+                        vehicle_limits::Grades::of(&road)
+                    } else {
+                        vehicle_limits::Grades::FLAT
+                    };
+                    vehicle_limits::cap_to_vehicle_on(&self.profile.plan_settings(), v, grades)
+                }
+                None => (self.profile.plan_settings(), Vec::new()),
+            };
+            let target = planning::plan(&road, &settings, sampling).map_err(plan_err)?;
+            return Ok(Planned {
+                road,
+                target,
+                warnings,
+                target_heading: None,
+            });
         };
-        let rec = self.read_recorded(t, base_dir)?;
+        let (rec, target_heading) = self.read_recorded(t, base_dir)?;
         let road_given =
             self.road.builtin.is_some() || self.road.file.is_some() || self.road.elements.is_some();
         let road = if road_given {
@@ -646,7 +676,14 @@ impl Scenario {
         } else {
             rec
         };
-        Ok((road, target))
+        let warnings =
+            vehicle.map_or_else(Vec::new, |(v, _)| vehicle_limits::check_target(&target, v));
+        Ok(Planned {
+            road,
+            target,
+            warnings,
+            target_heading,
+        })
     }
 
     /// Reads `[target] recorded` (relative to `base_dir`): CSV, MCAP or a CommonRoad obstacle.
@@ -654,7 +691,7 @@ impl Scenario {
         &self,
         t: &TargetSection,
         base_dir: Option<&Path>,
-    ) -> Result<Trajectory, ScenarioError> {
+    ) -> Result<(Trajectory, Option<HeadingColumn>), ScenarioError> {
         let p = Path::new(&t.recorded);
         let path = match base_dir {
             Some(d) if p.is_relative() => d.join(p),
@@ -676,10 +713,11 @@ impl Scenario {
         }
         let csv = crate::trajectory_csv::CsvOptions {
             time_from_speed_min_mps: t.time_from_speed,
+            heading_unit: t.heading_unit,
             ..Default::default()
         };
-        crate::trajectory_file::read_trajectory_file(&path, &source, &csv)
-            .map(|(rec, _)| rec)
+        crate::trajectory_file::read_trajectory_file_info(&path, &source, &csv)
+            .map(|(rec, info)| (rec, info.heading))
             .map_err(|source| ScenarioError::Recorded {
                 file: self.display_name("scenario").to_string(),
                 source,

@@ -1,6 +1,6 @@
 //! Column headers: aliases, lookup, and the conventions a header name implies.
 
-use super::{AngleUnit, CsvError, CsvOptions, HeadingFrom};
+use super::{AngleUnit, CsvError, CsvOptions, HeadingFrom, HeadingUnitChoice};
 use crate::units::hash_header;
 use std::io::Read;
 use std::path::Path;
@@ -84,27 +84,31 @@ impl Cols {
     }
 }
 
+/// The heading column's header, its unit when the options or its name decide it (`None`: by
+/// its values) and its convention.
+pub(super) struct HeadingConvention {
+    pub(super) column: String,
+    pub(super) unit: Option<(AngleUnit, HeadingUnitChoice)>,
+    pub(super) from: HeadingFrom,
+}
+
 /// Unit and convention of the heading column: the options, else what its name implies.
 pub(super) fn heading_convention(
     headers: &[String],
     cols: &Cols,
     opts: &CsvOptions,
-) -> (Option<AngleUnit>, Option<HeadingFrom>) {
-    let Some(h) = cols
-        .heading
-        .and_then(|i| headers.get(i))
-        .map(|h| h.to_ascii_lowercase())
-    else {
-        return (None, None);
-    };
+) -> Option<HeadingConvention> {
+    let column = cols.heading.and_then(|i| headers.get(i))?.clone();
+    let h = column.to_ascii_lowercase();
     let compass = h.contains("bearing") || h.contains("course");
-    let unit =
-        opts.heading_unit
-            .unwrap_or(if h.ends_with("_deg") || h.contains("_deg_") || compass {
-                AngleUnit::Deg
-            } else {
-                AngleUnit::Rad
-            });
+    let unit = match opts.heading_unit {
+        Some(u) => Some((u, HeadingUnitChoice::Given)),
+        None if h.ends_with("_deg") || h.contains("_deg_") || compass => {
+            Some((AngleUnit::Deg, HeadingUnitChoice::Header))
+        }
+        None if h.ends_with("_rad") => Some((AngleUnit::Rad, HeadingUnitChoice::Header)),
+        None => None,
+    };
     let from = opts
         .heading_from
         .unwrap_or(if compass || h.contains("from_north") {
@@ -112,7 +116,7 @@ pub(super) fn heading_convention(
         } else {
             HeadingFrom::EastCcw
         });
-    (Some(unit), Some(from))
+    Some(HeadingConvention { column, unit, from })
 }
 
 /// The column headers of a CSV file (for choosing options before reading it). Reads only the

@@ -19,7 +19,9 @@
 //! Units and conventions: heading in radians counter-clockwise from east unless
 //! [`CsvOptions::heading_unit`] / [`CsvOptions::heading_from`] say otherwise; when they are not
 //! given, a header ending in `_deg` means degrees, `bearing` and `course` mean degrees clockwise from
-//! north and `…from_north` means clockwise from north. Speed in m/s unless [`CsvOptions::speed_unit`].
+//! north and `…from_north` means clockwise from north; a heading column that leaves ±2π is in
+//! degrees (a heading in radians never does; [`CsvInfo::heading`] says which unit was taken and
+//! why). Speed in m/s unless [`CsvOptions::speed_unit`].
 //! Positions and stations in metres unless [`CsvOptions::length_unit`] (feet, US survey feet;
 //! curvature is converted with them). The header line may start with `#`. When `x`/`y` are absent
 //! and latitude/longitude are present, positions are converted to local ENU (WGS-84) about
@@ -35,18 +37,90 @@ pub use read::{parse_trajectory, read_trajectory};
 pub use write::{TRAJECTORY_COLUMNS, push_f64, push_opt, sample_row, trajectory_to_csv};
 
 pub use crate::units::LengthUnit;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 use sttrack::trajectory::TrajectoryError;
 use thiserror::Error;
 
-/// Angle unit of a heading column.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+/// Angle unit of a heading column (`"rad"` / `"deg"` in JSON).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum AngleUnit {
     /// Radians.
     Rad,
     /// Degrees.
     Deg,
+}
+
+impl AngleUnit {
+    /// `rad` or `deg`.
+    pub fn parse(text: &str) -> Option<Self> {
+        match text.to_ascii_lowercase().as_str() {
+            "rad" | "radian" | "radians" => Some(Self::Rad),
+            "deg" | "degree" | "degrees" => Some(Self::Deg),
+            _ => None,
+        }
+    }
+
+    /// `radians` or `degrees`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Rad => "radians",
+            Self::Deg => "degrees",
+        }
+    }
+}
+
+/// How the unit of a heading column was chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HeadingUnitChoice {
+    /// Given by the caller ([`CsvOptions::heading_unit`]).
+    Given,
+    /// Implied by the column's name (`…_deg`, `bearing`, `course`).
+    Header,
+    /// Degrees, because the values leave ±2π, which headings in radians never do.
+    Values,
+    /// Radians, the default: nothing says otherwise and the values stay within ±2π.
+    Default,
+}
+
+/// The heading column of a file as read: which column, the unit taken and why.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HeadingColumn {
+    /// The column's header.
+    pub column: String,
+    /// The unit the values were read in.
+    pub unit: AngleUnit,
+    /// Why that unit.
+    pub chosen: HeadingUnitChoice,
+    /// The largest absolute value in the column, in the file's unit.
+    pub max_abs: f64,
+}
+
+impl HeadingColumn {
+    /// One line for the user: `heading column `yaw` read in degrees: its values reach 159.3,
+    /// beyond ±2π`.
+    pub fn describe(&self) -> String {
+        let why = match self.chosen {
+            HeadingUnitChoice::Given => "as given".to_string(),
+            HeadingUnitChoice::Header => "as its name says".to_string(),
+            HeadingUnitChoice::Values => {
+                format!("its values reach {:.2}, beyond ±2π", self.max_abs)
+            }
+            HeadingUnitChoice::Default => {
+                format!(
+                    "the default, its values within ±2π (largest {:.4})",
+                    self.max_abs
+                )
+            }
+        };
+        format!(
+            "heading column `{}` read in {}: {why}",
+            self.column,
+            self.unit.name()
+        )
+    }
 }
 
 /// Reference and sense of a heading column.
@@ -119,7 +193,8 @@ impl GeoOrigin {
 pub struct CsvOptions {
     /// Which columns give positions.
     pub positions: PositionSource,
-    /// Heading unit.
+    /// Heading unit; `None`: degrees when the column's name says so (`…_deg`, `bearing`,
+    /// `course`) or its values leave ±2π, radians otherwise.
     pub heading_unit: Option<AngleUnit>,
     /// Heading convention.
     pub heading_from: Option<HeadingFrom>,
@@ -184,6 +259,19 @@ pub enum CsvError {
         /// Cell text.
         text: String,
     },
+    /// A time cell beyond what integer nanoseconds hold.
+    #[error("{path}: line {line}, column `{column}`: {source}")]
+    BadTime {
+        /// File.
+        path: PathBuf,
+        /// Line.
+        line: u64,
+        /// Column header.
+        column: String,
+        /// What is wrong, with the limit.
+        #[source]
+        source: sttrack::time::ParseTimeError,
+    },
     /// The rows do not form a valid trajectory (too few rows, time not increasing…).
     #[error("{path}: line {line}: {source}")]
     Trajectory {
@@ -204,6 +292,8 @@ pub struct CsvInfo {
     pub rows: usize,
     /// Heading unit used, if a heading column was read.
     pub heading_unit: Option<AngleUnit>,
+    /// The heading column read, its unit and why (`None` without a heading column).
+    pub heading: Option<HeadingColumn>,
     /// Heading convention used, if a heading column was read.
     pub heading_from: Option<HeadingFrom>,
     /// ENU origin used for a latitude/longitude file.

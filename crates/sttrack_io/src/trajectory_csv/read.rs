@@ -1,13 +1,15 @@
 //! Reading trajectory CSV: rows → samples → a validated [`Trajectory`].
 
-use super::columns::{Cols, LAT, LON, T_MS, T_S, V, X, Y, heading_convention};
+use super::columns::{Cols, HeadingConvention, LAT, LON, T_MS, T_S, V, X, Y, heading_convention};
 use super::{
-    AngleUnit, CsvError, CsvInfo, CsvOptions, GeoOrigin, HeadingFrom, PositionSource, SpeedUnit,
+    AngleUnit, CsvError, CsvInfo, CsvOptions, GeoOrigin, HeadingColumn, HeadingFrom,
+    HeadingUnitChoice, PositionSource, SpeedUnit,
 };
 use crate::units::hash_header;
 use std::io::Read;
 use std::path::Path;
 use sttrack::Timestamp;
+use sttrack::time::ParseTimeError;
 use sttrack::trajectory::{Sample, Trajectory, TrajectoryError};
 
 /// Reads a trajectory CSV file.
@@ -92,7 +94,6 @@ struct RowReader<'a> {
     headers: &'a [String],
     cols: &'a Cols,
     position: Position,
-    heading: Option<(AngleUnit, HeadingFrom)>,
     speed_factor: f64,
     length_factor: f64,
 }
@@ -104,6 +105,8 @@ struct Rows {
     samples: Vec<Sample>,
     lines: Vec<u64>,
     geo: Vec<(f64, f64, f64)>,
+    /// The heading column's values as written (unit and convention applied after all rows).
+    raw_heading: Vec<f64>,
 }
 
 impl RowReader<'_> {
@@ -145,12 +148,19 @@ impl RowReader<'_> {
         factor: f64,
     ) -> Result<Timestamp, CsvError> {
         let text = r.get(ti).unwrap_or("").trim();
-        let ns = Timestamp::parse_secs(text).map_err(|_| self.bad(line, ti, text))?;
-        // milliseconds: exact for integers and decimals via the seconds parser
-        Ok(if factor == 1.0 {
-            ns
+        let parsed = if factor == 1.0 {
+            Timestamp::parse_secs(text)
         } else {
-            Timestamp(ns.0 / 1000)
+            Timestamp::parse_millis(text)
+        };
+        parsed.map_err(|e| match e {
+            ParseTimeError::OutOfRange { .. } => CsvError::BadTime {
+                path: self.path.into(),
+                line,
+                column: self.headers.get(ti).cloned().unwrap_or_default(),
+                source: e,
+            },
+            ParseTimeError::NotANumber { .. } => self.bad(line, ti, text),
         })
     }
 
@@ -176,28 +186,43 @@ impl RowReader<'_> {
             Some(i) => Some(self.cell(r, line, i)? * self.speed_factor),
             None => None,
         };
-        let heading = match (self.cols.heading, self.heading) {
-            (Some(i), Some((u, f))) => {
-                let raw = self.cell(r, line, i)?;
-                let rad = if u == AngleUnit::Deg {
-                    raw.to_radians()
-                } else {
-                    raw
-                };
-                Some(match f {
-                    HeadingFrom::EastCcw => sttrack::angle::wrap_pi(rad),
-                    HeadingFrom::NorthCw => sttrack::angle::enu_heading_from_azimuth(rad),
-                })
-            }
-            _ => None,
-        };
-        let mut s = Sample::new(0.0, x, y, v.unwrap_or(0.0), heading.unwrap_or(0.0));
+        if let Some(i) = self.cols.heading {
+            rows.raw_heading.push(self.cell(r, line, i)?);
+        }
+        let mut s = Sample::new(0.0, x, y, v.unwrap_or(0.0), 0.0);
         s.accel = self.maybe(r, line, self.cols.accel)?;
         s.curvature = self.maybe(r, line, self.cols.curv)?.map(|c| c / k);
         s.s = self.maybe(r, line, self.cols.s)?.map(|v| v * k);
         rows.samples.push(s);
         rows.lines.push(line);
         Ok(())
+    }
+}
+
+/// Sets each sample's heading from the raw column: in the unit of `conv`, else in degrees when
+/// the values leave ±2π (radians never do) and radians otherwise; then to ENU radians.
+fn apply_headings(rows: &mut Rows, conv: HeadingConvention) -> HeadingColumn {
+    let max_abs = rows.raw_heading.iter().fold(0.0_f64, |m, h| m.max(h.abs()));
+    let (unit, chosen) = conv.unit.unwrap_or(if max_abs > std::f64::consts::TAU {
+        (AngleUnit::Deg, HeadingUnitChoice::Values)
+    } else {
+        (AngleUnit::Rad, HeadingUnitChoice::Default)
+    });
+    for (s, &raw) in rows.samples.iter_mut().zip(&rows.raw_heading) {
+        let rad = match unit {
+            AngleUnit::Deg => raw.to_radians(),
+            AngleUnit::Rad => raw,
+        };
+        s.heading = match conv.from {
+            HeadingFrom::EastCcw => sttrack::angle::wrap_pi(rad),
+            HeadingFrom::NorthCw => sttrack::angle::enu_heading_from_azimuth(rad),
+        };
+    }
+    HeadingColumn {
+        column: conv.column,
+        unit,
+        chosen,
+        max_abs,
     }
 }
 
@@ -269,13 +294,13 @@ pub fn parse_trajectory(
     let cols = Cols::find(&headers);
     let position = position_columns(&cols, opts, path)?;
     check_time(&cols, opts, path)?;
-    let (heading_unit, heading_from) = heading_convention(&headers, &cols, opts);
+    let heading_conv = heading_convention(&headers, &cols, opts);
+    let heading_from = heading_conv.as_ref().map(|c| c.from);
     let reader = RowReader {
         path,
         headers: &headers,
         cols: &cols,
         position,
-        heading: heading_unit.zip(heading_from),
         speed_factor: match opts.speed_unit {
             Some(SpeedUnit::Kmh) => 1.0 / 3.6,
             _ => 1.0,
@@ -290,6 +315,7 @@ pub fn parse_trajectory(
     if rows.samples.is_empty() {
         return Err(CsvError::Empty { path: path.into() });
     }
+    let heading = heading_conv.map(|c| apply_headings(&mut rows, c));
     let origin =
         matches!(position, Position::Geo(..)).then(|| place_geodetic(&mut rows, opts.origin));
     let time_from_speed = cols.t.is_none();
@@ -317,7 +343,8 @@ pub fn parse_trajectory(
     })?;
     let info = CsvInfo {
         rows: traj.len(),
-        heading_unit,
+        heading_unit: heading.as_ref().map(|h| h.unit),
+        heading,
         heading_from,
         origin,
         time_from_speed,
