@@ -264,7 +264,7 @@ fn interrupt_names_the_resume_command() {
     let t = tempfile::tempdir().unwrap();
     let out = t.path().join("run dir"); // a space: the command must be quoted
     let bin = assert_cmd::cargo::cargo_bin("sttrack");
-    let grid = "delay_s=0,0.1; speed_mps=10,20; seed=1..20; duration_s=60";
+    let grid = "delay_s=0,0.1; speed_mps=10,20; seed=1..100; duration_s=60";
     let args: Vec<String> = [
         "sweep",
         "--scenario",
@@ -310,11 +310,11 @@ fn interrupt_names_the_resume_command() {
         .parse()
         .unwrap();
     assert!(
-        (1..80).contains(&saved),
+        (1..400).contains(&saved),
         "the sweep was stopped midway: {line}"
     );
     assert!(
-        line.contains(&format!(" of 80 cases are saved in {}", csv.display())),
+        line.contains(&format!(" of 400 cases are saved in {}", csv.display())),
         "{line}"
     );
     let command = line.split("; resume with: ").nth(1).unwrap();
@@ -328,7 +328,7 @@ fn interrupt_names_the_resume_command() {
         .unwrap();
     assert!(resumed.status.success(), "{resumed:?}");
     let text = String::from_utf8(resumed.stdout).unwrap();
-    assert!(text.contains("80 cases ("), "{text}");
+    assert!(text.contains("400 cases ("), "{text}");
     assert!(!text.contains("(0 already done"), "{text}");
     let whole = t.path().join("whole");
     sweep_grid(&whole, grid);
