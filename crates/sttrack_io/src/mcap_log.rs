@@ -240,6 +240,7 @@ fn scan(bytes: &[u8], topic: Option<&str>) -> Result<Scan, String> {
         if !matches!(opcode, op::SCHEMA | op::CHANNEL | op::MESSAGE) {
             continue;
         }
+        check_record_strings(opcode, data)?;
         let e = |e: mcap::McapError| e.to_string();
         match mcap::parse_record(opcode, data).map_err(e)? {
             Record::Schema { header, data } => channels
@@ -375,6 +376,57 @@ fn check_stored_records(
             return Ok(());
         };
         j = next;
+    }
+    Ok(())
+}
+
+/// Checks that every length-prefixed string of a schema or channel record fits in what is left
+/// of the record: mcap 0.26 parses them with binrw, which reserves a string's claimed length (up
+/// to 4 GiB from a `u32`) before reading it, so a 10-byte schema record claiming a
+/// 3,225,419,776-byte encoding allocated that much (found by the `mcap_log` fuzz target under
+/// AddressSanitizer). A record the file ends inside is left to the parser, which names it.
+fn check_record_strings(opcode: u8, data: &[u8]) -> Result<(), String> {
+    let (what, ids) = match opcode {
+        op::SCHEMA => ("schema", 2),   // id u16; name, encoding
+        op::CHANNEL => ("channel", 4), // id u16, schema id u16; topic, encoding, metadata
+        _ => return Ok(()),
+    };
+    // the string at byte `i`: its end, or `None` when its length does not fit in the record
+    let string_end = |i: usize| -> Result<Option<usize>, String> {
+        let Some(len) = u32_at(data, i) else {
+            return Ok(None);
+        };
+        let left = data.len().saturating_sub(i + 4);
+        match usize::try_from(len).ok().filter(|&l| l <= left) {
+            Some(l) => Ok(Some(i + 4 + l)),
+            None => Err(format!(
+                "{what} record: a string at byte {i} of the record claims {len} bytes, but only {left} are left"
+            )),
+        }
+    };
+    let mut i = ids;
+    for _ in 0..2 {
+        match string_end(i)? {
+            Some(end) => i = end,
+            None => return Ok(()),
+        }
+    }
+    if opcode == op::CHANNEL
+        && let Some(map_len) = u32_at(data, i)
+    {
+        // metadata: a byte length, then key and value strings up to it
+        let start = i + 4;
+        let end = usize::try_from(map_len)
+            .ok()
+            .and_then(|l| start.checked_add(l))
+            .map_or(data.len(), |e| e.min(data.len()));
+        i = start;
+        while i < end {
+            match string_end(i)? {
+                Some(next) => i = next,
+                None => break,
+            }
+        }
     }
     Ok(())
 }
@@ -696,6 +748,31 @@ mod tests {
         // 0 < records left < 9: not even the record header fits
         f = file(&chunk_claiming(14, "", &inner, 3));
         assert!(container_error(&f).contains("runs past the end of the chunk"));
+    }
+
+    #[test]
+    fn strings_longer_than_their_record_are_refused_before_parsing() {
+        // a channel (id 1, schema 0, topic "t", encoding "cdr") whose metadata value claims
+        // 4 GiB − 1 bytes: binrw would reserve that before reading
+        let mut body = vec![1, 0, 0, 0];
+        body.extend(string("t"));
+        body.extend(string("cdr"));
+        let mut map = string("k");
+        map.extend_from_slice(&u32::MAX.to_le_bytes());
+        body.extend_from_slice(&(map.len() as u32).to_le_bytes());
+        body.extend(&map);
+        let f = file(&record(0x04, &body));
+        let e = container_error(&f);
+        // body: 4 bytes of ids, "t" (4 + 1), "cdr" (4 + 3), map length (4), "k" (4 + 1): the
+        // value's length at byte 25, nothing after it
+        assert!(
+            e.ends_with("channel record: a string at byte 25 of the record claims 4294967295 bytes, but only 0 are left"),
+            "{e}"
+        );
+        assert!(
+            check_record_strings(op::CHANNEL, &body[..25]).is_ok(),
+            "a cut record is the parser's"
+        );
     }
 
     #[test]

@@ -229,3 +229,43 @@ fn a_grid_with_too_many_cases_is_refused() {
         "grid axis 4 `0`: the grid would have more than 1000000000000 cases"
     );
 }
+
+/// The 51-byte MCAP file the `mcap_log` fuzz target found under AddressSanitizer: its schema
+/// record (10 bytes at byte 27) claims an encoding string of 0xc0400000 = 3,225,419,776 bytes,
+/// which mcap 0.26 (binrw) reserved before reading. It is refused with a one-line error, and
+/// the test runs itself again under `ulimit -v` (1 GiB of address space, a third of the claim)
+/// so that the reservation would abort the child without the check.
+#[test]
+fn a_schema_claiming_a_3_gb_string_is_refused_under_a_memory_limit() {
+    const CHILD: &str = "STTRACK_MEMORY_LIMITED_CHILD";
+    if std::env::var_os(CHILD).is_some() {
+        let data = regression_input("mcap_log/oom-schema-string-3225419776.mcap");
+        assert_eq!(data.len(), 51);
+        let e = sttrack_io::mcap_log::parse_mcap_trajectory(&data, Path::new("x.mcap"), None, None)
+            .unwrap_err()
+            .to_string();
+        // body: id (2 bytes), name length 0 (4 bytes), then the encoding's length at byte 6
+        // with nothing after it
+        assert_eq!(
+            e,
+            "x.mcap: not a readable MCAP file: schema record: a string at byte 6 of the record claims 3225419776 bytes, but only 0 are left"
+        );
+        return;
+    }
+    let name = "a_schema_claiming_a_3_gb_string_is_refused_under_a_memory_limit";
+    let out = std::process::Command::new("sh")
+        .arg("-c")
+        .arg(r#"ulimit -v 1048576 && exec "$0" --exact "$1" --test-threads=1"#)
+        .arg(std::env::current_exe().unwrap())
+        .arg(name)
+        .env(CHILD, "1")
+        .output()
+        .expect("sh runs the test binary under ulimit -v");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success() && stdout.contains("1 passed"),
+        "the memory-limited run failed ({}):\n{stdout}\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
