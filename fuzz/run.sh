@@ -15,7 +15,13 @@
 #   FUZZ_SANITIZER=address for ASan); FUZZ_PREBUILT=1 runs the binaries already built under
 #   fuzz/target (`cargo +nightly fuzz build -s none -a`) without letting cargo rebuild them;
 #   FUZZ_FORK=N runs libFuzzer's fork mode with N worker processes (one target on N cores;
-#   --runs then counts the executions of all workers together).
+#   --runs then counts the executions of all workers together); FUZZ_MALLOC_LIMIT_MB (default
+#   2048): the largest single allocation and the RSS allowed (libFuzzer -malloc_limit_mb and
+#   -rss_limit_mb). libFuzzer can only see single allocations under a sanitizer (its malloc
+#   hooks come with the sanitizer runtime), so without one the target also runs under
+#   `ulimit -v` of that limit plus 1024 MiB: a larger allocation then fails and aborts the
+#   target (reported as a crash) instead of passing unseen because it never touches its pages.
+#   ASan reserves terabytes of shadow address space, so it runs without `ulimit -v`.
 # A crash stops that target (libFuzzer writes fuzz/artifacts/<target>/crash-*), the other targets
 # still run, and the script exits 1. Minimise a crasher with
 #   cargo +nightly fuzz tmin -s none -a <target> fuzz/artifacts/<target>/crash-...
@@ -35,7 +41,7 @@ while [ $# -gt 0 ]; do
     case "$1" in
     --runs) budget+=(-runs="$2"); budget_text="$budget_text $2 runs"; shift 2 ;;
     --seconds) budget+=(-max_total_time="$2"); budget_text="$budget_text $2 s"; shift 2 ;;
-    -h | --help) sed -n '2,21p' "$0"; exit 0 ;;
+    -h | --help) sed -n '2,28p' "$0"; exit 0 ;;
     -*) echo "unknown option $1 (see fuzz/run.sh --help)" >&2; exit 2 ;;
     *) targets+=("$1"); shift ;;
     esac
@@ -43,6 +49,7 @@ done
 [ ${#targets[@]} -gt 0 ] || targets=("${all[@]}")
 if [ ${#budget[@]} -eq 0 ]; then budget=(-max_total_time=30); budget_text="30 s"; fi
 san="${FUZZ_SANITIZER:-none}"
+mem="${FUZZ_MALLOC_LIMIT_MB:-2048}"
 
 seed() { # target, files...
     local t="$1"; shift
@@ -136,7 +143,8 @@ for t in "${targets[@]}"; do
     before=$(find "artifacts/$t" -type f \( -name "crash-*" -o -name "timeout-*" -o -name "oom-*" -o -name "leak-*" \) | wc -l)
     log="$(mktemp)"
     set +e
-    flags=("${budget[@]}" -max_len="$(max_len "$t")" -timeout=30 -rss_limit_mb=2048 -print_final_stats=1)
+    flags=("${budget[@]}" -max_len="$(max_len "$t")" -timeout=30 -rss_limit_mb="$mem"
+        -malloc_limit_mb="$mem" -print_final_stats=1)
     if [ -n "${FUZZ_FORK:-}" ]; then flags+=(-fork="$FUZZ_FORK"); fi
     if [ "${FUZZ_PREBUILT:-0}" = 1 ]; then
         run=("target/x86_64-unknown-linux-gnu/release/$t" -artifact_prefix="artifacts/$t/"
@@ -144,7 +152,10 @@ for t in "${targets[@]}"; do
     else
         run=(cargo +nightly fuzz run -s "$san" -a "$t" "corpus/$t" -- "${flags[@]}")
     fi
-    nice -n 19 "${run[@]}" \
+    if [ "${FUZZ_PREBUILT:-0}" != 1 ]; then # build outside the address-space limit
+        nice -n 19 cargo +nightly fuzz build -s "$san" -a "$t" 2>&1 | grep -E '^(error|warning: unused)' || true
+    fi
+    (if [ "$san" = none ]; then ulimit -v $(((mem + 1024) * 1024)); fi && nice -n 19 "${run[@]}") \
         2>&1 | tee "$log" | grep -E '^(#[0-9]+[[:space:]]+(INITED|DONE)|Done [0-9]+ runs|==[0-9]+== ERROR|SUMMARY|stat::|artifact_prefix|Test unit written|INFO: fuzzed for)' || true
     set -e
     after=$(find "artifacts/$t" -type f \( -name "crash-*" -o -name "timeout-*" -o -name "oom-*" -o -name "leak-*" \) | wc -l)

@@ -49,7 +49,9 @@ pub mod vehicle_limits;
 pub use error::PlanError;
 pub use profile::{ProfilePoint, SpeedProfile};
 pub use sample::{plan, resample_recorded, sample};
-pub use settings::{DecelStart, PlanSettings, Sampling, SpeedNoise, SpeedZone};
+pub use settings::{
+    DEFAULT_MAX_SAMPLES, DecelStart, PlanSettings, SampleEstimate, Sampling, SpeedNoise, SpeedZone,
+};
 
 #[cfg(test)]
 mod tests;

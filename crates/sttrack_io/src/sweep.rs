@@ -40,7 +40,21 @@ pub enum SweepError {
     /// The worker threads could not start.
     #[error(transparent)]
     Executor(#[from] ExecutorError),
+    /// The shard holds more cases than one sweep runs ([`MAX_SWEEP_CASES`]).
+    #[error(
+        "--grid: {cases} cases to run, more than the {limit} one sweep runs: split it with --shard i/n (each shard a separate sweep) or narrow the grid"
+    )]
+    TooManyCases {
+        /// Cases in the shard.
+        cases: usize,
+        /// [`MAX_SWEEP_CASES`].
+        limit: usize,
+    },
 }
+
+/// Most cases one sweep (one shard) runs: its case list and result rows are held in memory
+/// (about 0.3 kB a case), and at 10 ms a case 10⁶ cases take 2.8 hours on one core.
+pub const MAX_SWEEP_CASES: usize = 1_000_000;
 
 /// What a case runs.
 pub enum Runner {
@@ -206,6 +220,17 @@ impl Sweep {
             Some(s) => Shard::parse(s).map_err(SweepError::Shard)?,
             None => Shard::ALL,
         };
+        // counted before the case list is built: the cases with index ≡ shard.index (mod count)
+        let cases = parsed
+            .len()
+            .saturating_sub(shard.index)
+            .div_ceil(shard.count);
+        if cases > MAX_SWEEP_CASES {
+            return Err(SweepError::TooManyCases {
+                cases,
+                limit: MAX_SWEEP_CASES,
+            });
+        }
         let manifest = Manifest {
             scenario: std::iter::once(scenario.to_string())
                 .chain(sets.iter().map(|s| format!("--set {}", s.as_ref())))

@@ -74,6 +74,10 @@ pub struct SimSettings {
     /// `elevationProfile`, a `.SQX` beside a `.JD`/`.ICD`): gravity pulls it back by
     /// `g·sin θ` at its true position (default true). `false` drives every road flat.
     pub road_grade: bool,
+    /// Largest number of control steps a run may take (`target duration / dt_s + 1`), checked
+    /// before its records are allocated (about 0.5 kB a step with the outputs): default 10⁷
+    /// (27.8 h at 0.01 s); raise it for longer runs.
+    pub max_steps: u64,
 }
 
 impl Default for SimSettings {
@@ -87,6 +91,7 @@ impl Default for SimSettings {
             seed: 0,
             max_lateral_error_m: 5.0,
             road_grade: true,
+            max_steps: 10_000_000,
         }
     }
 }
@@ -109,6 +114,20 @@ pub enum SetupError {
         value: f64,
         /// What was expected.
         expected: &'static str,
+    },
+    /// The run would take more control steps than `simulation.max_steps`.
+    #[error(
+        "a target of {horizon_s:.3} s at `simulation.dt_s` = {dt_s} s takes {steps:.4e} control steps, more than `simulation.max_steps` = {limit}"
+    )]
+    TooManySteps {
+        /// The target's duration, s.
+        horizon_s: f64,
+        /// The control period, s.
+        dt_s: f64,
+        /// Steps the run would take.
+        steps: f64,
+        /// The limit.
+        limit: u64,
     },
     /// The target trajectory could not be evaluated at its start.
     #[error("target trajectory: {0}")]
@@ -272,6 +291,13 @@ pub(crate) fn check_sim(sim: &SimSettings) -> Result<(), SetupError> {
         sim.max_substep_s >= 1e-4 && sim.max_substep_s <= 1.0,
         "must be in [0.0001, 1] s",
     )?;
+    #[allow(clippy::cast_precision_loss)]
+    setting(
+        "simulation.max_steps",
+        sim.max_steps as f64,
+        sim.max_steps >= 1,
+        "must be at least 1",
+    )?;
     setting(
         "simulation.max_lateral_error_m",
         sim.max_lateral_error_m,
@@ -321,6 +347,23 @@ pub(crate) fn check_sim(sim: &SimSettings) -> Result<(), SetupError> {
         setting(field, v, v >= 0.0, "must be finite and ≥ 0")?;
     }
     Ok(())
+}
+
+/// The index of the last control step of a run of `horizon` seconds (steps `0..=n`), checked
+/// against `simulation.max_steps` before the run's records are allocated.
+fn last_step(horizon: f64, sim: &SimSettings) -> Result<usize, SetupError> {
+    let steps = (horizon / sim.dt_s + 1e-9).floor() + 1.0;
+    #[allow(clippy::cast_precision_loss)]
+    if !(steps <= sim.max_steps as f64) {
+        return Err(SetupError::TooManySteps {
+            horizon_s: horizon,
+            dt_s: sim.dt_s,
+            steps,
+            limit: sim.max_steps,
+        });
+    }
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    Ok((horizon / sim.dt_s + 1e-9).floor() as usize)
 }
 
 /// Runs `controller` on `vehicle` along `target` (positions on `path`).
@@ -460,8 +503,7 @@ pub fn run_schedule(
     let mut active = 0;
     let mut cursor = target.cursor();
     let mut ahead = target.cursor();
-    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-    let n = (horizon / sim.dt_s + 1e-9).floor() as usize;
+    let n = last_step(horizon, sim)?;
     let mut actual = Vec::with_capacity(n + 1);
     let mut log = Vec::with_capacity(n + 1);
     let mut hint = first.s;

@@ -128,6 +128,31 @@ pub enum PlanError {
         /// North, m.
         y: f64,
     },
+    /// A setting would make the plan hold more points than its limit
+    /// ([`PlanSettings::max_samples`](super::PlanSettings::max_samples)): checked from the
+    /// path's length or the profile's duration before anything is allocated.
+    #[error(
+        "`{setting}` = {value} {unit} on {extent:.3} {extent_unit} gives {count:.4e} {what}, more than the limit of {limit} (max_samples, the command line's --max-samples)"
+    )]
+    TooManySamples {
+        /// The scenario key of the setting that sizes the allocation (`sampling.dt`,
+        /// `sampling.spacing`, `profile.grid_step`).
+        setting: &'static str,
+        /// Its value, in `unit`.
+        value: f64,
+        /// Its unit (`s` or `m`).
+        unit: &'static str,
+        /// The length (m) or duration (s) it divides.
+        extent: f64,
+        /// `m` or `s`.
+        extent_unit: &'static str,
+        /// What would be held: `samples` or `grid nodes`.
+        what: &'static str,
+        /// How many, estimated before allocating.
+        count: f64,
+        /// The limit.
+        limit: u64,
+    },
     /// The samples do not form a valid trajectory (a bug if it ever happens).
     #[error("planned samples are not a valid trajectory: {0}")]
     Trajectory(#[from] TrajectoryError),

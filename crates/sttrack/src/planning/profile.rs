@@ -5,7 +5,7 @@ use super::envelope::{Grid, accel_envelope, speed_envelope};
 use super::jerk::jerk_limited;
 use super::noise::Limits;
 use super::settings::check_positive;
-use super::{PlanError, PlanSettings, Sampling};
+use super::{DEFAULT_MAX_SAMPLES, PlanError, PlanSettings, SampleEstimate, Sampling};
 use crate::road::ReferencePath;
 use crate::time::step_time;
 
@@ -20,6 +20,8 @@ pub struct SpeedProfile {
     t: Vec<f64>,
     /// Acceleration in each cell, m/s² (one fewer than nodes).
     a: Vec<f64>,
+    /// Largest number of samples [`SpeedProfile::points`] may give.
+    max_samples: u64,
 }
 
 /// One point of a speed profile.
@@ -68,6 +70,16 @@ impl SpeedProfile {
         if settings.desired_speed <= 0.0 {
             return Err(PlanError::ZeroDesiredSpeed { length });
         }
+        SampleEstimate {
+            setting: "profile.grid_step",
+            value: settings.grid_step_m,
+            unit: "m",
+            extent: length,
+            extent_unit: "m",
+            what: "grid nodes",
+            count: (length / settings.grid_step_m).ceil().max(1.0) + 1.0,
+        }
+        .check(settings.max_samples)?;
         let grid = Grid::new(path.start_station(), length, settings.grid_step_m);
         let limits = Limits::with_noise(settings, &grid)?;
         let env = speed_envelope(path, settings, &grid)?;
@@ -87,7 +99,19 @@ impl SpeedProfile {
         }
         v[0] = settings.initial_speed;
         v[n - 1] = settings.final_speed;
-        Self::from_node_speeds(grid.s0, grid.h, length, v)
+        Ok(Self::from_node_speeds(grid.s0, grid.h, length, v)?
+            .with_max_samples(settings.max_samples))
+    }
+
+    /// The profile with a different limit on the samples [`SpeedProfile::points`] may give
+    /// (default [`DEFAULT_MAX_SAMPLES`]; [`SpeedProfile::plan`] takes
+    /// [`PlanSettings::max_samples`]).
+    #[must_use]
+    pub fn with_max_samples(self, max_samples: u64) -> Self {
+        Self {
+            max_samples,
+            ..self
+        }
     }
 
     /// A profile from speeds at the nodes of a uniform station grid (`start_station`,
@@ -133,6 +157,7 @@ impl SpeedProfile {
             v,
             t,
             a,
+            max_samples: DEFAULT_MAX_SAMPLES,
         })
     }
 
@@ -224,9 +249,19 @@ impl SpeedProfile {
         }
     }
 
-    /// The profile sampled as `sampling` says, as profile points (plus the end point).
+    /// The profile sampled as `sampling` says, as profile points (plus the end point). More
+    /// samples than the profile's limit (see [`SpeedProfile::with_max_samples`]) are
+    /// [`PlanError::TooManySamples`], found before any is computed.
     pub fn points(&self, sampling: Sampling) -> Result<Vec<ProfilePoint>, PlanError> {
         let nc = self.a.len();
+        match sampling {
+            Sampling::Time { dt } => check_positive("dt", dt)?,
+            Sampling::Distance { spacing } => check_positive("spacing", spacing)?,
+        }
+        #[allow(clippy::cast_precision_loss)]
+        sampling
+            .estimate(self.duration(), self.step * nc as f64)
+            .check(self.max_samples)?;
         let last = ProfilePoint {
             t: self.duration(),
             s: self.node_station(nc),
@@ -237,7 +272,6 @@ impl SpeedProfile {
         let mut cell = 0;
         match sampling {
             Sampling::Time { dt } => {
-                check_positive("dt", dt)?;
                 let end = self.duration();
                 let mut k = 0;
                 loop {
@@ -250,7 +284,6 @@ impl SpeedProfile {
                 }
             }
             Sampling::Distance { spacing } => {
-                check_positive("spacing", spacing)?;
                 let len = self.step * nc as f64;
                 let mut k = 0;
                 loop {

@@ -1,7 +1,7 @@
 //! Target trajectories: a planned profile sampled on a path, and recorded drives resampled.
 
 use super::settings::check_non_negative;
-use super::{PlanError, PlanSettings, Sampling, SpeedProfile};
+use super::{PlanError, PlanSettings, SampleEstimate, Sampling, SpeedProfile};
 use crate::road::ReferencePath;
 use crate::time::Timestamp;
 use crate::trajectory::{Sample, Trajectory};
@@ -76,11 +76,14 @@ pub fn sample(
 /// time, so it stays comparable with the raw recording. A recording that stops in the
 /// middle is [`PlanError::Stalled`] (a station-indexed target cannot wait).
 ///
+/// At most `max_samples` points are held (the 0.5 m grid over the recorded stretch and the
+/// samples each, see [`PlanSettings::max_samples`]); beyond it [`PlanError::TooManySamples`].
+///
 /// Use it when the recording is noisy (GNSS jitter in position and speed) but its path and
 /// pace are the target; use the recording as it is when it is already clean.
 ///
 /// ```
-/// use sttrack::planning::{resample_recorded, Sampling};
+/// use sttrack::planning::{resample_recorded, Sampling, DEFAULT_MAX_SAMPLES};
 /// use sttrack::road::{Alignment, ElementSpec};
 /// use sttrack::{Sample, Timestamp, Trajectory};
 /// let road = Alignment::from_elements(0.0, 0.0, 0.0, 0.0, &[ElementSpec::Line { length: 100.0 }])
@@ -90,7 +93,8 @@ pub fn sample(
 ///     .map(|k| Sample::new(f64::from(k), 5.0 * f64::from(k), 0.2, 5.0, 0.0))
 ///     .collect();
 /// let rec = Trajectory::new(Timestamp(0), rec).unwrap();
-/// let target = resample_recorded(&rec, &road, 5.0, Sampling::Time { dt: 0.1 }).unwrap();
+/// let dt = Sampling::Time { dt: 0.1 };
+/// let target = resample_recorded(&rec, &road, 5.0, dt, DEFAULT_MAX_SAMPLES).unwrap();
 /// let s = &target.samples()[25]; // t = 2.5 s
 /// assert!((s.x - 12.5).abs() < 1e-9 && s.y == 0.0);
 /// ```
@@ -99,6 +103,7 @@ pub fn resample_recorded(
     path: &impl ReferencePath,
     smoothing_m: f64,
     sampling: Sampling,
+    max_samples: u64,
 ) -> Result<Trajectory, PlanError> {
     check_non_negative("smoothing_m", smoothing_m)?;
     let mut st: Vec<(f64, f64)> = Vec::with_capacity(recorded.len());
@@ -123,6 +128,16 @@ pub fn resample_recorded(
     if length.is_nan() || length <= 0.0 {
         return Err(PlanError::EmptyPath { length });
     }
+    SampleEstimate {
+        setting: "the recorded target's 0.5 m resampling grid",
+        value: 0.5,
+        unit: "m",
+        extent: length,
+        extent_unit: "m",
+        what: "grid nodes",
+        count: (length / 0.5).ceil().max(1.0) + 1.0,
+    }
+    .check(max_samples)?;
     #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
     let cells = ((length / 0.5).ceil() as usize).max(1);
     let h = length / cells as f64;
@@ -159,7 +174,8 @@ pub fn resample_recorded(
             *vi = (prefix[i + k + 1] - prefix[i - k]) / (2 * k + 1) as f64;
         }
     }
-    let profile = SpeedProfile::from_node_speeds(s_first, h, length, v)?;
+    let profile =
+        SpeedProfile::from_node_speeds(s_first, h, length, v)?.with_max_samples(max_samples);
     let out = sample(&profile, path, sampling)?;
     let t0 = recorded.start();
     let shifted: Vec<Sample> = out

@@ -82,11 +82,27 @@ pub struct PlanSettings {
     /// Station grid spacing, m (default 0.5). Smaller is more exact for tight curves and
     /// slower; the cost is linear in `length / grid_step_m`.
     pub grid_step_m: f64,
+    /// Largest number of points a plan may hold, counted separately for the station grid
+    /// (`length / grid_step_m + 1` nodes) and for the sampled target (`duration / dt + 1` or
+    /// `length / spacing + 1` samples, plus the end point); estimated before allocating, beyond
+    /// it [`PlanError::TooManySamples`] names the setting and the count. A resource limit, not
+    /// part of the model: default [`DEFAULT_MAX_SAMPLES`] (10⁷, about 0.7 GB of target samples
+    /// and 1 GB of CSV); raise it for very long or very finely sampled targets.
+    #[serde(default = "default_max_samples")]
+    pub max_samples: u64,
+}
+
+/// The default of [`PlanSettings::max_samples`]: 10⁷ points (a 100 km road at 0.01 m
+/// spacing, or 27.8 h at 0.01 s).
+pub const DEFAULT_MAX_SAMPLES: u64 = 10_000_000;
+
+fn default_max_samples() -> u64 {
+    DEFAULT_MAX_SAMPLES
 }
 
 impl Default for PlanSettings {
     /// Start and stop at rest, 100 km/h, 1 m/s² both ways, 1 m/s³ jerk, 2 m/s² lateral,
-    /// no noise, 0.5 m grid.
+    /// no noise, 0.5 m grid, at most [`DEFAULT_MAX_SAMPLES`] points.
     fn default() -> Self {
         Self {
             initial_speed: 0.0,
@@ -101,6 +117,7 @@ impl Default for PlanSettings {
             zones: Vec::new(),
             noise: None,
             grid_step_m: 0.5,
+            max_samples: DEFAULT_MAX_SAMPLES,
         }
     }
 }
@@ -119,6 +136,69 @@ pub enum Sampling {
         /// Spacing, m.
         spacing: f64,
     },
+}
+
+impl Sampling {
+    /// How many points sampling a profile of `duration_s` seconds over `length_m` metres
+    /// gives (every `dt` or `spacing` up to the end, plus the end point), as a float so that
+    /// an absurd step cannot overflow, with the scenario key, value and unit of the step.
+    pub fn estimate(&self, duration_s: f64, length_m: f64) -> SampleEstimate {
+        let (setting, value, unit, extent, extent_unit) = match *self {
+            Sampling::Time { dt } => ("sampling.dt", dt, "s", duration_s, "s"),
+            Sampling::Distance { spacing } => ("sampling.spacing", spacing, "m", length_m, "m"),
+        };
+        SampleEstimate {
+            setting,
+            value,
+            unit,
+            extent,
+            extent_unit,
+            what: "samples",
+            // steps k·value strictly inside the extent (as the sampler's 1e-9 margin), plus
+            // the end point
+            count: (extent / value - 1e-9).ceil().max(1.0) + 1.0,
+        }
+    }
+}
+
+/// How many points a setting makes a plan hold, estimated before allocating them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SampleEstimate {
+    /// The scenario key of the setting (`sampling.dt`, `sampling.spacing`,
+    /// `profile.grid_step`).
+    pub setting: &'static str,
+    /// Its value, in `unit`.
+    pub value: f64,
+    /// `s` or `m`.
+    pub unit: &'static str,
+    /// The duration (s) or length (m) it divides.
+    pub extent: f64,
+    /// `s` or `m`.
+    pub extent_unit: &'static str,
+    /// `samples` or `grid nodes`.
+    pub what: &'static str,
+    /// The number of points.
+    pub count: f64,
+}
+
+impl SampleEstimate {
+    /// The estimate as a [`PlanError::TooManySamples`] when it exceeds `limit`.
+    pub fn check(self, limit: u64) -> Result<(), PlanError> {
+        #[allow(clippy::cast_precision_loss)]
+        if self.count <= limit as f64 {
+            return Ok(());
+        }
+        Err(PlanError::TooManySamples {
+            setting: self.setting,
+            value: self.value,
+            unit: self.unit,
+            extent: self.extent,
+            extent_unit: self.extent_unit,
+            what: self.what,
+            count: self.count,
+            limit,
+        })
+    }
 }
 
 impl Default for Sampling {

@@ -565,7 +565,14 @@ fn recorded_drive_resampled_onto_path() {
         .collect();
     let rec = Trajectory::new(Timestamp(5_000_000_000), samples).unwrap();
     let path = East(250.0);
-    let out = resample_recorded(&rec, &path, 20.0, Sampling::Time { dt: 0.1 }).unwrap();
+    let out = resample_recorded(
+        &rec,
+        &path,
+        20.0,
+        Sampling::Time { dt: 0.1 },
+        DEFAULT_MAX_SAMPLES,
+    )
+    .unwrap();
     assert_eq!(out.epoch(), rec.epoch());
     assert_eq!(out.start(), 100.0);
     let s = out.samples();
@@ -583,7 +590,7 @@ fn recorded_drive_resampled_onto_path() {
     bad[3].x = -50.0;
     let rec = Trajectory::new(Timestamp(0), bad).unwrap();
     assert!(matches!(
-        resample_recorded(&rec, &path, 5.0, Sampling::default()),
+        resample_recorded(&rec, &path, 5.0, Sampling::default(), DEFAULT_MAX_SAMPLES),
         Err(PlanError::OffPath { index: 3, .. })
     ));
 }
@@ -604,13 +611,83 @@ fn recorded_sample_a_rounding_error_before_the_path_start() {
             .collect();
         Trajectory::new(Timestamp(0), s).unwrap()
     };
-    let out = resample_recorded(&rec(-36e-6), &road, 0.0, Sampling::Time { dt: 0.5 }).unwrap();
+    let out = resample_recorded(
+        &rec(-36e-6),
+        &road,
+        0.0,
+        Sampling::Time { dt: 0.5 },
+        DEFAULT_MAX_SAMPLES,
+    )
+    .unwrap();
     let first = out.samples()[0];
     assert_eq!((first.x, first.s), (0.0, Some(0.0)));
     // 0..50 m at the recorded 5 m/s: 10 s
     assert!((out.duration() - 10.0).abs() < 1e-9, "{}", out.duration());
     assert!(matches!(
-        resample_recorded(&rec(-5e-3), &road, 0.0, Sampling::Time { dt: 0.5 }),
+        resample_recorded(
+            &rec(-5e-3),
+            &road,
+            0.0,
+            Sampling::Time { dt: 0.5 },
+            DEFAULT_MAX_SAMPLES
+        ),
         Err(PlanError::OffPath { index: 0, .. })
     ));
+}
+
+/// 500 m at a constant 10 m/s: 50 s.
+fn constant_10mps(max_samples: u64) -> PlanSettings {
+    PlanSettings {
+        initial_speed: 10.0,
+        desired_speed: 10.0,
+        final_speed: 10.0,
+        max_samples,
+        ..PlanSettings::default()
+    }
+}
+
+#[test]
+fn sample_count_is_estimated_and_limited_before_sampling() {
+    // 50 s / 1e-4 s = 500,000 steps (k = 0 .. 499,999) plus the end point; 500 m / 1 mm the
+    // same. At the limit they plan, and the estimate is the count; one below, a typed error.
+    for sampling in [
+        Sampling::Time { dt: 1e-4 },
+        Sampling::Distance { spacing: 1e-3 },
+    ] {
+        let est = sampling.estimate(50.0, 500.0);
+        assert_eq!(est.count, 500_001.0, "{sampling:?}");
+        let tr = plan(&straight(500.0), &constant_10mps(500_001), sampling).unwrap();
+        assert_eq!(tr.len(), 500_001, "{sampling:?}");
+        let e = plan(&straight(500.0), &constant_10mps(500_000), sampling).unwrap_err();
+        assert!(
+            matches!(e, PlanError::TooManySamples { count, limit: 500_000, what: "samples", .. } if count == 500_001.0),
+            "{e:?}"
+        );
+    }
+}
+
+#[test]
+fn absurd_steps_are_refused_without_allocating() {
+    // the bombs: 1e-12 s on 500 m at 10 m/s (5·10¹³ samples) and a 1 µm grid on
+    // 500 m (5·10⁸ nodes, 11.2 GB before); each returns at once under the default 10⁷
+    let e = plan(
+        &straight(500.0),
+        &constant_10mps(DEFAULT_MAX_SAMPLES),
+        Sampling::Time { dt: 1e-12 },
+    )
+    .unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "`sampling.dt` = 0.000000000001 s on 50.000 s gives 5.0000e13 samples, more than the limit of 10000000 (max_samples, the command line's --max-samples)"
+    );
+    let fine = PlanSettings {
+        grid_step_m: 1e-6,
+        ..constant_10mps(DEFAULT_MAX_SAMPLES)
+    };
+    let e = plan(&straight(500.0), &fine, Sampling::default()).unwrap_err();
+    // 500 m / 1 µm = 5·10⁸ cells, one more node
+    assert!(
+        matches!(e, PlanError::TooManySamples { setting: "profile.grid_step", count, .. } if count == 500_000_001.0),
+        "{e:?}"
+    );
 }

@@ -83,7 +83,16 @@ pub struct Args {
     /// Output CSV (`t,x,y,v,heading,acceleration,curvature,s`).
     #[arg(long)]
     pub out: PathBuf,
+    /// Largest number of points the plan may hold, the station grid and the target's samples
+    /// each (10⁷ samples make about 1 GB of CSV). Counted before anything is allocated: a
+    /// `sampling.dt`, `sampling.spacing`, `profile.grid_step` or `profile.laps` that would give
+    /// more is refused, naming the setting and the count.
+    #[arg(long = "max-samples", value_name = "N", default_value_t = sttrack::planning::DEFAULT_MAX_SAMPLES)]
+    pub max_samples: u64,
 }
+
+/// Outputs larger than this are announced on stderr before they are written, bytes.
+pub const LARGE_OUTPUT_BYTES: u64 = 1_000_000_000;
 
 /// A road file and a desired speed given on the command line instead of a scenario (shared by
 /// `plan` and `simulate`): the `[road]` keys and `profile.desired_speed`.
@@ -305,15 +314,37 @@ fn write_atomically(path: &Path, contents: &str) -> Result<()> {
     Ok(write_file_atomic(path, contents)?)
 }
 
+/// The warning to print before writing a target CSV of `samples` rows to `out` when it will
+/// be over [`LARGE_OUTPUT_BYTES`] (estimated by [`trajectory_csv::csv_size_estimate`]).
+fn large_output_warning(samples: usize, out: &Path) -> Option<String> {
+    let size = trajectory_csv::csv_size_estimate(samples);
+    #[allow(clippy::cast_precision_loss)]
+    (size > LARGE_OUTPUT_BYTES).then(|| {
+        format!(
+            "warning: writing about {:.1} GB ({samples} samples) to {}",
+            size as f64 / 1e9,
+            out.display()
+        )
+    })
+}
+
 /// Runs the command.
 pub fn run(args: Args, global: Global) -> Result<()> {
-    let src = source(&args)?;
+    let mut src = source(&args)?;
+    src.max_samples = args.max_samples;
     let scenario = src.parse()?;
     let (road, target) = scenario.plan_target(src.base_dir())?;
     if !global.quiet {
         crate::commands::print_notes(&scenario.road_notes(src.base_dir()));
     }
-    let csv = trajectory_csv::trajectory_to_csv(&target);
+    if let Some(w) = large_output_warning(target.len(), &args.out)
+        && !global.quiet
+    {
+        eprintln!("{w}");
+    }
+    let p = crate::progress::Progress::new(global, Some(target.len() as u64), "writing CSV rows");
+    let csv = trajectory_csv::trajectory_to_csv_counting(&target, &mut |n| p.inc(n));
+    p.finish();
     write_atomically(&args.out, &csv)?;
     if !global.quiet {
         let vmax = target.samples().iter().map(|s| s.v).fold(0.0, f64::max);
@@ -330,4 +361,23 @@ pub fn run(args: Args, global: Global) -> Result<()> {
         );
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn outputs_over_a_gigabyte_are_announced() {
+        // 96 bytes a row and 64 of header: 10⁷ rows are 0.96 GB, 10,416,666 rows 1.000000 GB
+        // (999,999,936 + 64 = 10⁹ exactly, not over), one more row is over
+        let out = Path::new("t.csv");
+        assert_eq!(large_output_warning(10_000_000, out), None);
+        assert_eq!(large_output_warning(10_416_666, out), None);
+        assert_eq!(
+            large_output_warning(15_000_000, out).as_deref(),
+            Some("warning: writing about 1.4 GB (15000000 samples) to t.csv")
+        );
+        assert!(large_output_warning(10_416_667, out).is_some());
+    }
 }

@@ -54,6 +54,10 @@ pub struct Args {
     /// written as `target.csv`.
     #[arg(long, value_name = "FILE")]
     pub replan: Option<PathBuf>,
+    /// Largest number of points the planned target may hold, its station grid and its
+    /// samples each; as `plan --max-samples`.
+    #[arg(long = "max-samples", value_name = "N", default_value_t = sttrack::planning::DEFAULT_MAX_SAMPLES)]
+    pub max_samples: u64,
 }
 
 /// Everything one finished run produced.
@@ -199,6 +203,7 @@ pub fn run(args: Args, global: Global) -> Result<()> {
         None => ScenarioSource::from_text("", "command line", Origin::CommandLine)?,
     };
     args.road.apply(&mut src, false)?;
+    src.max_samples = args.max_samples;
     let sc = simulation::load_source(
         src,
         args.controller.as_deref(),

@@ -53,7 +53,26 @@ pub struct Scenario {
     #[serde(default)]
     #[schemars(skip)]
     pub simulation: Option<toml::Table>,
+    /// Largest number of points planning may hold, counted separately for the station grid
+    /// and the sampled target ([`PlanSettings::max_samples`], default
+    /// [`planning::DEFAULT_MAX_SAMPLES`] = 10⁷). A resource limit of the run, not a setting of
+    /// the scenario: never read from nor written to a file; the command line's `--max-samples`.
+    #[serde(skip, default = "default_max_samples")]
+    pub max_samples: u64,
 }
+
+fn default_max_samples() -> u64 {
+    planning::DEFAULT_MAX_SAMPLES
+}
+
+/// The ranges of the scenario settings that size an allocation: `(key, least, largest, unit,
+/// what)`. Within them, [`Scenario::max_samples`] bounds what their combination holds.
+pub const SIZE_RANGES: [(&str, f64, f64, &str, &str); 4] = [
+    ("sampling.dt", 1e-4, 3600.0, "s", "a time step"),
+    ("sampling.spacing", 1e-3, 1e4, "m", "a spacing"),
+    ("profile.grid_step", 1e-3, 100.0, "m", "a grid step"),
+    ("profile.laps", 1.0, 1e4, "", "a number of laps"),
+];
 
 /// `[target]`: a recorded drive (trajectory CSV, any of the reader's column aliases) used as
 /// the target — as it is, or resampled and smoothed onto the road (for a recording, usually
@@ -210,7 +229,7 @@ pub struct ProfileSection {
     /// `"auto"` or the absolute station where the final deceleration starts, m.
     #[schemars(with = "String")]
     pub decel_start: DecelStartField,
-    /// Station grid spacing, m (default 0.5).
+    /// Station grid spacing, m (default 0.5; 0.001–100, and at most `--max-samples` nodes).
     #[serde(deserialize_with = "de_length")]
     #[schemars(extend("unit" = "m"))]
     pub grid_step: f64,
@@ -219,7 +238,8 @@ pub struct ProfileSection {
     /// The random speed error; absent = none.
     pub noise: Option<NoiseSection>,
     /// Laps of a closed track (`[road] closed = true`) the target drives, one after the
-    /// other with stations continuing (default 1).
+    /// other with stations continuing (default 1; 1–10,000, and at most `--max-samples`
+    /// grid nodes over all laps).
     pub laps: u32,
 }
 
@@ -344,11 +364,11 @@ impl Default for NoiseSection {
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SamplingSection {
-    /// Time step, s.
+    /// Time step, s (0.0001–3600, and at most `--max-samples` samples).
     #[serde(default, deserialize_with = "de_opt_duration")]
     #[schemars(extend("unit" = "s"))]
     pub dt: Option<f64>,
-    /// Spacing along the path, m.
+    /// Spacing along the path, m (0.001–10,000, and at most `--max-samples` samples).
     #[serde(default, deserialize_with = "de_opt_length")]
     #[schemars(extend("unit" = "m"))]
     pub spacing: Option<f64>,
@@ -385,6 +405,7 @@ impl ProfileSection {
                 seed: n.seed,
             }),
             grid_step_m: self.grid_step,
+            max_samples: planning::DEFAULT_MAX_SAMPLES,
         }
     }
 }
@@ -497,6 +518,45 @@ pub fn load_road_section_with(
 }
 
 impl Scenario {
+    /// Checks the settings that size an allocation against [`SIZE_RANGES`]: an error names
+    /// the dotted key, its value and the range (`setting `sampling.dt` = 1e-12 s: expected a
+    /// time step in [0.0001, 3600] s`).
+    pub fn check_size_ranges(&self) -> Result<(), ScenarioError> {
+        let values = [
+            self.sampling.dt,
+            self.sampling.spacing,
+            Some(self.profile.grid_step),
+            Some(f64::from(self.profile.laps)),
+        ];
+        for (&(key, lo, hi, unit, what), v) in SIZE_RANGES.iter().zip(values) {
+            match v {
+                Some(v) if !(v >= lo && v <= hi) => {
+                    let unit = if unit.is_empty() {
+                        String::new()
+                    } else {
+                        format!(" {unit}")
+                    };
+                    return Err(ScenarioError::Invalid {
+                        file: self.display_name("scenario").to_string(),
+                        message: format!(
+                            "setting `{key}` = {v:e}{unit}: expected {what} in [{lo}, {hi}]{unit}"
+                        ),
+                    });
+                }
+                _ => {}
+            }
+        }
+        Ok(())
+    }
+
+    /// The planner settings of `[profile]` with this run's [`Scenario::max_samples`].
+    fn plan_settings(&self) -> PlanSettings {
+        PlanSettings {
+            max_samples: self.max_samples,
+            ..self.profile.plan_settings()
+        }
+    }
+
     /// The closed-loop setup of the `vehicle`, `controller` and `simulation` sections on top of
     /// the defaults (default car, `paper`, 0.01 s), resolved by [`crate::settings::resolve`]:
     /// profile names before fields, so their order does not matter. Every value is checked,
@@ -556,12 +616,30 @@ impl Scenario {
                     "[profile] laps = {n} needs a closed track ([road] closed = true)"
                 ),
             }),
-            n => road
-                .laps(n as usize)
-                .map_err(|source| ScenarioError::Geometry {
+            n => {
+                // the laps multiply the track's elements and the planner's grid: estimated
+                // before the laps are built
+                use sttrack::road::ReferencePath;
+                planning::SampleEstimate {
+                    setting: "profile.laps",
+                    value: f64::from(n),
+                    unit: "laps",
+                    extent: road.length(),
+                    extent_unit: "m a lap",
+                    what: "grid nodes",
+                    count: (f64::from(n) * road.length() / self.profile.grid_step).ceil() + 1.0,
+                }
+                .check(self.max_samples)
+                .map_err(|source| ScenarioError::Plan {
                     file: name.to_string(),
                     source,
-                }),
+                })?;
+                road.laps(n as usize)
+                    .map_err(|source| ScenarioError::Geometry {
+                        file: name.to_string(),
+                        source,
+                    })
+            }
         }
     }
 
@@ -599,7 +677,7 @@ impl Scenario {
             vehicle_limits::Grades::FLAT
         };
         let (settings, w) =
-            vehicle_limits::cap_to_vehicle_on(&self.profile.plan_settings(), vehicle, grades);
+            vehicle_limits::cap_to_vehicle_on(&self.plan_settings(), vehicle, grades);
         let target =
             planning::plan(&road, &settings, sampling).map_err(|source| ScenarioError::Plan {
                 file: self.display_name("scenario").to_string(),
@@ -624,7 +702,7 @@ impl Scenario {
         let Some(t) = &self.target else {
             let road = self.load_road(base_dir)?;
             let target =
-                planning::plan(&road, &self.profile.plan_settings(), sampling).map_err(plan_err)?;
+                planning::plan(&road, &self.plan_settings(), sampling).map_err(plan_err)?;
             return Ok((road, target));
         };
         let rec = self.read_recorded(t, base_dir)?;
@@ -642,7 +720,8 @@ impl Scenario {
             })?
         };
         let target = if t.resample {
-            planning::resample_recorded(&rec, &road, t.smoothing, sampling).map_err(plan_err)?
+            planning::resample_recorded(&rec, &road, t.smoothing, sampling, self.max_samples)
+                .map_err(plan_err)?
         } else {
             rec
         };

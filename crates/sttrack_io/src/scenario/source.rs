@@ -27,6 +27,10 @@ pub struct ScenarioSource {
     pub table: toml::Table,
     /// The dotted keys set so far, in order.
     pub overridden: Vec<String>,
+    /// The limit on the points planning may hold, handed to every [`Scenario`] parsed from
+    /// this source ([`Scenario::max_samples`]; default 10⁷, the command line's
+    /// `--max-samples`).
+    pub max_samples: u64,
 }
 
 fn builtin_names() -> String {
@@ -88,6 +92,7 @@ impl ScenarioSource {
             origin,
             table,
             overridden: Vec::new(),
+            max_samples: sttrack::planning::DEFAULT_MAX_SAMPLES,
         })
     }
 
@@ -149,14 +154,16 @@ impl ScenarioSource {
         Ok(())
     }
 
-    /// Parses the (overridden) table into a [`Scenario`]; its `name` defaults to the source's.
+    /// Parses the (overridden) table into a [`Scenario`]; its `name` defaults to the source's,
+    /// and the settings that size an allocation are checked ([`Scenario::check_size_ranges`]).
     pub fn parse(&self) -> Result<Scenario, ScenarioError> {
-        self.parse_as::<Scenario>().map(|mut s| {
-            if s.name.is_none() {
-                s.name = Some(self.name.clone());
-            }
-            s
-        })
+        let mut s = self.parse_as::<Scenario>()?;
+        if s.name.is_none() {
+            s.name = Some(self.name.clone());
+        }
+        s.max_samples = self.max_samples;
+        s.check_size_ranges()?;
+        Ok(s)
     }
 
     /// Parses the (overridden) table into any schema `T` (for commands that extend

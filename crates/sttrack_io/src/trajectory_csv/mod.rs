@@ -32,7 +32,10 @@ mod write;
 
 pub use columns::{has_geodetic, read_headers};
 pub use read::{parse_trajectory, read_trajectory};
-pub use write::{TRAJECTORY_COLUMNS, push_f64, push_opt, sample_row, trajectory_to_csv};
+pub use write::{
+    CSV_BYTES_PER_ROW, TRAJECTORY_COLUMNS, csv_size_estimate, push_f64, push_opt, sample_row,
+    trajectory_to_csv, trajectory_to_csv_counting,
+};
 
 pub use crate::units::LengthUnit;
 use serde::Serialize;

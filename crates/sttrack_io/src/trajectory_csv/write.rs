@@ -43,15 +43,34 @@ pub fn sample_row(s: &Sample) -> [Option<f64>; 7] {
 /// Writes a trajectory as CSV with header `t,x,y,v,heading,acceleration,curvature,s`
 /// (t in seconds since the trajectory epoch; empty cells for absent optional fields).
 pub fn trajectory_to_csv(traj: &Trajectory) -> String {
-    let mut out = String::with_capacity(traj.len() * 96 + 64);
+    trajectory_to_csv_counting(traj, &mut |_| {})
+}
+
+/// Bytes a trajectory CSV row takes on average (the capacity reserved per sample; a planned
+/// target's rows are 80–100 bytes): what [`csv_size_estimate`] multiplies.
+pub const CSV_BYTES_PER_ROW: usize = 96;
+
+/// The size of a trajectory CSV of `samples` rows, estimated before writing it, bytes.
+pub fn csv_size_estimate(samples: usize) -> u64 {
+    (samples as u64).saturating_mul(CSV_BYTES_PER_ROW as u64) + 64
+}
+
+/// [`trajectory_to_csv`], calling `rows_done(n)` after every block of `n` rows (65,536, the
+/// last one shorter): for a progress bar on a large target.
+pub fn trajectory_to_csv_counting(traj: &Trajectory, rows_done: &mut dyn FnMut(u64)) -> String {
+    const BLOCK: usize = 1 << 16;
+    let mut out = String::with_capacity(traj.len() * CSV_BYTES_PER_ROW + 64);
     out.push_str("t,x,y,v,heading,acceleration,curvature,s\n");
-    for s in traj.samples() {
-        sttrack::time::push_secs(&mut out, s.t);
-        for v in sample_row(s) {
-            out.push(',');
-            push_opt(&mut out, v);
+    for block in traj.samples().chunks(BLOCK) {
+        for s in block {
+            sttrack::time::push_secs(&mut out, s.t);
+            for v in sample_row(s) {
+                out.push(',');
+                push_opt(&mut out, v);
+            }
+            out.push('\n');
         }
-        out.push('\n');
+        rows_done(block.len() as u64);
     }
     out
 }
