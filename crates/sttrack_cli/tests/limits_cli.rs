@@ -94,7 +94,7 @@ fn a_plan_beyond_max_samples_is_refused_before_it_is_allocated() {
     let err = refusal(tmp.path(), &out);
     assert_eq!(
         err,
-        "error: line: `sampling.dt` = 0.0001 s on 50.000 s gives 5.0000e5 samples, more than the limit of 500000 (max_samples, the command line's --max-samples)\n"
+        "error: line: profile: `sampling.dt` = 0.0001 s on 50.000 s gives 5.0000e5 samples, more than the limit of 500000 (max_samples, the command line's --max-samples)\n"
     );
     // the station grid counts too: 500 m / 0.001 m = 500,000 cells, 500,001 nodes
     let (tmp, out) = run(
