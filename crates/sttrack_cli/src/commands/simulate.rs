@@ -58,6 +58,10 @@ pub struct Args {
     /// written as `target.csv`.
     #[arg(long, value_name = "FILE")]
     pub replan: Option<PathBuf>,
+    /// Largest number of points the planned target may hold, its station grid and its
+    /// samples each; as `plan --max-samples`.
+    #[arg(long = "max-samples", value_name = "N", default_value_t = sttrack::planning::DEFAULT_MAX_SAMPLES)]
+    pub max_samples: u64,
 }
 
 /// Everything one finished run produced.
@@ -197,6 +201,7 @@ pub fn run(args: Args, global: Global) -> Result<()> {
     };
     args.road.apply(&mut src, false)?;
     crate::commands::plan::set_heading_unit(&mut src, args.heading_unit)?;
+    src.max_samples = args.max_samples;
     let sc = simulation::load_source(
         src,
         args.controller.as_deref(),
