@@ -112,7 +112,7 @@ fn fit_warnings() {
     // x = 0, 1, 2, 1, 0 runs back on itself
     let back = [(0.0, 0.0), (1.0, 0.0), (2.0, 0.0), (1.0, 0.0), (0.0, 0.0)];
     let a = fit_points(&back, &FitOptions::default()).unwrap();
-    let w = fit_report(&a, &back).warnings();
+    let w = fit_report(&a, &back, false).warnings();
     assert!(
         w.iter()
             .any(|w| w.starts_with("the points reverse direction at point 3 (1 reversal(s))")),
@@ -127,7 +127,7 @@ fn fit_warnings() {
         (0.0, 0.0),
     ];
     let a = fit_points(&square, &FitOptions::default()).unwrap();
-    let rep = fit_report(&a, &square);
+    let rep = fit_report(&a, &square, false);
     assert!(rep.max_deviation_m > 10.0, "{rep:?}");
     assert!(
         rep.warnings()[0].starts_with("the fitted path strays"),
@@ -150,8 +150,12 @@ fn fit_warnings() {
             }
         })
         .collect();
-    let loose = fit_report(&fit_points(&dense, &FitOptions::default()).unwrap(), &dense);
-    let close = fit_report(&fit_points(&dense, &tight).unwrap(), &dense);
+    let loose = fit_report(
+        &fit_points(&dense, &FitOptions::default()).unwrap(),
+        &dense,
+        false,
+    );
+    let close = fit_report(&fit_points(&dense, &tight).unwrap(), &dense, false);
     assert!(
         close.max_deviation_m < loose.max_deviation_m,
         "{loose:?} {close:?}"

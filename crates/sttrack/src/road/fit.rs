@@ -10,6 +10,7 @@
 //! turning into curvature spikes. Each knot interval becomes one `paramPoly3` element stationed
 //! by its exact arc length; the alignment starts at station 0.
 
+use super::gaps::{PathGap, gap_warning, path_gaps};
 use super::{Alignment, AlignmentError, Element, Geometry, ParamCurve};
 use thiserror::Error;
 
@@ -458,16 +459,29 @@ pub struct FitReport {
     /// 0-based indices of points where the path reverses (the chords before and after turn by
     /// more than 90°).
     pub reversals: Vec<usize>,
+    /// Chords far longer than the points' spacing, which the fit bridges with no point to
+    /// follow ([`path_gaps`]; a closed track's closing chord included).
+    pub gaps: Vec<PathGap>,
+    /// Median spacing of the points, m (the chords longer than 1 µm).
+    pub median_spacing_m: f64,
 }
 
 /// Largest deviation worth a warning, m ([`FitReport::warnings`]).
 pub const FIT_WARN_DEVIATION_M: f64 = 0.5;
 
 impl FitReport {
-    /// Warning texts: a deviation above [`FIT_WARN_DEVIATION_M`], and each reversal (at most
-    /// five listed). Point numbers are 1-based.
+    /// Warning texts: a deviation above [`FIT_WARN_DEVIATION_M`], each reversal (at most
+    /// five listed) and each gap (at most five, then their count). Point numbers are 1-based.
     pub fn warnings(&self) -> Vec<String> {
-        let mut w = Vec::new();
+        let mut w: Vec<String> = self
+            .gaps
+            .iter()
+            .take(5)
+            .map(|g| gap_warning(g, self.median_spacing_m))
+            .collect();
+        if self.gaps.len() > 5 {
+            w.push(format!("{} gaps in all", self.gaps.len()));
+        }
         if self.max_deviation_m > FIT_WARN_DEVIATION_M {
             w.push(format!(
                 "the fitted path strays {:.3} m from point {} (more than {FIT_WARN_DEVIATION_M} m): use a smaller knot spacing or smoothing",
@@ -535,7 +549,8 @@ fn deviation(a: &Alignment, ends: &[(f64, f64); 2], x: f64, y: f64, hint: f64) -
     }
 }
 
-/// Measures a fit against its points: the largest deviation and the reversals.
+/// Measures a fit against its points: the largest deviation, the reversals and the gaps
+/// (`closed`: the closing chord too, as [`FitOptions::closed`] fits it).
 ///
 /// The points run in travel order from the fit's start: each is projected from the foot of
 /// the one before, the first from the start (so the projection samples, which a search
@@ -546,7 +561,7 @@ fn deviation(a: &Alignment, ends: &[(f64, f64); 2], x: f64, y: f64, hint: f64) -
 /// the fit, `l` apart, holds no point farther than `(d_a + d_b + l)/2`, and is skipped once
 /// that is no more than the largest deviation found. A close fit skips little; a fit that
 /// strays kilometres skips most of its chords.
-pub fn fit_report(a: &Alignment, points: &[(f64, f64)]) -> FitReport {
+pub fn fit_report(a: &Alignment, points: &[(f64, f64)], closed: bool) -> FitReport {
     use super::ReferencePath;
     let (p0, p1) = (a.pose_at(a.start_station()), a.pose_at(a.end_station()));
     let ends = [(p0.x, p0.y), (p1.x, p1.y)];
@@ -589,10 +604,13 @@ pub fn fit_report(a: &Alignment, points: &[(f64, f64)]) -> FitReport {
             stack.push((ka, (da, sa), km, (dm, sm)));
         }
     }
+    let (gaps, median_spacing_m) = path_gaps(points, closed);
     FitReport {
         max_deviation_m: worst.0,
         max_deviation_index: worst.1,
         reversals: reversals(points),
+        gaps,
+        median_spacing_m,
     }
 }
 

@@ -10,6 +10,7 @@
 mod alignment;
 mod element;
 mod fit;
+mod gaps;
 mod offset;
 mod path;
 
@@ -22,5 +23,6 @@ pub use fit::{
     FIT_WARN_DEVIATION_M, FitError, FitOptions, FitReport, MAX_FIT_LENGTH_RATIO, MAX_KNOTS,
     fit_points, fit_report, reversals,
 };
+pub use gaps::{GAP_MIN_M, GAP_SPACING_FACTOR, PathGap, path_gaps};
 pub use offset::{CubicProfile, CubicRecord, LateralOffset};
 pub use path::{PathPose, Projection, ReferencePath};

@@ -174,6 +174,6 @@ pub fn fit_path_report(
 ) -> Result<(Alignment, FitReport), RoadError> {
     let pts = read_points(text, name, opts.length_unit)?;
     let a = fit_points(&pts, &opts.fit).map_err(fit_err(name))?;
-    let report = fit_report(&a, &pts);
+    let report = fit_report(&a, &pts, opts.fit.closed);
     Ok((a, report))
 }

@@ -3,7 +3,9 @@
 //! Line 1: start station; line 2: `X, Y, azimuth` (X north, Y east, metres; azimuth in radians
 //! clockwise from north); then one element per line: `1, L` straight; `2, R, L, d` arc;
 //! `3, A, R, d` clothoid ∞ → R; `4, A, R, d` clothoid R → ∞; `6, A, R1, R2, d` clothoid
-//! R1 → R2 (`d` = +1 right turn, −1 left); `0, 0, 0` ends the list.
+//! R1 → R2 (`d` = +1 right turn, −1 left); `0, 0, 0` ends the list. The end marker is
+//! required: a file cut short (a copy broken off, a download stopped) would otherwise read as a
+//! shorter road, its last line possibly a number cut in two.
 
 use super::{RoadError, geometry_err, parse_station};
 use std::f64::consts::FRAC_PI_2;
@@ -110,7 +112,9 @@ pub(crate) fn parse_icd(text: &str, name: &str) -> Result<Alignment, RoadError> 
     let (mut x, mut y, mut h) = (east, north, FRAC_PI_2 - az);
     let mut elements = Vec::new();
     let mut ended = false;
+    let mut last_line = ln;
     for (ln, line) in lines {
+        last_line = ln;
         if ended {
             return Err(err(ln, "data after the `0, 0, 0` end marker".into()));
         }
@@ -140,6 +144,15 @@ pub(crate) fn parse_icd(text: &str, name: &str) -> Result<Alignment, RoadError> 
     }
     if elements.is_empty() {
         return Err(err(1, "no elements".into()));
+    }
+    if !ended {
+        return Err(err(
+            last_line,
+            format!(
+                "the element list ends without the `0, 0, 0` end marker after {} elements: the file looks cut short",
+                elements.len()
+            ),
+        ));
     }
     Alignment::from_placed(station, elements).map_err(geometry_err(name))
 }

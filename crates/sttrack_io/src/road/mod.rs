@@ -171,6 +171,15 @@ pub enum RoadError {
         /// What was asked for and what exists.
         message: String,
     },
+    /// An option that does not apply to the file's format (`closed` on anything but a
+    /// path CSV or a CommonRoad lanelet centre line).
+    #[error("{file}: {message}")]
+    NotApplicable {
+        /// The file.
+        file: String,
+        /// The option, the format and what to do.
+        message: String,
+    },
     /// The elements do not form a valid alignment.
     #[error("{file}: {cause}")]
     Geometry {
@@ -292,6 +301,7 @@ fn parse_uncut(
 ) -> Result<(Alignment, RoadFormat, Vec<String>), RoadError> {
     let text = decode_text(text_bytes);
     let format = detect_format(&text, name, opts)?;
+    check_closed(format, name, path_opts)?;
     let mut notes = Vec::new();
     let a = match format {
         RoadFormat::Jd => jd::parse_jd_table(&text, name)?.alignment(name)?,
@@ -320,6 +330,30 @@ fn parse_uncut(
         }
     };
     Ok((a, format, notes))
+}
+
+/// `closed` makes the fit of points periodic: it applies to a path CSV and to the fitted
+/// centre line of a CommonRoad lanelet route, and is refused for the formats whose geometry is
+/// given (`.JD`, `.ICD`, LandXML, OpenDRIVE), where it would be ignored.
+fn check_closed(
+    format: RoadFormat,
+    name: &str,
+    path_opts: &CsvPathOptions,
+) -> Result<(), RoadError> {
+    let what = match format {
+        RoadFormat::Csv | RoadFormat::CommonRoad => return Ok(()),
+        _ if !path_opts.fit.closed => return Ok(()),
+        RoadFormat::Jd => "a .JD PI table",
+        RoadFormat::Icd => "an .ICD element list",
+        RoadFormat::LandXml => "a LandXML alignment",
+        RoadFormat::Xodr => "an OpenDRIVE road",
+    };
+    Err(RoadError::NotApplicable {
+        file: name.to_string(),
+        message: format!(
+            "`closed` (--closed, [road] closed) applies to path CSV files and CommonRoad lanelets only, whose points are fitted; {what} gives its geometry and is not fitted: leave `closed` out"
+        ),
+    })
 }
 
 /// The lanelet (`opts.road`) or lanelet route (`opts.route`) of a CommonRoad scenario.

@@ -525,14 +525,18 @@ impl Scenario {
 
     /// The notes of reading a `[road]` that follows an OpenDRIVE route (`route`): the roads
     /// taken with lanes and lengths, the ways not taken at branches, joints above 1 mm /
-    /// 0.1°; and of a `.JD`/`.ICD` file, the `.SQX` vertical profile found beside it. Empty
-    /// otherwise, or when the road cannot be read (loading it reports that).
+    /// 0.1°; of a `.JD`/`.ICD` file, the `.SQX` vertical profile found beside it; of a path
+    /// CSV, the fit's warnings (straying, reversals, gaps). Empty otherwise, or when the road
+    /// cannot be read (loading it reports that).
     pub fn road_notes(&self, base_dir: Option<&Path>) -> Vec<String> {
-        let pi_file = self.road.file.as_deref().is_some_and(|f| {
+        let noted_file = self.road.file.as_deref().is_some_and(|f| {
             let format = self.road.format.or_else(|| RoadFormat::from_name(f));
-            matches!(format, Some(RoadFormat::Jd | RoadFormat::Icd))
+            matches!(
+                format,
+                Some(RoadFormat::Jd | RoadFormat::Icd | RoadFormat::Csv)
+            )
         });
-        if self.road.route.is_none() && !pi_file {
+        if self.road.route.is_none() && !noted_file {
             return Vec::new();
         }
         load_road_section_with(&self.road, base_dir, self.display_name("scenario"))
