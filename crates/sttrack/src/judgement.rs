@@ -16,6 +16,20 @@
 //! target's path (the polyline of its samples) gives the cross-track error and the time at
 //! which the target passed that point; `arrival_time_error = t₀ − t_pass` (positive: the vehicle
 //! arrives **late** there, which is the same situation as a negative lead–lag).
+//!
+//! **Where the same-place errors are defined.** Both need the foot point inside the target's
+//! span: P′ before the path's first point or beyond its last has no foot on the path (its
+//! nearest point is an end, whose distance is no cross-track error), so both are `None` there.
+//! So is P′ beyond a point where the path reverses (arrives and leaves turning by more than
+//! 90°, as the position noise of a target coming to a stop makes it do): the target went no
+//! farther, and that tip is an end like the last point. A foot at a corner of the path (a turn
+//! of at most 90°) is within the span.
+//! The arrival time needs, beyond that, a target that *moves past* the foot point: the target's
+//! mean speed over the path segment holding the foot (its length over its duration) must be
+//! at least [`JudgementSettings::min_speed_mps`] — at a foot on a sample point, over both
+//! segments that meet there. Where the target stands still every time of its stop is a time it
+//! "passed" that point, so no arrival time is defined (a CommonRoad obstacle standing for 3 s
+//! judged against itself gave arrival-time errors up to 2.9 s before this rule).
 
 use crate::angle::wrap_pi;
 use crate::trajectory::{OutOfSpan, State, Trajectory};
@@ -29,7 +43,11 @@ pub struct JudgementSettings {
     pub threshold_m: f64,
     /// Lateral class threshold, m (default 0.5, like the longitudinal one): |Δn| ≤ threshold is *on line*.
     pub lateral_threshold_m: f64,
-    /// Minimum target speed, m/s, above which lead–lag is also expressed as time Δp / v (default 0.5).
+    /// Minimum target speed, m/s (default 0.5), for the two errors in seconds: lead–lag is also
+    /// expressed as time Δp / v where the target's speed at t is at least this, and the
+    /// arrival-time error is defined where the target passed the foot point at least this fast
+    /// (the mean speed of the path segment holding it). Below it a small speed would blow a
+    /// small distance up into a large time, and a standing target has no time of passage.
     pub min_speed_mps: f64,
     /// Target speed, m/s, below which the tangent comes from the heading (default 1e-3).
     pub stopped_speed_mps: f64,
@@ -143,9 +161,12 @@ pub struct Deviation {
     pub heading_error: f64,
     /// Δp / v, s, where the target speed is at least the minimum speed.
     pub lead_lag_time: Option<f64>,
-    /// Signed distance from the target path (left positive), m.
+    /// Signed distance from the target path (left positive), m; `None` where P′ lies before
+    /// the path's first point or beyond its last (see the module docs).
     pub cross_track: Option<f64>,
-    /// t₀ − (time the target passed the projected point), s: positive late.
+    /// t₀ − (time the target passed the projected point), s: positive late; `None` outside the
+    /// path's span and where the target passed the foot point slower than
+    /// [`JudgementSettings::min_speed_mps`] (see the module docs).
     pub arrival_time_error: Option<f64>,
     /// Longitudinal class.
     pub longitudinal: LongitudinalClass,
@@ -187,8 +208,10 @@ pub fn deviation(
         speed_error: v - target.v,
         heading_error: wrap_pi(heading - target.heading),
         lead_lag_time: (speed >= settings.min_speed_mps).then(|| dp / speed),
-        cross_track: cross.map(|c| c.offset),
-        arrival_time_error: cross.map(|c| target.t - c.t),
+        cross_track: cross.filter(|c| c.within_span).map(|c| c.offset),
+        arrival_time_error: cross
+            .filter(|c| c.within_span && c.passing_speed_mps >= settings.min_speed_mps)
+            .map(|c| target.t - c.t),
         longitudinal: lon,
         lateral_class: lat,
     }
@@ -246,6 +269,14 @@ pub struct PathPoint {
     pub segment: usize,
     /// Fraction along that segment, in [0, 1].
     pub u: f64,
+    /// Whether the foot lies within the path's span: `false` when the point lies before the
+    /// path's first point, beyond its last or beyond a reversal (the foot is then that end or
+    /// tip, and `offset` the distance to it), or the path never moves.
+    pub within_span: bool,
+    /// The target's mean speed where it passed the foot, m/s: the length over the duration of
+    /// the segment holding it, the smaller of the two at a foot on a sample point (0 on a
+    /// stretch where the target stood).
+    pub passing_speed_mps: f64,
 }
 
 /// Projects points onto a trajectory's polyline, warm-started from the previous answer so
@@ -254,14 +285,84 @@ pub struct PathPoint {
 pub struct PathProjector<'a> {
     samples: &'a [crate::trajectory::Sample],
     last: Option<usize>,
+    /// For each sample, the last segment of non-zero length ending at or before it and the
+    /// first starting at or after it (`usize::MAX`: none), so that the directions the path
+    /// arrives and leaves a sample point with are found in O(1) across a stop's repeated points.
+    moving_in: Vec<usize>,
+    moving_out: Vec<usize>,
 }
 
 impl<'a> PathProjector<'a> {
     /// A projector over the samples of `target`.
     pub fn new(target: &'a Trajectory) -> Self {
+        let samples = target.samples();
+        let n = samples.len();
+        let moves = |i: usize| samples[i].x != samples[i + 1].x || samples[i].y != samples[i + 1].y;
+        let mut moving_in = vec![usize::MAX; n];
+        for k in 1..n {
+            moving_in[k] = if moves(k - 1) {
+                k - 1
+            } else {
+                moving_in[k - 1]
+            };
+        }
+        let mut moving_out = vec![usize::MAX; n];
+        for k in (0..n.saturating_sub(1)).rev() {
+            moving_out[k] = if moves(k) { k } else { moving_out[k + 1] };
+        }
         Self {
-            samples: target.samples(),
+            samples,
             last: None,
+            moving_in,
+            moving_out,
+        }
+    }
+
+    /// The direction (not normalised) of segment `i`, if it exists.
+    fn direction(&self, i: usize) -> Option<(f64, f64)> {
+        let (a, b) = (self.samples.get(i)?, self.samples.get(i.checked_add(1)?)?);
+        Some((b.x - a.x, b.y - a.y))
+    }
+
+    /// Mean speed of the target over segment `i`, m/s (`∞` for a segment that does not exist).
+    fn segment_speed(&self, i: Option<usize>) -> f64 {
+        match i.and_then(|i| Some((self.samples.get(i)?, self.samples.get(i + 1)?))) {
+            Some((a, b)) => (b.x - a.x).hypot(b.y - a.y) / (b.t - a.t),
+            None => f64::INFINITY,
+        }
+    }
+
+    /// Whether the foot `(segment, u)` of `(x, y)` lies within the path's span (see
+    /// [`PathPoint::within_span`]): a foot inside a segment always; a foot on sample point V
+    /// unless the point lies before the path's start at V, beyond its end at V, or beyond a
+    /// reversal at V (the path arrives and leaves V turning by more than 90°, a tip it went
+    /// no farther than). Segments of zero length (a stop) are passed over.
+    fn within_span(&self, segment: usize, u: f64, x: f64, y: f64) -> bool {
+        let Some(step) = self.direction(segment) else {
+            return false;
+        };
+        let moving = step != (0.0, 0.0);
+        if moving && u > 0.0 && u < 1.0 {
+            return true;
+        }
+        let k = if moving && u == 1.0 {
+            segment + 1
+        } else {
+            segment
+        };
+        let Some(v) = self.samples.get(k) else {
+            return false;
+        };
+        let (px, py) = (x - v.x, y - v.y);
+        let dot = |d: (f64, f64)| px * d.0 + py * d.1;
+        let dir = |table: &[usize]| table.get(k).and_then(|&i| self.direction(i));
+        match (dir(&self.moving_in), dir(&self.moving_out)) {
+            (None, None) => false,
+            (None, Some(out)) => dot(out) >= 0.0,
+            (Some(inc), None) => dot(inc) <= 0.0,
+            (Some(inc), Some(out)) => {
+                inc.0 * out.0 + inc.1 * out.1 >= 0.0 || !(dot(inc) > 0.0 && dot(out) < 0.0)
+            }
         }
     }
 
@@ -331,11 +432,24 @@ impl<'a> PathProjector<'a> {
         let b = &self.samples[best + 1];
         let dist = d2.sqrt();
         let offset = if cross >= 0.0 { dist } else { -dist };
+        // at a sample point, the target passed it over both segments meeting there
+        let neighbour = if u == 0.0 {
+            best.checked_sub(1)
+        } else if u == 1.0 {
+            Some(best + 1)
+        } else {
+            None
+        };
+        let passing_speed_mps = self
+            .segment_speed(Some(best))
+            .min(self.segment_speed(neighbour));
         Some(PathPoint {
             offset,
             t: a.t + u * (b.t - a.t),
             segment: best,
             u,
+            within_span: self.within_span(best, u, x, y),
+            passing_speed_mps,
         })
     }
 }
@@ -454,6 +568,67 @@ mod tests {
         assert_relative_eq!(d.lead_lag, 0.5f64.cos(), epsilon = 1e-12);
         assert_relative_eq!(d.lateral, -(0.5f64.sin()), epsilon = 1e-12);
         assert!(d.lead_lag_time.is_none());
+    }
+
+    /// A target at 1 m/s along x for 10 s, standing at x = 10 from t = 10 s to 13 s, then on
+    /// at 1 m/s to x = 15; judged against itself every error is 0 where defined. The arrival
+    /// time is left out at the four samples t = 10, 11, 12, 13 s, where a segment of the stop
+    /// (speed 0) meets the foot; the cross-track is defined everywhere.
+    #[test]
+    fn a_standing_target_has_no_arrival_time() {
+        let s = (0..=18).map(|k| {
+            let t = f64::from(k);
+            let x = if k <= 10 { t } else { (t - 3.0).max(10.0) };
+            Sample::new(t, x, 0.0, 1.0, 0.0)
+        });
+        let tg = Trajectory::new(Timestamp(0), s.collect()).unwrap();
+        let ev = evaluate(&tg, &tg, &JudgementSettings::default());
+        let undefined: Vec<f64> = ev
+            .deviations
+            .iter()
+            .filter(|d| d.arrival_time_error.is_none())
+            .map(|d| d.t)
+            .collect();
+        assert_eq!(undefined, [10.0, 11.0, 12.0, 13.0]);
+        for d in &ev.deviations {
+            assert_eq!(d.cross_track, Some(0.0));
+            if let Some(e) = d.arrival_time_error {
+                assert!(e.abs() < 1e-12, "{} {e}", d.t);
+            }
+        }
+        // an actual standing 0.5 m left of the stop from t = 9 s to 14 s: its foot is the stop,
+        // the target's time there is undefined, not "late by up to 4 s"
+        let ac: Vec<Sample> = (9..=14)
+            .map(|k| Sample::new(f64::from(k), 10.0, 0.5, 0.0, 0.0))
+            .collect();
+        let ac = Trajectory::new(Timestamp(0), ac).unwrap();
+        let ev = evaluate(&tg, &ac, &JudgementSettings::default());
+        for d in &ev.deviations {
+            assert_eq!((d.cross_track, d.arrival_time_error), (Some(0.5), None));
+        }
+    }
+
+    /// Before the target's first point and beyond its last the nearest point of the path is an
+    /// end: no cross-track or arrival time there. On a 10 m/s line from x = 0 to 100 m, an
+    /// actual 20 m behind and 1 m left is before the start for the first 2 s (t = 0..1.9 s,
+    /// 20 samples; at t = 2 s its foot is the first point, square to the path); 20 m ahead and
+    /// 1 m right it is beyond the end for the last 2 s.
+    #[test]
+    fn same_place_errors_are_left_out_beyond_the_path_ends() {
+        let tg = straight(10.0);
+        for (dx, dy, outside) in [(-20.0, 1.0, 0..20), (20.0, -1.0, 81..101)] {
+            let ev = evaluate(&tg, &shifted(&tg, dx, dy), &JudgementSettings::default());
+            for (k, d) in ev.deviations.iter().enumerate() {
+                if outside.contains(&k) {
+                    assert_eq!((d.cross_track, d.arrival_time_error), (None, None), "{k}");
+                } else {
+                    assert_relative_eq!(d.cross_track.unwrap(), dy, epsilon = 1e-12);
+                    let e = d.arrival_time_error.unwrap();
+                    assert_relative_eq!(e, -dx / 10.0, epsilon = 1e-9);
+                }
+                assert_relative_eq!(d.lateral, dy, epsilon = 1e-12);
+            }
+        }
     }
 
     #[test]

@@ -128,11 +128,29 @@ pub struct ClassShares {
     pub share: f64,
 }
 
+/// Judged samples left out of the series that are not defined everywhere (see
+/// [`crate::judgement`]): each count is the samples minus that series' `count`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct LeftOut {
+    /// Without `lead_lag_time`: the target slower than `min_speed_mps` at that instant.
+    pub lead_lag_time: usize,
+    /// Without `cross_track`: the actual position before the target path's first point or
+    /// beyond its last.
+    pub cross_track: usize,
+    /// Without `arrival_time_error`: outside the path's span as for `cross_track`, or the
+    /// target passed the foot point slower than `min_speed_mps` (it stood there).
+    pub arrival_time_error: usize,
+}
+
 /// Summary of a judged run: statistics of every error and the class shares.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
     /// Evaluated samples.
     pub samples: usize,
+    /// Evaluated samples left out of the lead–lag time, cross-track and arrival-time series
+    /// (where those are not defined). Absent from summaries written before it (read as 0).
+    #[serde(default)]
+    pub left_out: LeftOut,
     /// Evaluated duration, s.
     pub duration_s: f64,
     /// Lead–lag Δp, m.
@@ -235,8 +253,14 @@ impl Summary {
             cross_track,
             arrival_time_error,
         ] = acc.map(StatsAccumulator::finish);
+        let missing = |s: &Option<Stats>| n - s.map_or(0, |s| s.count);
         Self {
             samples: n,
+            left_out: LeftOut {
+                lead_lag_time: missing(&lead_lag_time),
+                cross_track: missing(&cross_track),
+                arrival_time_error: missing(&arrival_time_error),
+            },
             duration_s,
             lead_lag,
             lateral,
@@ -319,6 +343,13 @@ mod tests {
         assert_eq!((lt.count, lt.min, lt.max), (2, -0.1, 0.05));
         assert_eq!(s.cross_track.unwrap().max_abs, 0.2);
         assert!(s.arrival_time_error.is_none());
+        // the second record has no lead–lag time or cross-track, no record an arrival time
+        let left = LeftOut {
+            lead_lag_time: 1,
+            cross_track: 1,
+            arrival_time_error: 3,
+        };
+        assert_eq!(s.left_out, left);
         // time shares: the first record stands for 0.5 s of 2 s
         assert_eq!((s.lead.count, s.lead.time_s, s.lead.share), (1, 0.5, 0.25));
         assert_eq!((s.samples, s.duration_s), (3, 2.0));

@@ -68,7 +68,11 @@ proptest! {
             prop_assert!(close(p.speed_error, q.speed_error));
             prop_assert!(angle_close(p.heading_error, q.heading_error));
             prop_assert_eq!(p.longitudinal, q.longitudinal);
-            prop_assert!((p.cross_track.unwrap() - q.cross_track.unwrap()).abs() < 1e-7);
+            // defined alike (inside the target's span) and equal where defined
+            prop_assert_eq!(p.cross_track.is_some(), q.cross_track.is_some());
+            if let (Some(c), Some(d)) = (p.cross_track, q.cross_track) {
+                prop_assert!((c - d).abs() < 1e-7);
+            }
         }
     }
 
@@ -91,7 +95,10 @@ proptest! {
             prop_assert!((p.lead_lag - q.lead_lag).abs() < 1e-9);
             prop_assert!((p.lateral + q.lateral).abs() < 1e-9);
             prop_assert!(angle_close(p.heading_error, -q.heading_error));
-            prop_assert!((p.cross_track.unwrap() + q.cross_track.unwrap()).abs() < 1e-9);
+            prop_assert_eq!(p.cross_track.is_some(), q.cross_track.is_some());
+            if let (Some(c), Some(d)) = (p.cross_track, q.cross_track) {
+                prop_assert!((c + d).abs() < 1e-9);
+            }
         }
     }
 }

@@ -48,6 +48,46 @@ fn evaluate_one_obstacle_against_another() {
     assert!((first[8] - 0.0582).abs() < 1e-9, "{}", rows[0]);
 }
 
+/// `summary.json`, the figures and the report say which obstacles were judged, not only the
+/// file (once, as both come from it): "USA_US101-4_1_T-1.xml obstacle 442 vs obstacle 427".
+/// The printed table says how many samples the same-place errors leave out (62 before 427's
+/// first point, see crates/sttrack_io/tests/same_place.rs).
+#[test]
+fn evaluate_names_the_obstacles_it_judged() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let f = fx("USA_US101-4_1_T-1.xml");
+    let a = sttrack()
+        .args(["evaluate", "--target", &f, "--target-obstacle", "427"])
+        .args(["--actual", &f, "--actual-obstacle", "442", "--out"])
+        .arg(&out)
+        .assert()
+        .success();
+    let stdout = String::from_utf8_lossy(&a.get_output().stdout).into_owned();
+    assert!(
+        stdout.contains(
+            "left out: cross-track at 62 samples (outside the target's span), arrival time at 62"
+        ),
+        "{stdout}"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["target"], f.as_str());
+    assert_eq!(summary["target_selection"], "obstacle 427");
+    assert_eq!(summary["actual_selection"], "obstacle 442");
+    assert_eq!(summary["summary"]["left_out"]["cross_track"], 62);
+    let title = "USA_US101-4_1_T-1.xml obstacle 442 vs obstacle 427";
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(html.contains(&format!("<title>sttrack report · {title}</title>")));
+    assert!(
+        html.contains(&format!("{f} obstacle 427")),
+        "target row of the settings"
+    );
+    assert!(html.contains("cross-track left out at 62 of 101 samples"));
+    let svg = std::fs::read_to_string(out.join("run.svg")).unwrap();
+    assert!(svg.contains(title), "run.svg title");
+}
+
 #[test]
 fn evaluate_needs_an_obstacle_and_names_them() {
     let dir = tempfile::tempdir().unwrap();

@@ -1,7 +1,7 @@
 //! Evaluation outputs: `errors.csv` (one row per judged sample) and `summary.json`.
 
 use crate::trajectory_csv::{self, CsvOptions, PositionSource, push_f64, push_opt};
-use crate::trajectory_file::{Source, is_mcap, is_xml, read_trajectory_file};
+use crate::trajectory_file::{InputTrajectory, Source, is_mcap, is_xml, read_input};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use sttrack::Trajectory;
@@ -228,6 +228,13 @@ pub struct EvaluationReport {
     pub target: String,
     /// Actual file or description.
     pub actual: String,
+    /// Which trajectory of the target file was judged: `obstacle ID` (CommonRoad), `vehicle
+    /// ID` (SUMO FCD) or `topic NAME` (MCAP); absent for a CSV file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub target_selection: Option<String>,
+    /// Which trajectory of the actual file was judged, as `target_selection`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub actual_selection: Option<String>,
     /// Absolute time of `t = 0` in `errors.csv` (the target's epoch), seconds with 9 decimals.
     pub epoch_s: String,
     /// Actual samples before the target's span (not evaluated).
@@ -242,6 +249,48 @@ pub struct EvaluationReport {
 
 /// The format marker of [`EvaluationReport::format`].
 pub const SUMMARY_FORMAT: &str = "sttrack-summary/1";
+
+/// `name`, followed by `selection` if there is one.
+fn with_selection(name: &str, selection: Option<&str>) -> String {
+    match selection {
+        Some(sel) => format!("{name} {sel}"),
+        None => name.to_owned(),
+    }
+}
+
+/// The file name of a path (the whole text when it has none).
+fn file_name(path: &str) -> &str {
+    Path::new(path)
+        .file_name()
+        .and_then(|n| n.to_str())
+        .unwrap_or(path)
+}
+
+impl EvaluationReport {
+    /// The target with what of it was judged: `DIR/USA_US101-4_1_T-1.xml obstacle 427`.
+    pub fn target_description(&self) -> String {
+        with_selection(&self.target, self.target_selection.as_deref())
+    }
+
+    /// The actual trajectory with what of it was judged, as [`Self::target_description`].
+    pub fn actual_description(&self) -> String {
+        with_selection(&self.actual, self.actual_selection.as_deref())
+    }
+
+    /// The title of the figures and the report: `ACTUAL vs TARGET` by file name and what of
+    /// each was judged, the file named once when both come from it:
+    /// `USA_US101-4_1_T-1.xml obstacle 442 vs obstacle 427`.
+    pub fn title(&self) -> String {
+        let (actual, target) = (file_name(&self.actual), file_name(&self.target));
+        let actual = with_selection(actual, self.actual_selection.as_deref());
+        match &self.target_selection {
+            Some(sel) if self.actual_selection.is_some() && self.target == self.actual => {
+                format!("{actual} vs {sel}")
+            }
+            sel => format!("{actual} vs {}", with_selection(target, sel.as_deref())),
+        }
+    }
+}
 
 /// Renders a report as pretty JSON (stable field order).
 pub fn report_to_json(r: &EvaluationReport) -> String {
@@ -382,6 +431,16 @@ pub fn read_pair(
     actual_path: &Path,
     opts: &InputOptions,
 ) -> Result<(Trajectory, Trajectory), EvaluateError> {
+    let [t, a] = read_inputs(target_path, actual_path, opts)?;
+    Ok((t.trajectory, a.trajectory))
+}
+
+/// [`read_pair`], with what of each file was read.
+fn read_inputs(
+    target_path: &Path,
+    actual_path: &Path,
+    opts: &InputOptions,
+) -> Result<[InputTrajectory; 2], EvaluateError> {
     let mut tcsv = opts.csv.clone();
     let mut acsv = opts.actual_csv.clone().unwrap_or_else(|| opts.csv.clone());
     acsv.positions = tcsv.positions;
@@ -401,23 +460,23 @@ pub fn read_pair(
     // Read both files at once; an actual file in latitude/longitude read about its own first
     // row is read again about the target's origin (only then does it depend on the target).
     let (tr, ar) = rayon::join(
-        || read_trajectory_file(target_path, &opts.target_source(), &tcsv),
-        || read_trajectory_file(actual_path, &opts.actual_source(), &acsv),
+        || read_input(target_path, &opts.target_source(), &tcsv),
+        || read_input(actual_path, &opts.actual_source(), &acsv),
     );
-    let (target, target_origin) = tr.map_err(EvaluateError::Target)?;
-    let (mut actual, actual_origin) = ar.map_err(EvaluateError::Actual)?;
+    let target = tr.map_err(EvaluateError::Target)?;
+    let mut actual = ar.map_err(EvaluateError::Actual)?;
+    let (target_origin, actual_origin) = (target.origin, actual.origin);
     if given_origin.is_none() && target_origin.is_some() && actual_origin.is_some() {
         acsv.origin = target_origin;
-        actual = read_trajectory_file(actual_path, &opts.actual_source(), &acsv)
-            .map_err(EvaluateError::Actual)?
-            .0;
+        actual =
+            read_input(actual_path, &opts.actual_source(), &acsv).map_err(EvaluateError::Actual)?;
     }
     if actual_origin.is_some() && target_origin.is_none() && given_origin.is_none() {
         return Err(EvaluateError::Actual(InputError::NeedsOrigin(
             actual_path.display().to_string(),
         )));
     }
-    Ok((target, actual))
+    Ok([target, actual])
 }
 
 /// Reads a target and an actual trajectory (CSV files, ROS 2 MCAP logs by their `.mcap`
@@ -433,14 +492,25 @@ pub fn evaluate_inputs(
     opts: &InputOptions,
     settings: &JudgementSettings,
 ) -> Result<FileEvaluation, EvaluateError> {
-    let (target, actual) = read_pair(target_path, actual_path, opts)?;
-    let (evaluation, report) = judge(
-        &target,
-        &actual,
+    let [target, actual] = read_inputs(target_path, actual_path, opts)?;
+    let (target_name, actual_name) = (
+        target_path.display().to_string(),
+        actual_path.display().to_string(),
+    );
+    let (ts, as_) = (target.selection, actual.selection);
+    // the obstacles, vehicles or topics named in a "no time overlap" error too
+    let (evaluation, mut report) = judge(
+        &target.trajectory,
+        &actual.trajectory,
         settings,
-        &target_path.display().to_string(),
-        &actual_path.display().to_string(),
+        &with_selection(&target_name, ts.as_deref()),
+        &with_selection(&actual_name, as_.as_deref()),
     )?;
+    report.target = target_name;
+    report.actual = actual_name;
+    report.target_selection = ts;
+    report.actual_selection = as_;
+    let (target, actual) = (target.trajectory, actual.trajectory);
     Ok(FileEvaluation {
         target,
         actual,
@@ -479,6 +549,8 @@ pub fn judge(
         format: SUMMARY_FORMAT.to_string(),
         target: target_name.to_string(),
         actual: actual_name.to_string(),
+        target_selection: None,
+        actual_selection: None,
         epoch_s: target.epoch().to_string(),
         skipped_before: evaluation.skipped_before,
         skipped_after: evaluation.skipped_after,
@@ -544,6 +616,14 @@ pub fn summary_table(s: &Summary) -> String {
         s.samples,
         s.duration_s
     );
+    let l = s.left_out;
+    if l.cross_track + l.arrival_time_error > 0 {
+        let _ = writeln!(
+            out,
+            "left out: cross-track at {} samples (outside the target's span), arrival time at {} (outside the span, or the target passed slower than min_speed_mps)",
+            l.cross_track, l.arrival_time_error
+        );
+    }
     out
 }
 

@@ -391,8 +391,8 @@ fn summary_settings(
     dir: &Path,
 ) -> Vec<(String, String)> {
     vec![
-        ("target".to_owned(), report.target.clone()),
-        ("actual".to_owned(), report.actual.clone()),
+        ("target".to_owned(), report.target_description()),
+        ("actual".to_owned(), report.actual_description()),
         ("epoch (s)".to_owned(), report.epoch_s.clone()),
         (
             "actual samples outside the target's span".to_owned(),
@@ -413,12 +413,28 @@ fn summary_settings(
     ]
 }
 
-/// Scenario, controller and vehicle names from `scenario.toml`, else `run.json`, else the
-/// target file's stem (scenario) and empty names.
+/// The scenario name of a run directory without `scenario.toml` or `run.json` (what
+/// `sttrack evaluate` writes): the target file's stem, or with an obstacle, vehicle or topic
+/// chosen the title `sttrack evaluate` gave the run ([`EvaluationReport::title`]).
+///
+/// [`EvaluationReport::title`]: crate::evaluation::EvaluationReport::title
+fn default_scenario(report: &crate::evaluation::EvaluationReport) -> String {
+    if report.target_selection.is_some() || report.actual_selection.is_some() {
+        return report.title();
+    }
+    let target_file = &report.target;
+    Path::new(target_file).file_stem().map_or_else(
+        || target_file.to_owned(),
+        |s| s.to_string_lossy().into_owned(),
+    )
+}
+
+/// Scenario, controller and vehicle names from `scenario.toml`, else `run.json`, else
+/// `default_scenario` and empty names.
 fn run_names(
     table: &toml::Table,
     run_json: Option<&serde_json::Value>,
-    target_file: &str,
+    default_scenario: String,
 ) -> [String; 3] {
     let json_str = |path: &[&str]| -> Option<String> {
         let mut v = run_json?;
@@ -427,14 +443,10 @@ fn run_names(
         }
         v.as_str().map(str::to_owned)
     };
-    let stem = Path::new(target_file).file_stem().map_or_else(
-        || target_file.to_owned(),
-        |s| s.to_string_lossy().into_owned(),
-    );
     [
         toml_name(table, &[&["name"], &["scenario", "name"], &["scenario"]])
             .or_else(|| json_str(&["scenario"]))
-            .unwrap_or(stem),
+            .unwrap_or(default_scenario),
         toml_name(
             table,
             &[
@@ -499,7 +511,8 @@ pub fn load_run(dir: &Path) -> Result<RunDir, RunDirError> {
     };
     let (scenario_text, table) = read_scenario_toml(dir)?;
     let run_json = read_run_json(dir, &mut settings)?;
-    let [scenario, controller, vehicle] = run_names(&table, run_json.as_ref(), &report.target);
+    let [scenario, controller, vehicle] =
+        run_names(&table, run_json.as_ref(), default_scenario(&report));
     Ok(RunDir {
         scenario,
         controller,
@@ -562,12 +575,39 @@ mod tests {
         assert_eq!(toml_name(&t, &[&["vehicle"]]), None);
         let json = serde_json::json!({"scenario": "arc30", "vehicle": {"name": "compact"}});
         assert_eq!(
-            run_names(&t, Some(&json), "dir/target.csv"),
+            run_names(&t, Some(&json), "target".into()),
             ["urban".to_owned(), "dual-pid".into(), "compact".into()]
         );
         assert_eq!(
-            run_names(&toml::Table::new(), None, "dir/target.csv"),
+            run_names(&toml::Table::new(), None, "target".into()),
             ["target".to_owned(), String::new(), String::new()]
         );
+    }
+
+    /// A directory of `sttrack evaluate` is named after its target file's stem, or with an
+    /// obstacle, vehicle or topic chosen after what was judged (the file named once when both
+    /// inputs come from it).
+    #[test]
+    fn default_scenario_names_what_was_judged() {
+        let mut r = crate::evaluation::EvaluationReport {
+            format: crate::evaluation::SUMMARY_FORMAT.into(),
+            target: "dir/target.csv".into(),
+            actual: "dir/actual.csv".into(),
+            target_selection: None,
+            actual_selection: None,
+            epoch_s: "0.000000000".into(),
+            skipped_before: 0,
+            skipped_after: 0,
+            settings: JudgementSettings::default(),
+            summary: sttrack::metrics::Summary::from_deviations(&[]),
+        };
+        assert_eq!(default_scenario(&r), "target");
+        r.target = "d/X.xml".into();
+        r.target_selection = Some("obstacle 427".into());
+        assert_eq!(default_scenario(&r), "actual.csv vs X.xml obstacle 427");
+        r.actual = "d/X.xml".into();
+        r.actual_selection = Some("obstacle 442".into());
+        assert_eq!(default_scenario(&r), "X.xml obstacle 442 vs obstacle 427");
+        assert_eq!(r.target_description(), "d/X.xml obstacle 427");
     }
 }

@@ -176,6 +176,8 @@ fn judge(
             setup.sim.seed,
             run.status
         ),
+        target_selection: None,
+        actual_selection: None,
         epoch_s: target.epoch().to_string(),
         skipped_before: ev.skipped_before,
         skipped_after: ev.skipped_after,

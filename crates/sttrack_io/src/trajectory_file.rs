@@ -107,10 +107,37 @@ pub fn read_trajectory_file(
     src: &Source,
     csv: &CsvOptions,
 ) -> Result<(Trajectory, Option<GeoOrigin>), InputError> {
+    read_input(path, src, csv).map(|r| (r.trajectory, r.origin))
+}
+
+/// One trajectory as read by [`read_input`], with what of its file it is.
+#[derive(Debug, Clone)]
+pub struct InputTrajectory {
+    /// The trajectory.
+    pub trajectory: Trajectory,
+    /// The ENU origin used if positions were geodetic.
+    pub origin: Option<GeoOrigin>,
+    /// Which trajectory of the file it is: `obstacle ID` (CommonRoad), `vehicle ID` (SUMO
+    /// FCD), `topic NAME` (MCAP, the topic chosen by default too); `None` for a CSV file,
+    /// which holds one.
+    pub selection: Option<String>,
+}
+
+/// [`read_trajectory_file`], naming the obstacle, vehicle or topic that was read.
+pub fn read_input(
+    path: &Path,
+    src: &Source,
+    csv: &CsvOptions,
+) -> Result<InputTrajectory, InputError> {
     let file = path.display().to_string();
+    let chosen = |trajectory, origin, selection: String| InputTrajectory {
+        trajectory,
+        origin,
+        selection: Some(selection),
+    };
     if is_mcap(path) {
         let (t, info) = read_mcap_trajectory(path, src.topic, csv.origin)?;
-        return Ok((t, info.origin));
+        return Ok(chosen(t, info.origin, format!("topic {}", info.topic)));
     }
     if is_xml(path) {
         let bytes = std::fs::read(path).map_err(|cause| RoadError::Io {
@@ -132,7 +159,8 @@ pub fn read_trajectory_file(
                     ids: fcd_vehicle_ids(&text, 20).join(", "),
                 });
             };
-            return Ok((parse_fcd(&text, path, id, src.fcd_offset_m)?, None));
+            let t = parse_fcd(&text, path, id, src.fcd_offset_m)?;
+            return Ok(chosen(t, None, format!("vehicle {id}")));
         }
         if is_commonroad(&text) {
             let cr = CommonRoad::parse(&text, &file)?;
@@ -143,7 +171,8 @@ pub fn read_trajectory_file(
                     ids: cr.dynamic_ids(),
                 });
             };
-            return Ok((cr.obstacle_trajectory(id)?, None));
+            let t = cr.obstacle_trajectory(id)?;
+            return Ok(chosen(t, None, format!("obstacle {id}")));
         }
     }
     if src.obstacle.is_some() {
@@ -158,6 +187,10 @@ pub fn read_trajectory_file(
             option: src.vehicle_option,
         });
     }
-    let (t, info) = trajectory_csv::read_trajectory(path, csv)?;
-    Ok((t, info.origin))
+    let (trajectory, info) = trajectory_csv::read_trajectory(path, csv)?;
+    Ok(InputTrajectory {
+        trajectory,
+        origin: info.origin,
+        selection: None,
+    })
 }

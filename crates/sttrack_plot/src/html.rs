@@ -199,6 +199,19 @@ fn summary_table(runs: &[RunData]) -> String {
         s.arrival_time_error
     });
     o.push_str("</tbody></table>\n");
+    for r in runs {
+        let l = r.summary.left_out;
+        if l.cross_track + l.arrival_time_error > 0 {
+            let _ = writeln!(
+                o,
+                "<p class=\"note left-out\">{}: cross-track left out at {} of {} samples (outside the target's span), arrival time at {} (outside the span, or where the target passed slower than the minimum speed).</p>",
+                esc(&r.label()),
+                l.cross_track,
+                r.summary.samples,
+                l.arrival_time_error
+            );
+        }
+    }
     o
 }
 

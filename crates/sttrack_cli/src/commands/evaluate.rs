@@ -254,19 +254,11 @@ pub fn run(args: Args, global: Global) -> Result<()> {
     let (n_actual, n_eval) = (actual.len(), ev.deviations.len());
     let (skipped_before, skipped_after) = (ev.skipped_before, ev.skipped_after);
     if !args.no_plots {
-        let name = |p: &std::path::Path| {
-            p.file_name()
-                .map_or_else(String::new, |n| n.to_string_lossy().into_owned())
-        };
-        let mut meta = RunMeta::named(
-            &format!("{} vs {}", name(&args.actual), name(&args.target)),
-            "",
-            "",
-        );
+        let mut meta = RunMeta::named(&report.title(), "", "");
         meta.threshold_m = settings.threshold_m;
         meta.settings = vec![
-            ("target".into(), report.target.clone()),
-            ("actual".into(), report.actual.clone()),
+            ("target".into(), report.target_description()),
+            ("actual".into(), report.actual_description()),
             ("epoch_s".into(), report.epoch_s.clone()),
         ];
         let data = RunData::new(meta, target, actual, ev.deviations, report.summary.clone());
