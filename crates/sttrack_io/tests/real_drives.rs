@@ -64,7 +64,12 @@ fn apollo_recording_delayed_by_100ms_lags_by_speed_times_delay() {
             d.t,
             d.lead_lag
         );
-        assert!(d.arrival_time_error.unwrap() > 0.0 || v < 0.5);
+        // late where defined; left out only where the target passed the foot (0.1 s
+        // earlier) slower than 0.5 m/s, so where it is slow now too
+        match d.arrival_time_error {
+            Some(a) => assert!(a > 0.0 || v < 0.5, "t={} {a} v={v}", d.t),
+            None => assert!(v < 1.0, "t={} v={v}: no arrival time", d.t),
+        }
     }
 }
 
