@@ -101,38 +101,46 @@ pub fn is_xml(path: &Path) -> bool {
         .is_some_and(|e| e.eq_ignore_ascii_case("xml"))
 }
 
-/// What reading a trajectory file found besides the trajectory.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct FileInfo {
-    /// The ENU origin used, if positions were geodetic.
-    pub origin: Option<GeoOrigin>,
-    /// A CSV file's heading column, the unit taken and why.
-    pub heading: Option<HeadingColumn>,
-}
-
 /// Reads one trajectory: (trajectory, the ENU origin used if positions were geodetic).
 pub fn read_trajectory_file(
     path: &Path,
     src: &Source,
     csv: &CsvOptions,
 ) -> Result<(Trajectory, Option<GeoOrigin>), InputError> {
-    read_trajectory_file_info(path, src, csv).map(|(t, info)| (t, info.origin))
+    read_input(path, src, csv).map(|r| (r.trajectory, r.origin))
 }
 
-/// [`read_trajectory_file`] with what was found on the way ([`FileInfo`]).
-pub fn read_trajectory_file_info(
+/// One trajectory as read by [`read_input`], with what of its file it is.
+#[derive(Debug, Clone)]
+pub struct InputTrajectory {
+    /// The trajectory.
+    pub trajectory: Trajectory,
+    /// The ENU origin used if positions were geodetic.
+    pub origin: Option<GeoOrigin>,
+    /// Which trajectory of the file it is: `obstacle ID` (CommonRoad), `vehicle ID` (SUMO
+    /// FCD), `topic NAME` (MCAP, the topic chosen by default too); `None` for a CSV file,
+    /// which holds one.
+    pub selection: Option<String>,
+    /// A CSV file's heading column: the unit taken and why (`None` for other formats).
+    pub heading: Option<HeadingColumn>,
+}
+
+/// [`read_trajectory_file`], naming the obstacle, vehicle or topic that was read.
+pub fn read_input(
     path: &Path,
     src: &Source,
     csv: &CsvOptions,
-) -> Result<(Trajectory, FileInfo), InputError> {
+) -> Result<InputTrajectory, InputError> {
     let file = path.display().to_string();
+    let chosen = |trajectory, origin, selection: String| InputTrajectory {
+        heading: None,
+        trajectory,
+        origin,
+        selection: Some(selection),
+    };
     if is_mcap(path) {
         let (t, info) = read_mcap_trajectory(path, src.topic, csv.origin)?;
-        let info = FileInfo {
-            origin: info.origin,
-            heading: None,
-        };
-        return Ok((t, info));
+        return Ok(chosen(t, info.origin, format!("topic {}", info.topic)));
     }
     if is_xml(path) {
         let bytes = std::fs::read(path).map_err(|cause| RoadError::Io {
@@ -154,10 +162,8 @@ pub fn read_trajectory_file_info(
                     ids: fcd_vehicle_ids(&text, 20).join(", "),
                 });
             };
-            return Ok((
-                parse_fcd(&text, path, id, src.fcd_offset_m)?,
-                FileInfo::default(),
-            ));
+            let t = parse_fcd(&text, path, id, src.fcd_offset_m)?;
+            return Ok(chosen(t, None, format!("vehicle {id}")));
         }
         if is_commonroad(&text) {
             let cr = CommonRoad::parse(&text, &file)?;
@@ -168,7 +174,8 @@ pub fn read_trajectory_file_info(
                     ids: cr.dynamic_ids(),
                 });
             };
-            return Ok((cr.obstacle_trajectory(id)?, FileInfo::default()));
+            let t = cr.obstacle_trajectory(id)?;
+            return Ok(chosen(t, None, format!("obstacle {id}")));
         }
     }
     if src.obstacle.is_some() {
@@ -183,12 +190,11 @@ pub fn read_trajectory_file_info(
             option: src.vehicle_option,
         });
     }
-    let (t, info) = trajectory_csv::read_trajectory(path, csv)?;
-    Ok((
-        t,
-        FileInfo {
-            origin: info.origin,
-            heading: info.heading,
-        },
-    ))
+    let (trajectory, info) = trajectory_csv::read_trajectory(path, csv)?;
+    Ok(InputTrajectory {
+        trajectory,
+        origin: info.origin,
+        selection: None,
+        heading: info.heading,
+    })
 }
