@@ -279,7 +279,7 @@ fn interrupt_names_the_resume_command() {
     .map(|s| (*s).to_string())
     .chain([out.display().to_string()])
     .collect();
-    let mut child = std::process::Command::new(&bin)
+    let child = std::process::Command::new(&bin)
         .args(&args)
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::piped())

@@ -606,6 +606,8 @@ mod tests {
             actual: "dir/actual.csv".into(),
             target_selection: None,
             actual_selection: None,
+            target_heading: None,
+            actual_heading: None,
             epoch_s: "0.000000000".into(),
             skipped_before: 0,
             skipped_after: 0,
