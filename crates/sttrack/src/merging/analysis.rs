@@ -146,6 +146,11 @@ pub struct MergeAnalysis {
     pub capacity_cost_veh_h: Option<f64>,
 }
 
+/// Time-to-collision horizon, s: a TTC above it is no conflict and is printed as `–` (a merge
+/// at equal speeds closes a 30 m gap at 1e-4 m/s in 300 000 s). Critical TTCs are below
+/// 1.5–3 s; the files (`pairs.csv`, `summary.json`) keep the computed value.
+pub const TTC_HORIZON_S: f64 = 60.0;
+
 /// Capacity of one lane, veh/h, at speed `v_mps` when each vehicle of length `length_m` keeps
 /// `gap_m` to the one ahead: `3600 · v / (length + gap)`.
 ///

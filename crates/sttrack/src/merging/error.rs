@@ -136,4 +136,8 @@ pub enum MergeError {
         #[source]
         source: TrajectoryError,
     },
+    /// A plan asks more of a vehicle than it has (lateral acceleration on a curve,
+    /// acceleration or braking).
+    #[error("{0}")]
+    Infeasible(Box<super::feasibility::Infeasible>),
 }

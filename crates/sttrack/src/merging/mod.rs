@@ -26,6 +26,7 @@
 mod analysis;
 mod coordinator;
 mod error;
+mod feasibility;
 mod guard;
 mod lane_path;
 mod on_road;
@@ -38,14 +39,18 @@ mod track;
 mod vehicle;
 
 pub use analysis::{
-    MergeAnalysis, MergeGeometry, PairAnalysis, PairSide, PlannedVehicle, analyze_merge,
-    lane_capacity_veh_h,
+    MergeAnalysis, MergeGeometry, PairAnalysis, PairSide, PlannedVehicle, TTC_HORIZON_S,
+    analyze_merge, lane_capacity_veh_h,
 };
 pub use coordinator::HOLD_BEFORE_TAPER_M;
 pub use coordinator::{
     Coordinator, CoordinatorSettings, MergeLane, Observation, Slot, SlotStatus, SlotTarget,
 };
 pub use error::MergeError;
+pub use feasibility::{
+    DEFAULT_MAX_LATERAL_ACCEL_MPS2, Infeasible, Limit, LimitExcess, MotionLimits, RampCurves,
+    RampOnRoad, check_plan_limits, limit_excesses, ramp_curves,
+};
 pub use guard::{
     GUARD_RESPONSE_S, GuardSettings, LeaderGap, brake_profile, guard_decel_mps2, guard_gap_m,
     guard_speed, hold_profile, lane_end_track, reachable_speed, sample_profile,
@@ -55,7 +60,7 @@ pub use on_road::{MergeRoads, UNPROJECTED_RAMP_OFFSET_M, lane_trajectory};
 pub use profile::{JerkProfile, JerkSegment, ProfileState, SpeedChange};
 pub use simulate::{
     MergeSimSettings, SeedRun, SimVehicle, max_envelope, measured_envelopes, simulate_merge,
-    with_envelope,
+    simulate_merge_observed, with_envelope,
 };
 pub use slot::{
     Priority, RampArrival, ScheduledArrival, SlotOutcome, SlotPlan, SlotSettings, plan_merge,

@@ -89,6 +89,17 @@ pub fn simulate_merge(
     mainline: &[SimVehicle<'_>],
     settings: &MergeSimSettings,
 ) -> Result<Vec<SeedRun>, MergeError> {
+    simulate_merge_observed(ramp, mainline, settings, &mut |_, _| {})
+}
+
+/// [`simulate_merge`], calling `done(seed, vehicle id)` after each vehicle's closed-loop run
+/// (`seeds × vehicles` calls in all; for a progress display).
+pub fn simulate_merge_observed(
+    ramp: SimVehicle<'_>,
+    mainline: &[SimVehicle<'_>],
+    settings: &MergeSimSettings,
+    done: &mut dyn FnMut(u64, &str),
+) -> Result<Vec<SeedRun>, MergeError> {
     let all: Vec<SimVehicle<'_>> = std::iter::once(ramp)
         .chain(mainline.iter().copied())
         .collect();
@@ -127,6 +138,7 @@ pub fn simulate_merge(
                 vehicle: v.plan.id.clone(),
                 message: e.to_string(),
             })?;
+            done(seed, &v.plan.id);
             status.push((v.plan.id.clone(), r.status));
             let actual = r.trajectory(v.target).map_err(|e| MergeError::Simulation {
                 vehicle: v.plan.id.clone(),

@@ -88,6 +88,28 @@ pub enum SpacingRule {
     Rss(RssParams),
 }
 
+impl std::fmt::Display for SpacingRule {
+    /// The rule with its parameters under their scenario keys, for messages:
+    /// `time_gap (time_gap_s 1, standstill_m 2)`, `rss (response_time_s 1, accel_max_mps2 3.5,
+    /// brake_min_mps2 4, brake_max_mps2 8)`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::TimeGap {
+                time_gap_s,
+                standstill_m,
+            } => write!(
+                f,
+                "time_gap (time_gap_s {time_gap_s}, standstill_m {standstill_m})"
+            ),
+            Self::Rss(p) => write!(
+                f,
+                "rss (response_time_s {}, accel_max_mps2 {}, brake_min_mps2 {}, brake_max_mps2 {})",
+                p.response_time_s, p.accel_max_mps2, p.brake_min_mps2, p.brake_max_mps2
+            ),
+        }
+    }
+}
+
 impl SpacingRule {
     /// The spacing, m, for a follower at `v_follower` behind a leader at `v_leader` (m/s).
     ///

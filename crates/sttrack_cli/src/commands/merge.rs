@@ -6,7 +6,7 @@ use crate::units;
 use anyhow::{Context, Result, bail};
 use clap::{Subcommand, ValueEnum};
 use std::collections::BTreeMap;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use sttrack::merging::{
     MergeAnalysis, MergeGeometry, PlannedVehicle, Priority, RssParams, SlotOutcome, SpacingRule,
     VehicleSpec, analyze_merge, lane_trajectory, plan_merge,
@@ -86,28 +86,68 @@ struct SimulateArgs {
 /// The spacing rule's arguments (`merge check`, `merge simulate`).
 #[derive(Debug, clap::Args)]
 struct SpacingArgs {
-    /// Spacing rule.
-    #[arg(long, value_enum, default_value = "time-gap")]
-    spacing: SpacingArg,
-    /// Time gap of the time-gap rule (`1.0s`).
-    #[arg(long, value_parser = units::duration, default_value = "1.0s")]
-    time_gap: f64,
-    /// Standstill distance of the time-gap rule (`2m`).
-    #[arg(long, value_parser = units::length, default_value = "2m")]
-    standstill: f64,
+    /// Spacing rule (default: the plan's own rule and parameters, from its summary.json).
+    #[arg(long, value_enum)]
+    spacing: Option<SpacingArg>,
+    /// Time gap of `--spacing time-gap` (default `1.0s`).
+    #[arg(long, value_parser = units::duration)]
+    time_gap: Option<f64>,
+    /// Standstill distance of `--spacing time-gap` (default `2m`).
+    #[arg(long, value_parser = units::length)]
+    standstill: Option<f64>,
 }
 
 impl SpacingArgs {
-    fn rule(&self) -> SpacingRule {
+    /// The rule to judge the plans in `plans` by and where it comes from: the command line's,
+    /// else the plan's own (its summary.json).
+    fn rule(&self, plans: &Path) -> Result<(SpacingRule, String)> {
+        let tuned = self.time_gap.is_some() || self.standstill.is_some();
         match self.spacing {
-            SpacingArg::TimeGap => SpacingRule::TimeGap {
-                time_gap_s: self.time_gap,
-                standstill_m: self.standstill,
-            },
-            SpacingArg::Rss => SpacingRule::Rss(RssParams::AD_RSS_LIB),
-            SpacingArg::RssConnected => SpacingRule::Rss(RssParams::CONNECTED),
+            Some(SpacingArg::TimeGap) => Ok((
+                SpacingRule::TimeGap {
+                    time_gap_s: self.time_gap.unwrap_or(1.0),
+                    standstill_m: self.standstill.unwrap_or(2.0),
+                },
+                "from the command line".into(),
+            )),
+            Some(_) | None if tuned => {
+                bail!("--time-gap and --standstill belong to `--spacing time-gap`; give it too")
+            }
+            Some(SpacingArg::Rss) => Ok((
+                SpacingRule::Rss(RssParams::AD_RSS_LIB),
+                "from the command line".into(),
+            )),
+            Some(SpacingArg::RssConnected) => Ok((
+                SpacingRule::Rss(RssParams::CONNECTED),
+                "from the command line".into(),
+            )),
+            None => {
+                let file = plans.join("summary.json");
+                match mio::read_plan_spacing(plans)? {
+                    Some(rule) => Ok((rule, format!("the plan's, from {}", file.display()))),
+                    None => bail!(
+                        "{}: no such file, so the plan's spacing rule is unknown; give --spacing",
+                        file.display()
+                    ),
+                }
+            }
         }
     }
+}
+
+/// Refuses an output directory that is the plan directory (its files would be replaced).
+fn refuse_plan_dir(out: &Path, plans: &Path) -> Result<()> {
+    let same = match (std::fs::canonicalize(out), std::fs::canonicalize(plans)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    };
+    if same {
+        bail!(
+            "--out {} is the plan directory: its files would be replaced; give a new directory",
+            out.display()
+        );
+    }
+    Ok(())
 }
 
 /// Priority on the command line.
@@ -156,9 +196,9 @@ struct CheckArgs {
     /// max_lateral_m, or summary = "path/to/summary.json").
     #[arg(long)]
     envelopes: PathBuf,
-    /// Output directory (default: the plan directory).
+    /// Output directory (not the plan directory: the plan is never overwritten).
     #[arg(long)]
-    out: Option<PathBuf>,
+    out: PathBuf,
     #[command(flatten)]
     spacing: SpacingArgs,
     /// Check step (`0.05s`).
@@ -190,23 +230,24 @@ pub fn run(args: Args, global: Global) -> Result<()> {
 }
 
 fn check(a: CheckArgs, global: Global) -> Result<()> {
+    refuse_plan_dir(&a.out, &a.plans)?;
+    let (rule, from) = a.spacing.rule(&a.plans)?;
     let plans = mio::read_plans(&a.plans)?;
     let envelopes = mio::read_envelopes(&a.envelopes)?;
     let (ramp, mainline) = plans
         .vehicles(&envelopes)
         .with_context(|| format!("{}", a.plans.join("merge.json").display()))?;
-    let rule = a.spacing.rule();
     let analysis = analyze_merge(&ramp, &mainline, &plans.manifest.geometry, &rule, a.dt)
         .with_context(|| format!("checking the plans in {}", a.plans.display()))?;
     let format = match a.format {
         FormatArg::Svg => sttrack_plot::Format::Svg,
         FormatArg::Png => sttrack_plot::Format::Png,
     };
-    let out = a.out.unwrap_or_else(|| a.plans.clone());
-    let stage = StagedDir::new(&out)?;
+    let stage = StagedDir::new(&a.out)?;
     write_check_outputs(&stage, &ramp, &mainline, &rule, &analysis, format)?;
     stage.commit()?;
     if !global.quiet {
+        println!("spacing rule {rule}, {from}");
         print_analysis(&analysis);
     }
     Ok(())
@@ -243,6 +284,12 @@ fn opt(v: Option<f64>, unit: &str) -> String {
     v.map_or_else(|| "–".into(), |v| format!("{v:.2} {unit}"))
 }
 
+/// A TTC for printing: `–` when undefined (not closing in) or beyond
+/// [`TTC_HORIZON_S`](sttrack::merging::TTC_HORIZON_S).
+fn ttc(v: Option<f64>) -> String {
+    opt(v.filter(|t| *t <= sttrack::merging::TTC_HORIZON_S), "s")
+}
+
 fn print_analysis(a: &MergeAnalysis) {
     println!(
         "merge of {} at {:.1} m, t = {:.2} s: {}",
@@ -265,7 +312,7 @@ fn print_analysis(a: &MergeAnalysis) {
             opt(p.headway_s, "s"),
             opt(p.pet_s, "s"),
             opt(p.worst_pet_s, "s"),
-            opt(p.worst_ttc_s, "s"),
+            ttc(p.worst_ttc_s),
             opt(p.worst_drac_mps2, "m/s²"),
         );
     }
@@ -325,6 +372,18 @@ fn plan(a: PlanArgs, global: Global) -> Result<()> {
         track: ramp_track,
         ..plan.ramp.clone()
     };
+    let main_trajs = plan
+        .mainline
+        .iter()
+        .map(|m| lane_trajectory(&m.id, &loaded.mainline, &m.track))
+        .collect::<Result<Vec<_>, _>>()?;
+    let named: Vec<(&str, &Trajectory)> = plan
+        .mainline
+        .iter()
+        .map(|m| m.id.as_str())
+        .zip(&main_trajs)
+        .collect();
+    loaded.check_limits(&plan, &ramp_traj, &named)?;
     let analysis = analyze_merge(
         &ramp_real,
         &plan.mainline,
@@ -340,6 +399,7 @@ fn plan(a: PlanArgs, global: Global) -> Result<()> {
         &loaded,
         &plan,
         (&ramp_real, &ramp_traj),
+        &main_trajs,
         (geometry, priority),
     )?;
     write_check_outputs(
@@ -369,12 +429,14 @@ fn plan(a: PlanArgs, global: Global) -> Result<()> {
 }
 
 /// Stages every vehicle's track and trajectory, `merge.json` and `plan.json`; `ramp` is the
-/// ramp vehicle's plan on the road and its trajectory.
+/// ramp vehicle's plan on the road and its trajectory, `mainline` the mainline vehicles'
+/// trajectories in plan order.
 fn write_plan_files(
     stage: &StagedDir,
     loaded: &mio::LoadedScenario,
     plan: &sttrack::merging::SlotPlan,
     ramp: (&PlannedVehicle, &Trajectory),
+    mainline: &[Trajectory],
     (geometry, priority): (MergeGeometry, Priority),
 ) -> Result<()> {
     let mut vehicles = Vec::new();
@@ -394,9 +456,8 @@ fn write_plan_files(
         Ok(())
     };
     add(ramp.0, Role::Ramp, ramp.1)?;
-    for m in &plan.mainline {
-        let traj = lane_trajectory(&m.id, &loaded.mainline, &m.track)?;
-        add(m, Role::Mainline, &traj)?;
+    for (m, traj) in plan.mainline.iter().zip(mainline) {
+        add(m, Role::Mainline, traj)?;
     }
     stage.write(
         "merge.json",
@@ -426,8 +487,10 @@ fn write_plan_files(
 
 fn simulate(a: SimulateArgs, global: Global) -> Result<()> {
     use sttrack::merging::{
-        Envelope, SimVehicle, measured_envelopes, simulate_merge, with_envelope,
+        Envelope, SimVehicle, measured_envelopes, simulate_merge_observed, with_envelope,
     };
+    refuse_plan_dir(&a.out, &a.plans)?;
+    let (rule, from) = a.spacing.rule(&a.plans)?;
     let plans = mio::read_plans(&a.plans)?;
     let targets = mio::read_plan_targets(&a.plans, &plans)?;
     let vehicles: Vec<PlannedVehicle> = plans
@@ -467,9 +530,20 @@ fn simulate(a: SimulateArgs, global: Global) -> Result<()> {
         .filter(|(i, _)| *i != ramp_idx)
         .map(|(_, s)| *s)
         .collect();
-    let settings = sim_settings(&a, plans.manifest.geometry)?;
-    let rule = settings.spacing;
-    let runs = simulate_merge(ramp, &mainline, &settings)?;
+    let settings = sim_settings(&a, plans.manifest.geometry, rule)?;
+    let progress = crate::progress::Progress::new(
+        global,
+        Some(settings.seeds.len() as u64 * sims.len() as u64),
+        &format!("merge simulate ({})", a.controller),
+    );
+    let runs = simulate_merge_observed(ramp, &mainline, &settings, &mut |seed: u64, id: &str| {
+        progress.set_message(&format!(
+            "merge simulate ({}): seed {seed}, {id}",
+            a.controller
+        ));
+        progress.inc(1);
+    })?;
+    progress.finish();
     let (per_vehicle, overall) = measured_envelopes(&runs);
     // the planned worst case under the measured envelopes
     let ramp_plan = with_envelope(ramp.plan, &per_vehicle, overall);
@@ -505,6 +579,7 @@ fn simulate(a: SimulateArgs, global: Global) -> Result<()> {
         controller: a.controller.clone(),
         vehicle: a.vehicle.clone(),
         seeds: settings.seeds.clone(),
+        spacing: rule,
         envelope: overall,
         envelopes: per_vehicle,
         planned_with_measured_envelopes: planned,
@@ -514,7 +589,16 @@ fn simulate(a: SimulateArgs, global: Global) -> Result<()> {
     stage.write("summary.json", summary.to_json())?;
     stage.commit()?;
     if !global.quiet {
+        println!("spacing rule {rule}, {from}");
         print_simulation(&a, &summary);
+    }
+    let bad = summary.runs.iter().filter(|r| r.violated()).count();
+    if bad > 0 {
+        bail!(
+            "{bad} of {} runs violated the merge (a measured gap below the required one, or a merge that could not be checked; see the VIOLATION lines); the outputs in {} are the evidence",
+            summary.runs.len(),
+            a.out.display()
+        );
     }
     Ok(())
 }
@@ -523,6 +607,7 @@ fn simulate(a: SimulateArgs, global: Global) -> Result<()> {
 fn sim_settings(
     a: &SimulateArgs,
     geometry: sttrack::merging::MergeGeometry,
+    spacing: SpacingRule,
 ) -> Result<sttrack::merging::MergeSimSettings> {
     let dt = a.control_period.to_string();
     let setup = sttrack_io::settings::resolve_overrides([
@@ -539,7 +624,7 @@ fn sim_settings(
         initial_station_spread_m: a.station_spread,
         initial_speed_spread_mps: a.speed_spread,
         geometry,
-        spacing: a.spacing.rule(),
+        spacing,
         dt_s: 0.05,
     })
 }
@@ -561,35 +646,39 @@ fn print_simulation(a: &SimulateArgs, s: &mio::MergeSimulationSummary) {
         );
     }
     let planned = &s.planned_with_measured_envelopes;
+    let measured_pairs = || {
+        s.runs
+            .iter()
+            .filter_map(|r| r.measured.as_ref().ok())
+            .flat_map(|m| m.pairs.iter())
+    };
+    let min = |it: &mut dyn Iterator<Item = f64>| it.fold(f64::INFINITY, f64::min);
     for p in &planned.pairs {
-        let measured = || {
-            s.runs
-                .iter()
-                .filter_map(|r| r.measured.as_ref().ok())
-                .flat_map(|m| m.pairs.iter())
-                .filter(|q| q.leader == p.leader && q.follower == p.follower)
-        };
+        let measured =
+            || measured_pairs().filter(|q| q.leader == p.leader && q.follower == p.follower);
         println!(
-            "  {} → {}: required {:.2} m ({}) at the merge point; planned worst-case min gap {:.2} m, PET {}; measured min gap {:.2} m, min PET {:.2} s",
+            "  {} → {}: at the merge point: required {:.2} m ({}), measured {:.2} m (smallest of {} runs); over the lateral-overlap window: planned worst-case min gap {:.2} m, measured min gap {:.2} m, smallest measured margin {:.2} m (gap − the gap required at the same instant); min PET {:.2} s (planned worst case {})",
             p.leader,
             p.follower,
             p.required_gap_m,
             opt(p.required_gap_s, "s"),
+            min(&mut measured().map(|q| q.planned_gap_m)),
+            measured().count(),
             p.min_worst_gap_m,
+            min(&mut measured().map(|q| q.min_gap_m)),
+            min(&mut measured().map(|q| q.min_margin_m)),
+            min(&mut measured().filter_map(|q| q.pet_s)),
             opt(p.worst_pet_s, "s"),
-            measured()
-                .map(|q| q.min_gap_m)
-                .fold(f64::INFINITY, f64::min),
-            measured()
-                .filter_map(|q| q.pet_s)
-                .fold(f64::INFINITY, f64::min),
         );
     }
     if let (Some(c), Some(c0)) = (planned.capacity_veh_h, planned.capacity_no_error_veh_h) {
         println!("  capacity {c:.0} veh/h ({c0:.0} with perfect tracking)");
     }
     if s.violations.is_empty() {
-        println!("  no run had a measured gap below the required one");
+        println!(
+            "  no run had a measured gap below the gap required at the same instant anywhere in the lateral-overlap window (smallest margin {:.2} m)",
+            min(&mut measured_pairs().map(|q| q.min_margin_m))
+        );
     }
     for v in &s.violations {
         println!("  VIOLATION {v}");

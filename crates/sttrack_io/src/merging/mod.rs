@@ -5,7 +5,10 @@
 //! the ramp vehicle's id and every vehicle's role, dimensions and files), one merge-frame track
 //! per vehicle (`<id>.track.csv`, columns `t,s,n,v`: time s, station of the front along the
 //! merge lane m, lateral offset m, speed m/s) and, when written by `sttrack merge plan`, the
-//! ENU target trajectory (`<id>.csv`, the trajectory CSV format).
+//! ENU target trajectory (`<id>.csv`, the trajectory CSV format), and the plan's own check
+//! (`summary.json`, format `sttrack-merge-summary/1`, whose `spacing` is the rule and
+//! parameters the plan was made with: `sttrack merge check` and `merge simulate` judge the plan
+//! by it unless told otherwise, [`read_plan_spacing`]).
 //!
 //! An **envelope file** (TOML) gives each vehicle's tracking-error envelope, by hand or from a
 //! judged run's `summary.json` (paths relative to the envelope file):
@@ -26,6 +29,7 @@
 //! ```
 
 mod envelopes;
+mod limits;
 mod outputs;
 mod plans;
 mod scenario;
@@ -35,13 +39,14 @@ mod tests;
 pub use envelopes::{
     EnvelopeEntry, Envelopes, envelope_from_sweep, parse_envelopes, read_envelopes,
 };
+pub use limits::ScenarioLimits;
 pub use outputs::{
     MergeSimulationSummary, MergeSummary, PAIRS_HEADER, RUNS_HEADER, SIMULATION_FORMAT,
     SLOT_FORMAT, SlotReport, envelopes_to_toml, pairs_to_csv, runs_to_csv, to_json, violations,
 };
 pub use plans::{
     PlanManifest, PlanSet, PlanTarget, PlanVehicle, Role, TRACK_HEADER, manifest_to_json,
-    parse_track_csv, read_plan_targets, read_plans, track_to_csv,
+    parse_track_csv, read_plan_spacing, read_plan_targets, read_plans, track_to_csv,
 };
 pub use scenario::{
     Dimensions, EnvelopeEntries, InlineAlignment, LoadedScenario, MergeInputs, MergeScenario,

@@ -116,7 +116,7 @@ pub fn to_json<T: Serialize>(value: &T) -> String {
 pub const RUNS_HEADER: &str = "seed,side,leader,follower,measured_gap_at_merge_m,measured_min_gap_m,required_gap_m,measured_min_margin_m,measured_pet_s,planned_worst_min_gap_m,planned_worst_pet_s,below_required";
 
 /// Format marker of the `summary.json` of `sttrack merge simulate`.
-pub const SIMULATION_FORMAT: &str = "sttrack-merge-simulation/1";
+pub const SIMULATION_FORMAT: &str = "sttrack-merge-simulation/2";
 
 fn opt4(v: Option<f64>) -> String {
     v.map_or_else(String::new, |v| format!("{v:.4}"))
@@ -220,6 +220,8 @@ pub struct MergeSimulationSummary {
     pub vehicle: String,
     /// The seeds run.
     pub seeds: Vec<u64>,
+    /// The spacing rule the measured gaps were compared with.
+    pub spacing: SpacingRule,
     /// The envelope measured over every vehicle and seed.
     pub envelope: Envelope,
     /// The envelope measured per vehicle over the seeds.

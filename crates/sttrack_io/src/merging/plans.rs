@@ -1,12 +1,12 @@
 //! Plan directories: `merge.json` and one merge-frame track (`<id>.track.csv`) per vehicle.
 
-use super::{Envelopes, MergeFileError, PLAN_FORMAT, read_text, syntax};
+use super::{Envelopes, MergeFileError, PLAN_FORMAT, SUMMARY_FORMAT, read_text, syntax};
 use crate::road::{CsvPathOptions, fit_path};
 use crate::trajectory_csv::{CsvOptions, push_f64, read_trajectory};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 use sttrack::merging::{
-    LaneTrack, MergeError, MergeGeometry, PlannedVehicle, TrackSample, VehicleSpec,
+    LaneTrack, MergeError, MergeGeometry, PlannedVehicle, SpacingRule, TrackSample, VehicleSpec,
 };
 use sttrack::road::Alignment;
 use sttrack::trajectory::Trajectory;
@@ -196,6 +196,39 @@ pub fn read_plans(dir: &Path) -> Result<PlanSet, MergeFileError> {
         tracks.push(parse_track_csv(&read_text(&p)?, &p, &v.id)?);
     }
     Ok(PlanSet { manifest, tracks })
+}
+
+/// The part of a plan directory's `summary.json` (format [`SUMMARY_FORMAT`]) that says how the
+/// plan was judged.
+#[derive(Deserialize)]
+struct RecordedRule {
+    format: String,
+    spacing: SpacingRule,
+}
+
+/// The spacing rule a plan directory was planned and checked with: the `spacing` of its
+/// `summary.json` (written by `sttrack merge plan`, format [`SUMMARY_FORMAT`]); `None` when
+/// the directory has no `summary.json` (a plan made by hand). A `summary.json` of another
+/// format or without a valid `spacing` is an error naming the file.
+pub fn read_plan_spacing(dir: &Path) -> Result<Option<SpacingRule>, MergeFileError> {
+    let path = dir.join("summary.json");
+    if !path.exists() {
+        return Ok(None);
+    }
+    let r: RecordedRule = serde_json::from_str(&read_text(&path)?).map_err(|e| syntax(&path, e))?;
+    if r.format != SUMMARY_FORMAT {
+        return Err(syntax(
+            &path,
+            format!("format is `{}`, expected `{SUMMARY_FORMAT}`", r.format),
+        ));
+    }
+    r.spacing
+        .validate()
+        .map_err(|source| MergeFileError::Merge {
+            path: path.clone(),
+            source,
+        })?;
+    Ok(Some(r.spacing))
 }
 
 /// Renders `merge.json`.
