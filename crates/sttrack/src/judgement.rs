@@ -26,8 +26,9 @@
 //! of at most 90°) is within the span.
 //! The arrival time needs, beyond that, a target that *moves past* the foot point: the target's
 //! mean speed over the path segment holding the foot (its length over its duration) must be
-//! at least [`JudgementSettings::min_speed_mps`] — at a foot on a sample point, over both
-//! segments that meet there. Where the target stands still every time of its stop is a time it
+//! at least [`JudgementSettings::min_speed_mps`] — at a foot on a sample point, the mean speed
+//! through it: the moving segments arriving and leaving over the time from the start of the one
+//! to the end of the other (a repeated sample costs nothing, time stood there counts). Where the target stands still every time of its stop is a time it
 //! "passed" that point, so no arrival time is defined (a CommonRoad obstacle standing for 3 s
 //! judged against itself gave arrival-time errors up to 2.9 s before this rule).
 
@@ -324,6 +325,31 @@ impl<'a> PathProjector<'a> {
         Some((b.x - a.x, b.y - a.y))
     }
 
+    /// Mean speed of the target through sample point `k`, m/s: the lengths of the moving
+    /// segments arriving at and leaving its position over the time from the start of the one to
+    /// the end of the other, so that repeated samples (a zero-length segment in a 100 Hz
+    /// recording) cost nothing while the time the target stood there counts (a stop); from the
+    /// path's first or to its last sample where it stood at either end.
+    fn speed_through(&self, k: usize) -> f64 {
+        let valid = |i: &usize| *i != usize::MAX;
+        let inc = self.moving_in.get(k).copied().filter(valid);
+        let out = self.moving_out.get(k).copied().filter(valid);
+        let len = |i: usize| self.direction(i).map_or(0.0, |(dx, dy)| dx.hypot(dy));
+        let t = |i: usize| self.samples.get(i).map_or(f64::NAN, |s| s.t);
+        let last = self.samples.len().saturating_sub(1);
+        let (l, t0, t1) = match (inc, out) {
+            (Some(i), Some(o)) => (len(i) + len(o), t(i), t(o + 1)),
+            (Some(i), None) => (len(i), t(i), t(last)),
+            (None, Some(o)) => (len(o), t(0), t(o + 1)),
+            (None, None) => return 0.0,
+        };
+        if t1 > t0 {
+            l / (t1 - t0)
+        } else {
+            f64::INFINITY
+        }
+    }
+
     /// Mean speed of the target over segment `i`, m/s (`∞` for a segment that does not exist).
     fn segment_speed(&self, i: Option<usize>) -> f64 {
         match i.and_then(|i| Some((self.samples.get(i)?, self.samples.get(i + 1)?))) {
@@ -432,17 +458,14 @@ impl<'a> PathProjector<'a> {
         let b = &self.samples[best + 1];
         let dist = d2.sqrt();
         let offset = if cross >= 0.0 { dist } else { -dist };
-        // at a sample point, the target passed it over both segments meeting there
-        let neighbour = if u == 0.0 {
-            best.checked_sub(1)
+        // at a sample point, the target passed it over the moving segments meeting there
+        let passing_speed_mps = if u == 0.0 {
+            self.speed_through(best)
         } else if u == 1.0 {
-            Some(best + 1)
+            self.speed_through(best + 1)
         } else {
-            None
+            self.segment_speed(Some(best))
         };
-        let passing_speed_mps = self
-            .segment_speed(Some(best))
-            .min(self.segment_speed(neighbour));
         Some(PathPoint {
             offset,
             t: a.t + u * (b.t - a.t),

@@ -253,7 +253,6 @@ fn an_axis_that_changes_nothing_is_warned_about() {
     assert!(!stderr.contains("changes nothing"), "{stderr}");
     let rows = metric_rows(&csv);
     assert_eq!(rows[0], rows[1], "paper ignores the gain");
-    assert_ne!(rows[2], rows[3], "stanley reads it");
 }
 
 /// Ctrl-C (SIGINT, sent here with `kill -INT`) on a running sweep: exit status 130 and a

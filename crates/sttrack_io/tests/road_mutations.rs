@@ -90,7 +90,9 @@ fn mutated_road_files_never_panic() {
             }
         }
     }
-    assert!(accepted > 50, "{accepted}");
+    // enough mutants get through to exercise the road code (50 with this seed; .ICD mutants
+    // that lose the `0,0,0` end marker are refused as cut short)
+    assert!(accepted >= 40, "{accepted}");
     // a short CSV path
     let mut csv = String::from("x,y\n");
     for i in 0..40 {

@@ -29,10 +29,11 @@ fn judged(target: &str, actual: &str) -> FileEvaluation {
 }
 
 /// Obstacle 427 against itself: every error is 0 where defined. Its arrival time is left out
-/// at the 43 samples where a 0.1 s step before or after is shorter than 0.05 m (the target
-/// slower than the 0.5 m/s `min_speed_mps` over that segment): 4.0–4.3 s (steps of 0.020,
-/// 0.019 and 0.009 m ending at 4.1, 4.2, 4.3 s) and 5.5–9.3 s (the stop from 5.9 s to 8.9 s,
-/// with creeping steps of 0.032–0.018 m before it and jitter of 0.010–0.049 m after). Before
+/// at the 41 samples where the target passes slower than the 0.5 m/s `min_speed_mps` (the two
+/// 0.1 s steps through the sample under 0.1 m together): 4.0–4.3 s (steps of 0.020, 0.019 and
+/// 0.009 m ending at 4.1, 4.2, 4.3 s) and 5.6–9.2 s (the stop from 5.9 s to 8.9 s, with
+/// creeping steps of 0.032–0.018 m before it and jitter of 0.010–0.049 m after; at 5.5 and
+/// 9.3 s the step on the far side is long enough). Before
 /// the rule the standing samples gave arrival-time errors up to 2.9 s (8.8 s − 5.9 s).
 #[test]
 fn a_standing_obstacle_against_itself_has_no_arrival_time_while_it_stands() {
@@ -50,15 +51,15 @@ fn a_standing_obstacle_against_itself_has_no_arrival_time_while_it_stands() {
     }
     let expected: Vec<f64> = [40, 41, 42, 43]
         .into_iter()
-        .chain(55..=93)
+        .chain(56..=92)
         .map(|k| f64::from(k) / 10.0)
         .collect();
     assert_eq!(left_out, expected);
     let s = &e.report.summary;
-    assert_eq!(s.left_out.arrival_time_error, 43);
+    assert_eq!(s.left_out.arrival_time_error, 41);
     assert_eq!(s.left_out.cross_track, 0);
     let a = s.arrival_time_error.unwrap();
-    assert_eq!(a.count, 58);
+    assert_eq!(a.count, 60); // 101 − 41
     assert!(a.max_abs < 1e-9, "{}", a.max_abs);
 }
 
