@@ -138,7 +138,12 @@ impl Run {
 
     /// `run.json` as text.
     fn run_json(&self) -> String {
-        sttrack_io::run_dir::run_json(&self.loaded.name, &self.loaded.setup, &self.sim.run)
+        sttrack_io::run_dir::run_json(
+            &self.loaded.name,
+            &self.loaded.setup,
+            &self.sim.run,
+            self.loaded.target_heading.as_ref(),
+        )
     }
 
     /// The columns of `target.csv`.

@@ -353,8 +353,9 @@ pub(crate) fn check_sim(sim: &SimSettings) -> Result<(), SetupError> {
 /// against `simulation.max_steps` before the run's records are allocated.
 fn last_step(horizon: f64, sim: &SimSettings) -> Result<usize, SetupError> {
     let steps = (horizon / sim.dt_s + 1e-9).floor() + 1.0;
+    // a NaN horizon is refused too
     #[allow(clippy::cast_precision_loss)]
-    if !(steps <= sim.max_steps as f64) {
+    if steps.is_nan() || steps > sim.max_steps as f64 {
         return Err(SetupError::TooManySteps {
             horizon_s: horizon,
             dt_s: sim.dt_s,

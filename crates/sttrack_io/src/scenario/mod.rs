@@ -171,9 +171,9 @@ pub enum ScenarioError {
     Plan {
         /// The scenario.
         file: String,
-        /// The cause.
+        /// The cause (boxed: a sample estimate is large).
         #[source]
-        source: PlanError,
+        source: Box<PlanError>,
     },
 }
 

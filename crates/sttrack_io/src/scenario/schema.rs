@@ -658,7 +658,7 @@ impl Scenario {
                 .check(self.max_samples)
                 .map_err(|source| ScenarioError::Plan {
                     file: name.to_string(),
-                    source,
+                    source: Box::new(source),
                 })?;
                 road.laps(n as usize)
                     .map_err(|source| ScenarioError::Geometry {
@@ -716,7 +716,7 @@ impl Scenario {
         let name = self.display_name("scenario").to_string();
         let plan_err = |source| ScenarioError::Plan {
             file: name.clone(),
-            source,
+            source: Box::new(source),
         };
         let Some(t) = &self.target else {
             let road = self.load_road(base_dir)?;

@@ -273,7 +273,7 @@ pub enum CsvError {
         column: String,
         /// What is wrong, with the limit.
         #[source]
-        source: sttrack::time::ParseTimeError,
+        source: Box<sttrack::time::ParseTimeError>,
     },
     /// The rows do not form a valid trajectory (too few rows, time not increasing…).
     #[error("{path}: line {line}: {source}")]

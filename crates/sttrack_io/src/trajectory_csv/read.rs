@@ -158,7 +158,7 @@ impl RowReader<'_> {
                 path: self.path.into(),
                 line,
                 column: self.headers.get(ti).cloned().unwrap_or_default(),
-                source: e,
+                source: Box::new(e),
             },
             ParseTimeError::NotANumber { .. } => self.bad(line, ti, text),
         })
