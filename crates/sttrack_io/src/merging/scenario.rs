@@ -233,7 +233,7 @@ pub struct MergeScenario {
     pub envelopes: EnvelopeEntries,
     /// Start and end of the mainline plans, s.
     pub plan_span_s: [f64; 2],
-    /// Limits every plan must keep on the road (optional, see [`ScenarioLimits`]).
+    /// Limits every plan must keep on the road (optional, see [`ScenarioLimits`](super::limits::ScenarioLimits)).
     #[serde(default)]
     pub limits: super::ScenarioLimits,
 }
