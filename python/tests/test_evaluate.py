@@ -10,6 +10,15 @@ from compare import assert_frame_equals_csv
 from conftest import FIXTURES, cli_error
 
 
+
+def cli_summary_of_arrays(path):
+    """The CLI's summary.json less what only reading files gives: the heading unit it took
+    from each CSV's heading column (sttrack.evaluate is handed arrays, already in radians)."""
+    summary = json.loads(path.read_text())
+    for key in ("target_heading", "actual_heading"):
+        summary.pop(key, None)
+    return summary
+
 def test_simulated_drive_equals_sttrack_evaluate(cli, tmp_path):
     run = sttrack.simulate("highway100", set={"seed": 3})
     run.write(tmp_path / "run")
@@ -17,7 +26,7 @@ def test_simulated_drive_equals_sttrack_evaluate(cli, tmp_path):
     cli("evaluate", "--target", t, "--actual", a, "--out", tmp_path / "ev", "--no-plots")
     ev = sttrack.evaluate(run.target, run.actual, target_name=str(t), actual_name=str(a))
     assert_frame_equals_csv(ev.errors, tmp_path / "ev" / "errors.csv")
-    assert ev.summary == json.loads((tmp_path / "ev" / "summary.json").read_text())
+    assert ev.summary == cli_summary_of_arrays(tmp_path / "ev" / "summary.json")
     # dicts of numpy arrays work the same as DataFrames
     as_dicts = sttrack.evaluate(
         {c: run.target[c].to_numpy() for c in run.target},
@@ -35,7 +44,7 @@ def test_recorded_drive_equals_sttrack_evaluate(cli, tmp_path):
     ev = sttrack.evaluate(target, actual, threshold="50cm", target_name=str(tp), actual_name=str(ap))
     cli("evaluate", "--target", tp, "--actual", ap, "--threshold", "0.5", "--out", tmp_path / "ev", "--no-plots")
     assert_frame_equals_csv(ev.errors, tmp_path / "ev" / "errors.csv")
-    assert ev.summary == json.loads((tmp_path / "ev" / "summary.json").read_text())
+    assert ev.summary == cli_summary_of_arrays(tmp_path / "ev" / "summary.json")
 
 
 def test_threshold_error_carries_the_cli_message(cli, tmp_path):
