@@ -487,27 +487,13 @@ fn write_plan_files(
 
 fn simulate(a: SimulateArgs, global: Global) -> Result<()> {
     use sttrack::merging::{
-        Envelope, SimVehicle, measured_envelopes, simulate_merge_observed, with_envelope,
+        SimVehicle, measured_envelopes, simulate_merge_observed, with_envelope,
     };
     refuse_plan_dir(&a.out, &a.plans)?;
     let (rule, from) = a.spacing.rule(&a.plans)?;
     let plans = mio::read_plans(&a.plans)?;
     let targets = mio::read_plan_targets(&a.plans, &plans)?;
-    let vehicles: Vec<PlannedVehicle> = plans
-        .manifest
-        .vehicles
-        .iter()
-        .zip(&plans.tracks)
-        .map(|(v, track)| PlannedVehicle {
-            id: v.id.clone(),
-            spec: VehicleSpec {
-                length_m: v.length_m,
-                width_m: v.width_m,
-                envelope: Envelope::ZERO,
-            },
-            track: track.clone(),
-        })
-        .collect();
+    let vehicles = without_envelopes(&plans);
     let sims: Vec<SimVehicle<'_>> = vehicles
         .iter()
         .zip(&targets)
@@ -601,6 +587,26 @@ fn simulate(a: SimulateArgs, global: Global) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// Every vehicle of a plan directory as planned, with no tracking-error envelope (the
+/// closed loop measures them).
+fn without_envelopes(plans: &mio::PlanSet) -> Vec<PlannedVehicle> {
+    plans
+        .manifest
+        .vehicles
+        .iter()
+        .zip(&plans.tracks)
+        .map(|(v, track)| PlannedVehicle {
+            id: v.id.clone(),
+            spec: VehicleSpec {
+                length_m: v.length_m,
+                width_m: v.width_m,
+                envelope: sttrack::merging::Envelope::ZERO,
+            },
+            track: track.clone(),
+        })
+        .collect()
 }
 
 /// The closed-loop settings of `merge simulate` from its arguments.
