@@ -65,6 +65,41 @@ pub fn scenario(e: &(dyn std::error::Error + 'static)) -> PyErr {
     ScenarioError::new_err(message(e))
 }
 
+/// The one-line message of a scenario failure of the Python function `function`, with the
+/// command line's `--set` named as that function's `set=` argument.
+pub fn scenario_message(function: &str, e: &sttrack_io::scenario::ScenarioError) -> String {
+    use sttrack_io::scenario::ScenarioError as E;
+    match e {
+        E::BadSet { arg, message } => format!("{function}(set=...): `{arg}`: {message}"),
+        E::UnknownKey { file, key, message } => {
+            format!("{file}: {function}(set=...): `{key}`: unknown key ({message})")
+        }
+        other => sttrack_io::one_line(other),
+    }
+}
+
+/// A scenario failure of the Python function `function` as `ScenarioError`
+/// ([`scenario_message`]).
+pub fn scenario_in(function: &str, e: &sttrack_io::scenario::ScenarioError) -> PyErr {
+    ScenarioError::new_err(scenario_message(function, e))
+}
+
+/// A sweep set-up failure of `sttrack.sweep` as `SweepError`, naming its Python arguments
+/// (`grid=`, `shard=`, `set=`) where the command line's message names `--grid`, `--shard`
+/// and `--set`.
+pub fn sweep_setup(e: &sttrack_io::sweep::SweepError) -> PyErr {
+    use sttrack_io::sweep::SweepError as E;
+    SweepError::new_err(match e {
+        E::Scenario(s) => scenario_message("sweep", s),
+        E::SyntheticSet => {
+            "sweep(set=...): synthetic-offsets takes its parameters from grid= only".to_string()
+        }
+        E::Grid(g) => format!("sweep(grid=...): {g}"),
+        E::Shard(g) => format!("sweep(shard=...): {g}"),
+        other => message(other),
+    })
+}
+
 /// A road failure as `RoadError`.
 pub fn road(e: &(dyn std::error::Error + 'static)) -> PyErr {
     RoadError::new_err(message(e))

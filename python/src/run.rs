@@ -22,12 +22,11 @@ pub fn plan<'py>(
     sets: Vec<String>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let cols = py.detach(|| -> PyResult<_> {
-        let mut src = ScenarioSource::open(&scenario).map_err(|e| errors::scenario(&e))?;
-        src.set_all(&sets).map_err(|e| errors::scenario(&e))?;
-        let sc = src.parse().map_err(|e| errors::scenario(&e))?;
-        let (_, target) = sc
-            .plan_target(src.base_dir())
-            .map_err(|e| errors::scenario(&e))?;
+        let err = |e| errors::scenario_in("plan", &e);
+        let mut src = ScenarioSource::open(&scenario).map_err(err)?;
+        src.set_all(&sets).map_err(err)?;
+        let sc = src.parse().map_err(err)?;
+        let (_, target) = sc.plan_target(src.base_dir()).map_err(err)?;
         Ok(columns::trajectory_columns(&target))
     })?;
     columns_dict(py, cols)
@@ -104,7 +103,7 @@ pub fn simulate(
 ) -> PyResult<Run> {
     py.detach(|| {
         let loaded = simulation::load(&scenario, controller.as_deref(), None, &sets)
-            .map_err(|e| errors::scenario(&e))?;
+            .map_err(|e| errors::scenario_in("simulate", &e))?;
         let sim = simulation::simulate(&loaded.name, &loaded.road, &loaded.target, &loaded.setup)
             .map_err(|e| errors::simulation(&e))?;
         Ok(Run { loaded, sim })

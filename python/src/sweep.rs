@@ -33,7 +33,7 @@ impl SweepPlan {
         py.detach(|| {
             Sweep::prepare(&scenario, &sets, &grid, shard.as_deref())
                 .map(|sweep| Self { sweep })
-                .map_err(|e| errors::sweep(&e))
+                .map_err(|e| errors::sweep_setup(&e))
         })
     }
 

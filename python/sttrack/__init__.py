@@ -131,11 +131,15 @@ class Road:
         return self._native.end_station
 
     def pose_at(self, s: Any) -> Tuple[Any, Any, Any, Any]:
-        """``(x, y, heading, curvature)`` at station(s) ``s`` (m, clamped to the road): floats
-        for a scalar, numpy arrays for an array."""
+        """``(x, y, heading, curvature)`` at station(s) ``s`` (m): floats for a scalar, numpy
+        arrays for an array. Every station must lie in ``start_station..end_station`` (both
+        included): NaN or a station outside raises :class:`ValueError` naming it (with its
+        index ``s[i]`` for an array) and the road's stations, never a clamped pose. Clip
+        first (``np.clip(s, road.start_station, road.end_station)``) to get the end poses."""
         arr = _f64(s)
-        out = self._native.pose_at(arr)
-        if np.ndim(s) == 0:
+        scalar = np.ndim(s) == 0
+        out = self._native.pose_at(arr, scalar)
+        if scalar:
             return tuple(float(a[0]) for a in out)  # type: ignore[return-value]
         return out
 
@@ -164,14 +168,29 @@ def load_road(path: Union[str, os.PathLike], **opts: Any) -> Road:
     """Reads a road file (.JD/.ICD PI tables, LandXML, OpenDRIVE .xodr, CommonRoad, path CSV).
 
     Options are the ``[road]`` keys of a scenario: ``format`` (``jd``, ``icd``, ``landxml``,
-    ``xodr``, ``csv``; default from the extension), ``road`` (OpenDRIVE road id or LandXML
-    alignment name), ``lane`` (OpenDRIVE lane id, positive left), ``route`` (road ids in
-    travel order), ``from_station`` and ``to_station`` (m, or text with a unit such as
-    ``"5km"``). Raises :class:`ScenarioError` for an unknown option or bad value and
+    ``xodr``, ``csv``; default from the extension), ``road`` (OpenDRIVE road id as a string or
+    an integer, ``road="40"`` or ``road=40``, or a LandXML alignment name), ``lane``
+    (OpenDRIVE lane id, positive left), ``route`` (road ids in travel order, a list such as
+    ``["39", "1190", "40"]`` or ``[39, 1190, 40]``), ``from_station`` and ``to_station`` (m,
+    or text with a unit such as ``"5km"``). Raises :class:`ScenarioError` naming the argument
+    for an unknown option or bad value (``load_road(lane='left'): ...``) and
     :class:`RoadError` for a file that cannot be read.
     """
-    pairs = [(str(k), _text(v)) for k, v in opts.items()]
+    pairs = [(str(k), _option(v)) for k, v in opts.items()]
     return Road(_native.load_road(os.fspath(path), pairs))
+
+
+def _option(value: Any) -> Any:
+    """A ``load_road`` option as the native layer takes it: numpy scalars and arrays as plain
+    Python numbers and lists, everything else as it is (an id ``"40"`` or ``40``, a route
+    ``["39", "1190", "40"]``, a station ``2500.0`` or ``"5km"``)."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, os.PathLike):
+        return os.fspath(value)
+    return value
 
 
 def plan(scenario: str, set: Settings = None) -> pd.DataFrame:

@@ -48,3 +48,12 @@ def cli_error(proc) -> str:
     line = proc.stderr.strip().splitlines()[-1]
     assert line.startswith("error: "), proc.stderr
     return line[len("error: "):]
+
+
+def as_python(message: str, function: str) -> str:
+    """A CLI message with the options named as the Python function's arguments, as the package
+    words it: `--set `k=v`` as `FUNCTION(set=...): `k=v``, `--grid: ` as
+    `FUNCTION(grid=...): `, `--shard: ` as `FUNCTION(shard=...): `."""
+    for option in ("grid", "shard"):
+        message = message.replace(f"--{option}: ", f"{function}({option}=...): ")
+    return message.replace("--set `", f"{function}(set=...): `")

@@ -5,7 +5,7 @@ import pytest
 
 import sttrack
 from compare import read_csv
-from conftest import FIXTURES, cli_error
+from conftest import FIXTURES, REPO, cli_error
 
 JD = FIXTURES / "cn_alignment_srbpy" / "M1K-0312.JD"
 
@@ -58,3 +58,74 @@ def test_missing_file_and_bad_option_messages(cli, tmp_path):
         sttrack.load_road(JD, no_such_option=1)
     with pytest.raises(sttrack.RoadError, match="--step must be positive"):
         sttrack.load_road(JD).stakeout(0.0)
+
+
+HIGHWAY_MERGE = REPO / "scenarios" / "merge" / "highway_merge_100" / "highway_merge.xodr"
+TOWN06 = FIXTURES / "carla" / "Town06.xodr"
+
+
+def test_pose_at_on_a_straight_is_the_hand_computed_pose():
+    # road 0 of highway_merge.xodr: a line from (0, 0) heading east, 100 m; lane -1 is 3 m wide,
+    # so its centre line runs 1.5 m to the right (y = -1.5)
+    ref = sttrack.load_road(HIGHWAY_MERGE, road=0)
+    assert (ref.start_station, ref.end_station) == (0.0, 100.0)
+    assert ref.pose_at(37.5) == (37.5, 0.0, 0.0, 0.0)
+    assert ref.pose_at(0.0) == (0.0, 0.0, 0.0, 0.0) and ref.pose_at(100.0) == (100.0, 0.0, 0.0, 0.0)
+    lane = sttrack.load_road(HIGHWAY_MERGE, road="0", lane=-1)
+    assert lane.pose_at(37.5) == (37.5, -1.5, 0.0, 0.0)
+    x, y, h, k = lane.pose_at(np.array([10.0, 20.0]))
+    assert x.tolist() == [10.0, 20.0] and y.tolist() == [-1.5, -1.5]
+
+
+def test_pose_at_outside_the_road_or_nan_raises_naming_the_station():
+    road = sttrack.load_road(HIGHWAY_MERGE, road=0)
+    with pytest.raises(ValueError) as e:
+        road.pose_at(100.5)
+    assert str(e.value) == "station 100.5 m is outside the road's stations 0..100 m"
+    with pytest.raises(ValueError) as e:
+        road.pose_at(-1e-9)
+    assert str(e.value) == "station -0.000000001 m is outside the road's stations 0..100 m"
+    with pytest.raises(ValueError) as e:
+        road.pose_at(float("nan"))
+    assert str(e.value) == "station NaN is not a number; the road's stations are 0..100 m"
+    with pytest.raises(ValueError) as e:
+        road.pose_at([1.0, 50.0, 1e7])
+    assert str(e.value) == "s[2]: station 10000000 m is outside the road's stations 0..100 m"
+    # the M1K stretch of the issue: its end is a valid station, 1e7 m is not
+    m1k = sttrack.load_road(JD)
+    m1k.pose_at(m1k.end_station)
+    with pytest.raises(ValueError, match=r"^station 10000000 m is outside the road's stations 0\.\."):
+        m1k.pose_at(1e7)
+
+
+def test_opendrive_ids_as_numbers_or_strings_and_routes_as_lists():
+    by_text = sttrack.load_road(TOWN06, road="40", lane=-5)
+    by_int = sttrack.load_road(TOWN06, road=40, lane=-5)
+    quoted = sttrack.load_road(TOWN06, road='"40"', lane=-5)
+    for r in (by_int, quoted):
+        assert (r.start_station, r.end_station) == (by_text.start_station, by_text.end_station)
+        assert r.pose_at(100.0) == by_text.pose_at(100.0)
+    # road 40 is 470.58000954686560 m long (its <road length=...>)
+    assert by_text.length == pytest.approx(470.5800095468656, abs=1e-6)
+    route = sttrack.load_road(TOWN06, route=["39", "1190", "40"], lane=-5)
+    assert sttrack.load_road(TOWN06, route=[39, 1190, 40], lane=-5).length == route.length
+    # roads 39, 1190 and 40: 50.49 + 55.65 + 470.58 m along the route
+    assert route.length == pytest.approx(50.49 + 55.65 + 470.5800095468656, abs=0.05)
+
+
+def test_bad_options_name_the_python_argument():
+    with pytest.raises(sttrack.ScenarioError) as e:
+        sttrack.load_road(HIGHWAY_MERGE, lane="left")
+    assert str(e.value).startswith("load_road(lane='left'): "), str(e.value)
+    with pytest.raises(sttrack.ScenarioError) as e:
+        sttrack.load_road(HIGHWAY_MERGE, road=4.5)
+    assert str(e.value).startswith("load_road(road=4.5): invalid type: floating point `4.5`, expected an id"), str(
+        e.value
+    )
+    with pytest.raises(sttrack.ScenarioError) as e:
+        sttrack.load_road(HIGHWAY_MERGE, no_such_option=1)
+    assert str(e.value).startswith("load_road(no_such_option=1): unknown field `no_such_option`"), str(e.value)
+    with pytest.raises(TypeError, match=r"^load_road\(road=\.\.\.\): expected a number, a string or a list, got dict$"):
+        sttrack.load_road(HIGHWAY_MERGE, road={"a": 1})
+    for message in (str(e.value),):
+        assert "command line" not in message and "--" not in message

@@ -8,7 +8,7 @@ import pytest
 
 import sttrack
 from compare import assert_frame_equals_csv
-from conftest import cli_error
+from conftest import as_python, cli_error
 
 FILES = ["target.csv", "actual.csv", "errors.csv", "summary.json", "control.csv", "run.json"]
 
@@ -77,7 +77,8 @@ def test_errors_carry_the_cli_message(cli, tmp_path, kwargs, args):
         sttrack.simulate(**kwargs)
     assert isinstance(e.value, sttrack.SttrackError)
     proc = cli("simulate", *args, "--no-plots", "--out", tmp_path / "x", check=False)
-    assert str(e.value) == cli_error(proc)
+    assert str(e.value) == as_python(cli_error(proc), "simulate")
+    assert "--" not in str(e.value) and "command line" not in str(e.value)
     assert not (tmp_path / "x").exists()
 
 
@@ -85,4 +86,5 @@ def test_plan_error_carries_the_cli_message(cli, tmp_path):
     with pytest.raises(sttrack.ScenarioError) as e:
         sttrack.plan("highway100", set=["profile.nope=1"])
     proc = cli("plan", "--scenario", "highway100", "--set", "profile.nope=1", "--out", tmp_path / "t.csv", check=False)
-    assert str(e.value) == cli_error(proc)
+    assert str(e.value) == as_python(cli_error(proc), "plan")
+    assert str(e.value).startswith("built-in scenario highway100: plan(set=...): `profile.nope`: unknown key"), str(e.value)

@@ -6,7 +6,7 @@ import pytest
 
 import sttrack
 from compare import assert_frame_equals_csv
-from conftest import cli_error
+from conftest import as_python, cli_error
 
 GRID = "controller=paper,stanley; seed=1..3"
 
@@ -64,7 +64,8 @@ def test_errors_carry_the_cli_message(cli, tmp_path, grid, shard):
     args = ["sweep", "--scenario", "highway100", "--grid", grid, "--out", tmp_path / "x"]
     if shard:
         args += ["--shard", shard]
-    assert str(e.value) == cli_error(cli(*args, check=False))
+    assert str(e.value) == as_python(cli_error(cli(*args, check=False)), "sweep")
+    assert "--" not in str(e.value), str(e.value)
 
 
 def test_unknown_executor():

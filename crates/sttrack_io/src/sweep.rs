@@ -67,6 +67,18 @@ fn closed_loop_only(key: &str) -> bool {
         .any(|p| k.starts_with(p))
 }
 
+/// A grid value's rejection, without the `--set` of an override's message (the value came
+/// from the grid, whose axis the message is prefixed with).
+fn grid_message(e: ScenarioError) -> String {
+    match e {
+        ScenarioError::BadSet { arg, message } => format!("`{arg}`: {message}"),
+        ScenarioError::UnknownKey { file, key, message } => {
+            format!("{file}: unknown key `{key}` ({message})")
+        }
+        other => other.to_string(),
+    }
+}
+
 impl Runner {
     /// The runner of `scenario` (a built-in name, a TOML file or [`SYNTHETIC`]) with the fixed
     /// overrides `sets`; the keys of `grid` decide whether the target is planned once for all
@@ -105,10 +117,9 @@ impl Runner {
             Self::Synthetic => judgement_case::check(key, value),
             Self::Scenario(r) => {
                 let mut src = r.base.clone();
-                src.set(key, &value.canonical())
-                    .map_err(|e| e.to_string())?;
-                let sc = src.parse().map_err(|e| e.to_string())?;
-                sc.run_setup().map(|_| ()).map_err(|e| e.to_string())
+                src.set(key, &value.canonical()).map_err(grid_message)?;
+                let sc = src.parse().map_err(grid_message)?;
+                sc.run_setup().map(|_| ()).map_err(grid_message)
             }
         }
     }

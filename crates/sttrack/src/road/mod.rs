@@ -23,4 +23,4 @@ pub use fit::{
     fit_points, fit_report, reversals,
 };
 pub use offset::{CubicProfile, CubicRecord, LateralOffset};
-pub use path::{PathPose, Projection, ReferencePath};
+pub use path::{PathPose, Projection, ReferencePath, StationOutOfRange};

@@ -177,6 +177,7 @@ pub enum ScenarioError {
     },
 }
 
+pub(crate) mod ids;
 mod schema;
 mod source;
 

@@ -104,14 +104,18 @@ pub struct RoadSection {
     #[serde(default)]
     #[schemars(with = "Option<String>")]
     pub format: Option<RoadFormat>,
-    /// OpenDRIVE road id or LandXML alignment name.
-    #[serde(default)]
+    /// OpenDRIVE road id or LandXML alignment name (a string, or an integer for a numeric
+    /// id: `road = 40` is the road `id="40"`).
+    #[serde(default, deserialize_with = "super::ids::de_opt_id")]
+    #[schemars(with = "Option<super::ids::IdSchema>")]
     pub road: Option<String>,
     /// OpenDRIVE lane id whose centre line to follow (positive left).
     #[serde(default)]
     pub lane: Option<i32>,
-    /// OpenDRIVE route: road ids in travel order.
-    #[serde(default)]
+    /// OpenDRIVE route: road ids in travel order, a list (`[39, "1190", 40]`) or
+    /// comma-separated text (`"39,1190,40"`, as `--set road.route=39,1190,40`).
+    #[serde(default, deserialize_with = "super::ids::de_opt_ids")]
+    #[schemars(with = "Option<super::ids::IdsSchema>")]
     pub route: Option<Vec<String>>,
     /// Inline elements chained from the start pose (`{ kind = "line", length = 200.0 }`,
     /// `{ kind = "arc", length, curvature }`, `{ kind = "clothoid", length, curvature_start,
