@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use sttrack::merging::{Envelope, MergeError};
 
 /// One envelope-file entry: the three values, or a `summary.json` to take them from.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct EnvelopeEntry {
     /// Largest lead, m.
@@ -29,6 +29,7 @@ pub struct EnvelopeEntry {
     /// Only the sweep cases whose parameters have these values (for example
     /// `where = { controller = "paper" }`), compared as the grid writes them.
     #[serde(rename = "where", default)]
+    #[schemars(with = "BTreeMap<String, serde_json::Value>")]
     pub filter: BTreeMap<String, toml::Value>,
 }
 

@@ -28,6 +28,7 @@
 mod envelopes;
 mod outputs;
 mod plans;
+mod reference;
 mod scenario;
 #[cfg(test)]
 mod tests;
@@ -42,6 +43,10 @@ pub use outputs::{
 pub use plans::{
     PlanManifest, PlanSet, PlanTarget, PlanVehicle, Role, TRACK_HEADER, manifest_to_json,
     parse_track_csv, read_plan_targets, read_plans, track_to_csv,
+};
+pub use reference::{
+    PrioritySchema, SpacingSchema, check_scenario_table, merge_scenario_keys,
+    merge_scenario_markdown,
 };
 pub use scenario::{
     Dimensions, EnvelopeEntries, InlineAlignment, LoadedScenario, MergeInputs, MergeScenario,

@@ -13,27 +13,32 @@ use sttrack::merging::{
 use sttrack::road::{Alignment, AlignmentError, ElementSpec, ReferencePath};
 
 /// Start pose of an inline alignment.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct StartPose {
     /// East, m.
+    #[schemars(extend("unit" = "m"))]
     pub x: f64,
     /// North, m.
+    #[schemars(extend("unit" = "m"))]
     pub y: f64,
     /// Heading, degrees counter-clockwise from east.
     pub heading_deg: f64,
     /// Station at the start, m.
     #[serde(default)]
+    #[schemars(extend("unit" = "m"))]
     pub station: f64,
 }
 
 /// An inline alignment: start pose and G1-chained elements.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct InlineAlignment {
     /// Start pose.
     pub start: StartPose,
-    /// Elements (`{ kind = "line", length = 300.0 }`, `arc`, `clothoid`).
+    /// Elements chained G1 from the start pose: `{ kind = "line", length }`, `{ kind = "arc",
+    /// length, curvature }`, `{ kind = "clothoid", length, curvature_start, curvature_end }`
+    /// (lengths m, curvatures 1/m, positive left).
     pub elements: Vec<ElementSpec>,
 }
 
@@ -55,16 +60,20 @@ impl InlineAlignment {
 }
 
 /// Mainline lane and ramp route taken from an OpenDRIVE file.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct XodrRoads {
     /// The `.xodr` file, relative to the scenario file.
     pub file: PathBuf,
-    /// Road ids of the mainline route in travel order.
+    /// Road ids of the mainline route in travel order (strings or integers: `["2"]` or `[2]`).
+    #[serde(deserialize_with = "crate::scenario::ids::de_ids")]
+    #[schemars(with = "crate::scenario::ids::IdsSchema")]
     pub mainline_route: Vec<String>,
     /// Lane id on the first mainline road whose centre line the mainline vehicles follow.
     pub mainline_lane: i32,
     /// Road ids of the ramp route (on-ramp, junction, mainline road) in travel order.
+    #[serde(deserialize_with = "crate::scenario::ids::de_ids")]
+    #[schemars(with = "crate::scenario::ids::IdsSchema")]
     pub ramp_route: Vec<String>,
     /// Lane id on the first ramp road.
     pub ramp_lane: i32,
@@ -74,7 +83,7 @@ pub struct XodrRoads {
 /// line, either inline (`mainline` and `ramp`) or from an OpenDRIVE file (`xodr`). Both are
 /// extended by straight lines of `extend_m` at each end (before the start, after the end,
 /// stations kept) so that plans can begin before and end after the mapped road.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ScenarioRoad {
     /// Inline mainline lane centre line.
@@ -86,7 +95,8 @@ pub struct ScenarioRoad {
     /// Mainline and ramp from OpenDRIVE.
     #[serde(default)]
     pub xodr: Option<XodrRoads>,
-    /// Straight extension at both ends, m.
+    /// Straight extension of both lanes at each end, m (stations kept): lets plans begin
+    /// before and end after the mapped road; 0 (the default) keeps the road as mapped.
     #[serde(default)]
     pub extend_m: f64,
     /// Merge station on the mainline lane, m: where the ramp vehicle's front enters it.
@@ -122,7 +132,7 @@ fn extend(a: Alignment, by: f64) -> Result<Alignment, AlignmentError> {
 }
 
 /// Vehicle dimensions of a scenario.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Dimensions {
     /// Length, m.
@@ -132,7 +142,7 @@ pub struct Dimensions {
 }
 
 /// A mainline vehicle of a scenario: when and how fast its front passes the reference station.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ScenarioMainline {
     /// Id.
@@ -144,7 +154,7 @@ pub struct ScenarioMainline {
 }
 
 /// The ramp vehicle of a scenario.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ScenarioRamp {
     /// Id.
@@ -158,10 +168,12 @@ pub struct ScenarioRamp {
 }
 
 /// Planning settings of a scenario (SI units).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ScenarioPlanning {
-    /// Who yields.
+    /// Who yields: `mainline` (the ramp vehicle takes the earliest safe gap) or `ramp` (the
+    /// conflicting mainline vehicles get later plans).
+    #[schemars(with = "super::reference::PrioritySchema")]
     pub priority: Priority,
     /// Ramp vehicle's speed at the merge point, m/s.
     pub merge_speed_mps: f64,
@@ -210,33 +222,41 @@ impl ScenarioPlanning {
 /// A merge scenario (`merge.toml`): road, spacing rule, planning settings, dimensions,
 /// mainline arrival schedule and the ramp vehicle. Envelopes for planning are an envelope-file
 /// section (`[envelopes.default]`, `[envelopes.vehicles.<id>]`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct MergeScenario {
     /// Name.
     pub name: String,
     /// The road.
     pub road: ScenarioRoad,
-    /// Spacing rule.
+    /// The spacing rule: the gap a follower needs behind its leader beyond the tracking
+    /// errors, `rule = "time_gap"` or `rule = "rss"` with that rule's keys.
+    #[schemars(with = "super::reference::SpacingSchema")]
     pub spacing: SpacingRule,
     /// Planning settings.
     pub planning: ScenarioPlanning,
     /// Dimensions of every vehicle.
     pub vehicle: Dimensions,
-    /// Station (mainline) at which the schedule's times apply, m.
+    /// Mainline station at which the `[[mainline]]` times `t_s` apply, m (usually the merge
+    /// station).
     pub reference_station_m: f64,
-    /// Mainline schedule.
+    /// The mainline schedule: any number of `[[mainline]]` vehicles, each at constant speed.
     pub mainline: Vec<ScenarioMainline>,
-    /// Ramp vehicle.
+    /// The one ramp vehicle: a single `[ramp]` table (the slot planner plans one ramp vehicle
+    /// against the mainline schedule).
+    #[schemars(extend(
+        "single" = "one ramp vehicle per scenario: the slot planner plans a single ramp vehicle against the mainline schedule; write one scenario per ramp vehicle"
+    ))]
     pub ramp: ScenarioRamp,
     /// Envelopes for planning.
     pub envelopes: EnvelopeEntries,
-    /// Start and end of the mainline plans, s.
+    /// Start and end time of the mainline vehicles' plans, s (`[0.0, 35.0]`): their tracks
+    /// cover this window, which should contain the ramp vehicle's plan.
     pub plan_span_s: [f64; 2],
 }
 
 /// Envelope entries inside a scenario.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct EnvelopeEntries {
     /// Default entry.
@@ -372,6 +392,10 @@ fn resolve_envelopes(path: &Path, e: &EnvelopeEntries) -> Result<Envelopes, Merg
 /// the ramp merge station on the ramp alignment.
 pub fn read_scenario(path: &Path) -> Result<LoadedScenario, MergeFileError> {
     let text = read_text(path)?;
+    // every missing or unknown key at once (serde stops at the first), then serde's own
+    // reading of the text, whose messages carry line and column
+    let table: toml::Table = toml::from_str(&text).map_err(|e| syntax(path, e))?;
+    super::reference::check_scenario_table(&table).map_err(|m| syntax(path, m))?;
     let mut scenario: MergeScenario = toml::from_str(&text).map_err(|e| syntax(path, e))?;
     let road = &scenario.road;
     let road_err = |which| {

@@ -23,19 +23,28 @@ pub struct SettingInfo {
     pub doc: String,
 }
 
-struct Walker<'a> {
+pub(crate) struct Walker<'a> {
     defs: &'a serde_json::Map<String, Json>,
     defaults: Option<toml::Table>,
 }
 
-fn first_line(s: &str) -> String {
+/// The `$defs` of a schema (empty when it has none).
+pub(crate) fn schema_defs(schema: &Json) -> &serde_json::Map<String, Json> {
+    static EMPTY: std::sync::OnceLock<serde_json::Map<String, Json>> = std::sync::OnceLock::new();
+    schema
+        .get("$defs")
+        .and_then(Json::as_object)
+        .unwrap_or_else(|| EMPTY.get_or_init(serde_json::Map::new))
+}
+
+pub(crate) fn first_line(s: &str) -> String {
     let para = s.split("\n\n").next().unwrap_or(s);
     para.split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
 /// The unit of a field from its name's suffix (the project's naming rule), or from an
 /// explicit `unit` in its schema (scenario quantities).
-fn unit_of(key: &str, schema: &Json) -> String {
+pub(crate) fn unit_of(key: &str, schema: &Json) -> String {
     if let Some(u) = schema.get("unit").and_then(Json::as_str) {
         return u.to_string();
     }
@@ -60,8 +69,20 @@ fn unit_of(key: &str, schema: &Json) -> String {
     .map_or_else(String::new, |(_, u)| (*u).to_string())
 }
 
-impl Walker<'_> {
-    fn resolve<'b>(&'b self, s: &'b Json) -> &'b Json {
+impl<'a> Walker<'a> {
+    /// A walker over a schema whose definitions are `defs`, without defaults.
+    pub(crate) fn new(defs: &'a serde_json::Map<String, Json>) -> Self {
+        Self {
+            defs,
+            defaults: None,
+        }
+    }
+
+    /// `s` with its `$ref`s followed (the answer borrows the schema, not the walker).
+    pub(crate) fn resolve<'b>(&self, s: &'b Json) -> &'b Json
+    where
+        'a: 'b,
+    {
         let mut cur = s;
         for _ in 0..8 {
             let Some(r) = cur.get("$ref").and_then(Json::as_str) else {
@@ -79,7 +100,10 @@ impl Walker<'_> {
     }
 
     /// The non-null alternative of an `Option<T>` schema (`anyOf: [T, null]`).
-    fn non_null<'b>(&'b self, s: &'b Json) -> &'b Json {
+    pub(crate) fn non_null<'b>(&self, s: &'b Json) -> &'b Json
+    where
+        'a: 'b,
+    {
         let s = self.resolve(s);
         if let Some(alts) = s.get("anyOf").and_then(Json::as_array) {
             let real: Vec<&Json> = alts
@@ -93,7 +117,7 @@ impl Walker<'_> {
         s
     }
 
-    fn kind(&self, s: &Json) -> String {
+    pub(crate) fn kind(&self, s: &Json) -> String {
         let s = self.non_null(s);
         let consts: Vec<String> = s
             .get("oneOf")
@@ -205,12 +229,10 @@ impl Walker<'_> {
 
 fn walk_schema(schema: &schemars::Schema, defaults: Option<toml::Table>) -> Vec<SettingInfo> {
     let value = schema.as_value();
-    let empty = serde_json::Map::new();
-    let defs = value
-        .get("$defs")
-        .and_then(Json::as_object)
-        .unwrap_or(&empty);
-    let w = Walker { defs, defaults };
+    let w = Walker {
+        defs: schema_defs(value),
+        defaults,
+    };
     let mut out = Vec::new();
     w.walk("", value, &mut out);
     out

@@ -44,6 +44,7 @@
 
 mod keys;
 mod merge;
+mod table_schema;
 
 pub use keys::{
     SettingInfo, all_settings, closed_loop_settings, nearest_keys, scenario_settings,
@@ -53,6 +54,7 @@ pub use merge::{
     flatten, normalise_sections, resolve, resolve_overrides, setup_to_json, setup_to_table,
     typed_value,
 };
+pub use table_schema::{SchemaRow, check_table, schema_rows};
 
 use thiserror::Error;
 

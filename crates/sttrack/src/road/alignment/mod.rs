@@ -118,7 +118,7 @@ pub enum AlignmentError {
 ///
 /// Curvatures are 1/m, positive turning left (counter-clockwise). In TOML:
 /// `{ kind = "clothoid", length = 100.0, curvature_start = 0.0, curvature_end = 0.002 }`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ElementSpec {
     /// A straight line of `length` m.
