@@ -25,4 +25,4 @@ pub use fit::{
 };
 pub use gaps::{GAP_MIN_M, GAP_SPACING_FACTOR, PathGap, path_gaps};
 pub use offset::{CubicProfile, CubicRecord, LateralOffset};
-pub use path::{PathPose, Projection, ReferencePath};
+pub use path::{PathPose, Projection, ReferencePath, StationOutOfRange};
