@@ -189,6 +189,25 @@ fn ninety_seconds_at_1500_plus_400_are_safe_with_guard_and_hold_acting() {
     assert_eq!(s["collisions"], 0, "{s}");
     assert_eq!(s["gaps_below_required"], 0, "{s}");
     assert!(s["merges"].as_u64().unwrap() >= 1, "{s}");
+    // the printed line says what summary.json has (issue 36: it printed `min PET –` while
+    // summary.json had min_merge_pet_s 1.208)
+    let line = String::from_utf8_lossy(&o.stdout);
+    let pet = s["min_merge_pet_s"].as_f64().expect("a merge PET");
+    assert!(
+        line.contains(&format!("min merge PET {pet:.2} s")),
+        "{line}"
+    );
+    // SUMO's warnings as its log has them, counted here by grep-like matching of the log
+    let log = std::fs::read_to_string(out.join("sumo-log.txt")).unwrap();
+    let w = &s["sumo_warnings"];
+    assert_sumo_warnings(&log, w);
+    assert!(
+        line.contains(&format!(
+            "SUMO: {} emergency brakings",
+            w["emergency_brakings"]
+        )),
+        "{line}"
+    );
     // the safety mechanisms were exercised, not bypassed: ramp vehicles were held and the
     // following guard braked
     assert!(s["held"].as_u64().unwrap() >= 1, "{s}");
@@ -304,6 +323,14 @@ fn evaluate_judges_sumo_fcd_output() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // no connected vehicle: nothing of sttrack's ran, and summary.json says so (it said
+    // "coordinated": true, "controller": "paper")
+    let s = json(&out.join("summary.json"));
+    assert_eq!(s["coordinated"], false, "{s}");
+    assert_eq!(s["controller"], "none", "{s}");
+    assert_eq!(s["coordinated_merges"], 0, "{s}");
+    let log = std::fs::read_to_string(out.join("sumo-log.txt")).unwrap();
+    assert_sumo_warnings(&log, &s["sumo_warnings"]);
     let fcd = out.join("sumo-fcd.xml");
     let (lead, follow) = ("mainline_human.1", "mainline_human.2");
     let ev = tmp.path().join("ev");
@@ -370,4 +397,201 @@ fn evaluate_judges_sumo_fcd_output() {
         "{err}"
     );
     assert!(!tmp.path().join("none").exists());
+}
+
+/// A user's merge scenario: the shipped one with its road replaced by `road` (OpenDRIVE file,
+/// routes and lanes), the merge at `merge_m` and the ramp vehicle starting at `ramp_m`.
+fn user_scenario(
+    dir: &Path,
+    xodr: &Path,
+    [main_route, main_lane, ramp_route, ramp_lane]: [&str; 4],
+    merge_m: f64,
+    ramp_m: f64,
+) -> PathBuf {
+    let text = std::fs::read_to_string(scenario()).unwrap();
+    let mut out = String::new();
+    for line in text.lines() {
+        let l = match line.split_once(" = ").map(|(k, _)| k) {
+            Some("reference_station_m" | "merge_station_m") => {
+                format!("{} = {merge_m:?}", line.split_once(" = ").unwrap().0)
+            }
+            Some("file") => format!("file = {:?}", xodr.display().to_string()),
+            Some("mainline_route") => format!("mainline_route = {main_route}"),
+            Some("mainline_lane") => format!("mainline_lane = {main_lane}"),
+            Some("ramp_route") => format!("ramp_route = {ramp_route}"),
+            Some("ramp_lane") => format!("ramp_lane = {ramp_lane}"),
+            Some("station_m") => format!("station_m = {ramp_m:?}"),
+            _ => line.to_owned(),
+        };
+        out.push_str(&l);
+        out.push('\n');
+    }
+    let p = dir.join("user-merge.toml");
+    std::fs::write(&p, out).unwrap();
+    p
+}
+
+fn fixture(rel: &str) -> PathBuf {
+    root().join("crates/sttrack_io/tests/fixtures").join(rel)
+}
+
+/// `sttrack merge cosim` on `scenario` with a short, light run and the given extra arguments.
+fn cosim_on(scenario: &Path, tmp: &Path, extra: &[&str]) -> std::process::Output {
+    Command::cargo_bin("sttrack")
+        .unwrap()
+        .args(["merge", "cosim", "--scenario"])
+        .arg(scenario)
+        .args(["--out"])
+        .arg(tmp.join("out"))
+        .arg("--cache")
+        .arg(tmp.join("cache"))
+        .args(sumo_args())
+        .args(extra)
+        .output()
+        .unwrap()
+}
+
+/// The `netconvert` of the workspace venv (or of `SUMO_HOME`), as the tests find SUMO.
+fn netconvert() -> (PathBuf, PathBuf) {
+    let t = sttrack_sumo::locate::locate(None, &[root().join(".venv/bin")])
+        .unwrap_or_else(|e| panic!("{e}"));
+    (t.netconvert, t.home)
+}
+
+/// ASAM's Ex_Entry_Exit: netconvert refuses the file. The error carries netconvert's own
+/// error lines (each line netconvert prints when run by hand, found here by running it) and
+/// names the two constructs: centre lanes without `type` and the direct junctions 1 and 2.
+#[test]
+fn ex_entry_exit_shows_netconverts_reasons_and_the_constructs_it_cannot_take() {
+    let tmp = tempfile::tempdir().unwrap();
+    let xodr = fixture("asam_qc_opendrive/Ex_Entry_Exit.xodr");
+    let sc = user_scenario(
+        tmp.path(),
+        &xodr,
+        ["[\"315\", \"313\"]", "-3", "[\"292\", \"313\"]", "-1"],
+        400.0,
+        100.0,
+    );
+    let o = cosim_on(&sc, tmp.path(), &["--duration", "10s"]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    let (nc, home) = netconvert();
+    let by_hand = std::process::Command::new(nc)
+        .env("SUMO_HOME", home)
+        .arg("--opendrive-files")
+        .arg(&xodr)
+        .arg("-o")
+        .arg(tmp.path().join("by-hand.net.xml"))
+        .output()
+        .unwrap();
+    assert!(!by_hand.status.success());
+    let lines = String::from_utf8_lossy(&by_hand.stderr).into_owned();
+    let errors: Vec<&str> = lines.lines().filter(|l| l.starts_with("Error:")).collect();
+    assert!(errors.len() >= 2, "{lines}");
+    for e in errors {
+        assert!(err.contains(e), "{e} missing from: {err}");
+    }
+    assert!(err.contains("Quitting (on error)."), "{err}");
+    assert!(
+        err.contains(
+            "centre lanes (lane 0) without a `type` on roads 300, 305, 308, 313, 292, 315"
+        ),
+        "{err}"
+    );
+    assert!(
+        err.contains("direct junctions 1, 2 (type=\"direct\""),
+        "{err}"
+    );
+    assert!(!tmp.path().join("out").exists());
+}
+
+/// CARLA's Town06, lane −7 of roads 39/1190/40 merging into −6, the merge at 350 m. The mapped
+/// road is 50.49 + 55.65 + 470.58 = 576.72 m long (the file's road lengths). The acceleration
+/// lane ends 50 m after the merge station and at least 10 m into the extension after the
+/// road, so the merge station must lie above 576.72 − 50 + 10 = 536.72 m; the scenario's
+/// mainline ends 1500 m (extend_m) after the road and must hold the lane's end and the 500 m
+/// exit: at most 576.72 + 1500 − 50 − 500 = 1526.72 m.
+#[test]
+fn town06_merge_too_far_before_the_road_end_names_the_valid_range() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sc = user_scenario(
+        tmp.path(),
+        &fixture("carla/Town06.xodr"),
+        [
+            "[\"39\", \"1190\", \"40\"]",
+            "-6",
+            "[\"39\", \"1190\", \"40\"]",
+            "-7",
+        ],
+        350.0,
+        100.0,
+    );
+    let o = cosim_on(&sc, tmp.path(), &["--duration", "10s"]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(err.contains("the merge station 350 m lies 226.7 m before the end of the mapped road (576.7 m), at most 40.0 m is possible"), "{err}");
+    assert!(
+        err.contains("merge stations that work on this road: above 536.7 m and up to 1526.7 m"),
+        "{err}"
+    );
+    assert!(!err.contains("-40 m"), "{err}");
+    assert!(!tmp.path().join("out").exists());
+}
+
+/// The summary's `sumo_warnings` against SUMO's log, counted line by line here: the
+/// emergency-braking warnings, the largest `decel=` among them, the teleports.
+fn assert_sumo_warnings(log: &str, w: &serde_json::Value) {
+    let braking: Vec<&str> = log
+        .lines()
+        .filter(|l| l.starts_with("Warning: ") && l.contains(" performs emergency braking "))
+        .collect();
+    assert_eq!(w["emergency_brakings"], braking.len(), "{w}");
+    let max = braking
+        .iter()
+        .filter_map(|l| {
+            let v = l.split("decel=").nth(1)?.split(',').next()?;
+            v.parse::<f64>().ok()
+        })
+        .reduce(f64::max);
+    assert_eq!(w["max_emergency_decel_mps2"].as_f64(), max, "{w}");
+    let teleports = log
+        .lines()
+        .filter(|l| l.starts_with("Warning: Teleporting "))
+        .count();
+    assert_eq!(w["teleports"], teleports, "{w}");
+}
+
+/// `--duration 1s` runs (it failed reading a `sumo-ssm.xml` SUMO never wrote, as no vehicle
+/// carried the SSM device yet): no conflicts, and the throughput check has nothing to judge.
+#[test]
+fn a_one_second_run_completes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("r");
+    let o = cosim(&out, &tmp.path().join("cache"), "1s", "7");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = json(&out.join("summary.json"));
+    assert_eq!(s["duration_s"], 1.0, "{s}");
+    assert_eq!(s["min_ttc_s"], serde_json::Value::Null, "{s}");
+    assert_eq!(s["merges"], 0, "{s}");
+    assert_eq!(s["throughput_check"]["below_demand"], false, "{s}");
+}
+
+/// A bad share is refused before anything is created (it was refused after the output
+/// directory was made and marked INCOMPLETE).
+#[test]
+fn a_bad_cav_share_is_refused_before_anything_is_written() {
+    let tmp = tempfile::tempdir().unwrap();
+    let o = cosim_on(
+        &scenario(),
+        tmp.path(),
+        &["--duration", "10s", "--cav-share", "1.5"],
+    );
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(err.contains("cav share 1.5 must be in [0, 1]"), "{err}");
+    assert!(!tmp.path().join("out").exists());
+    assert!(!tmp.path().join("cache").exists());
 }

@@ -14,6 +14,8 @@ use crate::demand::{CAV_TYPE, Demand, routes_xml};
 use crate::locate::SumoTools;
 use crate::network::{CosimNetwork, LaneKind};
 use crate::process::{ProcessError, SumoProcess, last_line};
+use crate::routecheck::nearest_lane;
+use crate::setup::{RunNumbers, check_run_numbers};
 use crate::traci::{Answers, TraciError, Value, ids};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -276,6 +278,8 @@ struct Seen {
     done: bool,
     last_kind: Option<LaneKind>,
     crossed: bool,
+    /// Whether it came from the ramp (route `ramp`).
+    origin_ramp: bool,
 }
 
 /// SUMO output file names in the output directory.
@@ -313,6 +317,9 @@ fn sumo_args(net: &CosimNetwork, s: &CosimSettings, dir: &Path) -> Vec<String> {
         s.seed.to_string(),
         "--no-step-log".into(),
         "true".into(),
+        // every warning on its own line (counted in the summary's `sumo_warnings`)
+        "--aggregate-warnings".into(),
+        "-1".into(),
         "--xml-validation".into(),
         "never".into(),
         "--collision.action".into(),
@@ -412,25 +419,17 @@ pub fn run_cosim(
 }
 
 fn validate(s: &CosimSettings) -> Result<(), CosimError> {
-    let bad = |m: String| Err(CosimError::Settings(m));
-    if !(s.step_s >= 0.001 && s.step_s <= 1.0) {
-        return bad(format!("step {} s must be in [0.001, 1] s", s.step_s));
-    }
-    if !(s.duration_s > 0.0 && s.duration_s.is_finite()) {
-        return bad(format!("duration {} s must be positive", s.duration_s));
-    }
     if s.substeps == 0 {
-        return bad("substeps must be ≥ 1".into());
+        return Err(CosimError::Settings("substeps must be ≥ 1".into()));
     }
-    if !(0.0..=1.0).contains(&s.cav_share) {
-        return bad(format!("cav share {} must be in [0, 1]", s.cav_share));
-    }
-    for (n, v) in [("mainline", s.mainline_veh_h), ("ramp", s.ramp_veh_h)] {
-        if !(v >= 0.0 && v.is_finite()) {
-            return bad(format!("{n} demand {v} veh/h must be ≥ 0"));
-        }
-    }
-    Ok(())
+    check_run_numbers(&RunNumbers {
+        duration_s: s.duration_s,
+        step_s: s.step_s,
+        cav_share: s.cav_share,
+        mainline_veh_h: s.mainline_veh_h,
+        ramp_veh_h: s.ramp_veh_h,
+    })
+    .map_err(CosimError::Settings)
 }
 
 fn died(e: TraciError, t: f64, status: String, log: &str) -> CosimError {
@@ -585,6 +584,7 @@ impl<'a> Loop<'a> {
                 done: false,
                 last_kind: None,
                 crossed: false,
+                origin_ramp: id.starts_with("ramp"),
             });
             e.lane = lane;
             e.lane_pos = f(ids::VAR_LANEPOSITION);
@@ -997,7 +997,18 @@ impl<'a> Loop<'a> {
                 }
                 None => {
                     let yaw = c.stepper.heading();
-                    let (edge, lane) = split_lane(&v.lane);
+                    let route = if v.origin_ramp {
+                        &self.net.ramp_route
+                    } else {
+                        &self.net.mainline_route
+                    };
+                    // the lane sttrack has it in (SUMO's own lane only off every lane)
+                    let (edge, lane) = match nearest_lane(&self.net.net, route, f) {
+                        Some((l, d)) if d <= 0.5 * l.width_m => {
+                            (l.edge.as_str(), i32::try_from(l.index).unwrap_or(0))
+                        }
+                        _ => split_lane(&v.lane),
+                    };
                     sumo.client.move_to_xy(
                         &id,
                         edge,

@@ -3,8 +3,9 @@
 //! - [`locate`]: finding `sumo` and `netconvert` (`--sumo`, `SUMO_HOME`, `PATH`).
 //! - [`traci`]: a small TraCI client (TCP on 127.0.0.1 only).
 //! - [`process`]: the SUMO process and its connection.
-//! - [`net`] / [`network`]: reading SUMO networks; converting the scenario's OpenDRIVE file,
-//!   extending it along the scenario's mainline and matching its lanes.
+//! - [`net`] / [`network`] / [`convert`]: reading SUMO networks; converting the scenario's
+//!   OpenDRIVE file (netconvert's reasons when it fails), extending it along the scenario's
+//!   mainline and matching its lanes.
 //! - [`compare`]: runs read back and compared by strategy and demand.
 //! - [`cosim`]: the co-simulation loop; [`measure`]: merge gaps and PET; [`outputs`]: SUMO's
 //!   own output files; [`demand`]: the route file.
@@ -29,6 +30,7 @@
 #![deny(clippy::unwrap_used, clippy::expect_used)]
 
 pub mod compare;
+pub mod convert;
 pub mod cosim;
 pub mod demand;
 pub mod locate;
@@ -38,5 +40,6 @@ pub mod network;
 pub mod outputs;
 pub mod process;
 pub mod report;
+pub mod routecheck;
 pub mod setup;
 pub mod traci;

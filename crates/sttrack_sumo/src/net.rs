@@ -57,6 +57,8 @@ pub struct Network {
     pub connections: Vec<NetConnection>,
     /// Junction (node) positions in ENU by id, m.
     pub junctions: BTreeMap<String, [f64; 2]>,
+    /// Ids of the junctions with a traffic light (`type="traffic_light…"`).
+    pub signals: std::collections::BTreeSet<String>,
 }
 
 /// A network file could not be read.
@@ -179,7 +181,13 @@ pub fn parse_network(text: &str, path: &Path) -> Result<Network, NetError> {
         });
     }
     let mut junctions = BTreeMap::new();
+    let mut signals = std::collections::BTreeSet::new();
     for j in root.children().filter(|n| n.has_tag_name("junction")) {
+        if j.attribute("type")
+            .is_some_and(|t| t.starts_with("traffic_light"))
+        {
+            signals.insert(attr(j, "id", path)?.to_owned());
+        }
         let x = num(j, attr(j, "x", path)?, path)?;
         let y = num(j, attr(j, "y", path)?, path)?;
         junctions.insert(
@@ -189,6 +197,7 @@ pub fn parse_network(text: &str, path: &Path) -> Result<Network, NetError> {
     }
     Ok(Network {
         junctions,
+        signals,
         offset,
         lanes,
         edges,

@@ -6,9 +6,11 @@
 //! ENU. The merge frame is the scenario's: station along the mainline lane (`s`, the front of
 //! a vehicle), lateral offset from its centre line (`n`, left positive).
 
+use crate::convert::convert;
 use crate::locate::SumoTools;
 use crate::net::{NetEdge, NetError, NetLane, Network, read_network};
-use std::collections::BTreeMap;
+use crate::routecheck::{RouteSpec, check_route};
+use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use sttrack::road::ReferencePath;
@@ -97,12 +99,16 @@ pub struct CosimNetwork {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum NetworkError {
     /// netconvert failed.
-    #[error("netconvert failed on {input}: {message}")]
+    #[error("netconvert failed on {input}: {message}{hint}")]
     Netconvert {
         /// Input file.
         input: PathBuf,
-        /// Its last line of output.
+        /// netconvert's own error lines (repeated lines once, with their count) and its last
+        /// line, joined by `; `.
         message: String,
+        /// What in the file netconvert does not take and how to work around it (empty when
+        /// not known), starting with ` — `.
+        hint: String,
     },
     /// A file could not be written or read.
     #[error("{path}: {message}")]
@@ -129,6 +135,18 @@ pub enum NetworkError {
         /// The closest lane and its deviation.
         closest: String,
     },
+    /// A route's lanes in SUMO do not follow the scenario's lane (see [`crate::routecheck`]).
+    #[error(
+        "{xodr}: the {which} route in SUMO's network does not follow the scenario's {which} lane: {message}"
+    )]
+    RouteLane {
+        /// The OpenDRIVE file.
+        xodr: PathBuf,
+        /// `mainline` or `ramp`.
+        which: &'static str,
+        /// Which SUMO lane is wrong, by how much, and which was expected.
+        message: String,
+    },
     /// The network has a shape the co-simulation does not handle.
     #[error("{xodr}: {message}")]
     Unsupported {
@@ -137,87 +155,6 @@ pub enum NetworkError {
         /// What.
         message: String,
     },
-}
-
-/// FNV-1a, 64 bit: the cache key of a conversion.
-fn fnv1a(parts: &[&[u8]]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for p in parts {
-        for &b in *p {
-            h ^= u64::from(b);
-            h = h.wrapping_mul(0x0100_0000_01b3);
-        }
-        h ^= 0xff;
-        h = h.wrapping_mul(0x0100_0000_01b3);
-    }
-    h
-}
-
-fn io_err(path: &Path) -> impl Fn(std::io::Error) -> NetworkError + '_ {
-    move |e| NetworkError::Io {
-        path: path.into(),
-        message: e.to_string(),
-    }
-}
-
-/// Runs netconvert on `xodr` plus optional plain-XML `extra` files (name, text), cached in
-/// `cache` under the hash of all inputs; returns the network file.
-fn convert(
-    tools: &SumoTools,
-    xodr: &Path,
-    extra: &[(&str, String)],
-    cache: &Path,
-) -> Result<PathBuf, NetworkError> {
-    let bytes = std::fs::read(xodr).map_err(io_err(xodr))?;
-    let mut parts: Vec<&[u8]> = vec![b"sttrack-net/1", &bytes];
-    for (n, t) in extra {
-        parts.push(n.as_bytes());
-        parts.push(t.as_bytes());
-    }
-    let key = format!("{:016x}", fnv1a(&parts));
-    let out = cache.join(format!("{key}.net.xml"));
-    if out.is_file() {
-        return Ok(out);
-    }
-    std::fs::create_dir_all(cache).map_err(io_err(cache))?;
-    let work = cache.join(format!("{key}.tmp{}", std::process::id()));
-    std::fs::create_dir_all(&work).map_err(io_err(&work))?;
-    let mut cmd = std::process::Command::new(&tools.netconvert);
-    cmd.env("SUMO_HOME", &tools.home)
-        .arg("--opendrive-files")
-        .arg(xodr);
-    for (name, text) in extra {
-        let f = work.join(name);
-        std::fs::write(&f, text).map_err(io_err(&f))?;
-        let opt = match *name {
-            n if n.ends_with(".nod.xml") => "--node-files",
-            n if n.ends_with(".edg.xml") => "--edge-files",
-            _ => "--connection-files",
-        };
-        cmd.arg(opt).arg(&f);
-    }
-    let tmp = work.join("net.xml");
-    let res = cmd
-        .arg("-o")
-        .arg(&tmp)
-        .output()
-        .map_err(io_err(&tools.netconvert))?;
-    if !res.status.success() {
-        let text = String::from_utf8_lossy(&res.stderr);
-        let _ = std::fs::remove_dir_all(&work);
-        return Err(NetworkError::Netconvert {
-            input: xodr.into(),
-            message: text
-                .lines()
-                .rev()
-                .find(|l| !l.trim().is_empty())
-                .unwrap_or("no output")
-                .to_owned(),
-        });
-    }
-    std::fs::rename(&tmp, &out).map_err(io_err(&out))?;
-    let _ = std::fs::remove_dir_all(&work);
-    Ok(out)
 }
 
 /// Largest distance of a lane's shape (sampled every metre) from `path`, the station of its
@@ -310,7 +247,7 @@ pub fn build_network(
     mapped_ramp: [f64; 2],
     settings: &NetworkSettings,
 ) -> Result<CosimNetwork, NetworkError> {
-    let base_file = convert(tools, xodr, &[], &settings.cache_dir)?;
+    let base_file = convert(tools, xodr, &[], &[], &settings.cache_dir)?;
     let base = read_network(&base_file)?;
     let tol = settings.tolerance_m;
     let mut matches = match_lane(&base, mainline, mapped_mainline, tol, "mainline", xodr)?;
@@ -322,8 +259,67 @@ pub fn build_network(
     let (merge, accel) =
         merge_lanes(&base, mainline, &matches, &ramp_matches).map_err(unsupported)?;
     let ext = plan_extension(&base, mainline, &merge, &accel, settings).map_err(unsupported)?;
-    let net_file = convert(tools, xodr, &ext.files(settings), &settings.cache_dir)?;
+    let args: Vec<String> = ext
+        .unset_signal
+        .iter()
+        .flat_map(|j| ["--tls.unset".to_owned(), j.clone()])
+        .collect();
+    let net_file = convert(
+        tools,
+        xodr,
+        &ext.files(settings),
+        &args,
+        &settings.cache_dir,
+    )?;
     let net = read_network(&net_file)?;
+    for id in [&merge.id, &accel.id] {
+        if !net.lanes.contains_key(id) {
+            return Err(unsupported(format!(
+                "lane {id} disappeared from the extended network"
+            )));
+        }
+    }
+    let route = |first: &[&String]| -> Vec<String> {
+        first
+            .iter()
+            .map(|e| (*e).clone())
+            .chain([ext.merge_edge.id.clone(), "st_acc".into(), "st_out".into()])
+            .collect()
+    };
+    let st_in = "st_in".to_owned();
+    let mainline_route = route(&[&st_in, &ext.up_edge.id]);
+    let ramp_route = route(&[&ext.ramp_edge]);
+    let edges = |m: &[LaneMatch]| -> BTreeSet<String> {
+        m.iter()
+            .filter_map(|m| base.lanes.get(&m.lane).map(|l| l.edge.clone()))
+            .collect()
+    };
+    for (which, path, route, anchor, m, depart) in [
+        (
+            "mainline",
+            mainline,
+            &mainline_route,
+            &merge.id,
+            &matches,
+            None,
+        ),
+        ("ramp", ramp, &ramp_route, &accel.id, &ramp_matches, Some(0)),
+    ] {
+        let spec = RouteSpec {
+            which,
+            path,
+            mapped_edges: &edges(m),
+            route,
+            anchor,
+            tolerance_m: tol,
+            depart_lane: depart,
+        };
+        check_route(&net, &spec).map_err(|message| NetworkError::RouteLane {
+            xodr: xodr.into(),
+            which,
+            message,
+        })?;
+    }
     matches.extend(ramp_matches);
     let lanes = place_lanes(&net, mainline, &merge.id, &accel.id, tol);
     let ramp_offset_m = net
@@ -332,32 +328,14 @@ pub fn build_network(
         .and_then(|l| l.shape.first())
         .and_then(|p| mainline.project(p[0], p[1], None))
         .map_or(-ext.width, |q| q.offset);
-    for id in [&merge.id, &accel.id] {
-        if !net.lanes.contains_key(id) {
-            return Err(unsupported(format!(
-                "lane {id} disappeared from the extended network"
-            )));
-        }
-    }
     Ok(CosimNetwork {
         net_file,
         net,
         merge_lane: merge.id.clone(),
         accel_lane: accel.id.clone(),
         ramp_offset_m,
-        mainline_route: vec![
-            "st_in".into(),
-            ext.up_edge.id.clone(),
-            ext.merge_edge.id.clone(),
-            "st_acc".into(),
-            "st_out".into(),
-        ],
-        ramp_route: vec![
-            ext.ramp_edge.clone(),
-            ext.merge_edge.id.clone(),
-            "st_acc".into(),
-            "st_out".into(),
-        ],
+        mainline_route,
+        ramp_route,
         lanes,
         matches,
         zone_start_m: ext.merge_s0,
@@ -416,12 +394,68 @@ struct Extension {
     merge_edge: NetEdge,
     up_edge: NetEdge,
     ramp_edge: String,
+    /// Index of the ramp lane on `ramp_edge` (its own speed limit when the ramp edge is the
+    /// upstream mainline edge too).
+    ramp_lane: u32,
     /// Left border points (SUMO edge shape, ENU) at the merge edge's end, the acceleration
     /// lane's end and the outflow's end; the inflow's start point.
     e0: [f64; 2],
     acc_end: [f64; 2],
     out_end: [f64; 2],
     in_start: [f64; 2],
+    /// The upstream edge's left border at its start, when its start node lies off it (the
+    /// inflow then gets this border as its shape, so that its lanes continue the upstream
+    /// edge's lanes).
+    in_border: Option<[f64; 2]>,
+    /// The upstream edge's start node when it has a traffic light: netconvert is told to
+    /// leave it unsignalised (`--tls.unset`), so that the approach's vehicles are not stopped
+    /// by a signal of the user's road upstream of the merge area.
+    unset_signal: Option<String>,
+}
+
+/// The acceleration lane ends at least this far into the straight extension after the mapped
+/// road, m (its end is a node of the extension).
+pub const MIN_EXTENSION_M: f64 = 10.0;
+
+/// The merge stations the co-simulation network can be built for, m: above
+/// `road_end − accel_tail + MIN_EXTENSION_M` (the acceleration lane ends in the extension after
+/// the mapped road ending at `road_end`) and up to `path_end − accel_tail − out_length` (the
+/// lane's end and the exit lie on the scenario's mainline, which ends at `path_end`).
+pub fn merge_station_range(road_end_m: f64, path_end_m: f64, s: &NetworkSettings) -> [f64; 2] {
+    [
+        road_end_m - s.accel_tail_m + MIN_EXTENSION_M,
+        path_end_m - s.accel_tail_m - s.out_length_m,
+    ]
+}
+
+/// The merge station lies in [`merge_station_range`] of a mapped road ending at `road_end_m`
+/// and a scenario mainline ending at `path_end_m`; the error says what is wrong and the range.
+fn check_merge_station(
+    end_station: f64,
+    path_end_m: f64,
+    settings: &NetworkSettings,
+) -> Result<(), String> {
+    let [lo, hi] = merge_station_range(end_station, path_end_m, settings);
+    if !(settings.merge_station_m > lo && settings.merge_station_m <= hi) {
+        let why = if settings.merge_station_m <= lo {
+            format!(
+                "lies {:.1} m before the end of the mapped road ({end_station:.1} m), at most {:.1} m is possible: the co-simulation ends the acceleration lane {} m after the merge station, at least {MIN_EXTENSION_M} m into the straight extension after the mapped road",
+                end_station - settings.merge_station_m,
+                settings.accel_tail_m - MIN_EXTENSION_M,
+                settings.accel_tail_m,
+            )
+        } else {
+            format!(
+                "leaves no room for the acceleration lane's last {} m and the {} m exit before the scenario's mainline ends ({:.1} m, extend_m included)",
+                settings.accel_tail_m, settings.out_length_m, path_end_m
+            )
+        };
+        return Err(format!(
+            "the merge station {} m {why}; merge stations that work on this road: above {lo:.1} m and up to {hi:.1} m",
+            settings.merge_station_m
+        ));
+    }
+    Ok(())
 }
 
 /// Checks that the merge area is straight and long enough and places the extension.
@@ -454,13 +488,7 @@ fn plan_extension(
         .project(end_node[0], end_node[1], None)
         .map_or(merge_s0 + merge.length_m, |q| q.pose.s);
     let acc_end = settings.merge_station_m + settings.accel_tail_m;
-    if acc_end <= end_station + 10.0 {
-        return Err(format!(
-            "the merge station {} m must lie at least {} m before the end of the mapped road ({end_station:.1} m)",
-            settings.merge_station_m,
-            10.0 - settings.accel_tail_m
-        ));
-    }
+    check_merge_station(end_station, mainline.end_station(), settings)?;
     // straight mainline over the merge area
     for s in [end_station, acc_end, acc_end + settings.out_length_m] {
         let k = mainline.pose_at(s).curvature;
@@ -489,7 +517,7 @@ fn plan_extension(
     };
     let upstream = feeder(&merge.id)?;
     let up_edge = edge(&upstream.edge)?;
-    let ramp_edge = feeder(&accel.id)?.edge;
+    let ramp_feeder = feeder(&accel.id)?;
     let up_start = junction(&up_edge.from)?;
     let dir = match upstream.shape.as_slice() {
         [a, b, ..] => {
@@ -497,6 +525,17 @@ fn plan_extension(
             [(b[0] - a[0]) / l, (b[1] - a[1]) / l]
         }
         _ => [1.0, 0.0],
+    };
+    let in_border = approach_border(base, &up_edge.id, up_start, settings.tolerance_m);
+    let in_start = match in_border {
+        Some((b, d)) => [
+            b[0] - settings.in_length_m * d[0],
+            b[1] - settings.in_length_m * d[1],
+        ],
+        None => [
+            up_start[0] - settings.in_length_m * dir[0],
+            up_start[1] - settings.in_length_m * dir[1],
+        ],
     };
     Ok(Extension {
         n_lanes,
@@ -507,14 +546,44 @@ fn plan_extension(
         e0: border(end_station),
         acc_end: border(acc_end),
         out_end: border(acc_end + settings.out_length_m),
-        in_start: [
-            up_start[0] - settings.in_length_m * dir[0],
-            up_start[1] - settings.in_length_m * dir[1],
-        ],
+        in_start,
+        in_border: in_border.map(|b| b.0),
+        unset_signal: base
+            .signals
+            .contains(&up_edge.from)
+            .then(|| up_edge.from.clone()),
         merge_edge,
         up_edge,
-        ramp_edge,
+        ramp_edge: ramp_feeder.edge,
+        ramp_lane: ramp_feeder.index,
     })
+}
+
+/// The left border of edge `edge`'s leftmost lane at its start and the lane's direction
+/// there, when the edge's start node `node` lies more than `tol` to the side of that border
+/// (SUMO places an edge of a node file with lanes spread to the right of the line between its
+/// nodes; a junction node in the middle of a wide junction is not on the border).
+fn approach_border(
+    base: &Network,
+    edge: &str,
+    node: [f64; 2],
+    tol: f64,
+) -> Option<([f64; 2], [f64; 2])> {
+    let left = base
+        .lanes
+        .values()
+        .filter(|l| l.edge == edge)
+        .max_by_key(|l| l.index)?;
+    let (a, b) = (*left.shape.first()?, *left.shape.get(1)?);
+    let len = (b[0] - a[0]).hypot(b[1] - a[1]);
+    if len < 1e-9 {
+        return None;
+    }
+    let d = [(b[0] - a[0]) / len, (b[1] - a[1]) / len];
+    let half = 0.5 * left.width_m;
+    let border = [a[0] - half * d[1], a[1] + half * d[0]];
+    let off = d[0] * (node[1] - border[1]) - d[1] * (node[0] - border[0]);
+    (off.abs() > tol).then_some((border, d))
 }
 
 impl Extension {
@@ -539,19 +608,37 @@ impl Extension {
             "  <edge id=\"st_out\" from=\"st_acc_end\" to=\"st_out_end\" numLanes=\"{}\" width=\"{width}\" speed=\"{v_m}\"/>",
             n_lanes - 1
         );
+        let shape = self.in_border.map_or_else(String::new, |b| {
+            format!(
+                " shape=\"{:.3},{:.3} {:.3},{:.3}\"",
+                i0[0], i0[1], b[0], b[1]
+            )
+        });
         let _ = writeln!(
             edges,
-            "  <edge id=\"st_in\" from=\"st_in_start\" to=\"{}\" numLanes=\"{}\" width=\"{}\" speed=\"{v_m}\"/>",
+            "  <edge id=\"st_in\" from=\"st_in_start\" to=\"{}\" numLanes=\"{}\" width=\"{}\" speed=\"{v_m}\"{shape}/>",
             self.up_edge.from, self.up_lanes, self.up_width
         );
         for e in [&self.up_edge.id, &self.merge_edge.id] {
-            let _ = writeln!(edges, "  <edge id=\"{e}\" speed=\"{v_m}\"/>");
+            if *e != self.ramp_edge {
+                let _ = writeln!(edges, "  <edge id=\"{e}\" speed=\"{v_m}\"/>");
+            }
         }
-        let _ = writeln!(
-            edges,
-            "  <edge id=\"{}\" speed=\"{}\"/>\n</edges>",
-            self.ramp_edge, settings.ramp_speed_mps
-        );
+        let v_r = settings.ramp_speed_mps;
+        if self.ramp_edge == self.up_edge.id {
+            // mainline and ramp share the edge: the ramp's speed on the ramp lane only
+            let _ = writeln!(
+                edges,
+                "  <edge id=\"{}\" speed=\"{v_m}\">\n    <lane index=\"{}\" speed=\"{v_r}\"/>\n  </edge>\n</edges>",
+                self.ramp_edge, self.ramp_lane
+            );
+        } else {
+            let _ = writeln!(
+                edges,
+                "  <edge id=\"{}\" speed=\"{v_r}\"/>\n</edges>",
+                self.ramp_edge
+            );
+        }
         let mut cons = String::from("<connections>\n");
         for i in 0..n_lanes {
             let _ = writeln!(

@@ -2,7 +2,10 @@
 
 use crate::cosim::{CosimRun, CosimSettings, Kind, files};
 use crate::network::CosimNetwork;
-use crate::outputs::{OutputFileError, count_collisions, emergency_braking, read_ssm, read_trips};
+use crate::outputs::{
+    OutputFileError, SumoWarnings, ThroughputCheck, count_collisions, emergency_braking, read_ssm,
+    read_trips,
+};
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -92,6 +95,10 @@ pub struct CosimSummary {
     pub min_merge_pet_s: Option<f64>,
     /// Emergency braking events (SUMO's statistics).
     pub emergency_braking: u64,
+    /// SUMO's own warnings and the vehicles' long waits.
+    pub sumo_warnings: SumoWarnings,
+    /// Throughput against the demand that entered (flagged below 80 %).
+    pub throughput_check: ThroughputCheck,
     /// SUMO's own files kept in the output directory.
     pub sumo_files: Vec<&'static str>,
 }
@@ -200,6 +207,13 @@ pub fn summarize(
         max_drac_mps2: ssm.max_drac_mps2,
         min_merge_pet_s: min(pairs().filter_map(|p| p.pet_s)),
         emergency_braking: emergency_braking(&dir.join(files::STATISTICS))?,
+        sumo_warnings: SumoWarnings::read(&dir.join(files::LOG), &trips)?,
+        throughput_check: ThroughputCheck::read(
+            &dir.join(files::STATISTICS),
+            s.duration_s,
+            warmup,
+            throughput,
+        )?,
         sumo_files: vec![
             files::FCD,
             files::SSM,

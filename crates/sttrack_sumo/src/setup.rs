@@ -107,8 +107,44 @@ pub fn substeps(step_s: f64) -> u32 {
     u32::try_from(n).unwrap_or(1)
 }
 
-/// Finds SUMO, reads the scenario, builds the network and fills in the settings.
-pub fn prepare(req: &CosimRequest) -> Result<Prepared, SetupError> {
+/// The numbers of a run that [`check_run_numbers`] checks.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunNumbers {
+    /// Simulated time, s (> 0).
+    pub duration_s: f64,
+    /// SUMO step, s (in [0.001, 1]).
+    pub step_s: f64,
+    /// Share of connected vehicles (in [0, 1]).
+    pub cav_share: f64,
+    /// Mainline demand, veh/h (≥ 0).
+    pub mainline_veh_h: f64,
+    /// Ramp demand, veh/h (≥ 0).
+    pub ramp_veh_h: f64,
+}
+
+/// Checks a run's duration, step, share and demand; the message names the bad setting and
+/// its range.
+pub fn check_run_numbers(n: &RunNumbers) -> Result<(), String> {
+    if !(n.step_s >= 0.001 && n.step_s <= 1.0) {
+        return Err(format!("step {} s must be in [0.001, 1] s", n.step_s));
+    }
+    if !(n.duration_s > 0.0 && n.duration_s.is_finite()) {
+        return Err(format!("duration {} s must be positive", n.duration_s));
+    }
+    if !(0.0..=1.0).contains(&n.cav_share) {
+        return Err(format!("cav share {} must be in [0, 1]", n.cav_share));
+    }
+    for (name, v) in [("mainline", n.mainline_veh_h), ("ramp", n.ramp_veh_h)] {
+        if !(v >= 0.0 && v.is_finite()) {
+            return Err(format!("{name} demand {v} veh/h must be ≥ 0"));
+        }
+    }
+    Ok(())
+}
+
+/// Checks every number of a request (lengths, duration, step, share, demand) before
+/// anything is built or written.
+pub fn check_request(req: &CosimRequest) -> Result<(), SetupError> {
     for (name, v) in [("approach", req.approach_m), ("exit", req.exit_m)] {
         if !(v.is_finite() && v > 0.0 && v <= 100_000.0) {
             return Err(SetupError::Setting(format!(
@@ -116,6 +152,20 @@ pub fn prepare(req: &CosimRequest) -> Result<Prepared, SetupError> {
             )));
         }
     }
+    check_run_numbers(&RunNumbers {
+        duration_s: req.duration_s,
+        step_s: req.step_s,
+        cav_share: req.cav_share,
+        mainline_veh_h: req.mainline_veh_h,
+        ramp_veh_h: req.ramp_veh_h,
+    })
+    .map_err(SetupError::Setting)
+}
+
+/// Finds SUMO, reads the scenario, builds the network and fills in the settings (after
+/// [`check_request`]).
+pub fn prepare(req: &CosimRequest) -> Result<Prepared, SetupError> {
+    check_request(req)?;
     let tools = locate(req.sumo.as_deref(), &req.search_dirs)?;
     let scenario = read_scenario(&req.scenario)?;
     let sc = &scenario.scenario;
@@ -159,6 +209,15 @@ pub fn prepare(req: &CosimRequest) -> Result<Prepared, SetupError> {
         EnvelopeSource::File(f) => read_envelopes(f)?.get("cav")?,
     };
     let ctrl = req.controller.clone().unwrap_or_else(|| "paper".into());
+    // without connected vehicles nothing of sttrack's drives: SUMO merges on its own
+    let coordinate = req.controller.is_some() && req.cav_share > 0.0;
+    let label = |s: &str| {
+        if coordinate {
+            s.to_owned()
+        } else {
+            "none".into()
+        }
+    };
     let setup = sttrack_io::settings::resolve_overrides([
         ("controller", ctrl.as_str()),
         ("vehicle", req.vehicle.as_str()),
@@ -173,7 +232,7 @@ pub fn prepare(req: &CosimRequest) -> Result<Prepared, SetupError> {
         mainline_veh_h: req.mainline_veh_h,
         ramp_veh_h: req.ramp_veh_h,
         cav_share: req.cav_share,
-        coordinate: req.controller.is_some(),
+        coordinate,
         vehicle: setup.vehicle.clone(),
         controller: setup.controller,
         model: setup.sim.model,
@@ -195,14 +254,14 @@ pub fn prepare(req: &CosimRequest) -> Result<Prepared, SetupError> {
         gap_window_s: 5.0,
         fcd_period_s: 0.5,
         labels: RunLabels {
-            controller: ctrl.clone(),
-            vehicle: req.vehicle.clone(),
-            localisation: req.localisation.clone(),
-            envelopes: match &req.envelopes {
-                EnvelopeSource::Perfect => "perfect".into(),
-                EnvelopeSource::Scenario => "scenario".into(),
+            controller: label(&ctrl),
+            vehicle: label(&req.vehicle),
+            localisation: label(&req.localisation),
+            envelopes: label(&match &req.envelopes {
+                EnvelopeSource::Perfect => "perfect".to_owned(),
+                EnvelopeSource::Scenario => "scenario".to_owned(),
                 EnvelopeSource::File(f) => f.display().to_string(),
-            },
+            }),
         },
     };
     Ok(Prepared {

@@ -145,3 +145,79 @@ fn a_scenario_lane_sumo_lacks_is_a_one_line_error() {
     assert!(!msg.contains('\n'));
     assert!(msg.contains("the scenario's mainline lane has no lane in SUMO's network within 0.05 m (closest: lane -2_"), "{msg}");
 }
+
+/// CARLA's Town06 with the merge at 560 m: lane −7 of roads 39/1190/40 (SUMO index 0 of the
+/// five driving lanes −3…−7) into lane −6 (index 1). Road 39 starts at junction 838, a
+/// signalised junction whose node lies in its middle.
+fn town06_560() -> (
+    tempfile::TempDir,
+    sttrack_io::merging::LoadedScenario,
+    PathBuf,
+) {
+    let dir = tempfile::tempdir().unwrap();
+    let xodr = root().join("crates/sttrack_io/tests/fixtures/carla/Town06.xodr");
+    let text = std::fs::read_to_string(root().join("scenarios/merge/highway_merge_100/merge.toml"))
+        .unwrap()
+        .replace("merge_station_m = 250.0", "merge_station_m = 560.0")
+        .replace("reference_station_m = 250.0", "reference_station_m = 560.0")
+        .replace(
+            "\"highway_merge.xodr\"",
+            &format!("{:?}", xodr.display().to_string()),
+        )
+        .replace(
+            "mainline_route = [\"2\"]",
+            "mainline_route = [\"39\", \"1190\", \"40\"]",
+        )
+        .replace("mainline_lane = -2", "mainline_lane = -6")
+        .replace(
+            "ramp_route = [\"1\", \"4\", \"2\"]",
+            "ramp_route = [\"39\", \"1190\", \"40\"]",
+        )
+        .replace("ramp_lane = -1", "ramp_lane = -7");
+    let p = dir.path().join("merge.toml");
+    std::fs::write(&p, text).unwrap();
+    let l = sttrack_io::merging::read_scenario(&p).unwrap();
+    (dir, l, xodr)
+}
+
+/// The approach continues the lanes it leads into, the lane on lane −6's line leads into
+/// SUMO's lane −6 (`-40_1`); before, the approach was drawn from junction 838's node with its
+/// lanes spread to the right of it, 9.4 m to the right of road 39's lanes, and its lane on
+/// lane −6's line led into `-39_4` → `-40_4` (lane −3). The signal of junction 838 is unset
+/// and only the ramp lane of road 39 (mainline and ramp edge at once) has the ramp's speed.
+#[test]
+fn town06_merge_at_560_m_maps_every_route_lane() {
+    let (dir, l, xodr) = town06_560();
+    let ext = l.scenario.road.extend_m;
+    let m = |p: &Alignment| [p.start_station() + ext, p.end_station() - ext];
+    let s = NetworkSettings {
+        merge_station_m: 560.0,
+        ..settings(dir.path())
+    };
+    let net = build_network(
+        &tools(),
+        &xodr,
+        &l.mainline,
+        m(&l.mainline),
+        &l.ramp,
+        m(&l.ramp),
+        &s,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(
+        (net.merge_lane.as_str(), net.accel_lane.as_str()),
+        ("-40_1", "-40_0")
+    );
+    assert_eq!(
+        net.mainline_route,
+        ["st_in", "-39", "-40", "st_acc", "st_out"]
+    );
+    assert_eq!(net.ramp_route, ["-39", "-40", "st_acc", "st_out"]);
+    // the approach's lane 1 lies on the straight backward extension of lane −6
+    let (dev, s0, aligned) = lane_deviation(&net.net.lanes["st_in_1"], &l.mainline).unwrap();
+    assert!(aligned && dev < 0.05, "st_in_1: {dev} m from station {s0}");
+    assert!(!net.net.signals.contains("838"), "{:?}", net.net.signals);
+    let text = std::fs::read_to_string(&net.net_file).unwrap();
+    assert!(text.contains("id=\"-39_1\" index=\"1\" speed=\"27.78\""));
+    assert!(text.contains("id=\"-39_0\" index=\"0\" speed=\"13.89\""));
+}

@@ -228,8 +228,9 @@ pub fn run(a: CosimArgs, global: Global) -> Result<()> {
     stage.write("merges.csv", merges)?;
     stage.commit()?;
     if !global.quiet {
+        let w = &summary.sumo_warnings;
         println!(
-            "{} s at {}+{} veh/h, CAV share {}: {} vehicles, {} merges ({} coordinated, {} re-plans), {} collisions, {} gaps below required, throughput {:.0} veh/h, delay mean {} s p95 {} s, min PET {} s, min TTC {} s; wall {:.1} s",
+            "{} s at {}+{} veh/h, CAV share {}: {} vehicles, {} merges ({} coordinated, {} re-plans), {} collisions, {} gaps below required, throughput {:.0} veh/h, delay mean {} s p95 {} s, min merge PET {} s, SSM min PET {} s, min TTC {} s; SUMO: {} emergency brakings (max {} m/s²), {} teleports, {} vehicles waiting > {} s; wall {:.1} s",
             summary.duration_s,
             summary.demand_mainline_veh_h,
             summary.demand_ramp_veh_h,
@@ -243,9 +244,25 @@ pub fn run(a: CosimArgs, global: Global) -> Result<()> {
             summary.throughput_veh_h,
             fmt(summary.delay_mean_s),
             fmt(summary.delay_p95_s),
+            fmt(summary.min_merge_pet_s),
             fmt(summary.min_pet_s),
             fmt(summary.min_ttc_s),
+            w.emergency_brakings,
+            fmt(w.max_emergency_decel_mps2),
+            w.teleports,
+            w.long_waits,
+            sttrack_sumo::outputs::LONG_WAIT_S,
             run.wall_s
+        );
+    }
+    let tc = &summary.throughput_check;
+    if tc.below_demand {
+        eprintln!(
+            "warning: throughput {:.0} veh/h is {:.0} % of the {:.0} veh/h that entered (below {:.0} %): the merge did not carry its demand (summary.json throughput_check)",
+            summary.throughput_veh_h,
+            100.0 * tc.served_share.unwrap_or(0.0),
+            tc.entered_veh_h,
+            100.0 * sttrack_sumo::outputs::MIN_SERVED_SHARE
         );
     }
     Ok(())
