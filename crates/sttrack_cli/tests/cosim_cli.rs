@@ -77,14 +77,25 @@ fn three_minutes_at_1500_plus_400_merge_plan_safe_slots_and_repeat_exactly() {
     ] {
         assert!(a.join(f).is_file(), "{f} missing");
     }
-    // the report carries the summary's figures and the time–space figure
+    // the report: the time–space figure first, then the summary's figures as named rows
+    // with units, rounded (the mean delay to 0.01 s, the throughput to 1 veh/h)
     let html = std::fs::read_to_string(a.join("report.html")).unwrap();
-    assert!(
-        html.contains("<td>collisions</td><td>0</td>"),
-        "report.html"
-    );
-    assert!(html.contains(&format!("<td>merges</td><td>{}</td>", s["merges"])));
-    assert!(html.contains("<svg") && html.contains("merge station"));
+    let row = |name: &str, value: String, unit: &str| {
+        format!("<tr><td>{name}</td><td>{value}</td><td>{unit}</td></tr>")
+    };
+    let f = |k: &str| s[k].as_f64().unwrap();
+    for want in [
+        row("collisions", "0".into(), ""),
+        row("merges", s["merges"].to_string(), ""),
+        row("delay, mean", format!("{:.2}", f("delay_mean_s")), "s"),
+        row("throughput", format!("{:.0}", f("throughput_veh_h")), "veh/h"),
+        row("version", s["sumo"].as_str().unwrap().into(), ""),
+    ] {
+        assert!(html.contains(&want), "report.html lacks {want}");
+    }
+    assert!(!html.contains("<td>{"), "no JSON object as a value");
+    assert!(html.find("<svg").unwrap() < html.find("Key figures").unwrap());
+    assert!(html.contains("merge station") && html.contains("merge planned by the coordinator"));
     // every coordinated merge pair was planned with at least the safe distance
     let merges = std::fs::read_to_string(a.join("merges.csv")).unwrap();
     let mut rows = 0;
@@ -135,10 +146,96 @@ fn three_minutes_at_1500_plus_400_merge_plan_safe_slots_and_repeat_exactly() {
     );
     assert_eq!(r[10], (2 * s["merges"].as_u64().unwrap()).to_string());
     assert!(cmp.join("capacity.svg").is_file() && cmp.join("capacity.png").is_file());
+    // one demand level: a bar, not a line over 1899.5–1900.5 veh/h
+    let capacity = std::fs::read_to_string(cmp.join("capacity.svg")).unwrap();
+    assert!(capacity.contains("at a demand of 1900 veh/h"), "{capacity}");
+    assert!(!capacity.contains("1899.5"), "{capacity}");
     assert!(
         String::from_utf8_lossy(&o.stdout)
             .contains("| 1500 + 400 | paper + scenario envelopes | 2 |")
     );
+}
+
+/// docs/src/cosim.md with its whitespace collapsed (the chapter wraps its lines anywhere).
+fn chapter() -> String {
+    let text = std::fs::read_to_string(root().join("docs/src/cosim.md")).unwrap();
+    text.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+/// Fails unless the co-simulation chapter states `want` (a figure as just measured).
+fn chapter_states(chapter: &str, want: &str) {
+    assert!(
+        chapter.contains(want),
+        "docs/src/cosim.md must state `{want}`, as this build and the SUMO installed measure \
+         it: re-measure and update the chapter"
+    );
+}
+
+/// The co-simulation chapter's 180 s run (seed 7, 1500 + 400 veh/h, the chapter's command)
+/// as this build and the installed SUMO measure it: the chapter states each figure, the SUMO
+/// version and the number of SUMO's "emergency stop at the end of lane" warnings.
+#[test]
+fn the_cosim_chapter_states_its_180_s_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (dir, s) = run_180(tmp.path(), "a");
+    let book = chapter();
+    let u = |k: &str| s[k].as_u64().unwrap();
+    let f = |k: &str| s[k].as_f64().unwrap();
+    assert_eq!(s["merges"], s["coordinated_merges"], "{s}");
+    assert_eq!((u("collisions"), u("gaps_below_required"), u("no_safe_slot")), (0, 0, 0));
+    let log = std::fs::read_to_string(dir.join("sumo-log.txt")).unwrap();
+    let stops = log.matches("performs emergency stop at the end of lane").count();
+    for want in [
+        format!("`\"sumo\": {}`", s["sumo"]),
+        format!("with {}", s["sumo"].as_str().unwrap()),
+        format!("{} vehicles, **0 collisions, 0 merge pairs below", u("vehicles")),
+        format!("{} merges, all {} planned by the coordinator", u("merges"), u("merges")),
+        format!("{} re-plans, {} holds, {} guard episodes", u("replans"), u("held"), u("guard_actions")),
+        format!("{} re-checks that found a slot infeasible", u("infeasible_kept")),
+        format!("throughput {:.0} veh/h", f("throughput_veh_h")),
+        format!(
+            "delay mean {:.2} s / p95 {:.2} s ({} arrived)",
+            f("delay_mean_s"),
+            f("delay_p95_s"),
+            u("arrived")
+        ),
+        format!("min merge PET {:.2} s", f("min_merge_pet_s")),
+        format!("SSM min TTC {:.2} s", f("min_ttc_s")),
+        format!("{} emergency brakings", u("emergency_braking")),
+        format!("({stops} in the 180 s run)"),
+    ] {
+        chapter_states(&book, &want);
+    }
+}
+
+/// The chapter's sentence for a ten-minute run of `seed`, from its summary.
+fn ten_minute_sentence(seed: u64, s: &serde_json::Value) -> String {
+    format!(
+        "seed {seed}: {} vehicles, {} merges, {:.0} veh/h, delay {:.2} / {:.2} s",
+        s["vehicles"],
+        s["merges"],
+        s["throughput_veh_h"].as_f64().unwrap(),
+        s["delay_mean_s"].as_f64().unwrap(),
+        s["delay_p95_s"].as_f64().unwrap()
+    )
+}
+
+/// The chapter's ten-minute runs of seeds 7 and 3 (seed 11 has its own test below): safe,
+/// every merge coordinated, and stated in the chapter as measured.
+#[test]
+fn the_cosim_chapter_states_its_ten_minute_runs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let book = chapter();
+    for seed in ["7", "3"] {
+        let out = tmp.path().join(seed);
+        let o = cosim(&out, &tmp.path().join("cache"), "10min", seed);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let s = json(&out.join("summary.json"));
+        assert_eq!((s["collisions"].as_u64(), s["gaps_below_required"].as_u64()), (Some(0), Some(0)), "{s}");
+        assert_eq!(s["diverged"], 0, "{s}");
+        assert_eq!(s["merges"], s["coordinated_merges"], "{s}");
+        chapter_states(&book, &ten_minute_sentence(seed.parse().unwrap(), &s));
+    }
 }
 
 /// Ten minutes at 1500 + 400 veh/h with seed 11: before the coordinator's connected vehicles
@@ -156,6 +253,7 @@ fn ten_minutes_at_1500_plus_400_with_seed_11_are_safe() {
     assert_eq!(s["diverged"], 0, "{s}");
     assert_eq!(s["merges"], s["coordinated_merges"], "{s}");
     assert!(s["merges"].as_u64().unwrap() >= 30, "{s}");
+    chapter_states(&chapter(), &ten_minute_sentence(11, &s));
 }
 
 #[test]
@@ -370,4 +468,74 @@ fn evaluate_judges_sumo_fcd_output() {
         "{err}"
     );
     assert!(!tmp.path().join("none").exists());
+}
+
+/// A run directory holding only the `summary.json` fields `merge compare` reads.
+fn fake_run(dir: &Path, cav_share: f64, seed: u64, demand: (f64, f64), throughput: f64) {
+    std::fs::create_dir_all(dir).unwrap();
+    let s = serde_json::json!({
+        "format": "sttrack-merge-cosim/1", "seed": seed, "duration_s": 600.0,
+        "demand_mainline_veh_h": demand.0, "demand_ramp_veh_h": demand.1,
+        "cav_share": cav_share, "coordinated": true, "controller": "paper",
+        "envelopes_source": "sim/envelopes.toml", "throughput_veh_h": throughput,
+        "collisions": 0, "gaps_below_required": 0, "merges": 50, "coordinated_merges": 50,
+        "delay_mean_s": 2.0, "delay_p95_s": 8.0, "min_merge_pet_s": 1.2
+    });
+    std::fs::write(dir.join("summary.json"), s.to_string()).unwrap();
+}
+
+fn compare_svg(tmp: &Path, runs: &[PathBuf]) -> String {
+    let out = tmp.join("cmp");
+    Command::cargo_bin("sttrack")
+        .unwrap()
+        .args(["-q", "merge", "compare"])
+        .args(runs)
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .success();
+    std::fs::read_to_string(out.join("capacity.svg")).unwrap()
+}
+
+/// Elements `<TAG ...>` of an SVG text whose attributes include `attr` (e.g. `fill="#1F77B4"`).
+fn svg_elements(svg: &str, tag: &str, attr: &str) -> usize {
+    svg.split(&format!("<{tag} "))
+        .skip(1)
+        .filter(|e| e.split('>').next().is_some_and(|a| a.contains(attr)))
+        .count()
+}
+
+/// `merge compare` of runs at one demand level draws bars (one per strategy, in the first
+/// two colours of the palette, `#1F77B4` and `#D62728`) and no line, not a line over an axis
+/// of the one demand ± 0.5 veh/h; at three demand levels one line per strategy, no bar.
+#[test]
+fn compare_draws_bars_at_one_demand_and_lines_over_several() {
+    let (blue, red) = ("\"#1F77B4\"", "\"#D62728\"");
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    fake_run(&a, 0.0, 1, (1500.0, 400.0), 1900.0);
+    fake_run(&b, 1.0, 1, (1500.0, 400.0), 1853.0);
+    let svg = compare_svg(tmp.path(), &[a, b]);
+    assert_eq!(svg_elements(&svg, "rect", &format!("fill={blue}")), 1, "{svg}");
+    assert_eq!(svg_elements(&svg, "rect", &format!("fill={red}")), 1, "{svg}");
+    assert_eq!(svg_elements(&svg, "polyline", &format!("stroke={blue}")), 0, "{svg}");
+    assert!(svg.contains("at a demand of 1900 veh/h"));
+    assert!(!svg.contains("1899.5") && !svg.contains("1900.5"));
+    let tmp = tempfile::tempdir().unwrap();
+    let mut runs = Vec::new();
+    for (i, d) in [(1000.0, 250.0), (1500.0, 400.0), (2000.0, 550.0)]
+        .into_iter()
+        .enumerate()
+    {
+        for (share, q) in [(0.0, d.0 + d.1), (1.0, 0.9 * (d.0 + d.1))] {
+            let dir = tmp.path().join(format!("{i}-{share}"));
+            fake_run(&dir, share, 1, d, q);
+            runs.push(dir);
+        }
+    }
+    let svg = compare_svg(tmp.path(), &runs);
+    assert!(svg.contains("against demand"), "{svg}");
+    assert_eq!(svg_elements(&svg, "polyline", &format!("stroke={blue}")), 1, "{svg}");
+    assert_eq!(svg_elements(&svg, "polyline", &format!("stroke={red}")), 1, "{svg}");
+    assert_eq!(svg_elements(&svg, "rect", &format!("fill={blue}")), 0, "{svg}");
 }

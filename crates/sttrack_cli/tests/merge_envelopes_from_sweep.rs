@@ -51,6 +51,48 @@ fn envelope_is_the_quantile_over_the_sweep_cases() {
                 .unwrap()
                 .max_lateral_m
     );
+    // the book's example (docs/src/merging.md, the `toml` block after "`sweep = "DIR"`"), read
+    // beside this very sweep: the type-7 quantile 0.999 of the four paper cases, h = 3 · 0.999
+    // = 2.997 between the third and fourth smallest value
+    let book = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/src/merging.md"),
+    )
+    .unwrap();
+    let from = book
+        .find("`sweep = \"DIR\"`")
+        .expect("merging.md explains `sweep`");
+    let block = book[from..]
+        .split_once("```toml\n")
+        .and_then(|(_, rest)| rest.split_once("```"))
+        .expect("a toml block after it")
+        .0;
+    assert!(
+        !book.contains("Not done: envelopes from a sweep"),
+        "merging.md must not call the sweep envelopes not done"
+    );
+    std::fs::write(tmp.path().join("book.toml"), block).unwrap();
+    let r1 = read_envelopes(&tmp.path().join("book.toml"))
+        .unwrap()
+        .get("r1")
+        .unwrap();
+    let p999 = |i: usize, f: fn(f64) -> f64| {
+        let mut v: Vec<f64> = paper.iter().map(|m| f(m[i])).collect();
+        v.sort_by(f64::total_cmp);
+        v[2] + 0.997 * (v[3] - v[2])
+    };
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs().max(1.0);
+    assert!(
+        close(r1.max_lead_m, p999(col("lead_lag_max"), |x| x.max(0.0))),
+        "{r1:?}"
+    );
+    assert!(
+        close(r1.max_lag_m, p999(col("lead_lag_min"), |x| (-x).max(0.0))),
+        "{r1:?}"
+    );
+    assert!(
+        close(r1.max_lateral_m, p999(col("lateral_max_abs"), |x| x)),
+        "{r1:?}"
+    );
     // a filter that matches nothing and a bad quantile are errors naming the vehicle
     std::fs::write(
         tmp.path().join("bad.toml"),

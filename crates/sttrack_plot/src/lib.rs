@@ -12,6 +12,9 @@
 //! - [`comparison_figure`] and [`boxplot_figure`]: several runs of one scenario overlaid.
 //! - [`sensitivity_figure`]: a metric of a parameter sweep against one parameter, one line per
 //!   controller (`sttrack sweep summarize --figures`).
+//! - [`traffic_time_space`], [`traffic_report_html`] and [`capacity_figure`]: a SUMO
+//!   co-simulation's time–space figure and report, and the throughput of several runs against
+//!   demand (bars at one demand level, lines over several).
 //! - [`report_html`]: one self-contained, offline HTML file with interactive charts (uPlot,
 //!   vendored and inlined).
 //!
@@ -45,6 +48,7 @@
 #![warn(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
 mod axes;
+mod capacity;
 mod compare;
 mod draw;
 mod html;
@@ -56,6 +60,7 @@ mod text;
 mod traffic;
 mod traffic_html;
 
+pub use capacity::capacity_figure;
 pub use compare::{boxplot_figure, comparison_figure};
 pub use html::report_html;
 pub use merge_diagram::merge_diagram;
@@ -63,7 +68,7 @@ pub use run::run_figure;
 pub use sensitivity::{SensitivityLine, sensitivity_figure};
 pub use spatiotemporal::{MAX_INSTANTS_PER_WINDOW, Window, default_windows, spatiotemporal_figure};
 pub use traffic::{TrafficMerge, TrafficTrack, traffic_time_space};
-pub use traffic_html::{TrafficReport, traffic_report_html};
+pub use traffic_html::{Fact, TrafficReport, traffic_report_html};
 
 use std::path::{Path, PathBuf};
 use sttrack::judgement::{Deviation, JudgementSettings, evaluate};

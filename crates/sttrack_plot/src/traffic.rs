@@ -34,8 +34,10 @@ pub struct TrafficMerge {
 
 /// Draws the time–space figure of a co-simulation (1400 × 800 px): one line per vehicle
 /// (mainline blue, ramp orange; connected 2 px, human-driven 1 px), the merge station dashed,
-/// each merge a diamond (filled when the coordinator planned it). Lines are thinned to at most
-/// 400 points; a track with fewer than two samples is left out.
+/// each merge a diamond at the time and station of its lane change (filled when the
+/// coordinator planned it, hollow when it did not). The legend names every kind of line and
+/// mark the figure holds. Lines are thinned to at most 400 points; a track with fewer than two
+/// samples is left out.
 ///
 /// ```
 /// use sttrack_plot::{Format, TrafficMerge, TrafficTrack, traffic_time_space};
@@ -128,21 +130,44 @@ impl Figure for TrafficFigure<'_> {
                 });
             }
         }
-        for m in self.merges {
-            let style = if m.coordinated {
-                BLACK.filled()
-            } else {
-                BLACK.stroke_width(1)
-            };
+        let half = ((t.1 - t.0) / 250.0, (s.1 - s.0) / 140.0);
+        let at = |coordinated: bool| {
+            self.merges
+                .iter()
+                .filter(move |m| m.coordinated == coordinated)
+                .map(move |m| diamond(m.t_s, m.s_m, half.0, half.1))
+        };
+        // a legend icon: the diamond in pixels around the icon's left end (x, y)
+        let icon =
+            |(x, y): (i32, i32)| vec![(x + 4, y), (x + 9, y - 5), (x + 14, y), (x + 9, y + 5)];
+        if at(true).next().is_some() {
             chart
-                .draw_series(std::iter::once(Polygon::new(
-                    diamond(m.t_s, m.s_m, (t.1 - t.0) / 250.0, (s.1 - s.0) / 140.0),
-                    style,
-                )))
+                .draw_series(at(true).map(|d| Polygon::new(d, BLACK.filled())))
+                .map_err(err)?
+                .label("merge planned by the coordinator (at its lane change)")
+                .legend(move |p| Polygon::new(icon(p), BLACK.filled()));
+        }
+        if at(false).next().is_some() {
+            // hollow: a white diamond with a black outline (plotters fills every polygon)
+            chart
+                .draw_series(at(false).map(|d| Polygon::new(d, WHITE.filled())))
                 .map_err(err)?;
+            chart
+                .draw_series(at(false).map(|d| PathElement::new(closed(d), stroke(BLACK, 1))))
+                .map_err(err)?
+                .label("merge not planned by the coordinator (SUMO's lane change)")
+                .legend(move |p| PathElement::new(closed(icon(p)), stroke(BLACK, 1)));
         }
         draw_legend(&mut chart, SeriesLabelPosition::UpperLeft, LEGEND_BORDER)
     }
+}
+
+/// The outline of `points` closed (its first point appended).
+fn closed<T: Copy>(mut points: Vec<T>) -> Vec<T> {
+    if let Some(&p) = points.first() {
+        points.push(p);
+    }
+    points
 }
 
 /// A diamond around `(t, s)` with half-widths `dt`, `ds` in data units.

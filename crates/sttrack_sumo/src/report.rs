@@ -287,3 +287,397 @@ pub fn merges_csv(run: &CosimRun) -> String {
     }
     s
 }
+
+/// One row of the key-figures table of a co-simulation's `report.html`: a group heading, a
+/// name, the value rounded for reading, its unit (empty for counts and text).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct KeyFigure {
+    /// Group the row belongs to (`Run`, `Traffic`, `Safety`, `Coordinator`, `SUMO`, `Other`).
+    pub group: &'static str,
+    /// What the figure is.
+    pub name: String,
+    /// The value as shown: rounded, `–` where there is none, `yes`/`no`, lists joined by `, `.
+    pub value: String,
+    /// Its unit (`s`, `m`, `veh/h`, `m/s²`, `%`), empty for counts and text.
+    pub unit: String,
+}
+
+/// How a known field of `summary.json` is shown.
+#[derive(Debug, Clone, Copy)]
+enum Show {
+    /// A number with this many decimals.
+    Fixed(usize),
+    /// A share shown in per cent (three significant digits).
+    Percent,
+    /// Anything else: [`generic`].
+    Generic,
+}
+
+/// A known field: its dotted path in `summary.json`, group, name, unit and rounding.
+type Known = (&'static str, &'static str, &'static str, &'static str, Show);
+
+/// The known fields of `summary.json`, in the order the table shows them.
+const KNOWN: &[Known] = &[
+    ("duration_s", "Run", "simulated time", "s", Show::Generic),
+    ("seed", "Run", "seed", "", Show::Generic),
+    (
+        "demand_mainline_veh_h",
+        "Run",
+        "demand, mainline",
+        "veh/h",
+        Show::Fixed(0),
+    ),
+    (
+        "demand_ramp_veh_h",
+        "Run",
+        "demand, ramp",
+        "veh/h",
+        Show::Fixed(0),
+    ),
+    ("cav_share", "Run", "connected share", "%", Show::Percent),
+    ("coordinated", "Run", "coordinated", "", Show::Generic),
+    ("controller", "Run", "controller", "", Show::Generic),
+    ("vehicle", "Run", "vehicle", "", Show::Generic),
+    ("localisation", "Run", "localisation", "", Show::Generic),
+    (
+        "envelopes_source",
+        "Run",
+        "envelopes from",
+        "",
+        Show::Generic,
+    ),
+    (
+        "envelope.max_lead_m",
+        "Run",
+        "envelope, largest lead",
+        "m",
+        Show::Fixed(3),
+    ),
+    (
+        "envelope.max_lag_m",
+        "Run",
+        "envelope, largest lag",
+        "m",
+        Show::Fixed(3),
+    ),
+    (
+        "envelope.max_lateral_m",
+        "Run",
+        "envelope, largest |lateral|",
+        "m",
+        Show::Fixed(3),
+    ),
+    ("step_s", "Run", "SUMO step", "s", Show::Generic),
+    (
+        "control_period_s",
+        "Run",
+        "control period",
+        "s",
+        Show::Generic,
+    ),
+    (
+        "vehicles",
+        "Traffic",
+        "vehicles inserted",
+        "",
+        Show::Generic,
+    ),
+    ("arrived", "Traffic", "vehicles arrived", "", Show::Generic),
+    (
+        "throughput_veh_h",
+        "Traffic",
+        "throughput",
+        "veh/h",
+        Show::Fixed(0),
+    ),
+    (
+        "throughput_section_m",
+        "Traffic",
+        "throughput section (station)",
+        "m",
+        Show::Fixed(1),
+    ),
+    (
+        "warmup_s",
+        "Traffic",
+        "warm-up not counted",
+        "s",
+        Show::Fixed(0),
+    ),
+    (
+        "delay_mean_s",
+        "Traffic",
+        "delay, mean",
+        "s",
+        Show::Fixed(2),
+    ),
+    (
+        "delay_p95_s",
+        "Traffic",
+        "delay, 95th percentile",
+        "s",
+        Show::Fixed(2),
+    ),
+    ("merges", "Traffic", "merges", "", Show::Generic),
+    (
+        "coordinated_merges",
+        "Traffic",
+        "merges planned by the coordinator",
+        "",
+        Show::Generic,
+    ),
+    ("collisions", "Safety", "collisions", "", Show::Generic),
+    (
+        "gaps_below_required",
+        "Safety",
+        "merge pairs below the spacing rule's gap",
+        "",
+        Show::Generic,
+    ),
+    (
+        "gaps_below_safe_distance",
+        "Safety",
+        "merge pairs below the safe distance",
+        "",
+        Show::Generic,
+    ),
+    (
+        "min_merge_pet_s",
+        "Safety",
+        "PET at the merges, smallest",
+        "s",
+        Show::Fixed(2),
+    ),
+    (
+        "min_pet_s",
+        "Safety",
+        "PET (SSM), smallest",
+        "s",
+        Show::Fixed(2),
+    ),
+    (
+        "min_ttc_s",
+        "Safety",
+        "TTC (SSM), smallest",
+        "s",
+        Show::Fixed(2),
+    ),
+    (
+        "max_drac_mps2",
+        "safety",
+        "DRAC (SSM), largest",
+        "m/s²",
+        Show::Fixed(2),
+    ),
+    (
+        "emergency_braking",
+        "Safety",
+        "emergency brakings (SUMO)",
+        "",
+        Show::Generic,
+    ),
+    (
+        "replans",
+        "Coordinator",
+        "ramp slots re-planned",
+        "",
+        Show::Generic,
+    ),
+    (
+        "held",
+        "Coordinator",
+        "ramp vehicles held",
+        "",
+        Show::Generic,
+    ),
+    (
+        "guard_actions",
+        "Coordinator",
+        "following-guard episodes",
+        "",
+        Show::Generic,
+    ),
+    (
+        "infeasible_kept",
+        "Coordinator",
+        "infeasible slots kept (no replacement)",
+        "",
+        Show::Generic,
+    ),
+    (
+        "no_safe_slot",
+        "Coordinator",
+        "handed back without a safe slot",
+        "",
+        Show::Generic,
+    ),
+    (
+        "diverged",
+        "Coordinator",
+        "closed loops diverged",
+        "",
+        Show::Generic,
+    ),
+    ("sumo", "SUMO", "version", "", Show::Generic),
+    ("sumo_files", "SUMO", "files kept", "", Show::Generic),
+    ("format", "SUMO", "summary format", "", Show::Generic),
+];
+
+/// Unit suffixes of field names (longest first) and the units they stand for.
+const UNIT_SUFFIXES: &[(&str, &str)] = &[
+    ("_veh_h", "veh/h"),
+    ("_mps2", "m/s²"),
+    ("_mps", "m/s"),
+    ("_kmh", "km/h"),
+    ("_rad", "rad"),
+    ("_pct", "%"),
+    ("_ns", "ns"),
+    ("_hz", "Hz"),
+    ("_m", "m"),
+    ("_s", "s"),
+];
+
+/// The groups in the order the table shows them; fields not in [`KNOWN`] go to `Other`.
+const GROUPS: &[&str] = &["Run", "Traffic", "Safety", "Coordinator", "SUMO", "Other"];
+
+/// The key figures of a co-simulation's `summary.json` (as JSON, so that a summary with more
+/// fields than this build knows is shown too): the known fields with their names, units and
+/// rounding (counts as integers, delays, PET and TTC to 0.01 s, throughput to 1 veh/h,
+/// envelopes to 1 mm), grouped in [`GROUPS`] order; every other field in the group `Other`,
+/// named after its key (a nested field as `parent: child`), its unit taken from the key's
+/// suffix (`_s`, `_m`, `_veh_h`, …) and its number to three significant digits. No value is
+/// ever a JSON text: objects are split into rows and lists joined by `, `.
+///
+/// ```
+/// use sttrack_sumo::report::key_figures;
+/// let s = serde_json::json!({"delay_mean_s": 1.4908450704225358, "merges": 21,
+///     "sumo_warnings": {"teleports": 2}, "wait_max_s": 40.123});
+/// let rows: Vec<[String; 3]> = key_figures(&s).into_iter()
+///     .map(|k| [k.name, k.value, k.unit]).collect();
+/// assert_eq!(rows, [
+///     ["delay, mean", "1.49", "s"], ["merges", "21", ""],
+///     ["sumo warnings: teleports", "2", ""], ["wait max", "40.1", "s"],
+/// ].map(|r| r.map(String::from)));
+/// ```
+pub fn key_figures(summary: &serde_json::Value) -> Vec<KeyFigure> {
+    let mut leaves = Vec::new();
+    flatten(String::new(), summary, &mut leaves);
+    let mut rows: Vec<(usize, usize, KeyFigure)> = leaves
+        .into_iter()
+        .map(|(path, v)| match KNOWN.iter().position(|k| k.0 == path) {
+            Some(i) => {
+                let (_, group, name, unit, show) = KNOWN[i];
+                let row = KeyFigure {
+                    group,
+                    name: name.into(),
+                    value: shown(v, show),
+                    unit: unit.into(),
+                };
+                (group_rank(group), i, row)
+            }
+            None => (group_rank("Other"), KNOWN.len(), unknown(&path, v)),
+        })
+        .collect();
+    // stable: unknown fields keep the summary's (key) order
+    rows.sort_by_key(|r| (r.0, r.1));
+    rows.into_iter().map(|r| r.2).collect()
+}
+
+fn group_rank(group: &str) -> usize {
+    GROUPS
+        .iter()
+        .position(|g| *g == group)
+        .unwrap_or(GROUPS.len())
+}
+
+/// `(dotted path, value)` of every scalar (or list of scalars) in `v`.
+fn flatten<'a>(
+    path: String,
+    v: &'a serde_json::Value,
+    out: &mut Vec<(String, &'a serde_json::Value)>,
+) {
+    use serde_json::Value;
+    let child = |k: &str| {
+        if path.is_empty() {
+            k.to_owned()
+        } else {
+            format!("{path}.{k}")
+        }
+    };
+    match v {
+        Value::Object(m) => {
+            for (k, x) in m {
+                flatten(child(k), x, out);
+            }
+        }
+        Value::Array(a) if a.iter().any(|x| x.is_object() || x.is_array()) => {
+            for (i, x) in a.iter().enumerate() {
+                flatten(child(&(i + 1).to_string()), x, out);
+            }
+        }
+        _ => out.push((path, v)),
+    }
+}
+
+/// A field this build does not know: named after its path, unit from its suffix.
+fn unknown(path: &str, v: &serde_json::Value) -> KeyFigure {
+    let last = path.rsplit('.').next().unwrap_or(path);
+    let (stem, unit) = UNIT_SUFFIXES
+        .iter()
+        .find_map(|(suffix, unit)| {
+            last.strip_suffix(suffix)
+                .filter(|s| !s.is_empty())
+                .map(|s| (s, *unit))
+        })
+        .unwrap_or((last, ""));
+    let parents = &path[..path.len() - last.len()];
+    let name = format!("{}{stem}", parents.replace('.', ": ")).replace('_', " ");
+    KeyFigure {
+        group: "Other",
+        name,
+        value: shown(v, Show::Generic),
+        unit: unit.into(),
+    }
+}
+
+fn shown(v: &serde_json::Value, show: Show) -> String {
+    match (show, v.as_f64()) {
+        (Show::Fixed(d), Some(x)) => format!("{x:.d$}"),
+        (Show::Percent, Some(x)) => significant(100.0 * x),
+        _ => generic(v),
+    }
+}
+
+/// A value without a known rounding: `–` for none, `yes`/`no`, integers as they are, other
+/// numbers to three significant digits (never fewer than their integer digits), text as it
+/// is, lists of these joined by `, `.
+fn generic(v: &serde_json::Value) -> String {
+    use serde_json::Value;
+    match v {
+        Value::Null => "–".into(),
+        Value::Bool(b) => if *b { "yes" } else { "no" }.into(),
+        Value::Number(n) if n.is_i64() || n.is_u64() => n.to_string(),
+        Value::Number(n) => n.as_f64().map_or_else(|| n.to_string(), significant),
+        Value::String(s) => s.clone(),
+        Value::Array(a) if a.is_empty() => "–".into(),
+        Value::Array(a) => a.iter().map(generic).collect::<Vec<_>>().join(", "),
+        Value::Object(_) => String::new(), // flattened before; never reached
+    }
+}
+
+/// `x` to three significant digits (at most 6 decimals), trailing zeros dropped, never `-0`.
+fn significant(x: f64) -> String {
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let decimals = if x == 0.0 || !x.is_finite() {
+        0
+    } else {
+        (2.0 - x.abs().log10().floor()).clamp(0.0, 6.0) as usize
+    };
+    let s = format!("{x:.decimals$}");
+    let s = if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.')
+    } else {
+        &s
+    };
+    if s == "-0" { "0".into() } else { s.into() }
+}

@@ -7,14 +7,14 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 use sttrack_io::output::StagedDir;
 use sttrack_plot::{
-    Format, SensitivityLine, TrafficMerge, TrafficReport, TrafficTrack, sensitivity_figure,
+    Fact, Format, SensitivityLine, TrafficMerge, TrafficReport, TrafficTrack, capacity_figure,
     traffic_report_html, traffic_time_space,
 };
 use sttrack_sumo::compare::{
-    GroupResult, capacity_lines, group, groups_csv, groups_markdown, read_run, runs_csv,
+    capacity_lines, group, groups_csv, groups_markdown, read_run, runs_csv,
 };
 use sttrack_sumo::cosim::{CosimRun, Kind, files, run_cosim};
-use sttrack_sumo::report::{CosimSummary, merges_csv, summarize, vehicles_csv};
+use sttrack_sumo::report::{CosimSummary, key_figures, merges_csv, summarize, vehicles_csv};
 use sttrack_sumo::setup::{CosimRequest, EnvelopeSource, prepare};
 
 /// Arguments of `sttrack merge cosim`.
@@ -125,24 +125,12 @@ pub fn compare(a: CompareArgs, global: Global) -> Result<()> {
         .map(|d| read_run(d))
         .collect::<Result<Vec<_>, _>>()?;
     let groups = group(&runs);
-    let mut lines: Vec<SensitivityLine> = capacity_lines(&groups)
+    let lines: Vec<SensitivityLine> = capacity_lines(&groups)
         .into_iter()
         .map(|(label, points)| SensitivityLine { label, points })
         .collect();
-    // the demand itself: what a merge that loses nothing would carry
-    let demands: Vec<f64> = groups.iter().map(GroupResult::demand_veh_h).collect();
-    let (lo, hi) = demands
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &d| {
-            (l.min(d), h.max(d))
-        });
-    lines.push(SensitivityLine {
-        label: "demand (all served)".into(),
-        points: vec![(lo, lo), (hi, hi)],
-    });
-    let (x, y) = ("total demand (veh/h)", "throughput after the merge (veh/h)");
-    let svg = sensitivity_figure(x, y, &lines, Format::Svg)?;
-    let png = sensitivity_figure(x, y, &lines, Format::Png)?;
+    let svg = capacity_figure(&lines, Format::Svg)?;
+    let png = capacity_figure(&lines, Format::Png)?;
     let stage = StagedDir::new(&a.out)?;
     stage.write("comparison.csv", groups_csv(&groups))?;
     stage.write("runs.csv", runs_csv(&runs))?;
@@ -251,8 +239,8 @@ pub fn run(a: CosimArgs, global: Global) -> Result<()> {
     Ok(())
 }
 
-/// `time-space.svg`/`.png` of the merge area and `report.html` (the figure, `summary.json`'s
-/// values, the vehicles and merges tables).
+/// `time-space.svg`/`.png` of the merge area and `report.html` (the figure, the key figures
+/// of `summary.json` with their units, the merges and vehicles tables).
 fn write_figures(
     stage: &StagedDir,
     run: &CosimRun,
@@ -298,13 +286,16 @@ fn write_figures(
     );
     let svg = traffic_time_space(&tracks, &marks, merge_station_m, &caption, Format::Svg)?;
     let png = traffic_time_space(&tracks, &marks, merge_station_m, &caption, Format::Png)?;
-    let facts: Vec<(String, String)> = match serde_json::to_value(summary)? {
-        serde_json::Value::Object(m) => m
-            .into_iter()
-            .map(|(k, v)| (k, v.to_string().trim_matches('"').to_string()))
-            .collect(),
-        _ => Vec::new(),
-    };
+    let figures = key_figures(&serde_json::to_value(summary)?);
+    let facts: Vec<Fact> = figures
+        .iter()
+        .map(|k| Fact {
+            group: k.group,
+            name: &k.name,
+            value: &k.value,
+            unit: &k.unit,
+        })
+        .collect();
     let svg_text = String::from_utf8_lossy(&svg).into_owned();
     let html = traffic_report_html(&TrafficReport {
         title: &format!("sttrack merge cosim · {caption}"),
