@@ -507,7 +507,8 @@ fn svg_elements(svg: &str, tag: &str, attr: &str) -> usize {
 
 /// `merge compare` of runs at one demand level draws bars (one per strategy, in the first
 /// two colours of the palette, `#1F77B4` and `#D62728`) and no line, not a line over an axis
-/// of the one demand ± 0.5 veh/h; at three demand levels one line per strategy, no bar.
+/// of the one demand ± 0.5 veh/h; at three demand levels one line per strategy (and its
+/// legend icon), no bar.
 #[test]
 fn compare_draws_bars_at_one_demand_and_lines_over_several() {
     let (blue, red) = ("\"#1F77B4\"", "\"#D62728\"");
@@ -535,7 +536,8 @@ fn compare_draws_bars_at_one_demand_and_lines_over_several() {
     }
     let svg = compare_svg(tmp.path(), &runs);
     assert!(svg.contains("against demand"), "{svg}");
-    assert_eq!(svg_elements(&svg, "polyline", &format!("stroke={blue}")), 1, "{svg}");
-    assert_eq!(svg_elements(&svg, "polyline", &format!("stroke={red}")), 1, "{svg}");
+    // each strategy's line and its legend icon
+    assert_eq!(svg_elements(&svg, "polyline", &format!("stroke={blue}")), 2, "{svg}");
+    assert_eq!(svg_elements(&svg, "polyline", &format!("stroke={red}")), 2, "{svg}");
     assert_eq!(svg_elements(&svg, "rect", &format!("fill={blue}")), 0, "{svg}");
 }

@@ -134,13 +134,15 @@ fn capacity_at_several_demands_is_a_line_per_strategy_over_the_demands_run() {
     let text = svg(capacity_figure(&lines, Format::Svg).unwrap());
     let doc = roxmltree::Document::parse(&text).unwrap();
     for colour in &PALETTE[..2] {
-        let l: Vec<_> = doc
+        // the strategy's line and its two-point legend icon
+        let mut l: Vec<Vec<(f64, f64)>> = doc
             .descendants()
             .filter(|n| n.has_tag_name("polyline") && n.attribute("stroke") == Some(colour))
+            .map(polyline_points)
             .collect();
-        assert_eq!(l.len(), 1, "one line in {colour}");
-        let p = polyline_points(l[0]);
-        assert_eq!(p.len(), 3, "{p:?}");
+        l.sort_by_key(Vec::len);
+        assert_eq!(l.iter().map(Vec::len).collect::<Vec<_>>(), [2, 3], "{colour}: {l:?}");
+        let p = &l[1];
         assert!(
             p[0].0 < p[1].0 && p[1].0 < p[2].0,
             "ascending demand: {p:?}"
