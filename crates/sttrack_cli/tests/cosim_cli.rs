@@ -88,7 +88,11 @@ fn three_minutes_at_1500_plus_400_merge_plan_safe_slots_and_repeat_exactly() {
         row("collisions", "0".into(), ""),
         row("merges", s["merges"].to_string(), ""),
         row("delay, mean", format!("{:.2}", f("delay_mean_s")), "s"),
-        row("throughput", format!("{:.0}", f("throughput_veh_h")), "veh/h"),
+        row(
+            "throughput",
+            format!("{:.0}", f("throughput_veh_h")),
+            "veh/h",
+        ),
         row("version", s["sumo"].as_str().unwrap().into(), ""),
     ] {
         assert!(html.contains(&want), "report.html lacks {want}");
@@ -182,16 +186,36 @@ fn the_cosim_chapter_states_its_180_s_run() {
     let u = |k: &str| s[k].as_u64().unwrap();
     let f = |k: &str| s[k].as_f64().unwrap();
     assert_eq!(s["merges"], s["coordinated_merges"], "{s}");
-    assert_eq!((u("collisions"), u("gaps_below_required"), u("no_safe_slot")), (0, 0, 0));
+    assert_eq!(
+        (u("collisions"), u("gaps_below_required"), u("no_safe_slot")),
+        (0, 0, 0)
+    );
     let log = std::fs::read_to_string(dir.join("sumo-log.txt")).unwrap();
-    let stops = log.matches("performs emergency stop at the end of lane").count();
+    let stops = log
+        .matches("performs emergency stop at the end of lane")
+        .count();
     for want in [
         format!("`\"sumo\": {}`", s["sumo"]),
         format!("with {}", s["sumo"].as_str().unwrap()),
-        format!("{} vehicles, **0 collisions, 0 merge pairs below", u("vehicles")),
-        format!("{} merges, all {} planned by the coordinator", u("merges"), u("merges")),
-        format!("{} re-plans, {} holds, {} guard episodes", u("replans"), u("held"), u("guard_actions")),
-        format!("{} re-checks that found a slot infeasible", u("infeasible_kept")),
+        format!(
+            "{} vehicles, **0 collisions, 0 merge pairs below",
+            u("vehicles")
+        ),
+        format!(
+            "{} merges, all {} planned by the coordinator",
+            u("merges"),
+            u("merges")
+        ),
+        format!(
+            "{} re-plans, {} holds, {} guard episodes",
+            u("replans"),
+            u("held"),
+            u("guard_actions")
+        ),
+        format!(
+            "{} re-checks that found a slot infeasible",
+            u("infeasible_kept")
+        ),
         format!("throughput {:.0} veh/h", f("throughput_veh_h")),
         format!(
             "delay mean {:.2} s / p95 {:.2} s ({} arrived)",
@@ -231,7 +255,11 @@ fn the_cosim_chapter_states_its_ten_minute_runs() {
         let o = cosim(&out, &tmp.path().join("cache"), "10min", seed);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let s = json(&out.join("summary.json"));
-        assert_eq!((s["collisions"].as_u64(), s["gaps_below_required"].as_u64()), (Some(0), Some(0)), "{s}");
+        assert_eq!(
+            (s["collisions"].as_u64(), s["gaps_below_required"].as_u64()),
+            (Some(0), Some(0)),
+            "{s}"
+        );
         assert_eq!(s["diverged"], 0, "{s}");
         assert_eq!(s["merges"], s["coordinated_merges"], "{s}");
         chapter_states(&book, &ten_minute_sentence(seed.parse().unwrap(), &s));
@@ -517,9 +545,21 @@ fn compare_draws_bars_at_one_demand_and_lines_over_several() {
     fake_run(&a, 0.0, 1, (1500.0, 400.0), 1900.0);
     fake_run(&b, 1.0, 1, (1500.0, 400.0), 1853.0);
     let svg = compare_svg(tmp.path(), &[a, b]);
-    assert_eq!(svg_elements(&svg, "rect", &format!("fill={blue}")), 1, "{svg}");
-    assert_eq!(svg_elements(&svg, "rect", &format!("fill={red}")), 1, "{svg}");
-    assert_eq!(svg_elements(&svg, "polyline", &format!("stroke={blue}")), 0, "{svg}");
+    assert_eq!(
+        svg_elements(&svg, "rect", &format!("fill={blue}")),
+        1,
+        "{svg}"
+    );
+    assert_eq!(
+        svg_elements(&svg, "rect", &format!("fill={red}")),
+        1,
+        "{svg}"
+    );
+    assert_eq!(
+        svg_elements(&svg, "polyline", &format!("stroke={blue}")),
+        0,
+        "{svg}"
+    );
     assert!(svg.contains("at a demand of 1900 veh/h"));
     assert!(!svg.contains("1899.5") && !svg.contains("1900.5"));
     let tmp = tempfile::tempdir().unwrap();
@@ -537,7 +577,19 @@ fn compare_draws_bars_at_one_demand_and_lines_over_several() {
     let svg = compare_svg(tmp.path(), &runs);
     assert!(svg.contains("against demand"), "{svg}");
     // each strategy's line and its legend icon
-    assert_eq!(svg_elements(&svg, "polyline", &format!("stroke={blue}")), 2, "{svg}");
-    assert_eq!(svg_elements(&svg, "polyline", &format!("stroke={red}")), 2, "{svg}");
-    assert_eq!(svg_elements(&svg, "rect", &format!("fill={blue}")), 0, "{svg}");
+    assert_eq!(
+        svg_elements(&svg, "polyline", &format!("stroke={blue}")),
+        2,
+        "{svg}"
+    );
+    assert_eq!(
+        svg_elements(&svg, "polyline", &format!("stroke={red}")),
+        2,
+        "{svg}"
+    );
+    assert_eq!(
+        svg_elements(&svg, "rect", &format!("fill={blue}")),
+        0,
+        "{svg}"
+    );
 }

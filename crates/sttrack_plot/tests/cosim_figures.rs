@@ -141,7 +141,11 @@ fn capacity_at_several_demands_is_a_line_per_strategy_over_the_demands_run() {
             .map(polyline_points)
             .collect();
         l.sort_by_key(Vec::len);
-        assert_eq!(l.iter().map(Vec::len).collect::<Vec<_>>(), [2, 3], "{colour}: {l:?}");
+        assert_eq!(
+            l.iter().map(Vec::len).collect::<Vec<_>>(),
+            [2, 3],
+            "{colour}: {l:?}"
+        );
         let p = &l[1];
         assert!(
             p[0].0 < p[1].0 && p[1].0 < p[2].0,

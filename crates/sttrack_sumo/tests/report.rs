@@ -54,7 +54,12 @@ fn the_chapter_runs_summary_is_a_table_of_named_rounded_rows_with_units() {
         ("Traffic", "merges", "21", ""),
         ("Traffic", "merges planned by the coordinator", "21", ""),
         ("Safety", "collisions", "0", ""),
-        ("Safety", "merge pairs below the spacing rule's gap", "0", ""),
+        (
+            "Safety",
+            "merge pairs below the spacing rule's gap",
+            "0",
+            "",
+        ),
         ("Safety", "merge pairs below the safe distance", "0", ""),
         ("Safety", "PET at the merges, smallest", "1.21", "s"),
         ("Safety", "PET (SSM), smallest", "–", "s"),
@@ -64,7 +69,12 @@ fn the_chapter_runs_summary_is_a_table_of_named_rounded_rows_with_units() {
         ("Coordinator", "ramp slots re-planned", "31", ""),
         ("Coordinator", "ramp vehicles held", "13", ""),
         ("Coordinator", "following-guard episodes", "26", ""),
-        ("Coordinator", "infeasible slots kept (no replacement)", "56", ""),
+        (
+            "Coordinator",
+            "infeasible slots kept (no replacement)",
+            "56",
+            "",
+        ),
         ("Coordinator", "handed back without a safe slot", "0", ""),
         ("Coordinator", "closed loops diverged", "0", ""),
         ("SUMO", "version", "SUMO 1.28.0", ""),
@@ -106,5 +116,8 @@ fn fields_this_build_does_not_know_are_rows_too_never_json_blobs() {
     ]);
     let got = rows(&summary);
     assert_eq!(got, want);
-    assert!(got.iter().all(|r| !r[2].starts_with('{') && !r[2].starts_with('[')));
+    assert!(
+        got.iter()
+            .all(|r| !r[2].starts_with('{') && !r[2].starts_with('['))
+    );
 }
