@@ -255,6 +255,44 @@ fn an_axis_that_changes_nothing_is_warned_about() {
     assert_eq!(rows[0], rows[1], "paper ignores the gain");
 }
 
+/// The example: `localisation.latency_s` with localisation `off` (no noise). Its
+/// values resolve to different settings, but the controller's latency compensation (told the
+/// run's latency) predicts the delayed state exactly, so 0 and 0.1 s give the same metrics to
+/// about 10⁻¹⁰: warned about after the run. A latency under noise (the `real-vehicle`
+/// profile's) moves the metrics and is not.
+#[test]
+fn an_axis_whose_values_move_no_metric_is_warned_about_after_the_run() {
+    let t = tempfile::tempdir().unwrap();
+    let run = |dir: &str, set: &[&str]| {
+        let mut c = sttrack();
+        c.args(["sweep", "--scenario", "straight_30", "--grid"])
+            .arg("localisation.latency_s=0,0.1");
+        for s in set {
+            c.args(["--set", s]);
+        }
+        let out = c
+            .arg("--out")
+            .arg(t.path().join(dir))
+            .assert()
+            .success()
+            .get_output()
+            .clone();
+        let csv = std::fs::read_to_string(t.path().join(dir).join("results.csv")).unwrap();
+        (String::from_utf8(out.stderr).unwrap(), metric_rows(&csv))
+    };
+    let warning =
+        "warning: grid axis `localisation.latency_s` changed no metric by more than 1 part in 10⁶";
+    let (stderr, rows) = run("off", &[]);
+    assert!(stderr.contains(warning), "{stderr}");
+    assert!(!stderr.contains("changes nothing under"), "{stderr}");
+    assert_ne!(
+        rows[0], rows[1],
+        "the settings differ, so the rows do in their last digits"
+    );
+    let (stderr, _) = run("noisy", &["simulation.localisation.position_sigma_m=0.05"]);
+    assert!(!stderr.contains(warning), "{stderr}");
+}
+
 /// Ctrl-C (SIGINT, sent here with `kill -INT`) on a running sweep: exit status 130 and a
 /// message with the number of saved cases and the exact command that resumes it; that command,
 /// run as printed, finishes the sweep with the same results as an uninterrupted run.

@@ -183,7 +183,7 @@ fn town06_560() -> (
 /// The approach continues the lanes it leads into, the lane on lane −6's line leads into
 /// SUMO's lane −6 (`-40_1`); before, the approach was drawn from junction 838's node with its
 /// lanes spread to the right of it, 9.4 m to the right of road 39's lanes, and its lane on
-/// lane −6's line led into `-39_4` → `-40_4` (lane −3). The signal of junction 838 is unset
+/// lane −6's line led into `-39_4` → `-40_4` (lane −3). No signal of junction 838 controls the approach's connections,
 /// and only the ramp lane of road 39 (mainline and ramp edge at once) has the ramp's speed.
 #[test]
 fn town06_merge_at_560_m_maps_every_route_lane() {
@@ -216,8 +216,28 @@ fn town06_merge_at_560_m_maps_every_route_lane() {
     // the approach's lane 1 lies on the straight backward extension of lane −6
     let (dev, s0, aligned) = lane_deviation(&net.net.lanes["st_in_1"], &l.mainline).unwrap();
     assert!(aligned && dev < 0.05, "st_in_1: {dev} m from station {s0}");
-    assert!(!net.net.signals.contains("838"), "{:?}", net.net.signals);
     let text = std::fs::read_to_string(&net.net_file).unwrap();
-    assert!(text.contains("id=\"-39_1\" index=\"1\" speed=\"27.78\""));
-    assert!(text.contains("id=\"-39_0\" index=\"0\" speed=\"13.89\""));
+    // junction 838 is a `traffic_light` node, but no signal controls the approach's
+    // connections into road 39 (`tl` absent), so its vehicles are not stopped there
+    let from_approach: Vec<&str> = text
+        .lines()
+        .filter(|l| l.contains("<connection from=\"st_in\""))
+        .collect();
+    assert!(!from_approach.is_empty());
+    assert!(
+        from_approach.iter().all(|l| !l.contains(" tl=")),
+        "{from_approach:?}"
+    );
+    let speed_of = |lane: &str| {
+        let line = text
+            .lines()
+            .find(|l| l.contains(&format!("<lane id=\"{lane}\"")))
+            .unwrap_or_else(|| panic!("no lane {lane}"));
+        line.split("speed=\"")
+            .nth(1)
+            .and_then(|r| r.split('"').next())
+            .map(str::to_owned)
+    };
+    assert_eq!(speed_of("-39_1").as_deref(), Some("27.78"));
+    assert_eq!(speed_of("-39_0").as_deref(), Some("13.89"));
 }

@@ -3,7 +3,7 @@
 //! scenario: its settings after profiles and aliases are resolved, see
 //! `sttrack_io::sweep::Runner::resolved_inputs`).
 
-use super::Grid;
+use super::{Grid, Outcome};
 
 /// The indices of the axes of `grid` that change nothing: axis `k` (of two or more values) is
 /// inert when, for every combination of the other axes' values, the cases of all of `k`'s
@@ -41,6 +41,51 @@ pub fn inert_axes<T: PartialEq>(grid: &Grid, inputs: &[Option<T>]) -> Vec<usize>
         })
         .map(|(k, _)| k)
         .collect()
+}
+
+/// The indices of the axes of `grid` that changed no metric of the cases run: as
+/// [`inert_axes`], with two cases' metrics equal when every metric agrees within `rel_tol` of
+/// the larger magnitude (absolutely for magnitudes below 1). `outcomes` are the cases
+/// run, in any order; a case missing or failed equals nothing, so an axis with such a case is
+/// never reported. It catches the axis whose settings differ but whose effect cancels (a
+/// localisation latency the controller's compensation predicts exactly: the metrics of 0 and
+/// 0.1 s agree to 10⁻¹⁰). Use a `rel_tol` well above the solver's rounding (10⁻⁶).
+///
+/// ```
+/// use sttrack::sweep::{Grid, Outcome, ineffective_axes};
+/// let g = Grid::parse("a=1,2; b=3,4", |_, _| Ok(())).unwrap();
+/// // the metric depends on `a` only, `b` moves it by one part in 10¹⁰
+/// let out: Vec<Outcome<Vec<f64>>> = g.cases().into_iter()
+///     .map(|c| { let m = (1 + c.index / 2) as f64 * (1.0 + 1e-10 * (c.index % 2) as f64);
+///                Outcome { case: c, result: Ok(vec![m]) } })
+///     .collect();
+/// assert_eq!(ineffective_axes(&g, &out, 1e-6), vec![1]);
+/// ```
+pub fn ineffective_axes(grid: &Grid, outcomes: &[Outcome<Vec<f64>>], rel_tol: f64) -> Vec<usize> {
+    let mut metrics: Vec<Option<Close<'_>>> = vec![None; grid.len()];
+    for o in outcomes {
+        if let (Some(slot), Ok(m)) = (metrics.get_mut(o.case.index), &o.result) {
+            *slot = Some(Close { m, rel_tol });
+        }
+    }
+    inert_axes(grid, &metrics)
+}
+
+/// Metrics compared within a relative tolerance.
+#[derive(Clone, Copy)]
+struct Close<'a> {
+    m: &'a [f64],
+    rel_tol: f64,
+}
+
+impl PartialEq for Close<'_> {
+    fn eq(&self, other: &Self) -> bool {
+        self.m.len() == other.m.len()
+            && self.m.iter().zip(other.m).all(|(a, b)| {
+                (a.is_nan() && b.is_nan())
+                    || (a - b).abs() <= self.rel_tol * a.abs().max(b.abs()).max(1.0)
+            })
+    }
 }
 
 #[cfg(test)]

@@ -51,7 +51,7 @@ use crate::metrics::{Stats, Summary};
 mod inert;
 pub mod judgement_case;
 
-pub use inert::inert_axes;
+pub use inert::{ineffective_axes, inert_axes};
 
 /// A typed parameter value.
 #[derive(Debug, Clone, PartialEq)]

@@ -690,3 +690,18 @@ fn print_simulation(a: &SimulateArgs, s: &mio::MergeSimulationSummary) {
         println!("  VIOLATION {v}");
     }
 }
+
+#[cfg(test)]
+mod ttc_tests {
+    use super::ttc;
+
+    /// The issue's `TTC 386493.40 s` (two vehicles closing at a few mm/s) is beyond the 60 s
+    /// horizon and prints as `–`, as an undefined TTC does; 60 s itself still prints.
+    #[test]
+    fn a_ttc_beyond_the_horizon_prints_as_a_dash() {
+        assert_eq!(ttc(Some(386_493.40)), "–");
+        assert_eq!(ttc(None), "–");
+        assert_eq!(ttc(Some(60.0)), "60.00 s");
+        assert_eq!(ttc(Some(2.5)), "2.50 s");
+    }
+}

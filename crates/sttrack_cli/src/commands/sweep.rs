@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
-use sttrack::sweep::{Grid, Value};
+use sttrack::sweep::{Grid, Outcome, Value, ineffective_axes};
 use sttrack_io::executor::run_cases;
 use sttrack_io::results::{self, ResultsWriter};
 use sttrack_io::sweep::Sweep;
@@ -96,7 +96,8 @@ fn sweep(a: RunArgs, global: Global) -> anyhow::Result<()> {
         bail!("--scenario and --out are required");
     };
     let sweep = Sweep::prepare(&scenario, &a.set, &a.grid, a.shard.as_deref())?;
-    for key in sweep.inert_axes() {
+    let inert = sweep.inert_axes();
+    for key in &inert {
         eprintln!(
             "warning: grid axis `{key}` changes nothing under this scenario's settings: each of its values resolves to the same settings (with the other axes and --set), so its cases differ at most in their random seeds"
         );
@@ -148,6 +149,7 @@ fn sweep(a: RunArgs, global: Global) -> anyhow::Result<()> {
     let mut all = done;
     all.extend(outcomes);
     writer.finish(&all)?;
+    warn_ineffective(&grid, &all, &inert);
     if !global.quiet {
         println!(
             "{total} cases ({resumed} already done, {failed} failed) -> {}",
@@ -161,6 +163,26 @@ fn sweep(a: RunArgs, global: Global) -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+/// Relative tolerance under which a grid axis that moved no metric is warned about.
+const INEFFECTIVE_REL_TOL: f64 = 1e-6;
+
+/// Warns of the grid axes (not `seed`, not those already warned of as `inert`) whose values
+/// changed no metric by more than [`INEFFECTIVE_REL_TOL`] in the cases run (all of the grid).
+fn warn_ineffective(grid: &Grid, all: &[Outcome<Vec<f64>>], inert: &[String]) {
+    for k in ineffective_axes(grid, all, INEFFECTIVE_REL_TOL) {
+        let Some(axis) = grid.axes.get(k) else {
+            continue;
+        };
+        if axis.key == "seed" || inert.contains(&axis.key) {
+            continue;
+        }
+        eprintln!(
+            "warning: grid axis `{}` changed no metric by more than 1 part in 10⁶ in these cases: under this scenario's settings its values have no effect (a localisation latency the controller compensates exactly, for example)",
+            axis.key
+        );
+    }
 }
 
 /// The sweep's progress bar (hidden with `--quiet` or off a terminal): cases done of `total`

@@ -14,7 +14,7 @@ use sttrack::vehicle::VehicleParams;
 /// Limits every merge plan must keep on the road (`[limits]`, optional; every key has a
 /// default): a plan that asks more lateral acceleration on a curve, more acceleration or more
 /// braking than these is refused, naming the vehicle, the station and what would work.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct ScenarioLimits {
     /// Vehicle preset whose acceleration (`max_accel_mps2` less driving resistance), braking

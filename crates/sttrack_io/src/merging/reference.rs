@@ -210,15 +210,15 @@ mod tests {
         assert_eq!(
             err,
             "the top level is missing `plan_span_s`; \
-             [spacing] with rule = \"rss\" is missing `response_time_s`, `accel_max_mps2`, `brake_min_mps2`, `brake_max_mps2`; \
-             [mainline #1] is missing `speed_mps`"
+             [mainline #1] is missing `speed_mps`; \
+             [spacing] with rule = \"rss\" is missing `response_time_s`, `accel_max_mps2`, `brake_min_mps2`, `brake_max_mps2`"
         );
         let err = read_edited(|t| spacing_rss(t, "response_time_s = 0.3\nbrake_mn_mps2 = 4.0"))
             .unwrap_err();
         assert_eq!(
             err,
             "[spacing] with rule = \"rss\" is missing `accel_max_mps2`, `brake_min_mps2`, `brake_max_mps2`; \
-             [spacing] with rule = \"rss\" has unknown `brake_mn_mps2` (expected `rule`, `response_time_s`, `accel_max_mps2`, `brake_min_mps2`, `brake_max_mps2`)"
+             [spacing] with rule = \"rss\" has unknown `brake_mn_mps2` (expected `accel_max_mps2`, `brake_max_mps2`, `brake_min_mps2`, `response_time_s`, `rule`)"
         );
         // complete RSS keys are accepted and reach the planner's rule
         let l = read_edited(|t| {
