@@ -466,9 +466,21 @@ fn demo_writes_everything_under_sttrack_demo() {
         .assert()
         .success()
         .stdout(contains("paper"))
-        .stdout(contains("dual-pid"));
+        .stdout(contains("dual-pid"))
+        .stdout(contains(
+            "the paper's published §4 figures (not this run's): max |Δp| ≈ 1.21 m",
+        ));
     let cmp = fs::read_to_string(tmp.path().join("sttrack-demo/comparison.csv")).unwrap();
     assert_eq!(cmp.lines().count(), 6);
+    // the README's report.html: the five runs side by side, at the top of the demo's folder
+    let html = fs::read_to_string(tmp.path().join("sttrack-demo/report.html")).unwrap();
+    assert!(html.contains("comparison of 5 runs"), "{}", &html[..200]);
+    for c in ["paper", "dual-pid", "speed-pid", "speed-pid+comp", "mpc"] {
+        assert!(
+            html.contains(&format!("\"{c}\"")),
+            "{c} missing from report.html"
+        );
+    }
     for c in ["paper", "dual-pid", "speed-pid", "speed-pid+comp", "mpc"] {
         assert!(
             tmp.path()

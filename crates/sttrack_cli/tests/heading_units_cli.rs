@@ -173,6 +173,27 @@ fn simulate_records_the_heading_unit_in_run_json() {
             assert!((h["max_abs"].as_f64().unwrap() - 179.879_550_297_822).abs() < 1e-9);
         }
     }
+    // the figures: read in degrees, the closed loop stays within 0.29 m of the
+    // waypoints (0.286); read as radians, the target's headings are wrong and it leaves them by
+    // 1.31 m
+    sttrack(t.path())
+        .args(["simulate", "--scenario", "tartu.toml", "--no-plots"])
+        .args(["--heading-unit", "rad", "--out", "rad"])
+        .assert()
+        .success();
+    let lateral = |dir: &str| {
+        let j: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(t.path().join(dir).join("summary.json")).unwrap(),
+        )
+        .unwrap();
+        j["summary"]["lateral"]["max_abs"].as_f64().unwrap()
+    };
+    assert!(
+        (lateral("auto") - 0.286).abs() < 0.005,
+        "{}",
+        lateral("auto")
+    );
+    assert!((lateral("rad") - 1.31).abs() < 0.01, "{}", lateral("rad"));
     // a scenario without a recorded target has no heading column to choose a unit for
     let out = sttrack(t.path())
         .args([

@@ -255,7 +255,7 @@ fn recorded_drive_as_is_and_resampled() {
             "--recorded",
             rec,
             "--resample",
-            "--smoothing",
+            "--speed-smoothing",
             "3m",
             "--spacing",
             "1m",

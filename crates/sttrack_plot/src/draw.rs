@@ -333,13 +333,25 @@ pub(crate) fn sign_polygons(points: &[(f64, f64)]) -> (Polyline, Polyline) {
 }
 
 impl TimePanel<'_> {
+    /// The y axis: it follows the data (and the solid zero line), so that a 1.3 mm lateral
+    /// error is not a flat line on a ±0.5 m axis; a dashed threshold is drawn only when it
+    /// falls in view.
+    fn y_range(&self) -> (f64, f64) {
+        let solid: Vec<f64> = self
+            .guides
+            .iter()
+            .filter(|g| !g.dashed)
+            .map(|g| g.y)
+            .collect();
+        range(
+            self.lines.iter().flat_map(|l| l.points.iter().map(|p| p.1)),
+            &solid,
+        )
+    }
+
     /// Draws the panel on `area`.
     pub(crate) fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> DResult {
-        let guides: Vec<f64> = self.guides.iter().map(|g| g.y).collect();
-        let (y0, y1) = range(
-            self.lines.iter().flat_map(|l| l.points.iter().map(|p| p.1)),
-            &guides,
-        );
+        let (y0, y1) = self.y_range();
         let (t0, t1) = self.t_range;
         let axes = Axes::new(
             &self.caption,
@@ -350,14 +362,21 @@ impl TimePanel<'_> {
         );
         let mut chart = chart(area, &axes)?;
         // curve stretches
-        chart
-            .draw_series(self.shaded.iter().map(|&(a, b)| {
-                Rectangle::new(
-                    [(a.max(t0), y0), (b.min(t1), y1)],
-                    RGBColor(120, 120, 160).mix(0.13).filled(),
-                )
-            }))
+        let shade = RGBColor(120, 120, 160).mix(0.13).filled();
+        let curves = chart
+            .draw_series(
+                self.shaded
+                    .iter()
+                    .map(|&(a, b)| Rectangle::new([(a.max(t0), y0), (b.min(t1), y1)], shade)),
+            )
             .map_err(err)?;
+        let mut labelled = self.lead_lag_fill;
+        if !self.shaded.is_empty() {
+            labelled = true;
+            curves
+                .label("curve")
+                .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 18, y + 5)], shade));
+        }
         if self.lead_lag_fill
             && let Some(first) = self.lines.first()
         {
@@ -381,7 +400,7 @@ impl TimePanel<'_> {
                 }
             }
         }
-        for g in &self.guides {
+        for g in self.guides.iter().filter(|g| g.y >= y0 && g.y <= y1) {
             let pts = [(t0, g.y), (t1, g.y)];
             if g.dashed {
                 chart
@@ -393,7 +412,6 @@ impl TimePanel<'_> {
                     .map_err(err)?;
             }
         }
-        let mut labelled = self.lead_lag_fill;
         for l in &self.lines {
             let series = chart
                 .draw_series(LineSeries::new(
@@ -516,5 +534,48 @@ mod tests {
     fn time_colour_ends() {
         assert_eq!(time_colour(0.0), RGBColor(68, 1, 84));
         assert_eq!(time_colour(1.0), RGBColor(253, 231, 37));
+    }
+
+    /// The demo's lateral error (about 1.3 mm) against a ±0.5 m threshold: the axis spans the
+    /// data and zero, 5 % padded (−0.0013 − 0.00013 … 0.0013 + 0.00013 m), not ±0.5 m; an error
+    /// of 0.8 m shows the threshold band.
+    #[test]
+    fn an_error_panel_scales_to_its_data_not_to_its_threshold() {
+        let pts: Vec<(f64, f64)> = (0..=100)
+            .map(|k| {
+                (
+                    f64::from(k) * 0.1,
+                    0.0013 * (f64::from(k) * 0.2).sin().signum(),
+                )
+            })
+            .collect();
+        let panel = |points: &'static [(f64, f64)]| TimePanel {
+            caption: String::new(),
+            y_desc: "",
+            t_range: (0.0, 10.0),
+            lines: vec![Line {
+                label: String::new(),
+                colour: BLACK,
+                points,
+            }],
+            guides: Guide::zero_and_band(0.5),
+            shaded: &[],
+            lead_lag_fill: false,
+            empty_note: None,
+        };
+        let small: &'static [(f64, f64)] = Box::leak(pts.into_boxed_slice());
+        let (y0, y1) = panel(small).y_range();
+        assert!(
+            (y0 + 0.00143).abs() < 1e-12 && (y1 - 0.00143).abs() < 1e-12,
+            "{y0} {y1}"
+        );
+        let large: &'static [(f64, f64)] =
+            Box::leak(vec![(0.0, 0.0), (5.0, 0.8)].into_boxed_slice());
+        let (y0, y1) = panel(large).y_range();
+        assert!(
+            (y0 + 0.04).abs() < 1e-12 && (y1 - 0.84).abs() < 1e-12,
+            "{y0} {y1}"
+        );
+        assert!(y0 < 0.5 && 0.5 < y1, "the +0.5 m threshold is in view");
     }
 }

@@ -415,12 +415,12 @@ const GROUPS: &[&str] = &["Run", "Traffic", "Safety", "Coordinator", "SUMO", "Ot
 /// ```
 /// use sttrack_sumo::report::key_figures;
 /// let s = serde_json::json!({"delay_mean_s": 1.4908450704225358, "merges": 21,
-///     "sumo_warnings": {"teleports": 2}, "wait_max_s": 40.123});
+///     "sumo_notes": {"teleports": 2}, "wait_max_s": 40.123});
 /// let rows: Vec<[String; 3]> = key_figures(&s).into_iter()
 ///     .map(|k| [k.name, k.value, k.unit]).collect();
 /// assert_eq!(rows, [
 ///     ["delay, mean", "1.49", "s"], ["merges", "21", ""],
-///     ["sumo warnings: teleports", "2", ""], ["wait max", "40.1", "s"],
+///     ["sumo notes: teleports", "2", ""], ["wait max", "40.1", "s"],
 /// ].map(|r| r.map(String::from)));
 /// ```
 pub fn key_figures(summary: &serde_json::Value) -> Vec<KeyFigure> {

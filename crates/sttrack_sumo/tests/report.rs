@@ -98,7 +98,7 @@ fn the_chapter_runs_summary_is_a_table_of_named_rounded_rows_with_units() {
 fn fields_this_build_does_not_know_are_rows_too_never_json_blobs() {
     let summary = serde_json::json!({
         "merges": "many",
-        "sumo_warnings": { "emergency_stops": 21, "teleports": 0 },
+        "sumo_notes": { "emergency_stops": 21, "teleports": 0 },
         "long_waits": [ { "vehicle": "mainline_human.3", "wait_s": 40.5 } ],
         "throughput_share_of_demand": 1.013_157_894_736_842,
         "max_speed_mps": 33.333,
@@ -109,8 +109,8 @@ fn fields_this_build_does_not_know_are_rows_too_never_json_blobs() {
         ("Other", "long waits: 1: vehicle", "mainline_human.3", ""),
         ("Other", "long waits: 1: wait", "40.5", "s"),
         ("Other", "max speed", "33.3", "m/s"),
-        ("Other", "sumo warnings: emergency stops", "21", ""),
-        ("Other", "sumo warnings: teleports", "0", ""),
+        ("Other", "sumo notes: emergency stops", "21", ""),
+        ("Other", "sumo notes: teleports", "0", ""),
         ("Other", "throughput low", "no", ""),
         ("Other", "throughput share of demand", "1.01", ""),
     ]);

@@ -11,8 +11,8 @@ use sttrack_io::output::write_file_atomic;
 use sttrack_io::road::{
     CsvPathOptions, MAX_REACHABLE_ROUTES, OpenDrive, RoadFormat, RoadOptions,
     checked_stakeout_stations, curve_table_csv, curve_table_json, decode_text, describe_steps,
-    element_table_csv, element_table_json, format_station, load_road, load_road_with,
-    parse_jd_table, parse_station, stakeout_csv,
+    element_table_csv, element_table_json, format_station, load_road_with, parse_jd_table,
+    parse_station, stakeout_csv,
 };
 use sttrack_io::units::LengthUnit;
 
@@ -115,11 +115,11 @@ struct StakeoutArgs {
 
 #[derive(Debug, clap::Args)]
 struct InfoArgs {
-    /// Road file.
-    input: PathBuf,
-    /// Road file format (default: from the extension).
-    #[arg(long = "road-format", value_parser = parse_format)]
-    road_format: Option<RoadFormat>,
+    /// The road file and, for a summary of one road, the same selection and path-fit options
+    /// as every command that takes a road (an OpenDRIVE file without `--road-id`/`--route`
+    /// lists all its roads; a CommonRoad file its lanelets and obstacles).
+    #[command(flatten)]
+    select: Select,
 }
 
 #[derive(Debug, clap::Args)]
@@ -399,18 +399,20 @@ fn element_list(sel: &Select, global: Global) -> anyhow::Result<String> {
 }
 
 fn info(a: &InfoArgs) -> anyhow::Result<String> {
-    let name = a.input.display().to_string();
-    let format = a.road_format.or_else(|| RoadFormat::from_name(&name));
+    let sel = &a.select;
+    let name = sel.input.display().to_string();
+    let format = sel.format();
+    let one_road = sel.road_id.is_some() || sel.route.is_some() || sel.lanelet.is_some();
     let mut out = String::new();
-    if matches!(format, Some(RoadFormat::LandXml | RoadFormat::CommonRoad)) {
-        let bytes = std::fs::read(&a.input).with_context(|| name.clone())?;
+    if !one_road && matches!(format, Some(RoadFormat::LandXml | RoadFormat::CommonRoad)) {
+        let bytes = std::fs::read(&sel.input).with_context(|| name.clone())?;
         let text = decode_text(&bytes);
         if format == Some(RoadFormat::CommonRoad) || is_commonroad(&text) {
             return Ok(commonroad_info(&CommonRoad::parse(&text, &name)?));
         }
     }
-    if format == Some(RoadFormat::Xodr) {
-        let bytes = std::fs::read(&a.input).with_context(|| name.clone())?;
+    if !one_road && format == Some(RoadFormat::Xodr) {
+        let bytes = std::fs::read(&sel.input).with_context(|| name.clone())?;
         let od = OpenDrive::parse(&decode_text(&bytes), &name)?;
         let roads = od.roads_info();
         let _ = writeln!(out, "{name}: {} roads", roads.len());
@@ -444,13 +446,8 @@ fn info(a: &InfoArgs) -> anyhow::Result<String> {
         }
         return Ok(out);
     }
-    let road = load_road(
-        &a.input,
-        &RoadOptions {
-            format: a.road_format,
-            ..Default::default()
-        },
-    )?;
+    // a path CSV in feet is read in feet (`--length-unit`) and reported in metres
+    let road = load_road_with(&sel.input, &sel.options(), &sel.path.options())?.alignment;
     let elems = road.element_table();
     let _ = writeln!(
         out,

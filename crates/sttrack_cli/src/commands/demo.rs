@@ -5,7 +5,8 @@
 //! `paper` controller (LQR + dual PID + lead–lag compensation), `dual-pid` (the same without
 //! compensation), `speed-pid` and `speed-pid+comp` (speed-only baselines), prints a comparison table and writes each run's files
 //! (`target.csv`, `actual.csv`, `errors.csv`, `summary.json`, `control.csv`, `run.json`) under
-//! `./sttrack-demo/<controller>/`, plus `comparison.csv`.
+//! `./sttrack-demo/<controller>/`, plus `comparison.csv`, the comparison figures and a
+//! `report.html` of the five runs side by side.
 
 use crate::Global;
 use crate::commands::simulate::{self, Outcome};
@@ -64,6 +65,7 @@ pub fn run(args: Args, global: Global) -> Result<()> {
     }
     // next to the per-controller folders, which exist by now
     std::fs::write(args.out.join("comparison.csv"), &csv).context("writing comparison.csv")?;
+    write_comparison_report(&args.out)?;
     if !global.quiet {
         println!(
             "highway100: 1594.433 m of the M1K expressway at 100 km/h, 2 % speed noise, default car, 0.01 s"
@@ -72,8 +74,14 @@ pub fn run(args: Args, global: Global) -> Result<()> {
         for (name, o) in &outcomes {
             println!("{}", simulate::table_row(name, o));
         }
-        println!("paper (§4): max |Δp| ≈ 1.21 m; lateral within [-0.0001, 0.00026] m");
-        println!("wrote {}", args.out.display());
+        println!(
+            "the paper's published §4 figures (not this run's): max |Δp| ≈ 1.21 m; lateral within [-0.0001, 0.00026] m"
+        );
+        println!(
+            "wrote {} (open {} for the five runs side by side)",
+            args.out.display(),
+            args.out.join("report.html").display()
+        );
     }
     if let Some((name, o)) = outcomes
         .iter()
@@ -82,4 +90,19 @@ pub fn run(args: Args, global: Global) -> Result<()> {
         bail!("{name}: run {}", o.run.status);
     }
     Ok(())
+}
+
+/// The comparison of the five runs at the top of `out`: `report.html` (every run's time plots
+/// and summary side by side, as `sttrack report DIR... --out OUT` draws it) and the comparison
+/// figures, beside the per-controller folders.
+fn write_comparison_report(out: &std::path::Path) -> Result<()> {
+    let runs = CONTROLLERS
+        .iter()
+        .map(|name| crate::commands::report::load_run(&out.join(name)))
+        .collect::<Result<Vec<_>>>()?;
+    for (name, bytes) in sttrack_plot::render_comparison(&runs)? {
+        std::fs::write(out.join(&name), bytes).with_context(|| format!("writing {name}"))?;
+    }
+    std::fs::write(out.join("report.html"), sttrack_plot::report_html(&runs))
+        .context("writing report.html")
 }

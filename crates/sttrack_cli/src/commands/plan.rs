@@ -78,9 +78,10 @@ pub struct Args {
     /// `course` headers or values beyond ±2π, radians otherwise); `[target] heading_unit`.
     #[arg(long, value_enum, requires = "recorded")]
     pub heading_unit: Option<crate::commands::evaluate::HeadingUnitArg>,
-    /// Speed smoothing window along the road when resampling (`5m`).
-    #[arg(long, value_parser = units::length, requires = "resample")]
-    pub smoothing: Option<f64>,
+    /// Speed smoothing window along the road when resampling (`5m`); `[target] smoothing`.
+    /// (`--smoothing` is the road's path-fit weight, as on every command that takes a road.)
+    #[arg(long = "speed-smoothing", value_parser = units::length, requires = "resample")]
+    pub speed_smoothing: Option<f64>,
     /// Override any scenario key: `--set profile.noise.seed=8` (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub sets: Vec<String>,
@@ -117,6 +118,25 @@ pub struct RoadArgs {
     /// OpenDRIVE route: comma-separated road ids in travel order.
     #[arg(long, value_delimiter = ',')]
     pub route: Option<Vec<String>>,
+    /// CommonRoad lanelet id: the centre line of that one lanelet (`road.road`).
+    #[arg(long, conflicts_with_all = ["road_id", "route"])]
+    pub lanelet: Option<String>,
+    /// Unit of a path CSV's x/y columns: m, ft (0.3048 m) or us-ft (1200/3937 m);
+    /// `road.length_unit`.
+    #[arg(long = "length-unit", value_parser = ["m", "ft", "us-ft"])]
+    pub length_unit: Option<String>,
+    /// Knot spacing of a path CSV's fit (`2m`, the default); smaller follows the points more
+    /// closely; `road.knot_spacing`.
+    #[arg(long = "knot-spacing", value_parser = units::length)]
+    pub knot_spacing: Option<f64>,
+    /// Smoothing weight of a path CSV's fit (default 1); 0 is a least-squares spline;
+    /// `road.smoothing`.
+    #[arg(long)]
+    pub smoothing: Option<f64>,
+    /// The path is a closed track (path CSV, CommonRoad lanelet route): a periodic fit,
+    /// continuous across the start line; `road.closed`.
+    #[arg(long)]
+    pub closed: bool,
     /// Keep the road from this station (`5000`, `5km`, `-200m`).
     #[arg(long, value_parser = units::length, allow_hyphen_values = true)]
     pub from: Option<f64>,
@@ -154,8 +174,14 @@ impl RoadArgs {
         if let Some(v) = &self.format {
             typed.push(("road.format", s(&v.to_ascii_lowercase())));
         }
-        if let Some(v) = &self.road_id {
+        if let Some(v) = self.road_id.as_ref().or(self.lanelet.as_ref()) {
             typed.push(("road.road", s(v)));
+        }
+        if let Some(v) = &self.length_unit {
+            typed.push(("road.length_unit", s(v)));
+        }
+        if self.closed {
+            typed.push(("road.closed", toml::Value::Boolean(true)));
         }
         if let Some(v) = self.lane {
             typed.push(("road.lane", toml::Value::Integer(i64::from(v))));
@@ -167,6 +193,8 @@ impl RoadArgs {
             ));
         }
         let opt_f = [
+            ("road.knot_spacing", self.knot_spacing),
+            ("road.smoothing", self.smoothing),
             ("road.from_station", self.from),
             ("road.to_station", self.to),
             ("profile.desired_speed", self.speed),
@@ -214,7 +242,7 @@ fn set_recorded(src: &mut ScenarioSource, args: &Args) -> Result<()> {
         if args.resample {
             src.set_typed("target.resample", toml::Value::Boolean(true))?;
         }
-        if let Some(w) = args.smoothing {
+        if let Some(w) = args.speed_smoothing {
             src.set_typed("target.smoothing", f(w))?;
         }
         if let Some(o) = &args.obstacle {
