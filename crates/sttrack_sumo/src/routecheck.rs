@@ -226,7 +226,7 @@ pub fn nearest_lane<'a>(
 ) -> Option<(&'a NetLane, f64)> {
     net.lanes
         .values()
-        .filter(|l| !l.internal && edges.iter().any(|e| *e == l.edge))
+        .filter(|l| !l.internal && edges.contains(&l.edge))
         .filter_map(|l| {
             l.shape
                 .windows(2)
