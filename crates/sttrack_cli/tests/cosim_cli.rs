@@ -682,6 +682,64 @@ fn town06_merge_too_far_before_the_road_end_names_the_valid_range() {
     assert!(!tmp.path().join("out").exists());
 }
 
+/// CARLA's Town06 with the merge at 560 m, the run (120 s, 1500 + 400 veh/h, seed 7):
+/// it runs with every lane matched and no warning from SUMO. Before, the approach joined
+/// SUMO's lane `-40_4`, mainline vehicles waited 40 s, and SUMO logged 41–93 emergency
+/// brakings of 70–555 m/s²: road 71, the file's continuation of road 40, left in beside the
+/// extension, split junction 71.40 into one internal edge per connection and SUMO mapped each
+/// vehicle there back onto the end of road 40; with road 71 removed and the extension starting
+/// where it started, none. Throughput 1846 veh/h of the 1950 veh/h SUMO loaded (95 %).
+#[test]
+fn town06_merge_at_560_m_runs_without_an_emergency_braking() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sc = user_scenario(
+        tmp.path(),
+        &fixture("carla/Town06.xodr"),
+        [
+            "[\"39\", \"1190\", \"40\"]",
+            "-6",
+            "[\"39\", \"1190\", \"40\"]",
+            "-7",
+        ],
+        560.0,
+        100.0,
+    );
+    let o = cosim_on(
+        &sc,
+        tmp.path(),
+        &[
+            "--duration",
+            "120s",
+            "--demand",
+            "mainline=1500/h,ramp=400/h",
+            "--seed",
+            "7",
+            "--step",
+            "0.05s",
+        ],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = tmp.path().join("out");
+    let s = json(&out.join("summary.json"));
+    let log = std::fs::read_to_string(out.join("sumo-log.txt")).unwrap();
+    assert_sumo_warnings(&log, &s["sumo_warnings"]);
+    let w = &s["sumo_warnings"];
+    assert_eq!(
+        (
+            w["emergency_brakings"].as_u64(),
+            w["teleports"].as_u64(),
+            w["long_waits"].as_u64()
+        ),
+        (Some(0), Some(0), Some(0)),
+        "{s}"
+    );
+    assert_eq!(s["collisions"], 0, "{s}");
+    assert_eq!(s["gaps_below_required"], 0, "{s}");
+    assert_eq!(s["throughput_check"]["below_demand"], false, "{s}");
+    assert!(s["merges"].as_u64().unwrap() >= 8, "{s}");
+    assert!(!log.contains("emergency"), "{log}");
+}
+
 /// The summary's `sumo_warnings` against SUMO's log, counted line by line here: the
 /// emergency-braking warnings, the largest `decel=` among them, the teleports.
 fn assert_sumo_warnings(log: &str, w: &serde_json::Value) {

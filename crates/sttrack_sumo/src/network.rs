@@ -186,6 +186,13 @@ pub fn lane_deviation(lane: &NetLane, path: &dyn ReferencePath) -> Option<(f64, 
             }
         }
     }
+    if first.is_none() {
+        // a lane of no length (netconvert's 0.1 m junction lanes, written with coincident
+        // points): its position alone, with no direction to disagree
+        let p = lane.shape.first()?;
+        let q = path.project(p[0], p[1], None)?;
+        return Some((q.offset.abs(), q.pose.s, true));
+    }
     Some((max, first?, aligned))
 }
 
@@ -259,11 +266,15 @@ pub fn build_network(
     let (merge, accel) =
         merge_lanes(&base, mainline, &matches, &ramp_matches).map_err(unsupported)?;
     let ext = plan_extension(&base, mainline, &merge, &accel, settings).map_err(unsupported)?;
-    let args: Vec<String> = ext
+    let mut args: Vec<String> = ext
         .unset_signal
         .iter()
         .flat_map(|j| ["--tls.unset".to_owned(), j.clone()])
         .collect();
+    if !ext.continuations.is_empty() {
+        args.push("--remove-edges.explicit".to_owned());
+        args.push(ext.continuations.join(","));
+    }
     let net_file = convert(
         tools,
         xodr,
@@ -383,6 +394,13 @@ fn merge_lanes(
 /// The straight extension of the network past the merge edge and before the upstream edge:
 /// where its nodes go and which edges and lanes it joins.
 struct Extension {
+    /// Edges of the user's road that leave the merge edge's end node in the direction of
+    /// travel (the mapped road's continuation): the straight extension `st_acc` takes their
+    /// place and they are removed (`--remove-edges.explicit`). Left in, they split the
+    /// junction's lanes into one internal edge per connection, SUMO maps a vehicle in the
+    /// junction back onto the merge edge's end, and sees it brake at 300–500 m/s² (Town06's
+    /// road 71 after road 40: 52 emergency brakings in 120 s).
+    continuations: Vec<String>,
     /// Lanes of the merge edge and of the upstream mainline edge.
     n_lanes: usize,
     up_lanes: usize,
@@ -526,6 +544,17 @@ fn plan_extension(
         }
         _ => [1.0, 0.0],
     };
+    let continuations = continuations(base, &merge_edge, mainline.pose_at(end_station).heading);
+    // the extension starts where the road's continuation started: drawn from the node itself,
+    // netconvert makes a junction of no length with 0.1 m lanes, SUMO counts those 0.1 m when
+    // it moves a vehicle across and sees it brake at 20–40 m/s² (Town06: 15 in 120 s)
+    let acc_start = continuations
+        .iter()
+        .flat_map(|e| base.lanes.values().filter(move |l| l.edge == *e))
+        .filter_map(|l| l.shape.first())
+        .filter_map(|p| mainline.project(p[0], p[1], None).map(|q| q.pose.s))
+        .reduce(f64::min)
+        .map_or(end_station, |s| s.max(end_station));
     let in_border = approach_border(base, &up_edge.id, up_start, settings.tolerance_m);
     let in_start = match in_border {
         Some((b, d)) => [
@@ -538,12 +567,13 @@ fn plan_extension(
         ],
     };
     Ok(Extension {
+        continuations,
         n_lanes,
         up_lanes: base.lanes.values().filter(|l| l.edge == up_edge.id).count(),
         width,
         up_width: upstream.width_m,
         merge_s0,
-        e0: border(end_station),
+        e0: border(acc_start),
         acc_end: border(acc_end),
         out_end: border(acc_end + settings.out_length_m),
         in_start,
@@ -557,6 +587,31 @@ fn plan_extension(
         ramp_edge: ramp_feeder.edge,
         ramp_lane: ramp_feeder.index,
     })
+}
+
+/// The edges leaving `merge_edge`'s end node within 30° of `heading` (rad, ENU): the road's
+/// own continuation past the mapped stretch, which the co-simulation's extension replaces.
+fn continuations(base: &Network, merge_edge: &NetEdge, heading: f64) -> Vec<String> {
+    let (sh, ch) = heading.sin_cos();
+    base.edges
+        .values()
+        .filter(|e| e.from == merge_edge.to && e.id != merge_edge.id)
+        .filter(|e| {
+            base.lanes
+                .values()
+                .filter(|l| l.edge == e.id)
+                .find_map(|l| match l.shape.as_slice() {
+                    [a, b, ..] => {
+                        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+                        let len = dx.hypot(dy);
+                        (len > 1e-9).then(|| (dx * ch + dy * sh) / len)
+                    }
+                    _ => None,
+                })
+                .is_some_and(|cos| cos > 30f64.to_radians().cos())
+        })
+        .map(|e| e.id.clone())
+        .collect()
 }
 
 /// The left border of edge `edge`'s leftmost lane at its start and the lane's direction

@@ -216,6 +216,30 @@ fn town06_merge_at_560_m_maps_every_route_lane() {
     // the approach's lane 1 lies on the straight backward extension of lane −6
     let (dev, s0, aligned) = lane_deviation(&net.net.lanes["st_in_1"], &l.mainline).unwrap();
     assert!(aligned && dev < 0.05, "st_in_1: {dev} m from station {s0}");
+    // road 71, the file's continuation of road 40 beside the extension, is removed, and the
+    // junction lane from road 40 into the extension is as long as the gap it bridges (SUMO
+    // counts its length when it moves a vehicle across; at the node itself netconvert drew
+    // 0.1 m lanes over no gap, and each vehicle was seen to brake at 20–40 m/s² there)
+    assert!(
+        !net.net.edges.contains_key("-71"),
+        "{:?}",
+        net.net.edges.keys()
+    );
+    let end = *net.net.lanes["-40_1"].shape.last().unwrap();
+    let start = net.net.lanes["st_acc_1"].shape[0];
+    let gap = (start[0] - end[0]).hypot(start[1] - end[1]);
+    let via = net
+        .net
+        .connections
+        .iter()
+        .find(|c| c.from_lane == "-40_1" && c.to_lane == "st_acc_1")
+        .and_then(|c| c.via.clone())
+        .unwrap();
+    let len = net.net.lanes[&via].length_m;
+    assert!(
+        (len - gap).abs() < 0.02,
+        "{via}: {len} m over a gap of {gap} m"
+    );
     let text = std::fs::read_to_string(&net.net_file).unwrap();
     // junction 838 is a `traffic_light` node, but no signal controls the approach's
     // connections into road 39 (`tl` absent), so its vehicles are not stopped there
