@@ -63,13 +63,13 @@ fn three_minutes_at_1500_plus_400_merge_plan_safe_slots_and_repeat_exactly() {
     assert!(s["merges"].as_u64().unwrap() >= 1, "{s}");
     assert!(s["coordinated_merges"].as_u64().unwrap() >= 1, "{s}");
     assert_eq!(s["diverged"], 0, "{s}");
-    // issue 15's done-when: no collision. Merge pairs are measured where the ramp vehicle's
-    // front enters the mainline lane (SUMO is told the lane sttrack drives it in): one pair,
-    // `ramp_cav.10` re-planned behind a braking `mainline_cav.29`, enters 11.7 m behind it where
-    // 15.6 m are required (the chapter's safety finding, issue 34); before, measured at the
-    // acceleration lane's end, 0
+    // issue 15's done-when: no collision, no merge pair below the spacing rule's gap, measured
+    // where the ramp vehicle's front enters the mainline lane (SUMO is told the lane sttrack
+    // drives it in); without the lane-change gate `ramp_cav.10`, re-planned behind a braking
+    // `mainline_cav.29`, entered 11.7 m behind it where 15.6 m were required
     assert_eq!(s["collisions"], 0, "{s}");
-    assert_eq!(s["gaps_below_required"], 1, "{s}");
+    assert_eq!(s["gaps_below_required"], 0, "{s}");
+    assert!(s["gate_deferrals"].as_u64().unwrap() >= 1, "{s}");
     for f in [
         "sumo-fcd.xml",
         "sumo-ssm.xml",
@@ -192,7 +192,7 @@ fn the_cosim_chapter_states_its_180_s_run() {
     assert_eq!(s["merges"], s["coordinated_merges"], "{s}");
     assert_eq!(
         (u("collisions"), u("gaps_below_required"), u("no_safe_slot")),
-        (0, 1, 0)
+        (0, 0, 0)
     );
     let log = std::fs::read_to_string(dir.join("sumo-log.txt")).unwrap();
     let stops = log
@@ -217,10 +217,11 @@ fn the_cosim_chapter_states_its_180_s_run() {
             u("merges")
         ),
         format!(
-            "{} re-plans, {} holds, {} guard episodes",
+            "{} re-plans, {} holds, {} guard episodes, {} lane changes made to wait",
             u("replans"),
             u("held"),
-            u("guard_actions")
+            u("guard_actions"),
+            u("gate_deferrals")
         ),
         format!(
             "{} re-checks that found a slot infeasible",
@@ -245,7 +246,7 @@ fn the_cosim_chapter_states_its_180_s_run() {
 /// The chapter's sentence for a ten-minute run of `seed`, from its summary.
 fn ten_minute_sentence(seed: u64, s: &serde_json::Value) -> String {
     format!(
-        "seed {seed}: {} vehicles, {} merges, {:.0} veh/h, delay {:.2} / {:.2} s ({} pairs",
+        "seed {seed}: {} vehicles, {} merges, {:.0} veh/h, delay {:.2} / {:.2} s ({} pair",
         s["vehicles"],
         s["merges"],
         s["throughput_veh_h"].as_f64().unwrap(),
@@ -255,10 +256,10 @@ fn ten_minute_sentence(seed: u64, s: &serde_json::Value) -> String {
     )
 }
 
-/// The chapter's ten-minute runs of seeds 7 and 3 (seed 11 has its own test below): no
-/// collision, every merge coordinated, and stated in the chapter as measured, with the merge
-/// pairs below the spacing rule's gap where the ramp vehicle enters the lane (4 and 9: the
-/// chapter's safety finding, issue 34).
+/// The chapter's ten-minute runs of seeds 7 and 3 (seed 11 has its own test below): safe
+/// (no merge pair below the spacing rule's gap where the ramp vehicle enters the lane; 4 and
+/// 9 before the lane-change gate), every merge coordinated, and stated in the chapter as
+/// measured.
 #[test]
 fn the_cosim_chapter_states_its_ten_minute_runs() {
     let tmp = tempfile::tempdir().unwrap();
@@ -268,10 +269,9 @@ fn the_cosim_chapter_states_its_ten_minute_runs() {
         let o = cosim(&out, &tmp.path().join("cache"), "10min", seed);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let s = json(&out.join("summary.json"));
-        let below = if seed == "7" { 4 } else { 9 };
         assert_eq!(
             (s["collisions"].as_u64(), s["gaps_below_required"].as_u64()),
-            (Some(0), Some(below)),
+            (Some(0), Some(0)),
             "{s}"
         );
         assert_eq!(s["diverged"], 0, "{s}");
@@ -283,8 +283,8 @@ fn the_cosim_chapter_states_its_ten_minute_runs() {
 /// Ten minutes at 1500 + 400 veh/h with seed 11: before the coordinator's connected vehicles
 /// kept their lanes, the guard could brake harder and braked slots resumed their speed, this
 /// run had 2 collisions and 7 merge pairs below the spacing rule's gap (measured at the
-/// acceleration lane's end); now 0 collisions and 4 pairs where the ramp vehicle enters the
-/// lane (the chapter's safety finding, issue 34).
+/// acceleration lane's end); measured where the ramp vehicle enters the lane, 4 pairs before
+/// the lane-change gate, 0 with it.
 #[test]
 fn ten_minutes_at_1500_plus_400_with_seed_11_are_safe() {
     let tmp = tempfile::tempdir().unwrap();
@@ -293,7 +293,7 @@ fn ten_minutes_at_1500_plus_400_with_seed_11_are_safe() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let s = json(&out.join("summary.json"));
     assert_eq!(s["collisions"], 0, "{s}");
-    assert_eq!(s["gaps_below_required"], 4, "{s}");
+    assert_eq!(s["gaps_below_required"], 0, "{s}");
     assert_eq!(s["diverged"], 0, "{s}");
     assert_eq!(s["merges"], s["coordinated_merges"], "{s}");
     assert!(s["merges"].as_u64().unwrap() >= 30, "{s}");

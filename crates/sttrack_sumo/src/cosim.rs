@@ -22,8 +22,8 @@ use std::path::{Path, PathBuf};
 use sttrack::closed_loop::{Stepper, StepperSettings};
 use sttrack::control::ControllerConfig;
 use sttrack::merging::{
-    Coordinator, CoordinatorSettings, GuardSettings, LeaderGap, MergeGeometry, MergeLane,
-    Observation, SlotSettings, SlotStatus, TaperedLane, VehicleSpec,
+    Coordinator, CoordinatorSettings, GateOutcome, GuardSettings, LeaderGap, MergeGeometry,
+    MergeLane, Observation, SlotSettings, SlotStatus, TaperedLane, VehicleSpec,
 };
 use sttrack::road::ReferencePath;
 use sttrack::time::step_time;
@@ -239,6 +239,11 @@ pub struct CosimRun {
     /// Times the following guard started braking a controlled vehicle (one per episode of
     /// consecutive steps it acted in).
     pub guard_actions: u32,
+    /// Times the lane-change gate made a ramp vehicle's lateral motion wait for its gap (one
+    /// per episode of consecutive steps), and steps it could not wait any longer.
+    pub gate_deferrals: u32,
+    /// Steps the gate found the gap shut with no room left to wait.
+    pub gate_exhausted: u32,
     /// Station of the throughput section, m.
     pub section_station_m: f64,
     /// SUMO's identification.
@@ -469,6 +474,9 @@ struct Loop<'a> {
     held: u32,
     guard_actions: u32,
     guarding: std::collections::BTreeSet<String>,
+    gate_deferrals: u32,
+    gate_exhausted: u32,
+    gated: std::collections::BTreeSet<String>,
     heading: f64,
     origin: [f64; 2],
     origin_s: f64,
@@ -489,11 +497,7 @@ impl<'a> Loop<'a> {
                 road_end_m: mainline.end_station(),
             },
             horizon_s: s.horizon_s,
-            ramp_end_m: net
-                .lanes
-                .get(&net.accel_lane)
-                .zip(net.net.lanes.get(&net.accel_lane))
-                .map_or(s.merge_station_m, |(i, l)| i.start_station_m + l.length_m),
+            ramp_end_m: acceleration_lane_end_m(net, s.merge_station_m),
             zone_start_m: net.zone_start_m,
             // the hardest braking a little inside the vehicle's own limit
             guard: GuardSettings {
@@ -520,6 +524,9 @@ impl<'a> Loop<'a> {
             held: 0,
             guard_actions: 0,
             guarding: std::collections::BTreeSet::new(),
+            gate_deferrals: 0,
+            gate_exhausted: 0,
+            gated: std::collections::BTreeSet::new(),
             heading: p.heading,
             origin: [p.x, p.y],
             origin_s: p.s,
@@ -669,6 +676,7 @@ impl<'a> Loop<'a> {
                 self.verify(t, &all, sumo)?;
             }
             self.guard(t, &all);
+            self.gate(t, &all);
         }
         self.drive(t, sumo);
         Ok(())
@@ -686,6 +694,37 @@ impl<'a> Loop<'a> {
                 MergeLane::Mainline => 0.0,
                 MergeLane::Ramp => self.net.ramp_offset_m,
             },
+        }
+    }
+
+    /// The lane-change gate ([`Coordinator::gate`]) of every controlled ramp vehicle against
+    /// the vehicles in the mainline lane (lateral offset within half the ramp's offset of its
+    /// centre).
+    fn gate(&mut self, t: f64, all: &[Observation]) {
+        let half = 0.5 * self.net.ramp_offset_m.abs();
+        let in_lane: Vec<Observation> = all
+            .iter()
+            .filter(|o| self.lateral_of(o).abs() < half)
+            .cloned()
+            .collect();
+        for me in all {
+            if self.seen.get(&me.id).is_none_or(|v| v.controlled.is_none()) {
+                continue;
+            }
+            match self.coord.gate(t, me, &in_lane) {
+                GateOutcome::Deferred => {
+                    if self.gated.insert(me.id.clone()) {
+                        self.gate_deferrals += 1;
+                    }
+                }
+                GateOutcome::Exhausted => {
+                    self.gate_exhausted += 1;
+                    self.gated.remove(&me.id);
+                }
+                GateOutcome::Open => {
+                    self.gated.remove(&me.id);
+                }
+            }
         }
     }
 
@@ -964,6 +1003,10 @@ impl<'a> Loop<'a> {
             if let Some(v) = self.seen.get_mut(&id)
                 && let Some(c) = v.controlled.as_mut()
             {
+                if c.lane.offset_m != 0.0 {
+                    // a ramp vehicle's path: the taper where the gate has moved it
+                    c.lane.merge_station_m = self.coord.taper_end_m(&id);
+                }
                 for j in 0..self.s.substeps {
                     let tj = t + step_time(j as usize, dt_c);
                     let Some(tg) = self.coord.target(&id, tj) else {
@@ -1035,6 +1078,8 @@ impl<'a> Loop<'a> {
             diverged: self.diverged,
             held: self.held,
             guard_actions: self.guard_actions,
+            gate_deferrals: self.gate_deferrals,
+            gate_exhausted: self.gate_exhausted,
             section_station_m: self.section_m,
             sumo_version: String::new(),
             wall_s: 0.0,
@@ -1042,6 +1087,23 @@ impl<'a> Loop<'a> {
         crate::measure::measure_merges(&mut run, self.s, &self.planned);
         run
     }
+}
+
+/// Station where the acceleration lane ends, m (merge frame): the end of lane 0 of the
+/// extension `st_acc`, into which the acceleration lane of the mapped road continues (the end
+/// of the mapped road's acceleration lane edge was taken before: 98.5 m on the shipped
+/// scenario, before the taper even starts, where the lane goes on to 295 m); `fallback` when
+/// the network has no such lane.
+fn acceleration_lane_end_m(net: &CosimNetwork, fallback: f64) -> f64 {
+    ["st_acc_0", net.accel_lane.as_str()]
+        .iter()
+        .find_map(|id| {
+            net.lanes
+                .get(*id)
+                .zip(net.net.lanes.get(*id))
+                .map(|(i, l)| i.start_station_m + l.length_m)
+        })
+        .unwrap_or(fallback)
 }
 
 fn split_lane(lane: &str) -> (&str, i32) {

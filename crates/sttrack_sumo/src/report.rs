@@ -77,6 +77,10 @@ pub struct CosimSummary {
     pub held: u32,
     /// Times the following guard started braking a controlled vehicle.
     pub guard_actions: u32,
+    /// Times the lane-change gate made a ramp vehicle's lane change wait for its gap.
+    pub gate_deferrals: u32,
+    /// Steps the gate found the gap shut with no room left on the acceleration lane to wait.
+    pub gate_exhausted: u32,
     /// Vehicles inserted.
     pub vehicles: usize,
     /// Vehicles that arrived.
@@ -198,6 +202,8 @@ pub fn summarize(
         diverged: run.diverged,
         held: run.held,
         guard_actions: run.guard_actions,
+        gate_deferrals: run.gate_deferrals,
+        gate_exhausted: run.gate_exhausted,
         vehicles: run.vehicles.len(),
         arrived: trips.values().filter(|t| t.arrival_s.is_some()).count(),
         delay_mean_s: mean,
@@ -376,6 +382,8 @@ const KNOWN: &[Known] = &[
     ("replans", "Coordinator", "ramp slots re-planned", "", Show::Generic),
     ("held", "Coordinator", "ramp vehicles held", "", Show::Generic),
     ("guard_actions", "Coordinator", "following-guard episodes", "", Show::Generic),
+    ("gate_deferrals", "Coordinator", "lane changes made to wait for their gap", "", Show::Generic),
+    ("gate_exhausted", "Coordinator", "steps with the gap shut and no room to wait", "", Show::Generic),
     ("infeasible_kept", "Coordinator", "infeasible slots kept (no replacement)", "", Show::Generic),
     ("no_safe_slot", "Coordinator", "handed back without a safe slot", "", Show::Generic),
     ("diverged", "Coordinator", "closed loops diverged", "", Show::Generic),

@@ -131,11 +131,37 @@ pub enum SlotStatus {
     Held,
 }
 
+/// What [`Coordinator::gate`] did to a ramp vehicle's lane change.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GateOutcome {
+    /// Nothing to judge (no ramp slot, held, already across the lane line, or the crossing
+    /// more than [`GATE_LOOKAHEAD_S`](super::GATE_LOOKAHEAD_S) away), or the gap is open.
+    Open,
+    /// The gap is not open: the lateral motion waits this step.
+    Deferred,
+    /// The gap is not open, but the acceleration lane leaves no room to wait: the lane
+    /// change goes on (the following guard is what is left).
+    Exhausted,
+}
+
+/// A lane change the gate has moved downstream.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Deferral {
+    /// Metres added to the merge station where the vehicle's taper ends.
+    extra_m: f64,
+    /// The slot profile's station when the gate last looked, m.
+    last_s_m: f64,
+    /// Whether the gate made it wait when it last looked.
+    waiting: bool,
+}
+
 /// The coordinator: the slots given so far.
 #[derive(Debug, Clone)]
 pub struct Coordinator {
     settings: CoordinatorSettings,
     slots: BTreeMap<String, Slot>,
+    /// Lane changes moved downstream by the gate, by vehicle (kept over re-plans).
+    deferred: BTreeMap<String, Deferral>,
 }
 
 impl Coordinator {
@@ -144,6 +170,7 @@ impl Coordinator {
         Self {
             settings,
             slots: BTreeMap::new(),
+            deferred: BTreeMap::new(),
         }
     }
 
@@ -154,7 +181,72 @@ impl Coordinator {
 
     /// Removes the slot of `id` (the vehicle left the zone); returns it.
     pub fn release(&mut self, id: &str) -> Option<Slot> {
+        self.deferred.remove(id);
         self.slots.remove(id)
+    }
+
+    /// Where the lane change of `id` ends, m (merge frame): the merge station, moved
+    /// downstream by as far as [`Self::gate`] made it wait.
+    pub fn taper_end_m(&self, id: &str) -> f64 {
+        self.settings.geometry.merge_station_m + self.deferred.get(id).map_or(0.0, |d| d.extra_m)
+    }
+
+    /// The lane-change gate of the ramp vehicle `who` at `t` (s): when its slot's front is
+    /// due to cross the lane line (half-way along the taper) within
+    /// [`GATE_LOOKAHEAD_S`](super::GATE_LOOKAHEAD_S), the crossing is judged by
+    /// [`gap_is_open`](super::gap_is_open) against `in_lane` (the vehicles in the mainline
+    /// lane, as measured); when the gap is not open the vehicle's lateral motion waits this
+    /// step (its taper moves downstream by as far as its slot's front moved), unless the lane
+    /// change would then end within [`GATE_END_MARGIN_M`](super::GATE_END_MARGIN_M) of the
+    /// acceleration lane's end. Call it every step for every ramp vehicle with a slot.
+    pub fn gate(&mut self, t: f64, who: &Observation, in_lane: &[Observation]) -> GateOutcome {
+        let Some(slot) = self.slots.get(&who.id) else {
+            return GateOutcome::Open;
+        };
+        if slot.lane != MergeLane::Ramp || slot.held {
+            return GateOutcome::Open;
+        }
+        let p = slot.profile.state_at(t);
+        let st = &self.settings.slot;
+        let end = self.taper_end_m(&who.id);
+        let d = self.deferred.entry(who.id.clone()).or_insert(Deferral {
+            extra_m: 0.0,
+            last_s_m: p.s,
+            waiting: false,
+        });
+        // how far its front moved while it waited (from the step it began to wait on)
+        let moved = if d.waiting {
+            (p.s - d.last_s_m).max(0.0)
+        } else {
+            0.0
+        };
+        d.last_s_m = p.s;
+        d.waiting = false;
+        let cross_m = end - 0.5 * st.taper_length_m;
+        let to_cross = cross_m - p.s;
+        let v = p.v.max(0.5);
+        if to_cross <= 0.0 || to_cross > v * super::GATE_LOOKAHEAD_S {
+            return GateOutcome::Open;
+        }
+        // the vehicle's own plan from about the crossing on (now + to_cross / v)
+        let in_s = to_cross / v;
+        let me_at: Vec<(f64, f64)> = (0..=super::GATE_SAMPLES)
+            .map(|k| {
+                #[allow(clippy::cast_precision_loss)]
+                let dt = super::GATE_HOLD_S * k as f64 / super::GATE_SAMPLES as f64;
+                let q = slot.profile.state_at(t + in_s + dt);
+                (q.s, q.v)
+            })
+            .collect();
+        if super::gap_is_open(&st.spacing, who, in_s, &me_at, in_lane) {
+            return GateOutcome::Open;
+        }
+        if end + moved > self.settings.ramp_end_m - super::GATE_END_MARGIN_M {
+            return GateOutcome::Exhausted;
+        }
+        d.extra_m += moved;
+        d.waiting = true;
+        GateOutcome::Deferred
     }
 
     /// The target of `id` at `t` (s).
@@ -165,7 +257,7 @@ impl Coordinator {
             MergeLane::Mainline => [0.0; 3],
             MergeLane::Ramp if slot.held => [self.settings.slot.ramp_offset_m, 0.0, 0.0],
             MergeLane::Ramp => taper_offset(
-                self.settings.geometry.merge_station_m - p.s,
+                self.taper_end_m(id) - p.s,
                 self.settings.slot.taper_length_m,
                 self.settings.slot.ramp_offset_m,
             ),
@@ -819,6 +911,63 @@ mod tests {
         assert_eq!(s2.replans, 1);
         assert!(s2.analysis.as_ref().unwrap().safe);
         assert_eq!(s2.first_merge_time_s, slot.merge_time_s);
+    }
+
+    /// The gate: a ramp vehicle's slot (taper 150–250 m, crossing the lane line at 200 m).
+    /// Within 2 s of the crossing a mainline vehicle level with it shuts the gate: the lateral
+    /// motion waits, its taper end moving by as far as the slot's front moved in the step, so
+    /// that its lateral target stands still; with the lane clear it goes on from there. Near
+    /// the lane's end (300 m − 5 m) it can wait no longer.
+    #[test]
+    fn the_gate_makes_the_lane_change_wait_for_its_gap() {
+        let mut c = Coordinator::new(settings());
+        let r = obs("r", MergeLane::Ramp, 0.0, 25.0);
+        // a mainline vehicle far ahead, gone long before the merge
+        let far = obs("m0", MergeLane::Mainline, 300.0, 25.0);
+        assert_eq!(c.admit(0.0, &r, &[far]).unwrap(), SlotStatus::Assigned);
+        let profile = c.slot("r").unwrap().profile.clone();
+        let at = |t: f64| {
+            let q = profile.state_at(t);
+            obs("r", MergeLane::Ramp, q.s, q.v)
+        };
+        // a mainline vehicle level with the ramp vehicle's plan
+        let level = |t: f64| {
+            let q = profile.state_at(t);
+            obs("m", MergeLane::Mainline, q.s, q.v)
+        };
+        let t_cross = (0..2000)
+            .map(|k| f64::from(k) * 0.01)
+            .find(|&t| profile.state_at(t).s >= 200.0)
+            .unwrap();
+        // too early to judge: the crossing 3 s away
+        let t0 = t_cross - 3.0;
+        assert_eq!(c.gate(t0, &at(t0), &[level(t0)]), GateOutcome::Open);
+        assert_eq!(c.taper_end_m("r"), 250.0);
+        let (t1, t2) = (t_cross - 1.5, t_cross - 1.4);
+        assert_eq!(c.gate(t1, &at(t1), &[level(t1)]), GateOutcome::Deferred);
+        let n1 = c.target("r", t1).unwrap().offset[0];
+        assert_eq!(c.gate(t2, &at(t2), &[level(t2)]), GateOutcome::Deferred);
+        let moved = profile.state_at(t2).s - profile.state_at(t1).s;
+        assert!(moved > 1.0);
+        assert!((c.taper_end_m("r") - 250.0 - moved).abs() < 1e-9);
+        let n2 = c.target("r", t2).unwrap().offset[0];
+        assert!((n2 - n1).abs() < 1e-9, "{n1} {n2}");
+        // the lane is clear: the lane change goes on, from where it waited
+        let t3 = t2 + 0.1;
+        assert_eq!(c.gate(t3, &at(t3), &[]), GateOutcome::Open);
+        assert!((c.taper_end_m("r") - 250.0 - moved).abs() < 1e-9);
+        assert!(c.target("r", t3 + 0.1).unwrap().offset[0] > n2);
+        // kept level all the way: it waits until its lane change would end within 5 m of the
+        // lane's end at 300 m, then it cannot wait any longer
+        let mut t = t3 + 0.1;
+        let mut last = GateOutcome::Deferred;
+        while t < t3 + 10.0 && last == GateOutcome::Deferred {
+            last = c.gate(t, &at(t), &[level(t)]);
+            t += 0.1;
+        }
+        assert_eq!(last, GateOutcome::Exhausted);
+        let end = c.taper_end_m("r");
+        assert!(end <= 295.0 && end > 290.0, "{end}");
     }
 
     #[test]

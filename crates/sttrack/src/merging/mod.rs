@@ -27,6 +27,7 @@ mod analysis;
 mod coordinator;
 mod error;
 mod feasibility;
+mod gate;
 mod guard;
 mod lane_path;
 mod on_road;
@@ -44,13 +45,15 @@ pub use analysis::{
 };
 pub use coordinator::HOLD_BEFORE_TAPER_M;
 pub use coordinator::{
-    Coordinator, CoordinatorSettings, MergeLane, Observation, Slot, SlotStatus, SlotTarget,
+    Coordinator, CoordinatorSettings, GateOutcome, MergeLane, Observation, Slot, SlotStatus,
+    SlotTarget,
 };
 pub use error::MergeError;
 pub use feasibility::{
     DEFAULT_MAX_LATERAL_ACCEL_MPS2, Infeasible, Limit, LimitExcess, MotionLimits, RampCurves,
     RampOnRoad, check_plan_limits, limit_excesses, ramp_curves,
 };
+pub use gate::{GATE_END_MARGIN_M, GATE_HOLD_S, GATE_LOOKAHEAD_S, GATE_SAMPLES, gap_is_open};
 pub use guard::{
     GUARD_RESPONSE_S, GuardSettings, LeaderGap, brake_profile, guard_decel_mps2, guard_gap_m,
     guard_speed, hold_profile, lane_end_track, reachable_speed, sample_profile,
