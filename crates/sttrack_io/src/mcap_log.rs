@@ -414,17 +414,22 @@ fn check_record_strings(opcode: u8, data: &[u8]) -> Result<(), String> {
     if opcode == op::CHANNEL
         && let Some(map_len) = u32_at(data, i)
     {
-        // metadata: a byte length, then key and value strings up to it
+        // metadata: a byte length, then key and value strings up to it. The reader takes a
+        // key *and* its value while it has not reached the map's end, so a key that ends at
+        // the end is followed by a value read from past it: check both of every pair (a value
+        // claiming 4,284,484,363 bytes there was found by the ASan campaign)
         let start = i + 4;
         let end = usize::try_from(map_len)
             .ok()
             .and_then(|l| start.checked_add(l))
             .map_or(data.len(), |e| e.min(data.len()));
         i = start;
-        while i < end {
-            match string_end(i)? {
-                Some(next) => i = next,
-                None => break,
+        'pairs: while i < end {
+            for _ in 0..2 {
+                match string_end(i)? {
+                    Some(next) => i = next,
+                    None => break 'pairs,
+                }
             }
         }
     }

@@ -269,3 +269,44 @@ fn a_schema_claiming_a_3_gb_string_is_refused_under_a_memory_limit() {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+/// The 126-byte MCAP file the ASan campaign of 2026-12-24 found (`mcap_log`, 274,358
+/// executions): a channel record whose metadata map ends right after a key, so that the reader
+/// (taking a key and its value while short of the map's end) reads the value's length from
+/// past the map: 0xfffffff8 = 4,284,484,363 bytes, reserved before reading. The check of the
+/// record's strings now follows the pairs as the reader does; refused with one line, run again
+/// under `ulimit -v` (1 GiB) so that the reservation would abort the child without the check.
+#[test]
+fn a_channel_metadata_value_claiming_4_gb_is_refused_under_a_memory_limit() {
+    const CHILD: &str = "STTRACK_MEMORY_LIMITED_CHILD";
+    if std::env::var_os(CHILD).is_some() {
+        let data = regression_input("mcap_log/oom-channel-metadata-value-4284484363.mcap");
+        assert_eq!(data.len(), 126);
+        let e = sttrack_io::mcap_log::parse_mcap_trajectory(&data, Path::new("x.mcap"), None, None)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("x.mcap: not a readable MCAP file: channel record: a string at byte "),
+            "{e}"
+        );
+        assert!(e.contains(" claims 4284484363 bytes, but only "), "{e}");
+        assert_eq!(e.lines().count(), 1);
+        return;
+    }
+    let name = "a_channel_metadata_value_claiming_4_gb_is_refused_under_a_memory_limit";
+    let out = std::process::Command::new("sh")
+        .arg("-c")
+        .arg(r#"ulimit -v 1048576 && exec "$0" --exact "$1" --test-threads=1"#)
+        .arg(std::env::current_exe().unwrap())
+        .arg(name)
+        .env(CHILD, "1")
+        .output()
+        .expect("sh runs the test binary under ulimit -v");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success() && stdout.contains("1 passed"),
+        "the memory-limited run failed ({}):\n{stdout}\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
+}

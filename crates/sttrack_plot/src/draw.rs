@@ -353,8 +353,18 @@ impl TimePanel<'_> {
     pub(crate) fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> DResult {
         let (y0, y1) = self.y_range();
         let (t0, t1) = self.t_range;
+        // a threshold the data stay well inside is not drawn: the caption says so
+        let caption = if self
+            .guides
+            .iter()
+            .any(|g| g.dashed && !(y0..=y1).contains(&g.y))
+        {
+            format!("{} · threshold off scale", self.caption)
+        } else {
+            self.caption.clone()
+        };
         let axes = Axes::new(
-            &self.caption,
+            &caption,
             ("time (s)", self.y_desc),
             (t0, t1),
             (y0, y1),

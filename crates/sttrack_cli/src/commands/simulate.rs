@@ -151,6 +151,30 @@ fn finish(
     })
 }
 
+/// The warning to print before a run whose files will be over
+/// [`LARGE_OUTPUT_BYTES`](crate::commands::plan::LARGE_OUTPUT_BYTES): `duration_s / dt_s`
+/// control steps make three files of a row each (`actual.csv`, `errors.csv`, `control.csv`),
+/// beside the target's `target_rows`, each row estimated as
+/// [`csv_size_estimate`](sttrack_io::trajectory_csv::csv_size_estimate) does.
+fn large_run_warning(duration_s: f64, dt_s: f64, target_rows: usize, out: &Path) -> Option<String> {
+    if !(dt_s > 0.0 && duration_s.is_finite()) {
+        return None;
+    }
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let steps = (duration_s / dt_s).ceil().min(1e15) as usize;
+    let size = sttrack_io::trajectory_csv::csv_size_estimate(steps)
+        .saturating_mul(3)
+        .saturating_add(sttrack_io::trajectory_csv::csv_size_estimate(target_rows));
+    #[allow(clippy::cast_precision_loss)]
+    (size > crate::commands::plan::LARGE_OUTPUT_BYTES).then(|| {
+        format!(
+            "warning: the run will write about {:.1} GB ({steps} control steps of {dt_s} s) to {}",
+            size as f64 / 1e9,
+            out.display()
+        )
+    })
+}
+
 /// One line of the comparison table.
 pub fn table_row(name: &str, o: &Outcome) -> String {
     let mut s = String::new();
@@ -222,6 +246,14 @@ pub fn run(args: Args, global: Global) -> Result<()> {
     } else {
         "requested profile (capped)"
     };
+    if let Some(w) = large_run_warning(
+        sc.target.duration(),
+        setup.sim.dt_s,
+        sc.target.len(),
+        &args.out,
+    ) {
+        eprintln!("{w}");
+    }
     for w in &sc.warnings {
         if args.strict {
             bail!("{}: {what}: {w}", sc.name);
@@ -250,4 +282,23 @@ pub fn run(args: Args, global: Global) -> Result<()> {
         );
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// 10⁷ steps (a day at 0.01 s is 8.64·10⁶) make three files of 10⁷ rows: over 1 GB at the
+    /// estimate's bytes a row; the demo's 75 s at 0.01 s does not warn.
+    #[test]
+    fn a_run_over_a_gigabyte_is_announced() {
+        let per_row = sttrack_io::trajectory_csv::csv_size_estimate(1) - 64;
+        let w = large_run_warning(1e5, 0.01, 0, Path::new("out")).unwrap();
+        let gb = (3 * (10_000_000 * per_row + 64) + 64) as f64 / 1e9;
+        assert!(
+            w.contains(&format!("about {gb:.1} GB (10000000 control steps")),
+            "{w}"
+        );
+        assert!(large_run_warning(75.0, 0.01, 7500, Path::new("out")).is_none());
+    }
 }
