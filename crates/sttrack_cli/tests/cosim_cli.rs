@@ -648,6 +648,19 @@ fn ex_entry_exit_shows_netconverts_reasons_and_the_constructs_it_cannot_take() {
     assert!(!tmp.path().join("out").exists());
 }
 
+/// CARLA's Town06 as a user's merge scenario: lane −7 of roads 39/1190/40 merging into −6
+/// at `merge_m`, the ramp vehicle from 100 m.
+fn town06_scenario(dir: &Path, merge_m: f64) -> PathBuf {
+    let route = "[\"39\", \"1190\", \"40\"]";
+    user_scenario(
+        dir,
+        &fixture("carla/Town06.xodr"),
+        [route, "-6", route, "-7"],
+        merge_m,
+        100.0,
+    )
+}
+
 /// CARLA's Town06, lane −7 of roads 39/1190/40 merging into −6, the merge at 350 m. The mapped
 /// road is 50.49 + 55.65 + 470.58 = 576.72 m long (the file's road lengths). The acceleration
 /// lane ends 50 m after the merge station and at least 10 m into the extension after the
@@ -657,18 +670,7 @@ fn ex_entry_exit_shows_netconverts_reasons_and_the_constructs_it_cannot_take() {
 #[test]
 fn town06_merge_too_far_before_the_road_end_names_the_valid_range() {
     let tmp = tempfile::tempdir().unwrap();
-    let sc = user_scenario(
-        tmp.path(),
-        &fixture("carla/Town06.xodr"),
-        [
-            "[\"39\", \"1190\", \"40\"]",
-            "-6",
-            "[\"39\", \"1190\", \"40\"]",
-            "-7",
-        ],
-        350.0,
-        100.0,
-    );
+    let sc = town06_scenario(tmp.path(), 350.0);
     let o = cosim_on(&sc, tmp.path(), &["--duration", "10s"]);
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
@@ -692,18 +694,7 @@ fn town06_merge_too_far_before_the_road_end_names_the_valid_range() {
 #[test]
 fn town06_merge_at_560_m_runs_without_an_emergency_braking() {
     let tmp = tempfile::tempdir().unwrap();
-    let sc = user_scenario(
-        tmp.path(),
-        &fixture("carla/Town06.xodr"),
-        [
-            "[\"39\", \"1190\", \"40\"]",
-            "-6",
-            "[\"39\", \"1190\", \"40\"]",
-            "-7",
-        ],
-        560.0,
-        100.0,
-    );
+    let sc = town06_scenario(tmp.path(), 560.0);
     let o = cosim_on(
         &sc,
         tmp.path(),

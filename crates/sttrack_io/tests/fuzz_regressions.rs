@@ -253,21 +253,7 @@ fn a_schema_claiming_a_3_gb_string_is_refused_under_a_memory_limit() {
         return;
     }
     let name = "a_schema_claiming_a_3_gb_string_is_refused_under_a_memory_limit";
-    let out = std::process::Command::new("sh")
-        .arg("-c")
-        .arg(r#"ulimit -v 1048576 && exec "$0" --exact "$1" --test-threads=1"#)
-        .arg(std::env::current_exe().unwrap())
-        .arg(name)
-        .env(CHILD, "1")
-        .output()
-        .expect("sh runs the test binary under ulimit -v");
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success() && stdout.contains("1 passed"),
-        "the memory-limited run failed ({}):\n{stdout}\n{}",
-        out.status,
-        String::from_utf8_lossy(&out.stderr)
-    );
+    run_memory_limited(name);
 }
 
 /// The 126-byte MCAP file the ASan campaign of 2026-12-24 found (`mcap_log`, 274,358
@@ -294,12 +280,18 @@ fn a_channel_metadata_value_claiming_4_gb_is_refused_under_a_memory_limit() {
         return;
     }
     let name = "a_channel_metadata_value_claiming_4_gb_is_refused_under_a_memory_limit";
+    run_memory_limited(name);
+}
+
+/// Runs the test `name` of this binary again under `ulimit -v` of 1 GiB (with the child
+/// marker `STTRACK_MEMORY_LIMITED_CHILD` set) and fails unless it passes there.
+fn run_memory_limited(name: &str) {
     let out = std::process::Command::new("sh")
         .arg("-c")
         .arg(r#"ulimit -v 1048576 && exec "$0" --exact "$1" --test-threads=1"#)
         .arg(std::env::current_exe().unwrap())
         .arg(name)
-        .env(CHILD, "1")
+        .env("STTRACK_MEMORY_LIMITED_CHILD", "1")
         .output()
         .expect("sh runs the test binary under ulimit -v");
     let stdout = String::from_utf8_lossy(&out.stdout);

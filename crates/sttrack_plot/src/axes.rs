@@ -45,6 +45,20 @@ impl AxesStyle {
         max_light_lines: Some(2),
     };
 
+    /// Single-chart figures (capacity against demand, a metric against a sweep parameter):
+    /// caption 22 pt, margin 16 px, label areas 48 × 72 px, labels 14 pt, descriptions 16 pt,
+    /// the plotters grid.
+    pub const FIGURE: AxesStyle = AxesStyle {
+        caption_pt: 22,
+        margin_px: 16,
+        x_label_px: 48,
+        y_label_px: 72,
+        label_pt: 14,
+        desc_pt: 16,
+        grey_grid: false,
+        max_light_lines: None,
+    };
+
     /// The same style with another caption size.
     pub const fn caption(self, pt: u32) -> Self {
         Self {

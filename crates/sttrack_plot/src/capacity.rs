@@ -64,16 +64,7 @@ struct Capacity<'a> {
     demand: (f64, f64),
 }
 
-const STYLE: AxesStyle = AxesStyle {
-    caption_pt: 22,
-    margin_px: 16,
-    x_label_px: 48,
-    y_label_px: 72,
-    label_pt: 14,
-    desc_pt: 16,
-    grey_grid: false,
-    max_light_lines: None,
-};
+const STYLE: AxesStyle = AxesStyle::FIGURE;
 
 const THROUGHPUT: &str = "throughput after the merge (veh/h)";
 

@@ -69,16 +69,7 @@ impl Figure for Sensitivity<'_> {
         let (x0, x1) = range(pts().map(|p| p.0), &[]);
         let (y0, y1) = range(pts().map(|p| p.1), &[0.0]);
         let caption = format!("{} against {}", self.metric, self.parameter);
-        let style = AxesStyle {
-            caption_pt: 22,
-            margin_px: 16,
-            x_label_px: 48,
-            y_label_px: 72,
-            label_pt: 14,
-            desc_pt: 16,
-            grey_grid: false,
-            max_light_lines: None,
-        };
+        let style = AxesStyle::FIGURE;
         let axes = Axes::new(
             &caption,
             (self.parameter, self.metric),

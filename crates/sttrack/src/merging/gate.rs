@@ -135,7 +135,13 @@ mod tests {
             })
             .collect();
         let lead = obs("m", 170.0 + 30.0 + 4.8 - 20.0, 20.0);
-        assert!(!gap_is_open(&rule, &me, 1.0, &at, &[lead.clone()]));
+        assert!(!gap_is_open(
+            &rule,
+            &me,
+            1.0,
+            &at,
+            std::slice::from_ref(&lead)
+        ));
         let constant: Vec<(f64, f64)> = (0..=GATE_SAMPLES)
             .map(|k| (170.0 + 20.0 * 0.5 * k as f64, 20.0))
             .collect();
