@@ -415,7 +415,7 @@ const GROUPS: &[&str] = &["Run", "Traffic", "Safety", "Coordinator", "SUMO", "Ot
 /// The key figures of a co-simulation's `summary.json` (as JSON, so that a summary with more
 /// fields than this build knows is shown too): the known fields with their names, units and
 /// rounding (counts as integers, delays, PET and TTC to 0.01 s, throughput to 1 veh/h,
-/// envelopes to 1 mm), grouped in [`GROUPS`] order; every other field in the group `Other`,
+/// envelopes to 1 mm), grouped as Run, Traffic, Safety, Coordinator, SUMO; every other field in the group `Other`,
 /// named after its key (a nested field as `parent: child`), its unit taken from the key's
 /// suffix (`_s`, `_m`, `_veh_h`, …) and its number to three significant digits. No value is
 /// ever a JSON text: objects are split into rows and lists joined by `, `.
