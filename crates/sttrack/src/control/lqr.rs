@@ -77,6 +77,37 @@ pub struct LqrSettings {
     pub scheduling: Scheduling,
     /// Cut-off of a first-order low-pass on the steering command, Hz (0 = off).
     pub lowpass_hz: f64,
+    /// Factor on the lateral weight `q[0]` at standstill, blended linearly back to 1 at
+    /// [`Self::low_speed_mps`]. Default 1 (off). One `q[0]` for every speed leaves the
+    /// feedback soft where paths are tightest, in slow hairpins: on the 25 TUMFTM race tracks
+    /// at 4 m/s² lateral, `paper`'s largest lateral error is 0.434 m (Shanghai's hairpin at
+    /// 5.8 m/s, lincoln-mkz) with 1 and 0.259 m with 10 up to 20 m/s, no track worse;
+    /// highway100 at 100 km/h changes by 10⁻¹⁰ m, but the paper's test-field runs at 10 km/h
+    /// do too (curve_10: 15.3 mm → 4.8 mm lateral), so it is not on by default yet.
+    pub low_speed_q_factor: f64,
+    /// Speed up to which [`Self::low_speed_q_factor`] acts, m/s. Default 20.
+    pub low_speed_mps: f64,
+}
+
+impl LqrSettings {
+    /// The state weights the design at speed `v` (m/s) uses: `q` with `q[0]` scaled by
+    /// [`Self::low_speed_q_factor`] below [`Self::low_speed_mps`].
+    ///
+    /// ```
+    /// use sttrack::control::lqr::LqrSettings;
+    /// let s = LqrSettings { low_speed_q_factor: 10.0, low_speed_mps: 10.0, ..LqrSettings::default() };
+    /// assert_eq!(s.weights(0.0)[0], 10.0);
+    /// assert_eq!(s.weights(5.0)[0], 5.5); // half-way: 1 + 9 · 0.5
+    /// assert_eq!(s.weights(12.0)[0], 1.0);
+    /// ```
+    pub fn weights(&self, v: f64) -> [f64; 4] {
+        let mut q = self.q;
+        if self.low_speed_mps > 0.0 {
+            let share = (1.0 - v / self.low_speed_mps).clamp(0.0, 1.0);
+            q[0] *= 1.0 + (self.low_speed_q_factor - 1.0) * share;
+        }
+        q
+    }
 }
 
 impl Default for LqrSettings {
@@ -92,6 +123,8 @@ impl Default for LqrSettings {
             discretisation: Discretisation::Zoh,
             scheduling: Scheduling::Table,
             lowpass_hz: 0.0,
+            low_speed_q_factor: 1.0,
+            low_speed_mps: 20.0,
         }
     }
 }
@@ -164,7 +197,7 @@ pub fn design4(
     s: &LqrSettings,
 ) -> Result<LqrDesign<4>, DareError> {
     let (a, b) = error_model(p, v);
-    let q = SMatrix::<f64, 4, 4>::from_diagonal(&SVector::<f64, 4>::from(s.q));
+    let q = SMatrix::<f64, 4, 4>::from_diagonal(&SVector::<f64, 4>::from(s.weights(v)));
     dare::design(
         discretise(&a, &b, h, s.discretisation)?,
         q,
@@ -181,8 +214,9 @@ pub fn design5(
     s: &LqrSettings,
 ) -> Result<LqrDesign<5>, DareError> {
     let (a, b) = error_model_with_actuator(p, v);
+    let w = s.weights(v);
     let q = SMatrix::<f64, 5, 5>::from_diagonal(&SVector::<f64, 5>::new(
-        s.q[0], s.q[1], s.q[2], s.q[3], s.q_steer,
+        w[0], w[1], w[2], w[3], s.q_steer,
     ));
     dare::design(
         discretise(&a, &b, h, s.discretisation)?,
