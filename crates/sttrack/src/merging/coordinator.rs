@@ -16,6 +16,7 @@
 //! check. The following guard ([`Coordinator::guard`]) re-bases a slot to brake behind a
 //! vehicle that came too close, and back up to the slot's own speed once the way is clear.
 
+use super::gate::Deferral;
 use super::guard::{
     GuardSettings, LeaderGap, brake_profile, guard_decel_mps2, guard_gap_m, guard_speed,
     hold_profile, lane_end_track, ramp_offset_at, reachable_speed, sample_profile,
@@ -131,37 +132,13 @@ pub enum SlotStatus {
     Held,
 }
 
-/// What [`Coordinator::gate`] did to a ramp vehicle's lane change.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum GateOutcome {
-    /// Nothing to judge (no ramp slot, held, already across the lane line, or the crossing
-    /// more than [`GATE_LOOKAHEAD_S`](super::GATE_LOOKAHEAD_S) away), or the gap is open.
-    Open,
-    /// The gap is not open: the lateral motion waits this step.
-    Deferred,
-    /// The gap is not open, but the acceleration lane leaves no room to wait: the lane
-    /// change goes on (the following guard is what is left).
-    Exhausted,
-}
-
-/// A lane change the gate has moved downstream.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Deferral {
-    /// Metres added to the merge station where the vehicle's taper ends.
-    extra_m: f64,
-    /// The slot profile's station when the gate last looked, m.
-    last_s_m: f64,
-    /// Whether the gate made it wait when it last looked.
-    waiting: bool,
-}
-
 /// The coordinator: the slots given so far.
 #[derive(Debug, Clone)]
 pub struct Coordinator {
-    settings: CoordinatorSettings,
-    slots: BTreeMap<String, Slot>,
+    pub(super) settings: CoordinatorSettings,
+    pub(super) slots: BTreeMap<String, Slot>,
     /// Lane changes moved downstream by the gate, by vehicle (kept over re-plans).
-    deferred: BTreeMap<String, Deferral>,
+    pub(super) deferred: BTreeMap<String, Deferral>,
 }
 
 impl Coordinator {
@@ -183,70 +160,6 @@ impl Coordinator {
     pub fn release(&mut self, id: &str) -> Option<Slot> {
         self.deferred.remove(id);
         self.slots.remove(id)
-    }
-
-    /// Where the lane change of `id` ends, m (merge frame): the merge station, moved
-    /// downstream by as far as [`Self::gate`] made it wait.
-    pub fn taper_end_m(&self, id: &str) -> f64 {
-        self.settings.geometry.merge_station_m + self.deferred.get(id).map_or(0.0, |d| d.extra_m)
-    }
-
-    /// The lane-change gate of the ramp vehicle `who` at `t` (s): when its slot's front is
-    /// due to cross the lane line (half-way along the taper) within
-    /// [`GATE_LOOKAHEAD_S`](super::GATE_LOOKAHEAD_S), the crossing is judged by
-    /// [`gap_is_open`](super::gap_is_open) against `in_lane` (the vehicles in the mainline
-    /// lane, as measured); when the gap is not open the vehicle's lateral motion waits this
-    /// step (its taper moves downstream by as far as its slot's front moved), unless the lane
-    /// change would then end within [`GATE_END_MARGIN_M`](super::GATE_END_MARGIN_M) of the
-    /// acceleration lane's end. Call it every step for every ramp vehicle with a slot.
-    pub fn gate(&mut self, t: f64, who: &Observation, in_lane: &[Observation]) -> GateOutcome {
-        let Some(slot) = self.slots.get(&who.id) else {
-            return GateOutcome::Open;
-        };
-        if slot.lane != MergeLane::Ramp || slot.held {
-            return GateOutcome::Open;
-        }
-        let p = slot.profile.state_at(t);
-        let st = &self.settings.slot;
-        let end = self.taper_end_m(&who.id);
-        let d = self.deferred.entry(who.id.clone()).or_insert(Deferral {
-            extra_m: 0.0,
-            last_s_m: p.s,
-            waiting: false,
-        });
-        // how far its front moved while it waited (from the step it began to wait on)
-        let moved = if d.waiting {
-            (p.s - d.last_s_m).max(0.0)
-        } else {
-            0.0
-        };
-        d.last_s_m = p.s;
-        d.waiting = false;
-        let cross_m = end - 0.5 * st.taper_length_m;
-        let to_cross = cross_m - p.s;
-        let v = p.v.max(0.5);
-        if to_cross <= 0.0 || to_cross > v * super::GATE_LOOKAHEAD_S {
-            return GateOutcome::Open;
-        }
-        // the vehicle's own plan from about the crossing on (now + to_cross / v)
-        let in_s = to_cross / v;
-        let me_at: Vec<(f64, f64)> = (0..=super::GATE_SAMPLES)
-            .map(|k| {
-                #[allow(clippy::cast_precision_loss)]
-                let dt = super::GATE_HOLD_S * k as f64 / super::GATE_SAMPLES as f64;
-                let q = slot.profile.state_at(t + in_s + dt);
-                (q.s, q.v)
-            })
-            .collect();
-        if super::gap_is_open(&st.spacing, who, in_s, &me_at, in_lane) {
-            return GateOutcome::Open;
-        }
-        if end + moved > self.settings.ramp_end_m - super::GATE_END_MARGIN_M {
-            return GateOutcome::Exhausted;
-        }
-        d.extra_m += moved;
-        d.waiting = true;
-        GateOutcome::Deferred
     }
 
     /// The target of `id` at `t` (s).
@@ -832,7 +745,7 @@ fn resample(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::merging::{Envelope, Priority, SpacingRule};
+    use crate::merging::{Envelope, GateOutcome, Priority, SpacingRule};
 
     fn settings() -> CoordinatorSettings {
         CoordinatorSettings {

@@ -11,7 +11,7 @@
 //! motion waits (the taper moves downstream with the vehicle) until it is, as long as the
 //! acceleration lane leaves room to finish it.
 
-use super::{Observation, SpacingRule};
+use super::{Coordinator, MergeLane, Observation, SpacingRule};
 
 /// How long before its front crosses the lane line the gate judges a lane change, s. The gap
 /// is judged from measured speeds held constant, which stay good for a few seconds; 2 s at
@@ -78,6 +78,96 @@ pub fn gap_is_open(
             }
         })
     })
+}
+
+/// What [`Coordinator::gate`] did to a ramp vehicle's lane change.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GateOutcome {
+    /// Nothing to judge (no ramp slot, held, already across the lane line, or the crossing
+    /// more than [`GATE_LOOKAHEAD_S`](super::GATE_LOOKAHEAD_S) away), or the gap is open.
+    Open,
+    /// The gap is not open: the lateral motion waits this step.
+    Deferred,
+    /// The gap is not open, but the acceleration lane leaves no room to wait: the lane
+    /// change goes on (the following guard is what is left).
+    Exhausted,
+}
+
+/// A lane change the gate has moved downstream.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Deferral {
+    /// Metres added to the merge station where the vehicle's taper ends.
+    pub(super) extra_m: f64,
+    /// The slot profile's station when the gate last looked, m.
+    pub(super) last_s_m: f64,
+    /// Whether the gate made it wait when it last looked.
+    pub(super) waiting: bool,
+}
+
+impl Coordinator {
+    /// Where the lane change of `id` ends, m (merge frame): the merge station, moved
+    /// downstream by as far as [`Self::gate`] made it wait.
+    pub fn taper_end_m(&self, id: &str) -> f64 {
+        self.settings.geometry.merge_station_m + self.deferred.get(id).map_or(0.0, |d| d.extra_m)
+    }
+
+    /// The lane-change gate of the ramp vehicle `who` at `t` (s): when its slot's front is
+    /// due to cross the lane line (half-way along the taper) within
+    /// [`GATE_LOOKAHEAD_S`](GATE_LOOKAHEAD_S), the crossing is judged by
+    /// [`gap_is_open`](gap_is_open) against `in_lane` (the vehicles in the mainline
+    /// lane, as measured); when the gap is not open the vehicle's lateral motion waits this
+    /// step (its taper moves downstream by as far as its slot's front moved), unless the lane
+    /// change would then end within [`GATE_END_MARGIN_M`](GATE_END_MARGIN_M) of the
+    /// acceleration lane's end. Call it every step for every ramp vehicle with a slot.
+    pub fn gate(&mut self, t: f64, who: &Observation, in_lane: &[Observation]) -> GateOutcome {
+        let Some(slot) = self.slots.get(&who.id) else {
+            return GateOutcome::Open;
+        };
+        if slot.lane != MergeLane::Ramp || slot.held {
+            return GateOutcome::Open;
+        }
+        let p = slot.profile.state_at(t);
+        let st = &self.settings.slot;
+        let end = self.taper_end_m(&who.id);
+        let d = self.deferred.entry(who.id.clone()).or_insert(Deferral {
+            extra_m: 0.0,
+            last_s_m: p.s,
+            waiting: false,
+        });
+        // how far its front moved while it waited (from the step it began to wait on)
+        let moved = if d.waiting {
+            (p.s - d.last_s_m).max(0.0)
+        } else {
+            0.0
+        };
+        d.last_s_m = p.s;
+        d.waiting = false;
+        let cross_m = end - 0.5 * st.taper_length_m;
+        let to_cross = cross_m - p.s;
+        let v = p.v.max(0.5);
+        if to_cross <= 0.0 || to_cross > v * GATE_LOOKAHEAD_S {
+            return GateOutcome::Open;
+        }
+        // the vehicle's own plan from about the crossing on (now + to_cross / v)
+        let in_s = to_cross / v;
+        let me_at: Vec<(f64, f64)> = (0..=GATE_SAMPLES)
+            .map(|k| {
+                #[allow(clippy::cast_precision_loss)]
+                let dt = GATE_HOLD_S * k as f64 / GATE_SAMPLES as f64;
+                let q = slot.profile.state_at(t + in_s + dt);
+                (q.s, q.v)
+            })
+            .collect();
+        if gap_is_open(&st.spacing, who, in_s, &me_at, in_lane) {
+            return GateOutcome::Open;
+        }
+        if end + moved > self.settings.ramp_end_m - GATE_END_MARGIN_M {
+            return GateOutcome::Exhausted;
+        }
+        d.extra_m += moved;
+        d.waiting = true;
+        GateOutcome::Deferred
+    }
 }
 
 #[cfg(test)]

@@ -45,15 +45,16 @@ pub use analysis::{
 };
 pub use coordinator::HOLD_BEFORE_TAPER_M;
 pub use coordinator::{
-    Coordinator, CoordinatorSettings, GateOutcome, MergeLane, Observation, Slot, SlotStatus,
-    SlotTarget,
+    Coordinator, CoordinatorSettings, MergeLane, Observation, Slot, SlotStatus, SlotTarget,
 };
 pub use error::MergeError;
 pub use feasibility::{
     DEFAULT_MAX_LATERAL_ACCEL_MPS2, Infeasible, Limit, LimitExcess, MotionLimits, RampCurves,
     RampOnRoad, check_plan_limits, limit_excesses, ramp_curves,
 };
-pub use gate::{GATE_END_MARGIN_M, GATE_HOLD_S, GATE_LOOKAHEAD_S, GATE_SAMPLES, gap_is_open};
+pub use gate::{
+    GATE_END_MARGIN_M, GATE_HOLD_S, GATE_LOOKAHEAD_S, GATE_SAMPLES, GateOutcome, gap_is_open,
+};
 pub use guard::{
     GUARD_RESPONSE_S, GuardSettings, LeaderGap, brake_profile, guard_decel_mps2, guard_gap_m,
     guard_speed, hold_profile, lane_end_track, reachable_speed, sample_profile,

@@ -37,6 +37,15 @@ pub(crate) fn schema_defs(schema: &Json) -> &serde_json::Map<String, Json> {
         .unwrap_or_else(|| EMPTY.get_or_init(serde_json::Map::new))
 }
 
+/// The dotted key of field `name` under `prefix` (`name` itself at the top level).
+pub(crate) fn child_key(prefix: &str, name: &str) -> String {
+    if prefix.is_empty() {
+        name.to_owned()
+    } else {
+        format!("{prefix}.{name}")
+    }
+}
+
 pub(crate) fn first_line(s: &str) -> String {
     let para = s.split("\n\n").next().unwrap_or(s);
     para.split_whitespace().collect::<Vec<_>>().join(" ")
@@ -199,11 +208,7 @@ impl<'a> Walker<'a> {
             return;
         };
         for (name, sub) in props {
-            let key = if prefix.is_empty() {
-                name.clone()
-            } else {
-                format!("{prefix}.{name}")
-            };
+            let key = child_key(prefix, name);
             let target = self.non_null(sub);
             if target.get("properties").is_some() {
                 self.walk(&key, sub, out);

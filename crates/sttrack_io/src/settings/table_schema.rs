@@ -267,11 +267,7 @@ impl Rows<'_> {
             return;
         };
         for (name, sub) in props {
-            let key = if prefix.is_empty() {
-                name.clone()
-            } else {
-                format!("{prefix}.{name}")
-            };
+            let key = super::keys::child_key(prefix, name);
             let doc = sub
                 .get("description")
                 .or_else(|| self.w.non_null(sub).get("description"))
